@@ -1,0 +1,91 @@
+cmake_minimum_required(VERSION 3.22)
+project(phri VERSION 0.1.0 LANGUAGES CXX)
+
+# Build configuration ---------------------------------------------------------------------------
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PHRI_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PHRI_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(PHRI_WERROR "Treat warnings as errors" OFF)
+option(PHRI_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+set(PHRI_WARNINGS -Wall -Wextra -Wpedantic -Wshadow)
+if(PHRI_WERROR)
+  list(APPEND PHRI_WARNINGS -Werror)
+endif()
+if(PHRI_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+# Dependencies (see docs/dependencies.md for why each one) -----------------------------------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+find_package(Ceres 2 REQUIRED)
+find_package(NLopt 2.7 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Version and git commit, baked into the binary for manifests.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE PHRI_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT PHRI_GIT_COMMIT)
+  set(PHRI_GIT_COMMIT "unknown")
+endif()
+configure_file(cmake/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/phri/version.h @ONLY)
+
+set(PHRI_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(src)
+add_subdirectory(identification)
+add_subdirectory(tuning)
+add_subdirectory(cli)
+
+if(PHRI_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PHRI_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
+# Installable CMake package: find_package(phri) gives phri::core, phri::identification,
+# phri::tuning. ----------------------------------------------------------------------------
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS phri_core phri_identification phri_tuning EXPORT phriTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS phri RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(dir src identification tuning)
+  install(DIRECTORY ${dir}/phri DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          FILES_MATCHING PATTERN "*.h")
+endforeach()
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/phri/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/phri)
+install(DIRECTORY share/ DESTINATION ${CMAKE_INSTALL_DATADIR}/phri OPTIONAL)
+install(EXPORT phriTargets NAMESPACE phri:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/phri)
+configure_package_config_file(cmake/phriConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/phriConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/phri)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/phriConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/phriConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/phriConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/phri)

@@ -1,0 +1,15 @@
+# phri::core — model equations, runtime controller, configuration, dataset I/O, simulator.
+# Eigen + SUNDIALS + small I/O libraries only: no Ceres, no NLopt.
+file(GLOB_RECURSE PHRI_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/phri/*.cc)
+add_library(phri_core ${PHRI_CORE_SOURCES})
+add_library(phri::core ALIAS phri_core)
+set_target_properties(phri_core PROPERTIES EXPORT_NAME core OUTPUT_NAME phri_core)
+target_include_directories(phri_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(phri_core
+  PUBLIC Eigen3::Eigen SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::MATIO Threads::Threads)
+target_compile_options(phri_core PRIVATE ${PHRI_WARNINGS})
+target_compile_definitions(phri_core PRIVATE PHRI_SHARE_DIR="${PHRI_SOURCE_DIR}/share")

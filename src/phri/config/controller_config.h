@@ -1,0 +1,162 @@
+// The typed configuration of the runtime controller. Every field is declared exactly once, in
+// VisitConfigFields() below, with its key, default, bounds, unit and description; that one
+// declaration drives loading, validation, saving (ROS 2 parameter YAML and JSON) and
+// docs/config.md. See config_io.h for the file formats.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "phri/model/robot_dynamics.h"
+
+namespace phri {
+
+/// α-β-γ filter gains (Kalata 1984). Defaults follow Kalata's optimal relations for α = 0.5:
+/// β = 2(2 − α) − 4√(1 − α), γ = β² / (2α).
+struct AbgGains {
+  double alpha = 0.5;
+  double beta = 0.17157287525381;
+  double gamma = 0.02943725152286;
+};
+
+struct ControllerConfig {
+  /// Controller sample time T [s]. ARIA's default cycle on a Pioneer is 100 ms.
+  double sample_time = 0.1;
+
+  /// Robot dynamic model φ1..φ6 (eq. 33–36).
+  RobotParams robot = RobotParams::Pioneer3AT();
+
+  /// Human intention admittance (eq. 1): u_VIFH = (f_H / force_scale) cos θ̃ / (M_h s + D_h).
+  struct Human {
+    double mass = 0.1;            // M_h [s] in normalised units; SI: mass · force_scale kg.
+    double damping = 1.0;         // D_h [1]; SI: damping · force_scale N·s/m.
+    double force_scale = 100.0;   // [N], the force sensor range: a full-scale push → 1/D_h m/s.
+  } human;
+
+  /// Kinematic controller (eq. 13–14).
+  struct Kinematic {
+    double k_rho = 0.5;      // [1/s]
+    double q_rho = 0.4;      // [m/s] saturation of the ρ̃ correction
+    double k_omega = 0.6;    // [1/s]
+    double q_omega = 1.5;    // [rad/s] saturation of the θ̃ correction
+    double rho_limit = 1.0;  // [m] anti-windup clamp on ρ̃ = ∫ũ dt (not in the paper)
+  } kinematic;
+
+  /// Dynamic compensation (eq. 37–38): diagonals of Q_D and K_D, [u, ω] order.
+  struct Dynamic {
+    bool enabled = true;
+    std::array<double, 2> q_d = {0.8, 0.8};
+    std::array<double, 2> k_d = {2.8, 1.8};
+  } dynamic;
+
+  /// Obstacle field from the laser scan (eq. 2–8).
+  struct Obstacle {
+    bool enabled = true;
+    bool gaussian_zone = true;  // eq. 6–7; false gives y_g ≡ 1 (the paper's Fig. 16–17 dashed)
+    double d_l = 1.0;           // [m] radius of the repulsion zone
+    double sigma_deg = 30.0;    // [deg] width of the Gaussian zone (eq. 7)
+    double m_m = 0.01;          // M_m [s²] (eq. 8)
+    double d_m = 0.1;           // D_m [s]
+    double k_m = 1.0;           // K_m [1]
+    double f_n_max = 50.0;      // f_Nmax [m], normalisation of eq. 2
+    double f_t_max = 50.0;      // f_Tmax [m], normalisation of eq. 3
+    double d_n = 0.5;           // D_N [1]: u_obj = f_N / D_N (eq. 4)
+    double k_psi = 1.0;         // k_ψ [rad/s]: ω_obj = k_ψ tanh(f_T) (eq. 5)
+  } obstacle;
+
+  /// Laser scanner geometry and validity range.
+  struct Laser {
+    int num_beams = 181;          // beams spread evenly over 0–180° (0° right, 90° ahead)
+    double min_range = 0.02;      // [m] readings below are sensor faults
+    double max_range = 8.0;       // [m] readings above (other than +inf, "no return") are faults
+    double mount_offset = 0.25;   // [m] laser ahead of the robot's centre (front edge of a P3AT)
+  } laser;
+
+  /// Sensor validity.
+  struct Sensors {
+    double force_range = 100.0;     // [N] each force sensor reads 0…range
+    double bar_angle_range = 1.5708;  // [rad] |bar angle| beyond this is a fault
+    double stale_timeout = 0.3;     // [s] a frame older than this after the last is stale
+    double max_speed_reading = 2.0;  // [m/s] odometry beyond this is a fault
+    double max_rate_reading = 6.0;   // [rad/s]
+  } sensors;
+
+  /// Output limits (Pioneer 3AT datasheet: 0.7 m/s, 140°/s).
+  struct Limits {
+    double max_linear_speed = 0.7;     // [m/s]
+    double max_angular_speed = 2.4435;  // [rad/s] = 140°/s
+  } limits;
+
+  /// α-β-γ filters for the force, the bar angle and ω_B.
+  struct Filters {
+    AbgGains force;
+    AbgGains bar_angle;
+  } filters;
+
+  bool operator==(const ControllerConfig&) const = default;
+};
+
+// clang-format off
+/// The single declaration of every field. `visit(key, field, default, min, max, unit, desc)`
+/// is called once per scalar; for std::array<double, 2> fields min/max apply per element.
+/// Bounds are inclusive unless the key appears in ExclusiveLowerBound().
+template <class Config, class Visitor>
+void VisitConfigFields(Config& c, Visitor&& visit) {
+  const ControllerConfig d;  // defaults
+  visit("sample_time", c.sample_time, d.sample_time, 1e-3, 1.0, "s", "Controller sample time T.");
+  visit("robot.phi1", c.robot.phi[0], d.robot.phi[0], 1e-3, 100.0, "s", "φ1: linear inertia term (eq. 36).");
+  visit("robot.phi2", c.robot.phi[1], d.robot.phi[1], 1e-3, 100.0, "s", "φ2: angular inertia term (eq. 36).");
+  visit("robot.phi3", c.robot.phi[2], d.robot.phi[2], -10.0, 10.0, "s·m/rad²", "φ3: centripetal term in u̇ (eq. 34).");
+  visit("robot.phi4", c.robot.phi[3], d.robot.phi[3], 1e-3, 100.0, "1", "φ4: linear damping (eq. 34).");
+  visit("robot.phi5", c.robot.phi[4], d.robot.phi[4], -10.0, 10.0, "s/m", "φ5: coupling term in ω̇ (eq. 34).");
+  visit("robot.phi6", c.robot.phi[5], d.robot.phi[5], 1e-3, 100.0, "1", "φ6: angular damping (eq. 34).");
+  visit("human.mass", c.human.mass, d.human.mass, 1e-3, 10.0, "s", "M_h of eq. 1 (normalised force); SI mass = M_h·force_scale kg.");
+  visit("human.damping", c.human.damping, d.human.damping, 1e-2, 100.0, "1", "D_h of eq. 1; SI damping = D_h·force_scale N·s/m.");
+  visit("human.force_scale", c.human.force_scale, d.human.force_scale, 1.0, 1000.0, "N", "Force that maps to 1 unit in eq. 1 (the sensor range).");
+  visit("kinematic.k_rho", c.kinematic.k_rho, d.kinematic.k_rho, 1e-3, 20.0, "1/s", "k_ρ of eq. 13.");
+  visit("kinematic.q_rho", c.kinematic.q_rho, d.kinematic.q_rho, 1e-3, 5.0, "m/s", "q_ρ of eq. 13 (saturation of the ρ̃ term).");
+  visit("kinematic.k_omega", c.kinematic.k_omega, d.kinematic.k_omega, 1e-3, 20.0, "1/s", "k_ω of eq. 14.");
+  visit("kinematic.q_omega", c.kinematic.q_omega, d.kinematic.q_omega, 1e-3, 10.0, "rad/s", "q_ω of eq. 14 (saturation of the θ̃ term).");
+  visit("kinematic.rho_limit", c.kinematic.rho_limit, d.kinematic.rho_limit, 1e-3, 100.0, "m", "Anti-windup clamp on ρ̃ (not in the paper).");
+  visit("dynamic.enabled", c.dynamic.enabled, d.dynamic.enabled, 0.0, 1.0, "-", "Apply the dynamic compensation (eq. 37–38); false sends v_C directly.");
+  visit("dynamic.q_d", c.dynamic.q_d, d.dynamic.q_d, 1e-3, 20.0, "1/s²", "Diagonal of Q_D (eq. 38), [u, ω].");
+  visit("dynamic.k_d", c.dynamic.k_d, d.dynamic.k_d, 1e-3, 50.0, "1/s", "Diagonal of K_D (eq. 38), [u, ω].");
+  visit("obstacle.enabled", c.obstacle.enabled, d.obstacle.enabled, 0.0, 1.0, "-", "Use the laser obstacle field (eq. 2–8).");
+  visit("obstacle.gaussian_zone", c.obstacle.gaussian_zone, d.obstacle.gaussian_zone, 0.0, 1.0, "-", "Weight beams by the Gaussian zone y_g (eq. 6–7).");
+  visit("obstacle.d_l", c.obstacle.d_l, d.obstacle.d_l, 0.05, 10.0, "m", "d_L: radius of the repulsion zone.");
+  visit("obstacle.sigma_deg", c.obstacle.sigma_deg, d.obstacle.sigma_deg, 1.0, 360.0, "deg", "σ of the Gaussian zone (eq. 7).");
+  visit("obstacle.m_m", c.obstacle.m_m, d.obstacle.m_m, 0.0, 10.0, "s²", "M_m of eq. 8.");
+  visit("obstacle.d_m", c.obstacle.d_m, d.obstacle.d_m, 0.0, 10.0, "s", "D_m of eq. 8.");
+  visit("obstacle.k_m", c.obstacle.k_m, d.obstacle.k_m, 0.0, 100.0, "1", "K_m of eq. 8.");
+  visit("obstacle.f_n_max", c.obstacle.f_n_max, d.obstacle.f_n_max, 1e-3, 1e4, "m", "f_Nmax of eq. 2 (normalisation).");
+  visit("obstacle.f_t_max", c.obstacle.f_t_max, d.obstacle.f_t_max, 1e-3, 1e4, "m", "f_Tmax of eq. 3 (normalisation).");
+  visit("obstacle.d_n", c.obstacle.d_n, d.obstacle.d_n, 1e-3, 100.0, "1", "D_N of eq. 4: u_obj = f_N / D_N.");
+  visit("obstacle.k_psi", c.obstacle.k_psi, d.obstacle.k_psi, 0.0, 20.0, "rad/s", "k_ψ of eq. 5: ω_obj = k_ψ tanh(f_T).");
+  visit("laser.num_beams", c.laser.num_beams, d.laser.num_beams, 2, 4096, "-", "Beams evenly spread over 0–180° (0° right, 90° ahead).");
+  visit("laser.min_range", c.laser.min_range, d.laser.min_range, 0.0, 1.0, "m", "Readings below are sensor faults.");
+  visit("laser.max_range", c.laser.max_range, d.laser.max_range, 0.1, 100.0, "m", "Readings above (except +inf, no return) are faults.");
+  visit("laser.mount_offset", c.laser.mount_offset, d.laser.mount_offset, -2.0, 2.0, "m", "Laser position ahead of the robot's centre.");
+  visit("sensors.force_range", c.sensors.force_range, d.sensors.force_range, 1.0, 1e4, "N", "Each force sensor reads 0…range; beyond is a fault.");
+  visit("sensors.bar_angle_range", c.sensors.bar_angle_range, d.sensors.bar_angle_range, 0.01, 3.1416, "rad", "|bar angle| beyond this is a fault.");
+  visit("sensors.stale_timeout", c.sensors.stale_timeout, d.sensors.stale_timeout, 1e-3, 10.0, "s", "A frame later than this after the previous one is stale.");
+  visit("sensors.max_speed_reading", c.sensors.max_speed_reading, d.sensors.max_speed_reading, 0.01, 100.0, "m/s", "|u| odometry beyond this is a fault.");
+  visit("sensors.max_rate_reading", c.sensors.max_rate_reading, d.sensors.max_rate_reading, 0.01, 100.0, "rad/s", "|ω| odometry beyond this is a fault.");
+  visit("limits.max_linear_speed", c.limits.max_linear_speed, d.limits.max_linear_speed, 0.01, 10.0, "m/s", "Saturation of u_D (P3AT: 0.7).");
+  visit("limits.max_angular_speed", c.limits.max_angular_speed, d.limits.max_angular_speed, 0.01, 20.0, "rad/s", "Saturation of ω_D (P3AT: 140°/s).");
+  visit("filters.force.alpha", c.filters.force.alpha, d.filters.force.alpha, 1e-3, 1.0, "1", "α of the force α-β-γ filter.");
+  visit("filters.force.beta", c.filters.force.beta, d.filters.force.beta, 0.0, 2.0, "1", "β of the force α-β-γ filter.");
+  visit("filters.force.gamma", c.filters.force.gamma, d.filters.force.gamma, 0.0, 2.0, "1", "γ of the force α-β-γ filter.");
+  visit("filters.bar_angle.alpha", c.filters.bar_angle.alpha, d.filters.bar_angle.alpha, 1e-3, 1.0, "1", "α of the bar-angle / ω_B filter.");
+  visit("filters.bar_angle.beta", c.filters.bar_angle.beta, d.filters.bar_angle.beta, 0.0, 2.0, "1", "β of the bar-angle / ω_B filter.");
+  visit("filters.bar_angle.gamma", c.filters.bar_angle.gamma, d.filters.bar_angle.gamma, 0.0, 2.0, "1", "γ of the bar-angle / ω_B filter.");
+}
+// clang-format on
+
+/// Checks bounds (from VisitConfigFields) plus cross-field rules (e.g. min_range < max_range).
+/// Returns false and fills `errors` with one line per violation, naming key, value and bound.
+bool ValidateConfig(const ControllerConfig& config, std::string* errors);
+
+/// The paper's values (section 5); undocumented quantities take the defaults above.
+ControllerConfig PaperPreset();
+
+}  // namespace phri

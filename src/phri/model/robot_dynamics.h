@@ -1,0 +1,80 @@
+// Robot dynamic model of the paper, eq. 33–36, and unicycle kinematics.
+//
+//   M v̇ + η(v) = v_D,  v = [u ω] (m/s, rad/s),  M = diag(φ1, φ2),
+//   η = [−φ3 ω² + φ4 u,  φ5 u ω + φ6 ω]
+// so
+//   u̇ = (φ3 ω² − φ4 u + u_D) / φ1,   ω̇ = (−φ5 u ω − φ6 ω + ω_D) / φ2.
+//
+// v_D is the velocity reference sent to the robot's own low-level controller, so every φ is
+// dimensionless or in seconds: φ1, φ2 [s]; φ3 [s/rad²·m]; φ4, φ6 [1]; φ5 [s/rad].
+#pragma once
+
+#include <array>
+#include <string_view>
+
+#include <Eigen/Core>
+
+namespace phri {
+
+/// The six dynamic parameters φ1..φ6 (eq. 35) in the paper's order. This is the reversible
+/// parameter vector that identification estimates and tuning may sample: ToVector() and
+/// FromVector() use index i ↔ φ(i+1).
+struct RobotParams {
+  static constexpr int kSize = 6;
+  std::array<double, kSize> phi{};
+
+  /// Parameter names in vector order: "phi1" … "phi6".
+  static constexpr std::array<std::string_view, kSize> kNames = {"phi1", "phi2", "phi3",
+                                                                 "phi4", "phi5", "phi6"};
+
+  /// The Pioneer 3AT values identified in the paper (section 4.2).
+  static RobotParams Pioneer3AT();
+
+  Eigen::Matrix<double, kSize, 1> ToVector() const;
+  static RobotParams FromVector(const Eigen::Matrix<double, kSize, 1>& vector);
+
+  /// φ1 and φ2 (the inertia terms) must be finite and positive; the rest finite.
+  bool IsValid(std::string* error = nullptr) const;
+
+  bool operator==(const RobotParams&) const = default;
+};
+
+using Vector2 = Eigen::Vector2d;
+
+/// η(v) of eq. 34: the velocity-dependent terms of the model.
+Vector2 RobotEta(const RobotParams& params, const Vector2& velocity);
+
+/// M of eq. 36 applied to a vector: M a.
+Vector2 RobotInertiaTimes(const RobotParams& params, const Vector2& acceleration);
+
+/// v̇ from eq. 33: M⁻¹ (v_D − η(v)).
+Vector2 RobotAcceleration(const RobotParams& params, const Vector2& velocity,
+                          const Vector2& command);
+
+/// ∂v̇/∂v (2×2), for the sensitivity equations of identification.
+Eigen::Matrix2d RobotAccelerationJacobianVelocity(const RobotParams& params,
+                                                  const Vector2& velocity);
+
+/// ∂v̇/∂φ (2×6), for the sensitivity equations of identification.
+Eigen::Matrix<double, 2, RobotParams::kSize> RobotAccelerationJacobianParams(
+    const RobotParams& params, const Vector2& velocity, const Vector2& command);
+
+/// The regressor of the linear-in-φ form (eq. 33–34): v_D = Y(v, v̇) φ, used by the
+/// equation-error least-squares start.
+Eigen::Matrix<double, 2, RobotParams::kSize> RobotRegressor(const Vector2& velocity,
+                                                            const Vector2& acceleration);
+
+/// Planar pose of the robot in the world: x, y [m], heading ψ [rad].
+struct Pose2 {
+  double x = 0.0;
+  double y = 0.0;
+  double psi = 0.0;
+};
+
+/// Unicycle kinematics: ẋ = u cos ψ, ẏ = u sin ψ, ψ̇ = ω.
+Eigen::Vector3d UnicycleRates(const Pose2& pose, const Vector2& velocity);
+
+/// Wraps an angle to (−π, π].
+double WrapAngle(double angle);
+
+}  // namespace phri

@@ -1,0 +1,28 @@
+# One GoogleTest executable per library keeps link time low on 2 cores.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(phri_add_test_suite name dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cc)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main
+                        nlohmann_json::nlohmann_json yaml-cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${PHRI_WARNINGS})
+  target_compile_definitions(${name} PRIVATE
+    PHRI_SOURCE_DIR="${PHRI_SOURCE_DIR}"
+    PHRI_SHARED_DIR="${PHRI_SOURCE_DIR}/../shared"
+    PHRI_BINARY="$<TARGET_FILE:phri>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+phri_add_test_suite(phri_core_tests core phri_core)
+phri_add_test_suite(phri_identification_tests identification phri_identification Ceres::ceres)
+phri_add_test_suite(phri_tuning_tests tuning phri_tuning)
+phri_add_test_suite(phri_cli_tests cli phri_core)
+if(TARGET phri_cli_tests)
+  add_dependencies(phri_cli_tests phri)
+endif()
