@@ -1,0 +1,73 @@
+#include "phri/util/atomic_file.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace phri {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path MakeTempDir(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("phri_atomic_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string ReadAll(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+int CountEntries(const fs::path& dir) {
+  int n = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir)) ++n;
+  return n;
+}
+
+TEST(AtomicFile, WritesAndReplacesWithoutLeavingTemporaries) {
+  const fs::path dir = MakeTempDir("replace");
+  const fs::path file = dir / "out.txt";
+  WriteFileAtomically(file.string(), "first");
+  EXPECT_EQ(ReadAll(file), "first");
+  WriteFileAtomically(file.string(), std::string("second\0binary", 13));
+  EXPECT_EQ(ReadAll(file), std::string("second\0binary", 13));
+  EXPECT_EQ(CountEntries(dir), 1);
+  struct stat st {};
+  ASSERT_EQ(::stat(file.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0644u);
+  fs::remove_all(dir);
+}
+
+TEST(AtomicFile, FailureThrowsNamingThePathAndLeavesNothing) {
+  const fs::path dir = MakeTempDir("fail");
+  const fs::path file = dir / "missing_subdir" / "out.txt";
+  try {
+    WriteFileAtomically(file.string(), "x");
+    FAIL() << "expected an exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("No such file"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(CountEntries(dir), 0);
+
+  // Renaming over a directory fails after the temporary was written: it must be removed.
+  const fs::path target_dir = dir / "is_a_dir";
+  fs::create_directories(target_dir / "child");
+  EXPECT_THROW(WriteFileAtomically(target_dir.string(), "x"), std::runtime_error);
+  EXPECT_EQ(CountEntries(dir), 1);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace phri
