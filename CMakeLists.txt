@@ -68,11 +68,19 @@ endif()
 # phri::tuning. ----------------------------------------------------------------------------
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS phri_core phri_identification phri_tuning EXPORT phriTargets
+set(PHRI_INSTALL_TARGETS phri_core)
+foreach(t phri_identification phri_tuning)
+  if(TARGET ${t})
+    list(APPEND PHRI_INSTALL_TARGETS ${t})
+  endif()
+endforeach()
+install(TARGETS ${PHRI_INSTALL_TARGETS} EXPORT phriTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS phri RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET phri)
+  install(TARGETS phri RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 foreach(dir src identification tuning)
   install(DIRECTORY ${dir}/phri DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
           FILES_MATCHING PATTERN "*.h")

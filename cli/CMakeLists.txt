@@ -1,5 +1,8 @@
 # The `phri` command-line program: one binary, one file per subcommand.
 file(GLOB PHRI_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+if(NOT PHRI_CLI_SOURCES)
+  return()
+endif()
 add_executable(phri ${PHRI_CLI_SOURCES})
 target_link_libraries(phri PRIVATE phri_core phri_identification phri_tuning CLI11::CLI11
                       nlohmann_json::nlohmann_json yaml-cpp)

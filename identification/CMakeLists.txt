@@ -1,5 +1,8 @@
 # phri::identification — Ceres output-error fits over the core model.
 file(GLOB_RECURSE PHRI_ID_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/phri/*.cc)
+if(NOT PHRI_ID_SOURCES)
+  return()  # nothing written yet
+endif()
 add_library(phri_identification ${PHRI_ID_SOURCES})
 add_library(phri::identification ALIAS phri_identification)
 set_target_properties(phri_identification PROPERTIES EXPORT_NAME identification)

@@ -3,6 +3,11 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 function(phri_add_test_suite name dir)
+  foreach(lib ${ARGN})
+    if(NOT TARGET ${lib})
+      return()
+    endif()
+  endforeach()
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cc)
   if(NOT sources)
     return()
@@ -15,7 +20,7 @@ function(phri_add_test_suite name dir)
   target_compile_definitions(${name} PRIVATE
     PHRI_SOURCE_DIR="${PHRI_SOURCE_DIR}"
     PHRI_SHARED_DIR="${PHRI_SOURCE_DIR}/../shared"
-    PHRI_BINARY="$<TARGET_FILE:phri>")
+    PHRI_BINARY="${CMAKE_BINARY_DIR}/bin/phri")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
@@ -23,6 +28,6 @@ phri_add_test_suite(phri_core_tests core phri_core)
 phri_add_test_suite(phri_identification_tests identification phri_identification Ceres::ceres)
 phri_add_test_suite(phri_tuning_tests tuning phri_tuning)
 phri_add_test_suite(phri_cli_tests cli phri_core)
-if(TARGET phri_cli_tests)
+if(TARGET phri_cli_tests AND TARGET phri)
   add_dependencies(phri_cli_tests phri)
 endif()

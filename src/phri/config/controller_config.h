@@ -6,6 +6,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "phri/model/robot_dynamics.h"
 
@@ -62,6 +63,7 @@ struct ControllerConfig {
     double f_t_max = 50.0;      // f_Tmax [m], normalisation of eq. 3
     double d_n = 0.5;           // D_N [1]: u_obj = f_N / D_N (eq. 4)
     double k_psi = 1.0;         // k_ψ [rad/s]: ω_obj = k_ψ tanh(f_T) (eq. 5)
+    bool brake_only = true;     // u_obj ≤ max(u_VIFH, 0): obstacles stop the robot, never reverse it
   } obstacle;
 
   /// Laser scanner geometry and validity range.
@@ -98,8 +100,10 @@ struct ControllerConfig {
 
 // clang-format off
 /// The single declaration of every field. `visit(key, field, default, min, max, unit, desc)`
-/// is called once per scalar; for std::array<double, 2> fields min/max apply per element.
-/// Bounds are inclusive unless the key appears in ExclusiveLowerBound().
+/// is called once per field, in this order (which is also the order of the files and the docs);
+/// field types are double, int, bool and std::array<double, 2> (min/max apply per element; for
+/// bools they are 0, 1 and unused). Bounds are inclusive. Keys are dotted paths: the groups of the
+/// ROS 2 parameter file. Fields of one group must be declared contiguously.
 template <class Config, class Visitor>
 void VisitConfigFields(Config& c, Visitor&& visit) {
   const ControllerConfig d;  // defaults
@@ -132,6 +136,7 @@ void VisitConfigFields(Config& c, Visitor&& visit) {
   visit("obstacle.f_t_max", c.obstacle.f_t_max, d.obstacle.f_t_max, 1e-3, 1e4, "m", "f_Tmax of eq. 3 (normalisation).");
   visit("obstacle.d_n", c.obstacle.d_n, d.obstacle.d_n, 1e-3, 100.0, "1", "D_N of eq. 4: u_obj = f_N / D_N.");
   visit("obstacle.k_psi", c.obstacle.k_psi, d.obstacle.k_psi, 0.0, 20.0, "rad/s", "k_ψ of eq. 5: ω_obj = k_ψ tanh(f_T).");
+  visit("obstacle.brake_only", c.obstacle.brake_only, d.obstacle.brake_only, 0.0, 1.0, "-", "Limit u_obj to max(u_VIFH, 0), so an obstacle brakes but never drives the robot back into the person.");
   visit("laser.num_beams", c.laser.num_beams, d.laser.num_beams, 2, 4096, "-", "Beams evenly spread over 0–180° (0° right, 90° ahead).");
   visit("laser.min_range", c.laser.min_range, d.laser.min_range, 0.0, 1.0, "m", "Readings below are sensor faults.");
   visit("laser.max_range", c.laser.max_range, d.laser.max_range, 0.1, 100.0, "m", "Readings above (except +inf, no return) are faults.");
@@ -152,11 +157,32 @@ void VisitConfigFields(Config& c, Visitor&& visit) {
 }
 // clang-format on
 
-/// Checks bounds (from VisitConfigFields) plus cross-field rules (e.g. min_range < max_range).
-/// Returns false and fills `errors` with one line per violation, naming key, value and bound.
+/// One violated rule: `key` is the field it is reported against (the first field of a
+/// cross-field rule), `message` a complete sentence that names the key, the value and the bound,
+/// e.g. "human.damping = -1.5 is out of bounds [0.01, 100] (1)".
+struct ConfigProblem {
+  std::string key;
+  std::string message;
+};
+
+/// Every violated rule, in declaration order, then the cross-field rules:
+///  - each field within its declared bounds (VisitConfigFields) and finite;
+///  - laser.min_range < laser.max_range, obstacle.d_l < laser.max_range (the repulsion zone must
+///    be visible), robot φ1, φ2 > 0 (they divide in eq. 33), sample_time < sensors.stale_timeout
+///    (else every frame is stale), limits below the sensor fault thresholds
+///    (limits.max_linear_speed < sensors.max_speed_reading, same for angular);
+///  - each α-β-γ filter (Kalata 1984: residual r = z − x̂⁻, x̂ += α r, v̂ += (β/T) r,
+///    â += (γ/(2T²)) r) inside its stability region (the roots of the error dynamics inside the
+///    unit circle, Jury test): 0 < α < 2, 0 < β < 4 − 2α, 0 < γ < 4αβ / (2 − α).
+/// A cross-field rule is skipped when one of its fields already breaks its own bounds.
+std::vector<ConfigProblem> FindConfigProblems(const ControllerConfig& config);
+
+/// FindConfigProblems as one message per line. Returns true when there is none; `errors` may be
+/// null.
 bool ValidateConfig(const ControllerConfig& config, std::string* errors);
 
-/// The paper's values (section 5); undocumented quantities take the defaults above.
+/// The paper's values (section 5), each set explicitly here so that changing a default above
+/// cannot silently change the preset; quantities the paper does not give take the defaults.
 ControllerConfig PaperPreset();
 
 }  // namespace phri
