@@ -1,0 +1,187 @@
+// Open-loop simulation (robot_simulation.h): golden values of anchors.md, ZOH on non-uniform
+// time, delays, and the forward sensitivities against central differences.
+#include "phri/model/robot_simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace phri {
+namespace {
+
+struct Log {
+  std::vector<double> t, u_ref, omega_ref;
+  RobotSimulationInput Input(Vector2 v0 = Vector2::Zero()) const {
+    RobotSimulationInput in;
+    in.t = t;
+    in.u_ref = u_ref;
+    in.omega_ref = omega_ref;
+    in.initial_velocity = v0;
+    return in;
+  }
+};
+
+Log ConstantLog(double u, double w, double dt, double duration) {
+  Log log;
+  const int n = static_cast<int>(std::lround(duration / dt)) + 1;
+  for (int k = 0; k < n; ++k) {
+    log.t.push_back(k * dt);
+    log.u_ref.push_back(u);
+    log.omega_ref.push_back(w);
+  }
+  return log;
+}
+
+// Steps in u and ω with changing levels, on a slightly jittered (non-uniform) time grid.
+Log ExcitingLog(int n, double dt) {
+  Log log;
+  double time = 0.0;
+  for (int k = 0; k < n; ++k) {
+    log.t.push_back(time);
+    time += dt * (1.0 + 0.2 * std::sin(1.7 * k));
+    log.u_ref.push_back(0.3 + 0.2 * std::sin(0.13 * k) + ((k / 7) % 2 ? 0.1 : -0.1));
+    log.omega_ref.push_back(0.8 * std::sin(0.07 * k + 0.3) + ((k / 11) % 2 ? 0.4 : -0.4));
+  }
+  return log;
+}
+
+TEST(RobotSimulationTest, GoldenValuesFromAnchors) {
+  const Log log = ConstantLog(0.3, 0.5, 0.1, 5.0);
+  const RobotSimulationResult r = SimulateRobot(RobotParams::Pioneer3AT(), log.Input());
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_NEAR(r.velocity(10, 0), 0.269645, 1e-5);
+  EXPECT_NEAR(r.velocity(10, 1), 0.489260, 1e-5);
+  EXPECT_NEAR(r.velocity(50, 0), 0.293240, 1e-5);
+  EXPECT_NEAR(r.velocity(50, 1), 0.506903, 1e-5);
+}
+
+TEST(RobotSimulationTest, PureLinearStepMatchesClosedForm) {
+  const RobotParams p = RobotParams::Pioneer3AT();
+  for (CvodesMethod method : {CvodesMethod::kBdf, CvodesMethod::kAdams}) {
+    const Log log = ConstantLog(0.5, 0.0, 0.1, 1.0);
+    RobotSimulationOptions options;
+    options.method = method;
+    const RobotSimulationResult r = SimulateRobot(p, log.Input(), options);
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_NEAR(r.velocity(10, 0), 0.45784222, 1e-6);
+    EXPECT_EQ(r.velocity(10, 1), 0.0);
+  }
+}
+
+TEST(RobotSimulationTest, DelayShiftsTheResponseAndSplitsIntervals) {
+  const RobotParams p = RobotParams::Pioneer3AT();
+  Log log = ConstantLog(0.0, 0.0, 0.1, 2.0);
+  for (size_t k = 3; k < log.u_ref.size(); ++k) log.u_ref[k] = 0.5;  // step issued at 0.3 s
+  RobotSimulationOptions options;
+  options.delay = 0.25;  // applied from 0.55 s: between samples
+  const RobotSimulationResult r = SimulateRobot(p, log.Input(), options);
+  ASSERT_TRUE(r.ok()) << r.message;
+  for (int k = 0; k <= 5; ++k) EXPECT_EQ(r.velocity(k, 0), 0.0) << k;
+  auto exact = [&](double time) {
+    return time <= 0.55 ? 0.0
+                        : 0.5 / p.phi[3] * (1.0 - std::exp(-p.phi[3] * (time - 0.55) / p.phi[0]));
+  };
+  for (int k = 6; k < 21; ++k) EXPECT_NEAR(r.velocity(k, 0), exact(0.1 * k), 1e-7) << k;
+}
+
+TEST(RobotSimulationTest, IntegerDelayEqualsShiftedCommands) {
+  const RobotParams p = RobotParams::Pioneer3AT();
+  const Log log = ExcitingLog(60, 0.1);
+  Log uniform = log;
+  for (size_t k = 0; k < uniform.t.size(); ++k) uniform.t[k] = 0.1 * k;
+  Log shifted = uniform;
+  for (size_t k = 0; k < shifted.t.size(); ++k) {
+    shifted.u_ref[k] = k >= 2 ? uniform.u_ref[k - 2] : 0.0;
+    shifted.omega_ref[k] = k >= 2 ? uniform.omega_ref[k - 2] : 0.0;
+  }
+  RobotSimulationOptions delayed;
+  delayed.delay = 0.2;
+  const RobotSimulationResult a = SimulateRobot(p, uniform.Input(), delayed);
+  const RobotSimulationResult b = SimulateRobot(p, shifted.Input());
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_LT((a.velocity - b.velocity).cwiseAbs().maxCoeff(), 1e-7);
+}
+
+TEST(RobotSimulationTest, SensitivitiesMatchCentralDifferences) {
+  const RobotParams p{{0.35, 0.25, -0.03, 0.95, 0.05, 1.05}};
+  const Log log = ExcitingLog(80, 0.1);
+  const Vector2 v0(0.1, -0.2);
+  RobotSimulationOptions options;
+  options.param_sensitivities = true;
+  options.initial_state_sensitivities = true;
+  options.delay = 0.13;
+  options.relative_tolerance = 1e-10;
+  options.absolute_tolerance = 1e-12;
+  RobotSimulator simulator;
+  RobotSimulationResult r;
+  ASSERT_TRUE(simulator.Simulate(p, log.Input(v0), options, &r)) << r.message;
+
+  RobotSimulationOptions plain = options;
+  plain.param_sensitivities = plain.initial_state_sensitivities = false;
+  auto flat = [](const RobotSimulationResult& res) {
+    Eigen::VectorXd y(2 * res.velocity.rows());
+    for (int k = 0; k < res.velocity.rows(); ++k) y.segment<2>(2 * k) = res.velocity.row(k);
+    return y;
+  };
+  RobotSimulationResult plus, minus;
+  for (int i = 0; i < 8; ++i) {
+    RobotParams pp = p, pm = p;
+    Vector2 vp = v0, vm = v0;
+    const double h = 1e-5 * (i < 6 ? std::max(std::abs(p.phi[i]), 0.1) : 1.0);
+    if (i < 6) {
+      pp.phi[i] += h;
+      pm.phi[i] -= h;
+    } else {
+      vp[i - 6] += h;
+      vm[i - 6] -= h;
+    }
+    ASSERT_TRUE(simulator.Simulate(pp, log.Input(vp), plain, &plus));
+    ASSERT_TRUE(simulator.Simulate(pm, log.Input(vm), plain, &minus));
+    const Eigen::VectorXd fd = (flat(plus) - flat(minus)) / (2 * h);
+    const Eigen::VectorXd an = i < 6 ? Eigen::VectorXd(r.dvelocity_dphi.col(i))
+                                     : Eigen::VectorXd(r.dvelocity_dv0.col(i - 6));
+    EXPECT_LT((an - fd).norm() / fd.norm(), 1e-4) << "column " << i;
+  }
+}
+
+TEST(RobotSimulationTest, PoseIntegratesTheUnicycle) {
+  const Log log = ConstantLog(0.3, 0.0, 0.1, 3.0);
+  RobotSimulationOptions options;
+  options.integrate_pose = true;
+  // Start in steady state, u = u_D / φ4, so the robot drives straight at constant speed.
+  RobotSimulationInput in = log.Input(Vector2(0.3 / 0.9979, 0.0));
+  in.initial_pose = Pose2{1.0, 2.0, 0.5};
+  const RobotSimulationResult r = SimulateRobot(RobotParams::Pioneer3AT(), in, options);
+  ASSERT_TRUE(r.ok()) << r.message;
+  const double dist = 0.3 / 0.9979 * 3.0;
+  EXPECT_NEAR(r.pose(30, 0), 1.0 + dist * std::cos(0.5), 1e-6);
+  EXPECT_NEAR(r.pose(30, 1), 2.0 + dist * std::sin(0.5), 1e-6);
+  EXPECT_NEAR(r.pose(30, 2), 0.5, 1e-9);
+}
+
+TEST(RobotSimulationTest, BadInputIsReportedNotThrown) {
+  Log log = ConstantLog(0.3, 0.5, 0.1, 1.0);
+  log.t[3] = log.t[2];
+  RobotSimulationResult r = SimulateRobot(RobotParams::Pioneer3AT(), log.Input());
+  EXPECT_EQ(r.status, SimulationStatus::kInvalidInput);
+  EXPECT_NE(r.message.find("strictly increasing"), std::string::npos) << r.message;
+  RobotParams bad = RobotParams::Pioneer3AT();
+  bad.phi[0] = -1.0;
+  r = SimulateRobot(bad, ConstantLog(0.3, 0.5, 0.1, 1.0).Input());
+  EXPECT_EQ(r.status, SimulationStatus::kInvalidInput);
+}
+
+TEST(RobotSimulationTest, SolverFailureIsReported) {
+  // φ5 huge and negative: ω̇ = (−φ5 u ω …) explodes; CVODES must fail with a message.
+  RobotParams p{{0.4, 0.001, 0.0, 1.0, -1e6, 1.0}};
+  const Log log = ConstantLog(1.0, 1.0, 0.1, 50.0);
+  RobotSimulationOptions options;
+  options.max_num_steps = 200;
+  const RobotSimulationResult r = SimulateRobot(p, log.Input(Vector2(1.0, 1.0)), options);
+  EXPECT_EQ(r.status, SimulationStatus::kSolverFailure);
+  EXPECT_FALSE(r.message.empty());
+}
+
+}  // namespace
+}  // namespace phri
