@@ -12,12 +12,15 @@
 
 namespace phri {
 
-/// α-β-γ filter gains (Kalata 1984). Defaults follow Kalata's optimal relations for α = 0.5:
-/// β = 2(2 − α) − 4√(1 − α), γ = β² / (2α).
+/// α-β-γ filter gains (Kalata 1984), in the convention of abg_filter.h (a += 2γ r / T²).
+/// Defaults: α = 0.5, β = 2(2 − α) − 4√(1 − α) (Kalata's α–β relation) and γ = β² / (8α), a
+/// quarter of Kalata's γ = β²/(2α): with that smaller γ a step of the bar angle gives a rate
+/// estimate (ω_B) with poles 0.75, 0.75, 0.89 and no sustained ringing, where Kalata's γ rings
+/// for ~3 s (poles 0.93) and made the robot wobble after each turn of the bar.
 struct AbgGains {
   double alpha = 0.5;
   double beta = 0.17157287525381;
-  double gamma = 0.02943725152286;
+  double gamma = 0.00735931288072;
 };
 
 struct ControllerConfig {
@@ -171,11 +174,16 @@ struct ConfigProblem {
 ///    be visible), robot φ1, φ2 > 0 (they divide in eq. 33), sample_time < sensors.stale_timeout
 ///    (else every frame is stale), limits below the sensor fault thresholds
 ///    (limits.max_linear_speed < sensors.max_speed_reading, same for angular);
-///  - each α-β-γ filter (Kalata 1984: residual r = z − x̂⁻, x̂ += α r, v̂ += (β/T) r,
-///    â += (γ/(2T²)) r) inside its stability region (the roots of the error dynamics inside the
-///    unit circle, Jury test): 0 < α < 2, 0 < β < 4 − 2α, 0 < γ < 4αβ / (2 − α).
+///  - each α-β-γ filter inside its stability region. In the convention of abg_filter.h
+///    (residual r = z − x⁻; x += α r, v += (β/T) r, a += (2γ/T²) r) the error dynamics have all
+///    roots inside the unit circle (Jury test) iff 0 < α < 2, 0 < β < 4 − 2α and
+///    0 < γ < αβ / (2 − α). (This is the textbook region 0 < γ' < 4αβ/(2 − α) of the form
+///    a += (γ'/(2T²)) r, with γ' = 4γ.)
 /// A cross-field rule is skipped when one of its fields already breaks its own bounds.
 std::vector<ConfigProblem> FindConfigProblems(const ControllerConfig& config);
+
+/// The cross-field rules of FindConfigProblems in words (markdown), for docs/config.md.
+std::vector<std::string> CrossFieldRuleDescriptions();
 
 /// FindConfigProblems as one message per line. Returns true when there is none; `errors` may be
 /// null.

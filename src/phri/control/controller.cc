@@ -23,15 +23,24 @@ ControllerConfig CheckedConfig(const ControllerConfig& config) {
 
 const char* ToString(ControllerStatus status) {
   switch (status) {
-    case ControllerStatus::kOk: return "ok";
-    case ControllerStatus::kMissingFrame: return "missing_frame";
-    case ControllerStatus::kStaleFrame: return "stale_frame";
-    case ControllerStatus::kInvalidForce: return "invalid_force";
-    case ControllerStatus::kInvalidBarAngle: return "invalid_bar_angle";
-    case ControllerStatus::kInvalidOdometry: return "invalid_odometry";
-    case ControllerStatus::kInvalidScan: return "invalid_scan";
-    case ControllerStatus::kScanSizeMismatch: return "scan_size_mismatch";
-    case ControllerStatus::kNumericalFault: return "numerical_fault";
+    case ControllerStatus::kOk:
+      return "ok";
+    case ControllerStatus::kMissingFrame:
+      return "missing_frame";
+    case ControllerStatus::kStaleFrame:
+      return "stale_frame";
+    case ControllerStatus::kInvalidForce:
+      return "invalid_force";
+    case ControllerStatus::kInvalidBarAngle:
+      return "invalid_bar_angle";
+    case ControllerStatus::kInvalidOdometry:
+      return "invalid_odometry";
+    case ControllerStatus::kInvalidScan:
+      return "invalid_scan";
+    case ControllerStatus::kScanSizeMismatch:
+      return "scan_size_mismatch";
+    case ControllerStatus::kNumericalFault:
+      return "numerical_fault";
   }
   return "unknown";
 }
@@ -137,6 +146,7 @@ ControlOutput Controller::Update(const SensorFrame& frame, double now) noexcept 
   Vector2 v_c = kinematic_.Update(refs, v, out.theta_err, &out.u_err);  // eq. 9–14
   out.rho_err = kinematic_.rho_err();
   const auto& lim = config_.limits;
+  const Vector2 v_c_unsaturated = v_c;
   v_c[0] = std::clamp(v_c[0], -lim.max_linear_speed, lim.max_linear_speed);
   v_c[1] = std::clamp(v_c[1], -lim.max_angular_speed, lim.max_angular_speed);
   out.u_rc = v_c[0];
@@ -145,7 +155,7 @@ ControlOutput Controller::Update(const SensorFrame& frame, double now) noexcept 
   const Vector2 v_d = dynamic_.Update(v_c, v);  // eq. 37–38
   out.u_d = std::clamp(v_d[0], -lim.max_linear_speed, lim.max_linear_speed);
   out.omega_d = std::clamp(v_d[1], -lim.max_angular_speed, lim.max_angular_speed);
-  out.saturated = out.u_d != v_d[0] || out.omega_d != v_d[1];
+  out.saturated = out.u_d != v_d[0] || out.omega_d != v_d[1] || v_c != v_c_unsaturated;
   if (!Finite(out.u_d) || !Finite(out.omega_d)) return SafeStop(ControllerStatus::kNumericalFault);
   return out;
 }

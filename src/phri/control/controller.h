@@ -29,18 +29,18 @@ struct SensorFrame {
   double bar_angle = 0.0;  // [rad] bar angle relative to the heading; > 0: the person wants left
   double u = 0.0;          // [m/s] measured linear velocity u_R (odometry)
   double omega = 0.0;      // [rad/s] measured angular velocity ω_R (odometry)
-  double heading = 0.0;    // [rad] odometry heading ψ, used for the rate ω_B of the desired heading
+  double heading = 0.0;  // [rad] odometry heading ψ, used for the rate ω_B of the desired heading
   std::span<const double> ranges;  // [m] laser.num_beams ranges, beam 0 at 0° (right) … 180°
 };
 
 enum class ControllerStatus : std::uint8_t {
   kOk = 0,
-  kMissingFrame,    // UpdateWithoutFrame(): no data arrived this cycle
-  kStaleFrame,      // now − stamp > stale_timeout, or the stamp went backwards
-  kInvalidForce,    // NaN/Inf or outside 0…force_range
-  kInvalidBarAngle, // NaN/Inf or |angle| > bar_angle_range
-  kInvalidOdometry, // NaN/Inf or implausible u, ω, heading
-  kInvalidScan,     // a beam NaN, negative, below min_range or above max_range (+inf allowed)
+  kMissingFrame,     // UpdateWithoutFrame(): no data arrived this cycle
+  kStaleFrame,       // now − stamp > stale_timeout, or the stamp went backwards
+  kInvalidForce,     // NaN/Inf or outside 0…force_range
+  kInvalidBarAngle,  // NaN/Inf or |angle| > bar_angle_range
+  kInvalidOdometry,  // NaN/Inf or implausible u, ω, heading
+  kInvalidScan,      // a beam NaN, negative, below min_range or above max_range (+inf allowed)
   kScanSizeMismatch,
   kNumericalFault,  // the computed command was not finite (cannot happen with a valid config)
 };
@@ -53,11 +53,11 @@ struct ControlOutput {
   double u_d = 0.0;      // [m/s] command to the robot (saturated)
   double omega_d = 0.0;  // [rad/s]
   ControllerStatus status = ControllerStatus::kOk;
-  bool saturated = false;  // the command hit a limit
-  double f_h = 0.0;        // [N] filtered f_Ht − f_Hr
-  double theta_err = 0.0;  // θ̃ [rad], filtered bar angle
-  double omega_b = 0.0;    // ω_B [rad/s], rate of the desired heading
-  double u_vifh = 0.0;     // u_VIFH [m/s] (eq. 1)
+  bool saturated = false;   // v_C or v_D hit a limit
+  double f_h = 0.0;         // [N] filtered f_Ht − f_Hr
+  double theta_err = 0.0;   // θ̃ [rad], filtered bar angle
+  double omega_b = 0.0;     // ω_B [rad/s], rate of the desired heading
+  double u_vifh = 0.0;      // u_VIFH [m/s] (eq. 1)
   ObstacleForces obstacle;  // f_N, f_T, u_obj, ω_obj (eq. 2–5)
   double u_err = 0.0;       // ũ [m/s] (eq. 9)
   double rho_err = 0.0;     // ρ̃ [m] (eq. 11)

@@ -7,8 +7,9 @@ namespace phri {
 
 Vector2 KinematicControlLaw(const KinematicGains& g, const KinematicReferences& r, double rho_err,
                             double theta_err) {
-  return {r.u_vifh + g.q_rho * std::tanh(g.k_rho * rho_err / g.q_rho) - r.u_obj,        // eq. 13
-          r.omega_b + g.q_omega * std::tanh(g.k_omega * theta_err / g.q_omega) - r.omega_obj};  // eq. 14
+  return {r.u_vifh + g.q_rho * std::tanh(g.k_rho * rho_err / g.q_rho) - r.u_obj,  // eq. 13
+          r.omega_b + g.q_omega * std::tanh(g.k_omega * theta_err / g.q_omega) -
+              r.omega_obj};  // eq. 14
 }
 
 Vector2 KinematicErrorRates(const KinematicReferences& r, const Vector2& v) {

@@ -52,7 +52,7 @@ ObstacleForces ObstacleField::Compute(std::span<const double> ranges) noexcept {
     if (p <= 0.0) continue;
     const double f_m =
         std::max(0.0, params_.m_m * p_ddot + params_.d_m * p_dot + params_.k_m * p);  // eq. 8
-    const double f_o = weights_[i] * f_m;                                            // eq. 6
+    const double f_o = weights_[i] * f_m;                                             // eq. 6
     sum_n += f_o * sin_[i];
     sum_t += f_o * cos_[i];
   }

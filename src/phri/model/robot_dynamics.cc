@@ -62,8 +62,9 @@ Eigen::Matrix2d RobotAccelerationJacobianVelocity(const RobotParams& p, const Ve
   return J;
 }
 
-Eigen::Matrix<double, 2, RobotParams::kSize> RobotAccelerationJacobianParams(
-    const RobotParams& p, const Vector2& v, const Vector2& v_d) {
+Eigen::Matrix<double, 2, RobotParams::kSize> RobotAccelerationJacobianParams(const RobotParams& p,
+                                                                             const Vector2& v,
+                                                                             const Vector2& v_d) {
   const double u = v[0], w = v[1];
   const Vector2 a = RobotAcceleration(p, v, v_d);
   Eigen::Matrix<double, 2, RobotParams::kSize> J = Eigen::Matrix<double, 2, 6>::Zero();

@@ -9,10 +9,9 @@
 // dimensionless or in seconds: φ1, φ2 [s]; φ3 [s/rad²·m]; φ4, φ6 [1]; φ5 [s/rad].
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <string_view>
-
-#include <Eigen/Core>
 
 namespace phri {
 
