@@ -17,6 +17,10 @@ option(PHRI_WERROR "Treat warnings as errors" OFF)
 option(PHRI_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
 set(PHRI_WARNINGS -Wall -Wextra -Wpedantic -Wshadow)
+# GCC 12's -Wrestrict fires on std::string concatenation inside libstdc++ (GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND PHRI_WARNINGS -Wno-restrict)
+endif()
 if(PHRI_WERROR)
   list(APPEND PHRI_WARNINGS -Werror)
 endif()
