@@ -31,3 +31,16 @@ phri_add_test_suite(phri_cli_tests cli phri_core)
 if(TARGET phri_cli_tests AND TARGET phri)
   add_dependencies(phri_cli_tests phri)
 endif()
+
+# The dataset tests write small .mat files with libmatio itself (phri_core links it privately).
+if(TARGET phri_core_tests)
+  target_link_libraries(phri_core_tests PRIVATE PkgConfig::MATIO)
+endif()
+
+# find_package(phri) works for a downstream robot program (issue: installable CMake package).
+if(TARGET phri)
+  add_test(NAME InstallAndFindPackage
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR}
+                   ${PHRI_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin/phri)
+  set_tests_properties(InstallAndFindPackage PROPERTIES TIMEOUT 300)
+endif()

@@ -28,8 +28,8 @@ bool Dataset::IsValid(std::string* error) const {
   for (const auto& [name, values] : signals) {
     if (name.empty()) return fail("a signal has an empty name");
     if (values.size() != t.size()) {
-      return fail("signal '" + name + "' has " + std::to_string(values.size()) +
-                  " values for " + std::to_string(t.size()) + " rows");
+      return fail("signal '" + name + "' has " + std::to_string(values.size()) + " values for " +
+                  std::to_string(t.size()) + " rows");
     }
     for (size_t k = 0; k < values.size(); ++k) {
       if (!std::isfinite(values[k])) {

@@ -93,7 +93,8 @@ std::string SplitSource(const std::string& source, SourceSpec* spec) {
   size_t value = 0;
   const auto result = std::from_chars(column.data(), column.data() + column.size(), value);
   if (column.empty() || result.ec != std::errc() || result.ptr != column.data() + column.size()) {
-    return "column '" + column + "' after ':' is not a positive integer (expected VAR:COL, COL "
+    return "column '" + column +
+           "' after ':' is not a positive integer (expected VAR:COL, COL "
            "1-based as in MATLAB)";
   }
   if (value == 0) return "column 0: columns are 1-based, as in MATLAB";
@@ -140,9 +141,10 @@ std::optional<Limit> PlausibilityLimit(std::string_view name) {
 
 // Throws naming `where(k)` at the first implausible value of signal `name`.
 template <typename Where>
-void CheckPlausible(const std::string& name, const std::vector<double>& values, Where where) {
+void CheckPlausible(const DatasetLoadOptions& options, const std::string& name,
+                    const std::vector<double>& values, Where where) {
   const auto limit = PlausibilityLimit(name);
-  if (!limit) return;
+  if (!limit || !options.check_plausibility) return;
   for (size_t k = 0; k < values.size(); ++k) {
     if (std::abs(values[k]) > limit->max) {
       throw std::runtime_error(where(k) + ": |" + name + "| = " + Num(std::abs(values[k])) +
@@ -219,9 +221,8 @@ std::vector<std::string_view> SplitCells(std::string_view line) {
   size_t start = 0;
   while (true) {
     const auto comma = line.find(',', start);
-    std::string_view cell = Trim(line.substr(start, comma == std::string_view::npos
-                                                        ? std::string_view::npos
-                                                        : comma - start));
+    std::string_view cell = Trim(line.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
     if (cell.size() >= 2 && cell.front() == '"' && cell.back() == '"') {
       cell = Trim(cell.substr(1, cell.size() - 2));
     }
@@ -272,8 +273,8 @@ Dataset LoadCsv(const std::string& path, const DatasetLoadOptions& options) {
     size_t start = 0;
     while (start <= all.size()) {
       const auto nl = all.find('\n', start);
-      lines.push_back(all.substr(start, nl == std::string_view::npos ? std::string_view::npos
-                                                                     : nl - start));
+      lines.push_back(
+          all.substr(start, nl == std::string_view::npos ? std::string_view::npos : nl - start));
       if (nl == std::string_view::npos) break;
       start = nl + 1;
     }
@@ -315,8 +316,8 @@ Dataset LoadCsv(const std::string& path, const DatasetLoadOptions& options) {
     CsvColumn column;
     column.header = std::string(cell);
     if (column.header.empty()) {
-      throw std::runtime_error(at(header_index) + ": column " +
-                               std::to_string(columns.size() + 1) + " has an empty name");
+      throw std::runtime_error(at(header_index) + ": column " + std::to_string(columns.size() + 1) +
+                               " has an empty name");
     }
     const auto [it, inserted] = by_header.emplace(column.header, columns.size());
     if (!inserted) {
@@ -340,7 +341,8 @@ Dataset LoadCsv(const std::string& path, const DatasetLoadOptions& options) {
   }
   const bool uniform_time = options.sample_time.has_value();
   std::string time_header;
-  if (!uniform_time) time_header = Mapped(options, "t") ? *Mapped(options, "t") : options.time_variable;
+  if (!uniform_time)
+    time_header = Mapped(options, "t") ? *Mapped(options, "t") : options.time_variable;
 
   // Renames from the mapping (our name <- header). "t" is the time column.
   std::map<std::string, std::string> renames;  // header -> our name
@@ -404,8 +406,9 @@ Dataset LoadCsv(const std::string& path, const DatasetLoadOptions& options) {
     }
     if (is_comment(trimmed)) continue;
     if (blank_line) {
-      throw std::runtime_error(at(*blank_line) + ": empty line inside the data (data continues at "
-                                                 "line " +
+      throw std::runtime_error(at(*blank_line) +
+                               ": empty line inside the data (data continues at "
+                               "line " +
                                std::to_string(index + 1) + ")");
     }
     const auto cells = SplitCells(lines[index]);
@@ -458,7 +461,7 @@ Dataset LoadCsv(const std::string& path, const DatasetLoadOptions& options) {
     if (column.name == "t") {
       dataset.t = std::move(column.values);
     } else {
-      CheckPlausible(column.name, column.values, [&](size_t k) {
+      CheckPlausible(options, column.name, column.values, [&](size_t k) {
         return at(row_lines[k]) + ": column '" + column.header + "'";
       });
       dataset.signals[column.name] = std::move(column.values);
@@ -471,19 +474,19 @@ Dataset LoadCsv(const std::string& path, const DatasetLoadOptions& options) {
   } else {
     for (size_t k = 1; k < rows; ++k) {
       if (!(dataset.t[k] > dataset.t[k - 1])) {
-        throw std::runtime_error(at(row_lines[k]) + ": time '" + time_header + "' = " +
-                                 Num(dataset.t[k]) + " is not after " + Num(dataset.t[k - 1]) +
-                                 " on line " + std::to_string(row_lines[k - 1] + 1) +
-                                 "; time must strictly increase");
+        throw std::runtime_error(
+            at(row_lines[k]) + ": time '" + time_header + "' = " + Num(dataset.t[k]) +
+            " is not after " + Num(dataset.t[k - 1]) + " on line " +
+            std::to_string(row_lines[k - 1] + 1) + "; time must strictly increase");
       }
     }
   }
   dataset.num_commands = rows;
   if (num_commands_comment) {
     if (*num_commands_comment != rows && *num_commands_comment + 1 != rows) {
-      throw std::runtime_error(path + ": '# phri: num_commands=" +
-                               std::to_string(*num_commands_comment) + "' but the file has " +
-                               std::to_string(rows) + " rows (must be rows or rows - 1)");
+      throw std::runtime_error(
+          path + ": '# phri: num_commands=" + std::to_string(*num_commands_comment) +
+          "' but the file has " + std::to_string(rows) + " rows (must be rows or rows - 1)");
     }
     dataset.num_commands = *num_commands_comment;
   }
@@ -538,24 +541,42 @@ using MatVarPtr = std::unique_ptr<matvar_t, MatVarFreer>;
 
 const char* ClassName(matio_classes c) {
   switch (c) {
-    case MAT_C_EMPTY: return "empty";
-    case MAT_C_CELL: return "cell";
-    case MAT_C_STRUCT: return "struct";
-    case MAT_C_OBJECT: return "object";
-    case MAT_C_CHAR: return "char";
-    case MAT_C_SPARSE: return "sparse";
-    case MAT_C_DOUBLE: return "double";
-    case MAT_C_SINGLE: return "single";
-    case MAT_C_INT8: return "int8";
-    case MAT_C_UINT8: return "uint8";
-    case MAT_C_INT16: return "int16";
-    case MAT_C_UINT16: return "uint16";
-    case MAT_C_INT32: return "int32";
-    case MAT_C_UINT32: return "uint32";
-    case MAT_C_INT64: return "int64";
-    case MAT_C_UINT64: return "uint64";
-    case MAT_C_FUNCTION: return "function";
-    case MAT_C_OPAQUE: return "opaque";
+    case MAT_C_EMPTY:
+      return "empty";
+    case MAT_C_CELL:
+      return "cell";
+    case MAT_C_STRUCT:
+      return "struct";
+    case MAT_C_OBJECT:
+      return "object";
+    case MAT_C_CHAR:
+      return "char";
+    case MAT_C_SPARSE:
+      return "sparse";
+    case MAT_C_DOUBLE:
+      return "double";
+    case MAT_C_SINGLE:
+      return "single";
+    case MAT_C_INT8:
+      return "int8";
+    case MAT_C_UINT8:
+      return "uint8";
+    case MAT_C_INT16:
+      return "int16";
+    case MAT_C_UINT16:
+      return "uint16";
+    case MAT_C_INT32:
+      return "int32";
+    case MAT_C_UINT32:
+      return "uint32";
+    case MAT_C_INT64:
+      return "int64";
+    case MAT_C_UINT64:
+      return "uint64";
+    case MAT_C_FUNCTION:
+      return "function";
+    case MAT_C_OPAQUE:
+      return "opaque";
   }
   return "unknown";
 }
@@ -673,16 +694,36 @@ class MatReader {
                                " needs (corrupt MAT file)");
     }
     switch (var->data_type) {
-      case MAT_T_DOUBLE: ConvertData<double>(var->data, n, &matrix.data); break;
-      case MAT_T_SINGLE: ConvertData<float>(var->data, n, &matrix.data); break;
-      case MAT_T_INT8: ConvertData<mat_int8_t>(var->data, n, &matrix.data); break;
-      case MAT_T_UINT8: ConvertData<mat_uint8_t>(var->data, n, &matrix.data); break;
-      case MAT_T_INT16: ConvertData<mat_int16_t>(var->data, n, &matrix.data); break;
-      case MAT_T_UINT16: ConvertData<mat_uint16_t>(var->data, n, &matrix.data); break;
-      case MAT_T_INT32: ConvertData<mat_int32_t>(var->data, n, &matrix.data); break;
-      case MAT_T_UINT32: ConvertData<mat_uint32_t>(var->data, n, &matrix.data); break;
-      case MAT_T_INT64: ConvertData<mat_int64_t>(var->data, n, &matrix.data); break;
-      case MAT_T_UINT64: ConvertData<mat_uint64_t>(var->data, n, &matrix.data); break;
+      case MAT_T_DOUBLE:
+        ConvertData<double>(var->data, n, &matrix.data);
+        break;
+      case MAT_T_SINGLE:
+        ConvertData<float>(var->data, n, &matrix.data);
+        break;
+      case MAT_T_INT8:
+        ConvertData<mat_int8_t>(var->data, n, &matrix.data);
+        break;
+      case MAT_T_UINT8:
+        ConvertData<mat_uint8_t>(var->data, n, &matrix.data);
+        break;
+      case MAT_T_INT16:
+        ConvertData<mat_int16_t>(var->data, n, &matrix.data);
+        break;
+      case MAT_T_UINT16:
+        ConvertData<mat_uint16_t>(var->data, n, &matrix.data);
+        break;
+      case MAT_T_INT32:
+        ConvertData<mat_int32_t>(var->data, n, &matrix.data);
+        break;
+      case MAT_T_UINT32:
+        ConvertData<mat_uint32_t>(var->data, n, &matrix.data);
+        break;
+      case MAT_T_INT64:
+        ConvertData<mat_int64_t>(var->data, n, &matrix.data);
+        break;
+      case MAT_T_UINT64:
+        ConvertData<mat_uint64_t>(var->data, n, &matrix.data);
+        break;
       default:
         throw std::runtime_error(where + " has an unsupported storage type " +
                                  std::to_string(static_cast<int>(var->data_type)));
@@ -737,8 +778,7 @@ MatSignal ExtractSignal(MatReader& reader, const std::string& name, const std::s
     if (rows == 1 && cols > 1) {
       throw std::runtime_error(where + " (for '" + name + "') is a 1x" + std::to_string(cols) +
                                " row vector, it has no column " + std::to_string(spec.column) +
-                               " of data; map it without ':" + std::to_string(spec.column) +
-                               "'");
+                               " of data; map it without ':" + std::to_string(spec.column) + "'");
     }
     if (spec.column > cols) {
       throw std::runtime_error(where + " (for '" + name + "') is " + m.info.Shape() +
@@ -784,6 +824,11 @@ Dataset LoadMat(const std::string& path, const DatasetLoadOptions& options) {
   std::optional<double> sample_time = options.sample_time;
   std::string time_origin;
   if (const std::string* t = Mapped(options, "t")) {
+    if (const MatVarInfo* info = reader.Find(*t); info != nullptr && info->numel() == 1) {
+      throw std::runtime_error(path + ": " + MapFlag("t", *t) + ": variable '" + *t +
+                               "' is a scalar, not a time vector; if it is the sample time, use " +
+                               MapFlag("ts", *t));
+    }
     time_vector = ExtractSignal(reader, "t", *t);
   } else if (const std::string* ts = Mapped(options, "ts")) {
     if (reader.Find(*ts) == nullptr) {
@@ -823,8 +868,7 @@ Dataset LoadMat(const std::string& path, const DatasetLoadOptions& options) {
         (scalars.empty() ? std::string("--map ts=VARIABLE") : MapFlag("ts", scalars.front())) +
         ", or --sample-time S");
   }
-  if (sample_time && reader.Find(options.time_variable) != nullptr &&
-      !Mapped(options, "t")) {
+  if (sample_time && reader.Find(options.time_variable) != nullptr && !Mapped(options, "t")) {
     notes.push_back("variable '" + options.time_variable + "' ignored: time from " + time_origin);
   }
 
@@ -837,8 +881,10 @@ Dataset LoadMat(const std::string& path, const DatasetLoadOptions& options) {
   // (the first measurement is the state before the first command, as in the Wall3 log).
   auto describe_lengths = [&] {
     std::vector<std::string> items;
-    if (time_vector) items.push_back("t (" + time_vector->source + "): " +
-                                     std::to_string(time_vector->values.size()));
+    if (time_vector) {
+      items.push_back("t" + (time_vector->source == "t" ? "" : " (" + time_vector->source + ")") +
+                      ": " + std::to_string(time_vector->values.size()));
+    }
     for (const auto& s : signals) {
       items.push_back(s.name + (s.source == s.name ? "" : " (" + s.source + ")") + ": " +
                       std::to_string(s.values.size()));
@@ -880,7 +926,7 @@ Dataset LoadMat(const std::string& path, const DatasetLoadOptions& options) {
                     "k); the last row's command repeats the one before and is never applied");
   }
   for (auto& s : signals) {
-    CheckPlausible(s.name, s.values, [&](size_t k) {
+    CheckPlausible(options, s.name, s.values, [&](size_t k) {
       SourceSpec spec;
       SplitSource(s.source, &spec);
       return path + ": variable '" + spec.variable + "' (for '" + s.name + "') element " +
@@ -982,8 +1028,9 @@ bool DatasetLoadOptions::IsValid(std::string* error) const {
                            static_cast<int>(mapping.count("ts")) +
                            static_cast<int>(sample_time.has_value());
   if (time_sources > 1) {
-    return fail("give one time source: --map t=VAR (a time vector), --map ts=VAR (a scalar "
-                "sample-time variable) or --sample-time S, not several");
+    return fail(
+        "give one time source: --map t=VAR (a time vector), --map ts=VAR (a scalar "
+        "sample-time variable) or --sample-time S, not several");
   }
   if (time_variable.empty()) return fail("time_variable is empty");
   for (const auto* bound : {&t_begin, &t_end}) {
@@ -1084,7 +1131,7 @@ Dataset LoadDataset(const std::string& path, const DatasetLoadOptions& options) 
   }
   const std::string prefix = ReadPrefix(path, 512);
   Dataset dataset = (LooksLikeMat(prefix) || HasMatExtension(path)) ? LoadMat(path, options)
-                                                                     : LoadCsv(path, options);
+                                                                    : LoadCsv(path, options);
   DeriveHumanForce(&dataset);
   ApplySegment(options, &dataset);
   if (std::string error; !dataset.IsValid(&error)) {
@@ -1115,8 +1162,8 @@ void WriteDatasetCsv(const std::string& path, const Dataset& dataset) {
   }
   std::string out;
   std::string source = dataset.source;
-  std::replace_if(source.begin(), source.end(), [](char c) { return c == '\n' || c == '\r'; },
-                  ' ');
+  std::replace_if(
+      source.begin(), source.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
   out += "# phri dataset" + (source.empty() ? std::string() : "; source: " + source) + "\n";
   if (dataset.LastCommandPadded()) {
     out += "# phri: num_commands=" + std::to_string(dataset.CommandCount()) + "\n";

@@ -21,9 +21,9 @@ namespace phri {
 /// Physically implausible magnitudes, the usual sign of a unit mistake (deg/s for rad/s, cm/s
 /// for m/s, raw sensor counts). One place, so docs/datasets.md and the messages agree.
 struct PlausibilityLimits {
-  static constexpr double kMaxLinearSpeed = 10.0;           // |u|, |u_ref| [m/s]
-  static constexpr double kMaxAngularSpeed = 20.0;          // |omega|, |omega_ref| [rad/s]
-  static constexpr double kMaxForce = 10'000.0;             // |f_push|, |f_pull|, |f_h| [N]
+  static constexpr double kMaxLinearSpeed = 10.0;               // |u|, |u_ref| [m/s]
+  static constexpr double kMaxAngularSpeed = 20.0;              // |omega|, |omega_ref| [rad/s]
+  static constexpr double kMaxForce = 10'000.0;                 // |f_push|, |f_pull|, |f_h| [N]
   static constexpr double kMaxBarAngle = 2 * std::numbers::pi;  // |bar_angle| [rad]
 };
 
@@ -40,7 +40,9 @@ inline constexpr std::string_view kCanonicalSignals[] = {
 
 /// Commands (applied from t_k to t_{k+1}) are u_ref and omega_ref; every other signal is a
 /// measurement taken at t_k.
-inline bool IsCommandSignal(std::string_view name) { return name == "u_ref" || name == "omega_ref"; }
+inline bool IsCommandSignal(std::string_view name) {
+  return name == "u_ref" || name == "omega_ref";
+}
 
 struct DatasetLoadOptions {
   /// Our signal name → where it is in the file. CSV: the header name of a column (a rename).
