@@ -729,6 +729,17 @@ TEST(DatasetMat, Version73IfMatioSupportsIt) {
   EXPECT_EQ(d.Get("u_ref"), (std::vector<double>{0.1, 0.2, 0.3}));
 }
 
+TEST(DatasetMat, Version4IsRecognisedEvenWithoutTheExtension) {
+  TempDir dir("mat4");
+  const std::vector<MatVar> vars = {Row("t", {0, 0.1, 0.2}), Row("u_ref", {0.1, 0.2, 0.3}),
+                                    Row("omega_ref", {0, 0, 0}), Row("u", {0, 0.1, 0.2}),
+                                    Row("omega", {0, 0.01, 0.02})};
+  WriteMat(dir / "log4.mat", vars, MAT_FT_MAT4);
+  EXPECT_EQ(LoadDataset(dir / "log4.mat").Get("u_ref"), (std::vector<double>{0.1, 0.2, 0.3}));
+  fs::rename(dir / "log4.mat", dir / "log4.dat");  // v4 has no text header to sniff
+  EXPECT_EQ(LoadDataset(dir / "log4.dat").t, (std::vector<double>{0, 0.1, 0.2}));
+}
+
 TEST(DatasetIsValid, ChecksInvariants) {
   Dataset d = MakeRobotDataset(6, false);
   std::string error;

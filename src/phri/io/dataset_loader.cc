@@ -179,6 +179,17 @@ std::string ReadPrefix(const std::string& path, size_t max_bytes) {
   return content;
 }
 
+// Offset of the first byte that cannot be in a text file (NUL or a control character).
+std::optional<size_t> FirstBinaryByte(std::string_view content) {
+  for (size_t i = 0; i < content.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(content[i]);
+    if (c == 0 || (c < 0x20 && c != '\t' && c != '\n' && c != '\r' && c != '\f' && c != '\v')) {
+      return i;
+    }
+  }
+  return std::nullopt;
+}
+
 bool HasMatExtension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -250,19 +261,13 @@ std::optional<size_t> ParseNumCommandsComment(std::string_view comment) {
 Dataset LoadCsv(const std::string& path, const DatasetLoadOptions& options) {
   std::string content = ReadPrefix(path, 0);
   if (content.rfind("\xEF\xBB\xBF", 0) == 0) content.erase(0, 3);  // UTF-8 byte order mark
-  for (size_t i = 0; i < content.size(); ++i) {
-    const unsigned char c = static_cast<unsigned char>(content[i]);
-    if (c == 0 || (c < 0x20 && c != '\t' && c != '\n' && c != '\r' && c != '\f' && c != '\v')) {
-      throw std::runtime_error(path + ": neither a CSV nor a MAT file (binary byte 0x" +
-                               [&] {
-                                 char hex[8];
-                                 std::snprintf(hex, sizeof hex, "%02x", c);
-                                 return std::string(hex);
-                               }() +
-                               " at offset " + std::to_string(i) +
-                               "; a CSV log is text with a header row, a MAT file starts "
-                               "with 'MATLAB')");
-    }
+  if (const auto i = FirstBinaryByte(content)) {
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "%02x", static_cast<unsigned char>(content[*i]));
+    throw std::runtime_error(path + ": neither a CSV nor a MAT file (binary byte 0x" + hex +
+                             " at offset " + std::to_string(*i) +
+                             "; a CSV log is text with a header row, a MAT file starts with "
+                             "'MATLAB' or has the extension .mat)");
   }
   if (Trim(content).empty()) throw std::runtime_error(path + ": empty file (no header, no data)");
 
@@ -746,6 +751,13 @@ class MatReader {
   std::map<std::string, MatMatrix> cache_;
 };
 
+// For binary files without a MAT header or extension (a v4 file renamed): can matio open it?
+bool MatioCanOpen(const std::string& path) {
+  MatLogCapture quiet;
+  MatPtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
+  return mat != nullptr;
+}
+
 // One signal taken from the MAT file.
 struct MatSignal {
   std::string name;    // ours
@@ -1130,8 +1142,9 @@ Dataset LoadDataset(const std::string& path, const DatasetLoadOptions& options) 
     throw std::invalid_argument("loading " + path + ": " + error);
   }
   const std::string prefix = ReadPrefix(path, 512);
-  Dataset dataset = (LooksLikeMat(prefix) || HasMatExtension(path)) ? LoadMat(path, options)
-                                                                    : LoadCsv(path, options);
+  const bool mat = LooksLikeMat(prefix) || HasMatExtension(path) ||
+                   (FirstBinaryByte(prefix).has_value() && MatioCanOpen(path));
+  Dataset dataset = mat ? LoadMat(path, options) : LoadCsv(path, options);
   DeriveHumanForce(&dataset);
   ApplySegment(options, &dataset);
   if (std::string error; !dataset.IsValid(&error)) {
