@@ -1,0 +1,17 @@
+# Google Benchmark programs (built by default, not run by the tests): docs/performance.md.
+find_package(benchmark REQUIRED)
+file(GLOB PHRI_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+set(PHRI_BENCH_LIBS phri_core)
+foreach(lib phri_identification phri_tuning)
+  if(TARGET ${lib})
+    list(APPEND PHRI_BENCH_LIBS ${lib})
+  endif()
+endforeach()
+add_executable(phri_bench ${PHRI_BENCH_SOURCES})
+target_link_libraries(phri_bench PRIVATE ${PHRI_BENCH_LIBS} benchmark::benchmark
+                      benchmark::benchmark_main)
+target_include_directories(phri_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(phri_bench PRIVATE ${PHRI_WARNINGS})
+target_compile_definitions(phri_bench PRIVATE PHRI_SOURCE_DIR="${PHRI_SOURCE_DIR}"
+                           PHRI_SHARED_DIR="${PHRI_SOURCE_DIR}/../shared")
+set_target_properties(phri_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
