@@ -1,0 +1,75 @@
+// Parallel evaluation of a candidate on the scenario bank.
+//
+// The bank is a fixed list of runs (scenario × operator sample × plant variant), each with its
+// own seed, fixed before the search starts: every candidate meets the same people, the same noise
+// and the same robots (common random numbers), so the objective is a deterministic function of
+// the candidate and differences between candidates are not noise.
+//
+// Each of the N threads owns one RunEvaluator (its own simulator state: CVODES memory, buffers);
+// runs are handed out through an atomic counter, and every result is stored at its run's index,
+// so the vector returned — and every sum over it, taken in run order — is bit-identical whatever
+// N is and however the runs were scheduled. That needs each RunEvaluator::Evaluate to depend
+// only on (config, run), not on what the same evaluator ran before.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "phri/config/controller_config.h"
+#include "phri/tuning/cost.h"
+
+namespace phri::tuning {
+
+/// One run of the bank. The indices mean what the evaluator that made the bank says
+/// (sim_evaluator.h: scenario, operator, operator sample, plant variant).
+struct RunSpec {
+  int index = 0;
+  std::string label;  // e.g. "paper_corridor/elderly#2/phi#1"
+  int scenario = 0;
+  int operator_profile = 0;
+  int operator_sample = 0;  // 0 = the profile as written; > 0 = sampled person
+  int plant_variant = 0;    // 0 = the nominal robot; > 0 = sampled φ / payload
+  std::uint64_t seed = 0;   // sensor noise and person sampling of this run
+};
+
+/// Per-thread evaluator of single runs. May throw; BankEvaluator turns exceptions and
+/// non-finite metrics into failed runs.
+class RunEvaluator {
+ public:
+  virtual ~RunEvaluator() = default;
+  virtual RunMetrics Evaluate(const ControllerConfig& config, const RunSpec& run) = 0;
+};
+
+using RunEvaluatorFactory = std::function<std::unique_ptr<RunEvaluator>()>;
+
+class BankEvaluator {
+ public:
+  /// Makes `num_threads` evaluators (≤ 0: std::thread::hardware_concurrency(); never more than
+  /// the number of runs). Throws std::invalid_argument on an empty bank or a null factory, and
+  /// whatever the factory throws.
+  BankEvaluator(std::vector<RunSpec> runs, const RunEvaluatorFactory& factory, int num_threads);
+  ~BankEvaluator();
+  BankEvaluator(const BankEvaluator&) = delete;
+  BankEvaluator& operator=(const BankEvaluator&) = delete;
+
+  /// Every run of the bank for `config`, in run order. An exception of a run (std::bad_alloc
+  /// included) becomes a failed RunMetrics with the message; only the allocation of the result
+  /// vector itself can throw.
+  std::vector<RunMetrics> EvaluateAll(const ControllerConfig& config);
+
+  const std::vector<RunSpec>& runs() const { return runs_; }
+  int num_threads() const { return static_cast<int>(workers_.size()); }
+
+ private:
+  std::vector<RunSpec> runs_;
+  std::vector<std::unique_ptr<RunEvaluator>> workers_;
+};
+
+/// Evaluates one run, catching everything (what BankEvaluator does for each run).
+RunMetrics EvaluateRunSafely(RunEvaluator& evaluator, const ControllerConfig& config,
+                             const RunSpec& run) noexcept;
+
+}  // namespace phri::tuning

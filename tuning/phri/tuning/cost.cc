@@ -1,0 +1,284 @@
+#include "phri/tuning/cost.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "phri/util/number_format.h"
+
+namespace phri::tuning {
+namespace {
+
+constexpr std::array<const char*, kNumTerms> kTermNames = {
+    "rms_force", "force_impulse", "human_energy", "jerk",        "ise_u",
+    "iae_u",     "ise_theta",     "iae_theta",    "time_to_goal"};
+constexpr std::array<const char*, kNumTerms> kTermUnits = {"N", "N·s",    "J",     "m²/s⁵", "m²/s",
+                                                           "m", "rad²·s", "rad·s", "s"};
+constexpr double kMaxViolation = 10.0;  // per constraint, so one cannot swamp the others
+
+std::string Num(double v) { return FormatShortest(v); }
+
+bool AllFinite(const TermArray& a) {
+  return std::all_of(a.begin(), a.end(), [](double v) { return std::isfinite(v); });
+}
+
+}  // namespace
+
+const char* TermName(Term term) { return kTermNames[static_cast<std::size_t>(term)]; }
+const char* TermName(int term) { return kTermNames[static_cast<std::size_t>(term)]; }
+const char* TermUnit(int term) { return kTermUnits[static_cast<std::size_t>(term)]; }
+
+std::optional<Term> TermFromName(const std::string& name) {
+  for (int i = 0; i < kNumTerms; ++i) {
+    if (name == kTermNames[static_cast<std::size_t>(i)]) return static_cast<Term>(i);
+  }
+  return std::nullopt;
+}
+
+bool IsComfortTerm(int term) { return term <= static_cast<int>(Term::kJerk); }
+
+bool CostWeights::IsValid(std::string* error) const {
+  double comfort_sum = 0.0, error_sum = 0.0;
+  for (int i = 0; i < kNumTerms; ++i) {
+    const double w = term[static_cast<std::size_t>(i)];
+    if (!std::isfinite(w) || w < 0.0) {
+      if (error) *error = std::string("weight of ") + TermName(i) + " = " + Num(w) + " must be ≥ 0";
+      return false;
+    }
+    (IsComfortTerm(i) ? comfort_sum : error_sum) += w;
+  }
+  if (!(comfort_sum > 0.0) || !(error_sum > 0.0)) {
+    if (error) *error = "the comfort weights and the error weights must each sum to > 0";
+    return false;
+  }
+  if (!(comfort_share >= 0.0 && comfort_share <= 1.0)) {
+    if (error) *error = "comfort_share = " + Num(comfort_share) + " must be in [0, 1]";
+    return false;
+  }
+  return true;
+}
+
+bool ConstraintOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!std::isfinite(min_clearance_m)) return fail("min_clearance_m must be finite");
+  if (!std::isfinite(max_speed)) return fail("max_speed must be finite");
+  if (!(k_n_rho > 0.0) || !std::isfinite(k_n_rho)) {
+    return fail("k_n_rho = " + Num(k_n_rho) + " must be > 0");
+  }
+  if (!(penalty > 0.0) || !std::isfinite(penalty)) return fail("penalty must be finite and > 0");
+  // The worst infeasible cost is min(J, penalty) + penalty (1 + 5 · kMaxViolation).
+  const double worst_infeasible = penalty * (2.0 + 5.0 * kMaxViolation);
+  if (!(failure_penalty > worst_infeasible) || !std::isfinite(failure_penalty)) {
+    return fail("failure_penalty = " + Num(failure_penalty) +
+                " must be finite and above every infeasible cost (" + Num(worst_infeasible) + ")");
+  }
+  return true;
+}
+
+const char* ToString(Aggregation aggregation) {
+  switch (aggregation) {
+    case Aggregation::kMean:
+      return "mean";
+    case Aggregation::kMeanPlusKappaStd:
+      return "mean_plus_kappa_std";
+    case Aggregation::kWorstCase:
+      return "worst_case";
+  }
+  return "?";
+}
+
+std::optional<Aggregation> AggregationFromName(const std::string& name) {
+  for (Aggregation a :
+       {Aggregation::kMean, Aggregation::kMeanPlusKappaStd, Aggregation::kWorstCase}) {
+    if (name == ToString(a)) return a;
+  }
+  return std::nullopt;
+}
+
+bool AggregationOptions::IsValid(std::string* error) const {
+  if (!(kappa >= 0.0) || !std::isfinite(kappa)) {
+    if (error) *error = "kappa = " + Num(kappa) + " must be finite and ≥ 0";
+    return false;
+  }
+  return true;
+}
+
+TermArray AggregateTerms(std::span<const RunMetrics> runs, const AggregationOptions& options) {
+  TermArray out{};
+  for (int i = 0; i < kNumTerms; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    double sum = 0.0, worst = -std::numeric_limits<double>::infinity();
+    int n = 0;
+    for (const RunMetrics& r : runs) {  // run order: deterministic sums
+      if (!r.ok) continue;
+      sum += r.terms[k];
+      worst = std::max(worst, r.terms[k]);
+      ++n;
+    }
+    if (n == 0) continue;
+    const double mean = sum / n;
+    switch (options.mode) {
+      case Aggregation::kMean:
+        out[k] = mean;
+        break;
+      case Aggregation::kWorstCase:
+        out[k] = worst;
+        break;
+      case Aggregation::kMeanPlusKappaStd: {
+        double ss = 0.0;
+        for (const RunMetrics& r : runs) {
+          if (r.ok) ss += (r.terms[k] - mean) * (r.terms[k] - mean);
+        }
+        out[k] = mean + options.kappa * std::sqrt(ss / n);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+CostModel::CostModel(CostWeights weights, ConstraintOptions constraints,
+                     AggregationOptions aggregation, TermArray normalisers)
+    : weights_(weights),
+      constraints_(constraints),
+      aggregation_(aggregation),
+      normalisers_(normalisers) {
+  for (int i = 0; i < kNumTerms; ++i) {
+    double& n = normalisers_[static_cast<std::size_t>(i)];
+    if (!(n > 0.0) || !std::isfinite(n)) {
+      notes_.push_back(std::string("term ") + TermName(i) + " is " + Num(n) +
+                       " at the baseline; it is used unnormalised (divided by 1)");
+      n = 1.0;
+    }
+  }
+}
+
+double CostModel::TotalFrom(double comfort, double error, double penalty, bool ok,
+                            double comfort_share, const ConstraintOptions& constraints) {
+  if (!ok) return constraints.failure_penalty;
+  const double j = comfort_share * comfort + (1.0 - comfort_share) * error;
+  if (!std::isfinite(j)) return constraints.failure_penalty;
+  return std::min(j, constraints.penalty) + penalty;
+}
+
+double CostModel::TotalWithShare(const CostBreakdown& b, double comfort_share) const {
+  return TotalFrom(b.comfort, b.error, b.penalty, b.ok, comfort_share, constraints_);
+}
+
+CostBreakdown CostModel::Failure(const std::string& message) const {
+  CostBreakdown b;
+  b.ok = false;
+  b.feasible = false;
+  b.message = message;
+  b.penalty = constraints_.failure_penalty;
+  b.total = constraints_.failure_penalty;
+  b.comfort = b.error = 0.0;
+  b.tracking_error_u = b.design_margin = std::numeric_limits<double>::quiet_NaN();
+  return b;
+}
+
+CostBreakdown CostModel::Evaluate(std::span<const RunMetrics> runs,
+                                  const ControllerConfig& config) const {
+  CostBreakdown b;
+  b.num_runs = static_cast<int>(runs.size());
+  if (runs.empty()) return Failure("the scenario bank is empty");
+  std::string failures;
+  b.min_clearance_m = std::numeric_limits<double>::infinity();
+  b.tracking_error_u = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const RunMetrics& m = runs[r];
+    const bool finite =
+        AllFinite(m.terms) && std::isfinite(m.max_speed) && !std::isnan(m.min_clearance_m);
+    if (!m.ok || !finite) {
+      ++b.failed_runs;
+      if (failures.empty()) {
+        failures = "run " + std::to_string(r) + ": " +
+                   (m.ok ? std::string("non-finite metrics") : m.failure);
+      }
+      continue;
+    }
+    if (m.collisions > 0) ++b.collision_runs;
+    if (!m.reached_goal) ++b.goal_missed_runs;
+    b.min_clearance_m = std::min(b.min_clearance_m, m.min_clearance_m);
+    b.max_speed = std::max(b.max_speed, m.max_speed);
+    if (std::isfinite(m.tracking_error_u)) {
+      b.tracking_error_u = std::isnan(b.tracking_error_u)
+                               ? m.tracking_error_u
+                               : std::max(b.tracking_error_u, m.tracking_error_u);
+    }
+  }
+  if (b.failed_runs > 0) {
+    CostBreakdown f = Failure(std::to_string(b.failed_runs) + " of " + std::to_string(b.num_runs) +
+                              " runs failed (first: " + failures + ")");
+    f.num_runs = b.num_runs;
+    f.failed_runs = b.failed_runs;
+    return f;
+  }
+
+  b.raw = AggregateTerms(runs, aggregation_);
+  double comfort_w = 0.0, error_w = 0.0;
+  for (int i = 0; i < kNumTerms; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    b.normalised[k] = b.raw[k] / normalisers_[k];
+    const double w = weights_.term[k];
+    if (IsComfortTerm(i)) {
+      b.comfort += w * b.normalised[k];
+      comfort_w += w;
+    } else {
+      b.error += w * b.normalised[k];
+      error_w += w;
+    }
+  }
+  b.comfort /= comfort_w;
+  b.error /= error_w;
+  if (!std::isfinite(b.comfort) || !std::isfinite(b.error)) {
+    return Failure("the cost is not finite (a term overflowed)");
+  }
+
+  // Hard constraints.
+  double violation = 0.0;
+  std::string words;
+  auto violate = [&](double v, const std::string& text) {
+    if (!(v > 0.0)) return;
+    violation += std::min(v, kMaxViolation);
+    if (!words.empty()) words += "; ";
+    words += text;
+  };
+  const double n = b.num_runs;
+  if (constraints_.no_collision) {
+    violate(b.collision_runs / n, std::to_string(b.collision_runs) + " of " +
+                                      std::to_string(b.num_runs) + " runs collided");
+  }
+  if (constraints_.goal_in_time) {
+    violate(b.goal_missed_runs / n, std::to_string(b.goal_missed_runs) + " of " +
+                                        std::to_string(b.num_runs) +
+                                        " runs missed the goal in time");
+  }
+  if (constraints_.min_clearance_m > 0.0) {
+    const double c = std::max(b.min_clearance_m, 0.0);
+    violate((constraints_.min_clearance_m - c) / constraints_.min_clearance_m,
+            "minimum clearance " + Num(b.min_clearance_m) + " m < " +
+                Num(constraints_.min_clearance_m) + " m");
+  }
+  if (constraints_.max_speed > 0.0) {
+    violate((b.max_speed - constraints_.max_speed) / constraints_.max_speed,
+            "speed " + Num(b.max_speed) + " m/s > limit " + Num(constraints_.max_speed) + " m/s");
+  }
+  const double q_l = config.kinematic.q_rho * std::tanh(constraints_.k_n_rho);  // q_ρL (eq. 25)
+  b.design_margin = q_l - b.tracking_error_u;  // NaN when unmeasured
+  if (constraints_.design_condition && std::isfinite(b.tracking_error_u)) {
+    violate((b.tracking_error_u - q_l) / q_l,
+            "eq. 26: q_rho tanh(k_N) = " + Num(q_l) +
+                " m/s <= |delta_rho| = " + Num(b.tracking_error_u) + " m/s");
+  }
+  b.ok = true;
+  b.feasible = violation == 0.0;
+  b.penalty = b.feasible ? 0.0 : constraints_.penalty * (1.0 + violation);
+  b.message = words;
+  b.total = TotalFrom(b.comfort, b.error, b.penalty, true, weights_.comfort_share, constraints_);
+  return b;
+}
+
+}  // namespace phri::tuning

@@ -1,0 +1,549 @@
+#include "phri/tuning/tuner.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <new>
+#include <nlopt.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "phri/tuning/checkpoint.h"
+#include "phri/util/number_format.h"
+
+namespace phri::tuning {
+namespace {
+
+struct AlgorithmInfo {
+  const char* name;
+  nlopt::algorithm algorithm;
+  bool global;
+};
+
+constexpr std::array<AlgorithmInfo, 12> kAlgorithms = {{
+    {"GN_DIRECT", nlopt::GN_DIRECT, true},
+    {"GN_DIRECT_L", nlopt::GN_DIRECT_L, true},
+    {"GN_DIRECT_L_RAND", nlopt::GN_DIRECT_L_RAND, true},
+    {"GN_CRS2_LM", nlopt::GN_CRS2_LM, true},
+    {"GN_ISRES", nlopt::GN_ISRES, true},
+    {"GN_ESCH", nlopt::GN_ESCH, true},
+    {"LN_BOBYQA", nlopt::LN_BOBYQA, false},
+    {"LN_SBPLX", nlopt::LN_SBPLX, false},
+    {"LN_COBYLA", nlopt::LN_COBYLA, false},
+    {"LN_NELDERMEAD", nlopt::LN_NELDERMEAD, false},
+    {"LN_NEWUOA_BOUND", nlopt::LN_NEWUOA_BOUND, false},
+    {"LN_PRAXIS", nlopt::LN_PRAXIS, false},
+}};
+
+const AlgorithmInfo* FindAlgorithm(const std::string& name) {
+  for (const AlgorithmInfo& a : kAlgorithms) {
+    if (name == a.name) return &a;
+  }
+  return nullptr;
+}
+
+const char* ResultName(nlopt::result r) {
+  switch (r) {
+    case nlopt::SUCCESS:
+      return "SUCCESS";
+    case nlopt::STOPVAL_REACHED:
+      return "STOPVAL_REACHED";
+    case nlopt::FTOL_REACHED:
+      return "FTOL_REACHED";
+    case nlopt::XTOL_REACHED:
+      return "XTOL_REACHED";
+    case nlopt::MAXEVAL_REACHED:
+      return "MAXEVAL_REACHED";
+    case nlopt::MAXTIME_REACHED:
+      return "MAXTIME_REACHED";
+    case nlopt::FAILURE:
+      return "FAILURE";
+    case nlopt::INVALID_ARGS:
+      return "INVALID_ARGS";
+    case nlopt::OUT_OF_MEMORY:
+      return "OUT_OF_MEMORY";
+    case nlopt::ROUNDOFF_LIMITED:
+      return "ROUNDOFF_LIMITED";
+    case nlopt::FORCED_STOP:
+      return "FORCED_STOP";
+    default:
+      return "UNKNOWN";
+  }
+}
+
+std::string Num(double v) { return FormatShortest(v); }
+
+bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::bit_cast<std::uint64_t>(a[i]) != std::bit_cast<std::uint64_t>(b[i])) return false;
+  }
+  return true;
+}
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+// Thrown through NLopt (as nlopt::forced_stop) when the run must stop; the reason is kept here.
+enum class StopReason { kNone, kInterrupted, kMismatch };
+
+class Driver {
+ public:
+  Driver(const TuningProblem& problem, const TunerOptions& options, TuningSummary* summary)
+      : problem_(problem), options_(options), summary_(*summary) {
+    for (const StageOptions& s : options_.stages) budget_ += s.max_evaluations;
+  }
+
+  void Run() {
+    const auto start = std::chrono::steady_clock::now();
+    start_ = start;
+    nlopt::srand(static_cast<unsigned long>(options_.seed));  // in the optimising thread
+    for (std::size_t s = 0; s < options_.stages.size(); ++s) {
+      RunStage(static_cast<int>(s));
+      if (stop_ != StopReason::kNone) break;
+    }
+    summary_.time_s = Seconds(start);
+  }
+
+  StopReason stop() const { return stop_; }
+  const std::string& stop_message() const { return stop_message_; }
+  bool any_stage_failed() const { return stage_failed_; }
+  void WriteCheckpoint(bool finished, const std::string& termination) {
+    if (options_.checkpoint_path.empty()) return;
+    Checkpoint c;
+    c.fingerprint = problem_.fingerprint();
+    c.seed = options_.seed;
+    c.stages = options_.stages;
+    c.finished = finished;
+    c.termination = termination;
+    c.best_id = summary_.best_id;
+    c.evaluations = summary_.history;
+    c.extra_json = options_.checkpoint_extra_json;
+    try {
+      SaveCheckpoint(options_.checkpoint_path, c);
+    } catch (const std::exception& e) {
+      checkpoint_error_ = e.what();
+    }
+  }
+  const std::string& checkpoint_error() const { return checkpoint_error_; }
+
+ private:
+  double StageShare(int stage) const {
+    const StageOptions& s = options_.stages[static_cast<std::size_t>(stage)];
+    return s.comfort_share.value_or(problem_.cost_options().weights.comfort_share);
+  }
+
+  // The best point so far under `share` (ties: the earliest), or the start point.
+  std::vector<double> BestUnder(double share) const {
+    const EvaluationRecord* best = nullptr;
+    double best_value = 0.0;
+    for (const EvaluationRecord& r : summary_.history) {
+      const double v = problem_.cost_model().TotalWithShare(r.cost, share);
+      if (!best || v < best_value) {
+        best = &r;
+        best_value = v;
+      }
+    }
+    return best ? best->x : problem_.space().start();
+  }
+
+  void RunStage(int stage) {
+    const StageOptions& options = options_.stages[static_cast<std::size_t>(stage)];
+    StageSummary& out = summary_.stages[static_cast<std::size_t>(stage)];
+    out.label = options.label.empty() ? options.algorithm : options.label;
+    out.algorithm = options.algorithm;
+    stage_ = stage;
+    share_ = StageShare(stage);
+    stage_evaluations_ = 0;
+    stage_best_ = std::numeric_limits<double>::infinity();
+    const auto start = std::chrono::steady_clock::now();
+    const int n = problem_.space().num_free();
+    std::vector<double> x = stage == 0 ? problem_.space().start() : BestUnder(share_);
+
+    if (options_.stop_requested && options_.stop_requested->load()) {
+      stop_ = StopReason::kInterrupted;
+      out.result = "FORCED_STOP";
+      out.message = "stop requested before the stage";
+      return;
+    }
+    if (n == 0) {
+      // Every variable fixed: the only candidate is the start point.
+      if (summary_.history.empty()) {
+        try {
+          Evaluate(x.data(), 0);
+          out.result = "SUCCESS";
+          out.message = "every variable is fixed: one evaluation";
+        } catch (const nlopt::forced_stop&) {
+          out.result = "FORCED_STOP";
+          out.message = stop_message_;
+        }
+      } else {
+        out.result = "SUCCESS";
+        out.message = "every variable is fixed: nothing to search";
+      }
+      out.evaluations = stage_evaluations_;
+      out.best_objective = stage_best_;
+      out.time_s = Seconds(start);
+      return;
+    }
+    const AlgorithmInfo* info = FindAlgorithm(options.algorithm);
+    try {
+      nlopt::opt opt(info->algorithm, static_cast<unsigned>(n));
+      opt.set_lower_bounds(problem_.space().lower());
+      opt.set_upper_bounds(problem_.space().upper());
+      opt.set_min_objective(&Driver::Objective, this);
+      opt.set_maxeval(options.max_evaluations);
+      if (options.max_time_s > 0.0) opt.set_maxtime(options.max_time_s);
+      if (options.population > 0) opt.set_population(static_cast<unsigned>(options.population));
+      if (!info->global) {
+        opt.set_xtol_rel(options.xtol_rel);
+        opt.set_ftol_rel(options.ftol_rel);
+        std::vector<double> step(static_cast<std::size_t>(n));
+        for (int i = 0; i < n; ++i) {
+          const auto k = static_cast<std::size_t>(i);
+          const double range = problem_.space().upper()[k] - problem_.space().lower()[k];
+          const double wanted = options.initial_step > 0.0 ? options.initial_step : 0.3;
+          step[k] = std::min(wanted, 0.25 * range);  // BOBYQA: ub − lb ≥ 2 × step
+        }
+        opt.set_initial_step(step);
+      }
+      double f = 0.0;
+      const nlopt::result r = opt.optimize(x, f);
+      out.result = ResultName(r);
+    } catch (const nlopt::roundoff_limited&) {
+      out.result = "ROUNDOFF_LIMITED";
+      out.message = "NLopt stopped on round-off; the best point so far is kept (usually usable)";
+    } catch (const nlopt::forced_stop&) {
+      out.result = "FORCED_STOP";
+      out.message = stop_ == StopReason::kNone ? "NLopt forced stop" : stop_message_;
+    } catch (const std::bad_alloc&) {
+      out.result = "OUT_OF_MEMORY";
+      out.message = "NLopt ran out of memory";
+      stage_failed_ = true;
+    } catch (const std::invalid_argument& e) {
+      out.result = "INVALID_ARGS";
+      out.message = std::string("NLopt rejected the arguments: ") + e.what();
+      stage_failed_ = true;
+    } catch (const std::exception& e) {
+      out.result = "FAILURE";
+      out.message = std::string("NLopt failed: ") + e.what();
+      stage_failed_ = true;
+    } catch (...) {
+      out.result = "FAILURE";
+      out.message = "NLopt failed with an unknown exception";
+      stage_failed_ = true;
+    }
+    out.evaluations = stage_evaluations_;
+    out.best_objective = std::isfinite(stage_best_) ? stage_best_ : 0.0;
+    out.time_s = Seconds(start);
+    WriteCheckpoint(false, "running");
+  }
+
+  static double Objective(unsigned n, const double* x, double* /*grad*/, void* data) {
+    return static_cast<Driver*>(data)->Evaluate(x, n);
+  }
+
+  // Throws nlopt::forced_stop to stop; everything else is caught.
+  double Evaluate(const double* x, unsigned n) {
+    if (options_.stop_requested && options_.stop_requested->load()) {
+      stop_ = StopReason::kInterrupted;
+      stop_message_ =
+          "stopped on request after " + std::to_string(summary_.history.size()) + " evaluations";
+      throw nlopt::forced_stop();
+    }
+    EvaluationRecord record;
+    bool fresh = false;
+    try {
+      record.id = static_cast<int>(summary_.history.size());
+      record.stage = stage_;
+      record.x = problem_.space().Clamp(std::span<const double>(x, n));
+      const std::size_t id = summary_.history.size();
+      if (id < options_.resume_history.size()) {
+        const EvaluationRecord& logged = options_.resume_history[id];
+        if (logged.stage != stage_ || !SameBits(logged.x, record.x)) {
+          stop_ = StopReason::kMismatch;
+          stop_message_ = "the resume log diverges at evaluation " + std::to_string(id) +
+                          ": the optimiser asked for another point than the one logged (was the "
+                          "spec, the seed or the program changed?)";
+          throw nlopt::forced_stop();
+        }
+        record = logged;
+        record.replayed = true;
+        ++summary_.replayed_evaluations;
+      } else {
+        const auto t0 = std::chrono::steady_clock::now();
+        record.cost = problem_.Evaluate(record.x);
+        record.objective = problem_.cost_model().TotalWithShare(record.cost, share_);
+        fresh_time_ += Seconds(t0);
+        ++fresh_count_;
+        fresh = true;
+      }
+    } catch (const nlopt::forced_stop&) {
+      throw;
+    } catch (const std::exception& e) {
+      record.cost = problem_.cost_model().Failure(std::string("evaluation failed: ") + e.what());
+      record.objective = record.cost.total;
+      fresh = true;
+    }
+    if (!std::isfinite(record.objective)) {  // never hand NLopt a NaN
+      record.cost = problem_.cost_model().Failure("non-finite objective");
+      record.objective = record.cost.total;
+    }
+    summary_.history.push_back(record);
+    const EvaluationRecord& r = summary_.history.back();
+    if (!r.cost.ok) ++summary_.failed_evaluations;
+    if (r.cost.ok && !r.cost.feasible) ++summary_.infeasible_evaluations;
+    if (summary_.best_id < 0 || r.cost.total < summary_.best.total) {
+      summary_.best_id = r.id;
+      summary_.best = r.cost;
+      summary_.best_x = r.x;
+    }
+    ++stage_evaluations_;
+    stage_best_ = std::min(stage_best_, r.objective);
+    if (fresh && ++since_checkpoint_ >= options_.checkpoint_every) {
+      since_checkpoint_ = 0;
+      WriteCheckpoint(false, "running");
+    }
+    Report(!fresh);
+    return r.objective;
+  }
+
+  void Report(bool replaying) {
+    if (!options_.progress) return;
+    TuningProgress p;
+    p.evaluations = static_cast<int>(summary_.history.size());
+    p.max_evaluations = budget_;
+    p.stage = stage_;
+    p.num_stages = static_cast<int>(options_.stages.size());
+    p.stage_label = summary_.stages[static_cast<std::size_t>(stage_)].label;
+    p.best_total = summary_.best.total;
+    p.best_feasible = summary_.best.feasible;
+    p.elapsed_s = Seconds(start_);
+    p.replaying = replaying;
+    if (fresh_count_ > 0) {
+      p.remaining_s = std::max(0, budget_ - p.evaluations) * (fresh_time_ / fresh_count_);
+    }
+    try {
+      options_.progress(p);
+    } catch (...) {
+      // A failing progress display must not end the search.
+    }
+  }
+
+  const TuningProblem& problem_;
+  const TunerOptions& options_;
+  TuningSummary& summary_;
+  int budget_ = 0;
+  int stage_ = 0;
+  double share_ = 0.5;
+  int stage_evaluations_ = 0;
+  double stage_best_ = 0.0;
+  int since_checkpoint_ = 0;
+  int fresh_count_ = 0;
+  double fresh_time_ = 0.0;
+  std::chrono::steady_clock::time_point start_;
+  StopReason stop_ = StopReason::kNone;
+  std::string stop_message_;
+  bool stage_failed_ = false;
+  std::string checkpoint_error_;
+};
+
+}  // namespace
+
+bool StageOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!FindAlgorithm(algorithm)) {
+    std::string names;
+    for (const AlgorithmInfo& a : kAlgorithms)
+      names += (names.empty() ? "" : ", ") + std::string(a.name);
+    return fail("algorithm '" + algorithm + "' is not one of the derivative-free algorithms the " +
+                "tuner supports (" + names + ")");
+  }
+  if (max_evaluations <= 0) return fail("max_evaluations must be > 0");
+  if (!(max_time_s >= 0.0) || !std::isfinite(max_time_s)) return fail("max_time_s must be ≥ 0");
+  if (!(xtol_rel >= 0.0) || !(ftol_rel >= 0.0)) return fail("xtol_rel, ftol_rel must be ≥ 0");
+  if (!(initial_step >= 0.0) || !std::isfinite(initial_step)) {
+    return fail("initial_step must be ≥ 0");
+  }
+  if (population < 0) return fail("population must be ≥ 0");
+  if (comfort_share && !(*comfort_share >= 0.0 && *comfort_share <= 1.0)) {
+    return fail("comfort_share must be in [0, 1]");
+  }
+  return true;
+}
+
+std::vector<std::string> SupportedAlgorithms() {
+  std::vector<std::string> names;
+  for (const AlgorithmInfo& a : kAlgorithms) names.emplace_back(a.name);
+  return names;
+}
+
+std::vector<StageOptions> TunerOptions::DefaultStages() {
+  StageOptions global;
+  global.label = "global";
+  global.algorithm = "GN_DIRECT_L";
+  global.max_evaluations = 120;
+  StageOptions local;
+  local.label = "local";
+  local.algorithm = "LN_BOBYQA";
+  local.max_evaluations = 80;
+  return {global, local};
+}
+
+bool TunerOptions::IsValid(std::string* error) const {
+  if (stages.empty()) {
+    if (error) *error = "no optimisation stage";
+    return false;
+  }
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    std::string e;
+    if (!stages[i].IsValid(&e)) {
+      if (error) *error = "stage " + std::to_string(i) + ": " + e;
+      return false;
+    }
+  }
+  if (checkpoint_every <= 0) {
+    if (error) *error = "checkpoint_every must be > 0";
+    return false;
+  }
+  return true;
+}
+
+const char* ToString(TuningTermination termination) {
+  switch (termination) {
+    case TuningTermination::kCompleted:
+      return "completed";
+    case TuningTermination::kInterrupted:
+      return "interrupted";
+    case TuningTermination::kStageFailed:
+      return "stage_failed";
+    case TuningTermination::kResumeMismatch:
+      return "resume_mismatch";
+    case TuningTermination::kInvalidInput:
+      return "invalid_input";
+  }
+  return "?";
+}
+
+TuningSummary Tune(const TuningProblem& problem, const TunerOptions& options) {
+  TuningSummary summary;
+  summary.seed = options.seed;
+  summary.fingerprint = problem.fingerprint();
+  summary.baseline = problem.baseline();
+  summary.best_config = problem.baseline_config();
+  std::string error;
+  if (!options.IsValid(&error)) {
+    summary.termination = TuningTermination::kInvalidInput;
+    summary.message = "invalid tuner options: " + error;
+    return summary;
+  }
+  if (!options.resume_history.empty() && options.resume_fingerprint != problem.fingerprint()) {
+    summary.termination = TuningTermination::kResumeMismatch;
+    summary.message =
+        "the checkpoint was made for another problem (its fingerprint differs: spec, robot, bank, "
+        "baseline or program changed); start a new run instead of resuming";
+    return summary;
+  }
+  summary.stages.resize(options.stages.size());
+  for (std::size_t i = 0; i < options.stages.size(); ++i) {
+    summary.stages[i].label =
+        options.stages[i].label.empty() ? options.stages[i].algorithm : options.stages[i].label;
+    summary.stages[i].algorithm = options.stages[i].algorithm;
+  }
+
+  Driver driver(problem, options, &summary);
+  driver.Run();
+
+  switch (driver.stop()) {
+    case StopReason::kInterrupted:
+      summary.termination = TuningTermination::kInterrupted;
+      summary.message = driver.stop_message();
+      break;
+    case StopReason::kMismatch:
+      summary.termination = TuningTermination::kResumeMismatch;
+      summary.message = driver.stop_message();
+      break;
+    case StopReason::kNone:
+      summary.termination = driver.any_stage_failed() ? TuningTermination::kStageFailed
+                                                      : TuningTermination::kCompleted;
+      summary.message = driver.any_stage_failed() ? "a stage failed (see the stages)" : "";
+      break;
+  }
+  if (summary.replayed_evaluations < static_cast<int>(options.resume_history.size()) &&
+      summary.termination != TuningTermination::kResumeMismatch &&
+      summary.termination != TuningTermination::kInterrupted) {
+    summary.message += (summary.message.empty() ? "" : "; ") +
+                       std::string("the resume log had more evaluations than the run used");
+  }
+  if (summary.best_id >= 0) {
+    summary.best_config = problem.ConfigAt(summary.best_x);
+  }
+  summary.evaluations = static_cast<int>(summary.history.size());
+  if (summary.termination != TuningTermination::kResumeMismatch) {
+    driver.WriteCheckpoint(summary.termination == TuningTermination::kCompleted ||
+                               summary.termination == TuningTermination::kStageFailed,
+                           ToString(summary.termination));
+  }
+  if (!driver.checkpoint_error().empty()) {
+    summary.message += (summary.message.empty() ? "" : "; ") +
+                       std::string("checkpoint not written: ") + driver.checkpoint_error();
+  }
+  return summary;
+}
+
+std::string TuningSummary::BriefReport() const {
+  std::ostringstream out;
+  out << "Tuning " << ToString(termination);
+  if (!message.empty()) out << " (" << message << ")";
+  out << ": " << evaluations << " evaluations";
+  if (replayed_evaluations > 0) out << " (" << replayed_evaluations << " replayed)";
+  out << ", " << failed_evaluations << " failed, " << infeasible_evaluations << " infeasible, "
+      << Num(std::round(time_s * 10) / 10) << " s. ";
+  if (best_id < 0) {
+    out << "No point was evaluated.";
+    return out.str();
+  }
+  out << "Best #" << best_id << ": J = " << Num(best.total) << " (baseline " << Num(baseline.total)
+      << "), comfort " << Num(best.comfort) << ", error " << Num(best.error)
+      << (best.feasible ? ", feasible" : ", INFEASIBLE: " + best.message) << ".";
+  return out.str();
+}
+
+std::string TuningSummary::FullReport() const {
+  std::ostringstream out;
+  out << BriefReport() << "\n\nStages:\n";
+  for (const StageSummary& s : stages) {
+    out << "  " << s.label << " (" << s.algorithm << "): " << s.result << ", " << s.evaluations
+        << " evaluations, best " << Num(s.best_objective) << ", "
+        << Num(std::round(s.time_s * 10) / 10) << " s";
+    if (!s.message.empty()) out << " — " << s.message;
+    out << "\n";
+  }
+  out << "\nCost terms (raw; normalised by the baseline):\n";
+  out << "  term            baseline        best            best/baseline\n";
+  for (int i = 0; i < kNumTerms; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    char line[160];
+    std::snprintf(line, sizeof line, "  %-15s %-15.6g %-15.6g %.4f\n", TermName(i), baseline.raw[k],
+                  best.raw[k], best.normalised[k]);
+    out << line;
+  }
+  char line[200];
+  std::snprintf(
+      line, sizeof line,
+      "  comfort C       %-15.6g %-15.6g\n  error E         %-15.6g %-15.6g\n  total J    "
+      "     %-15.6g %-15.6g\n",
+      baseline.comfort, best.comfort, baseline.error, best.error, baseline.total, best.total);
+  out << line;
+  return out.str();
+}
+
+}  // namespace phri::tuning
