@@ -123,6 +123,9 @@ bool CvodesSession::Initialize(const CvodesProblem& problem, double t0,
     s.FreeSolver();
     s.state = N_VNew_Serial(problem.num_states, s.context);
     if (!s.state) return s.Fail("N_VNew_Serial", -1);
+    // Fused and array vector operations: with forward sensitivities CVODES works on arrays of
+    // tiny vectors, where one call per array instead of one per vector is much cheaper.
+    N_VEnableFusedOps_Serial(s.state, SUNTRUE);
     s.num_states = problem.num_states;
     s.method = problem.method;
     s.rhs = problem.rhs;

@@ -1,0 +1,35 @@
+// One experiment for robot identification: a logged command sequence and the measured
+// velocities, on one (possibly non-uniform) time axis.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "phri/io/dataset.h"
+#include "phri/model/robot_simulation.h"
+
+namespace phri {
+
+struct RobotExperiment {
+  std::string name;       // for messages and reports (usually the file path)
+  std::vector<double> t;  // N sample times [s], strictly increasing
+  /// Commands: at least N − 1 (row k acts on [t_k, t_{k+1}); a trailing extra one is ignored).
+  std::vector<double> u_ref, omega_ref;
+  /// Measurements at t_k, N each.
+  std::vector<double> u, omega;
+
+  size_t size() const { return t.size(); }
+  /// N ≥ 3, lengths consistent, values finite, t strictly increasing; names the experiment.
+  bool IsValid(std::string* error = nullptr) const;
+  /// The simulator's view, starting from `initial_velocity`.
+  RobotSimulationInput SimulationInput(const Vector2& initial_velocity) const;
+  /// The first measured sample [u_0 ω_0].
+  Vector2 FirstMeasurement() const { return {u.front(), omega.front()}; }
+};
+
+/// Takes t, u_ref, omega_ref, u, omega from a loaded dataset (the commands that are padding, if
+/// Dataset::LastCommandPadded(), are dropped). Throws std::invalid_argument naming the source if
+/// a signal is missing or the result is invalid.
+RobotExperiment ExperimentFromDataset(const Dataset& dataset);
+
+}  // namespace phri
