@@ -1,0 +1,76 @@
+// Strict reading of the simulator's small YAML files (scenarios, operator profiles): every
+// problem is reported as "<file>:<line>: <key>: expected <what>, got <what was there>", unknown
+// keys are errors (a typo must not silently fall back to a default), and numbers may be written
+// as integers or decimals (these are not ROS parameter files).
+#pragma once
+
+#include <initializer_list>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "phri/world/geometry.h"
+
+namespace YAML {
+class Node;
+}
+
+namespace phri::sim {
+
+/// A scenario or operator file that cannot be used; what() names file, line, key and expectation.
+class LoadError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One node of a parsed file, with the dotted key path that led to it ("map.circles[1].radius").
+class YamlField {
+ public:
+  /// Parses `text`; `source` names it in messages. Throws LoadError on a syntax error or an empty
+  /// document.
+  static YamlField Parse(const std::string& text, const std::string& source);
+  /// Reads and parses a file; throws LoadError naming the path when it cannot be read.
+  static YamlField Load(const std::string& path);
+
+  YamlField(const YamlField&);
+  YamlField& operator=(const YamlField&);
+  ~YamlField();
+
+  bool IsMap() const;
+  bool Has(const std::string& key) const;
+  /// A required key of this map (LoadError "missing key" otherwise).
+  YamlField Child(const std::string& key) const;
+  std::optional<YamlField> Optional(const std::string& key) const;
+  /// Throws LoadError if this is not a map or holds a key outside `allowed`.
+  void CheckKeys(std::initializer_list<const char*> allowed) const;
+
+  double Number() const;
+  /// A number in [lo, hi]; `lo_open` makes the lower bound exclusive.
+  double NumberIn(double lo, double hi, bool lo_open = false) const;
+  bool Bool() const;
+  std::string String() const;
+  /// [x, y]
+  world::Point Point() const;
+  std::vector<YamlField> Sequence() const;
+  /// A sequence of exactly n numbers.
+  std::vector<double> Numbers(int n) const;
+
+  const std::string& path() const { return path_; }
+  const std::string& source() const { return *source_; }
+  int line() const;  // 1-based, 0 when unknown
+  /// Throws LoadError "<file>:<line>: <path>: expected <expected>, got <description>".
+  [[noreturn]] void Fail(const std::string& expected) const;
+
+ private:
+  YamlField(std::unique_ptr<YAML::Node> node, std::string path,
+            std::shared_ptr<const std::string> source);
+  std::string Describe() const;
+
+  std::unique_ptr<YAML::Node> node_;
+  std::string path_;
+  std::shared_ptr<const std::string> source_;
+};
+
+}  // namespace phri::sim

@@ -1,0 +1,77 @@
+// 2D geometry for the simulated world: points, segments, oriented rectangles, ray intersection
+// and distances. All lengths in metres, angles in radians, world frame x/y (right-handed, ψ
+// measured from +x towards +y).
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+namespace phri::world {
+
+struct Point {
+  double x = 0.0;
+  double y = 0.0;
+};
+
+inline Point operator+(Point a, Point b) { return {a.x + b.x, a.y + b.y}; }
+inline Point operator-(Point a, Point b) { return {a.x - b.x, a.y - b.y}; }
+inline Point operator*(double s, Point a) { return {s * a.x, s * a.y}; }
+inline double Dot(Point a, Point b) { return a.x * b.x + a.y * b.y; }
+inline double Cross(Point a, Point b) { return a.x * b.y - a.y * b.x; }
+inline double Norm(Point a) { return std::hypot(a.x, a.y); }
+
+/// Axis-aligned bounding box; empty when lo > hi.
+struct Box {
+  Point lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  Point hi{-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  void Extend(Point p);
+  void Inflate(double margin);
+};
+
+/// Distance between two boxes (0 when they overlap).
+double BoxDistance(const Box& a, const Box& b);
+/// Distance from a point to a box (0 inside).
+double BoxDistance(const Box& box, Point p);
+
+/// Distance from p to the segment [a, b].
+double PointSegmentDistance(Point p, Point a, Point b);
+
+/// Whether the closed segments [a, b] and [c, d] intersect (touching counts).
+bool SegmentsIntersect(Point a, Point b, Point c, Point d);
+
+/// Distance between the segments [a, b] and [c, d] (0 when they intersect).
+double SegmentSegmentDistance(Point a, Point b, Point c, Point d);
+
+/// Ray origin + t·dir (|dir| = 1) against the segment [a, b]: the smallest t ≥ 0 of a hit, or
+/// +inf. A ray parallel to the segment does not hit it (a grazing ray has zero measure).
+double RaySegment(Point origin, Point dir, Point a, Point b);
+
+/// Ray origin + t·dir (|dir| = 1) against the circle (centre, radius): the first t ≥ 0 where the
+/// ray meets the circle (the exit point when the origin is inside), or +inf.
+double RayCircle(Point origin, Point dir, Point centre, double radius);
+
+/// An oriented rectangle: centre, heading, half length (along the heading) and half width.
+struct OrientedRect {
+  Point centre;
+  double heading = 0.0;
+  double half_length = 0.25;
+  double half_width = 0.25;
+
+  /// The point in the rectangle's own frame (x along the heading).
+  Point ToLocal(Point p) const;
+  /// Corners in world coordinates, counter-clockwise from front-right.
+  void Corners(Point corners[4]) const;
+  Box Bounds() const;
+};
+
+/// Distance from p to the rectangle (0 inside or on it).
+double RectPointDistance(const OrientedRect& rect, Point p);
+/// Distance from the segment [a, b] to the rectangle (0 when they touch or overlap, including a
+/// segment wholly inside).
+double RectSegmentDistance(const OrientedRect& rect, Point a, Point b);
+
+/// Whether p lies inside the simple polygon (even-odd rule); points on the boundary may go
+/// either way (callers also test the edges).
+bool PointInPolygon(Point p, const Point* vertices, int count);
+
+}  // namespace phri::world
