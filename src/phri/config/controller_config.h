@@ -21,6 +21,8 @@ struct AbgGains {
   double alpha = 0.5;
   double beta = 0.17157287525381;
   double gamma = 0.00735931288072;
+
+  bool operator==(const AbgGains&) const = default;
 };
 
 struct ControllerConfig {
@@ -35,6 +37,7 @@ struct ControllerConfig {
     double mass = 0.1;            // M_h [s] in normalised units; SI: mass · force_scale kg.
     double damping = 1.0;         // D_h [1]; SI: damping · force_scale N·s/m.
     double force_scale = 100.0;   // [N], the force sensor range: a full-scale push → 1/D_h m/s.
+    bool operator==(const Human&) const = default;
   } human;
 
   /// Kinematic controller (eq. 13–14).
@@ -44,6 +47,7 @@ struct ControllerConfig {
     double k_omega = 0.6;    // [1/s]
     double q_omega = 1.5;    // [rad/s] saturation of the θ̃ correction
     double rho_limit = 1.0;  // [m] anti-windup clamp on ρ̃ = ∫ũ dt (not in the paper)
+    bool operator==(const Kinematic&) const = default;
   } kinematic;
 
   /// Dynamic compensation (eq. 37–38): diagonals of Q_D and K_D, [u, ω] order.
@@ -51,6 +55,7 @@ struct ControllerConfig {
     bool enabled = true;
     std::array<double, 2> q_d = {0.8, 0.8};
     std::array<double, 2> k_d = {2.8, 1.8};
+    bool operator==(const Dynamic&) const = default;
   } dynamic;
 
   /// Obstacle field from the laser scan (eq. 2–8).
@@ -67,6 +72,7 @@ struct ControllerConfig {
     double d_n = 0.5;           // D_N [1]: u_obj = f_N / D_N (eq. 4)
     double k_psi = 1.0;         // k_ψ [rad/s]: ω_obj = k_ψ tanh(f_T) (eq. 5)
     bool brake_only = true;     // u_obj ≤ max(u_VIFH, 0): obstacles stop the robot, never reverse it
+    bool operator==(const Obstacle&) const = default;
   } obstacle;
 
   /// Laser scanner geometry and validity range.
@@ -75,6 +81,7 @@ struct ControllerConfig {
     double min_range = 0.02;      // [m] readings below are sensor faults
     double max_range = 8.0;       // [m] readings above (other than +inf, "no return") are faults
     double mount_offset = 0.25;   // [m] laser ahead of the robot's centre (front edge of a P3AT)
+    bool operator==(const Laser&) const = default;
   } laser;
 
   /// Sensor validity.
@@ -84,18 +91,21 @@ struct ControllerConfig {
     double stale_timeout = 0.3;     // [s] a frame older than this after the last is stale
     double max_speed_reading = 2.0;  // [m/s] odometry beyond this is a fault
     double max_rate_reading = 6.0;   // [rad/s]
+    bool operator==(const Sensors&) const = default;
   } sensors;
 
   /// Output limits (Pioneer 3AT datasheet: 0.7 m/s, 140°/s).
   struct Limits {
     double max_linear_speed = 0.7;     // [m/s]
     double max_angular_speed = 2.4435;  // [rad/s] = 140°/s
+    bool operator==(const Limits&) const = default;
   } limits;
 
   /// α-β-γ filters for the force, the bar angle and ω_B.
   struct Filters {
     AbgGains force;
     AbgGains bar_angle;
+    bool operator==(const Filters&) const = default;
   } filters;
 
   bool operator==(const ControllerConfig&) const = default;

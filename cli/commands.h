@@ -1,0 +1,32 @@
+// Subcommands of the `phri` program.
+//
+// Each subcommand lives in its own file, cli/<name>_command.cc, and defines one function
+//   void Register<Name>Command(CLI::App& app);
+// that adds the subcommand to `app` (app.add_subcommand(...)) and sets its callback. To add one:
+// declare the function below, and call it from the list in main.cc. Conventions:
+//  - results go to stdout, diagnostics to stderr;
+//  - report failure by throwing (std::runtime_error or a subclass with a precise message):
+//    main prints "phri: error: <message>" and exits 1; throw CLI::RuntimeError(code) to exit
+//    with another code after printing your own diagnostics;
+//  - files are written with phri::WriteFileAtomically (phri/util/atomic_file.h);
+//  - commands that need a controller configuration take it from --preset/--config/--overlay
+//    through cli/config_source.h.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace phri::cli {
+
+/// `phri config show|validate|docs` (cli/config_command.cc).
+void RegisterConfigCommand(CLI::App& app);
+
+/// `phri identify` (cli/identify_command.cc).
+void RegisterIdentifyCommand(CLI::App& app);
+
+/// `phri generate` (cli/generate_command.cc).
+void RegisterGenerateCommand(CLI::App& app);
+
+/// `phri simulate` (cli/simulate_command.cc).
+void RegisterSimulateCommand(CLI::App& app);
+
+}  // namespace phri::cli

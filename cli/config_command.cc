@@ -1,0 +1,92 @@
+// phri config show | validate | docs
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "config_source.h"
+#include "phri/config/config_io.h"
+#include "phri/util/atomic_file.h"
+
+namespace phri::cli {
+namespace {
+
+struct ConfigOptions {
+  ConfigSource source;
+  std::string format = "yaml";
+  std::vector<std::string> files;
+  bool partial = false;
+  std::string output;
+};
+
+void Show(const ConfigOptions& options) {
+  const ControllerConfig config = options.source.Resolve();
+  std::cout << (options.format == "json" ? ConfigToJson(config) : ConfigToYaml(config));
+}
+
+void Validate(const ConfigOptions& options) {
+  int invalid = 0;
+  for (const std::string& file : options.files) {
+    try {
+      if (options.partial) {
+        ControllerConfig config = options.source.Resolve();
+        ApplyConfigOverlay(config, file);
+      } else {
+        LoadConfigFile(file);
+      }
+      std::cout << file << ": valid\n";
+    } catch (const ConfigError& e) {
+      ++invalid;
+      std::cerr << e.what() << "\n";
+    }
+  }
+  if (invalid > 0) {
+    std::cerr << "phri: error: " << invalid << " of " << options.files.size()
+              << " file(s) invalid\n";
+    throw CLI::RuntimeError(1);
+  }
+}
+
+void Docs(const ConfigOptions& options) {
+  const std::string markdown = ConfigDocsMarkdown();
+  if (options.output.empty()) {
+    std::cout << markdown;
+  } else {
+    WriteFileAtomically(options.output, markdown);
+  }
+}
+
+}  // namespace
+
+void RegisterConfigCommand(CLI::App& app) {
+  auto options = std::make_shared<ConfigOptions>();
+  CLI::App* config =
+      app.add_subcommand("config", "Show, validate and document controller configurations");
+  config->require_subcommand(1);
+
+  CLI::App* show = config->add_subcommand(
+      "show", "Print a configuration (a preset, or a file normalised) as a ROS 2 parameter file");
+  AddConfigSourceOptions(show, &options->source);
+  show->add_option("--format", options->format, "Output format")
+      ->check(CLI::IsMember({"yaml", "json"}))
+      ->capture_default_str();
+  show->callback([options] { Show(*options); });
+
+  CLI::App* validate = config->add_subcommand(
+      "validate", "Check configuration files: exit 0 when all are valid, else 1 with the reasons");
+  validate->add_option("files", options->files, "Configuration files (.yaml, .yml, .json)")
+      ->required();
+  validate->add_flag("--partial", options->partial,
+                     "Check the files as overlays over --preset (default paper): missing keys "
+                     "are allowed");
+  validate->add_option("--preset", options->source.preset, "Base preset for --partial");
+  validate->callback([options] { Validate(*options); });
+
+  CLI::App* docs =
+      config->add_subcommand("docs", "Print the markdown of docs/config.md (every field)");
+  docs->add_option("-o,--output", options->output, "Write to this file instead of stdout");
+  docs->callback([options] { Docs(*options); });
+}
+
+}  // namespace phri::cli

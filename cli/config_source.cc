@@ -1,0 +1,33 @@
+#include "config_source.h"
+
+#include "phri/config/config_io.h"
+#include "phri/config/presets.h"
+
+namespace phri::cli {
+
+ControllerConfig ConfigSource::Resolve() const {
+  ControllerConfig config =
+      file.empty() ? PresetByName(preset.empty() ? "paper" : preset) : LoadConfigFile(file);
+  for (const std::string& overlay : overlays) ApplyConfigOverlay(config, overlay);
+  return config;
+}
+
+void AddConfigSourceOptions(CLI::App* command, ConfigSource* source) {
+  std::string names;
+  for (const std::string& name : PresetNames()) names += (names.empty() ? "" : ", ") + name;
+  CLI::Option* preset = command->add_option(
+      "--preset", source->preset, "Named configuration (" + names + "); the default is paper");
+  CLI::Option* file =
+      command
+          ->add_option("--config", source->file, "Controller configuration file (.yaml or .json)")
+          ->check(CLI::ExistingFile);
+  preset->excludes(file);
+  command
+      ->add_option("--overlay", source->overlays,
+                   "Partial configuration file applied on top (repeatable, in order)")
+      ->check(CLI::ExistingFile)
+      ->allow_extra_args(false)  // one file per --overlay, so positionals stay positionals
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
+}  // namespace phri::cli

@@ -1,0 +1,33 @@
+#include "phri/util/number_format.h"
+
+#include <charconv>
+#include <cmath>
+#include <system_error>
+
+namespace phri {
+
+std::string FormatShortest(double value) {
+  // Fixed notation for 1e-4 ≤ |v| < 1e16 (as Python's repr), scientific outside: -0.0004 rather
+  // than -4e-04; both with the fewest digits that round-trip.
+  const double magnitude = std::fabs(value);
+  const bool fixed =
+      !std::isfinite(value) || magnitude == 0.0 || (magnitude >= 1e-4 && magnitude < 1e16);
+  char buffer[64];
+  const auto result =
+      std::to_chars(buffer, buffer + sizeof(buffer), value,
+                    fixed ? std::chars_format::fixed : std::chars_format::scientific);
+  if (result.ec != std::errc()) return "?";  // cannot happen with 64 chars
+  return std::string(buffer, result.ptr);
+}
+
+std::string FormatDoubleWithPoint(double value) {
+  if (std::isnan(value)) return ".nan";
+  if (std::isinf(value)) return value > 0 ? ".inf" : "-.inf";
+  std::string text = FormatShortest(value);
+  if (text.find('.') != std::string::npos) return text;
+  const auto exponent = text.find_first_of("eE");
+  if (exponent == std::string::npos) return text + ".0";
+  return text.insert(exponent, ".0");
+}
+
+}  // namespace phri

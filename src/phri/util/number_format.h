@@ -1,0 +1,19 @@
+// Text forms of doubles shared by the file writers: shortest round-trip digits, optionally with a
+// guaranteed decimal point (ROS 2 parameter files type `1` as an integer, `1.0` as a double).
+#pragma once
+
+#include <string>
+
+namespace phri {
+
+/// Shortest text that parses back to exactly `value` (std::to_chars), fixed notation for
+/// 1e-4 ≤ |value| < 1e16 and scientific outside (as Python's repr): 0.1 → "0.1", 100.0 → "100",
+/// -0.0004 → "-0.0004", 1e-5 → "1e-05", non-finite → "inf", "-inf", "nan".
+std::string FormatShortest(double value);
+
+/// FormatShortest with a decimal point always in the mantissa, so every YAML 1.1/1.2 reader and
+/// rclcpp type it as a double: 100.0 → "100.0", 1e-5 → "1.0e-05", 0.25 → "0.25".
+/// Non-finite values give YAML's ".inf", "-.inf", ".nan".
+std::string FormatDoubleWithPoint(double value);
+
+}  // namespace phri

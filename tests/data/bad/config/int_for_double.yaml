@@ -1,0 +1,5 @@
+# Bad: an integer literal for a double (rclcpp rejects it).
+phri_controller:
+  ros__parameters:
+    human:
+      damping: 1

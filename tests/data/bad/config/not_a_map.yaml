@@ -1,0 +1,2 @@
+# Bad: a list, not a map.
+- phri_controller
