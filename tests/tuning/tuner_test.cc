@@ -347,6 +347,7 @@ TEST(Checkpoint, JsonRoundTripKeepsEveryBit) {
   const TuningProblem problem = MakeProblem(1);
   TunerOptions o = SmallBudget();
   o.checkpoint_path = TempPath("roundtrip.json");
+  o.checkpoint_every = 25;
   const TuningSummary s = Tune(problem, o);
   const Checkpoint c = LoadCheckpoint(o.checkpoint_path);
   EXPECT_EQ(c.fingerprint, problem.fingerprint());
@@ -412,6 +413,7 @@ TEST(Checkpoint, ResumeOfAStochasticRunGivesTheUninterruptedResult) {
 TEST(Checkpoint, ResumeRefusesAnotherProblemOrADivergingLog) {
   TunerOptions o = SmallBudget();
   o.checkpoint_path = TempPath("mismatch.json");
+  o.checkpoint_every = 1000;
   Tune(MakeProblem(1), o);
   Checkpoint c = LoadCheckpoint(o.checkpoint_path);
 

@@ -1,0 +1,112 @@
+// The tuning spec: what to search, how to score it, on which runs, with which optimiser. Read from
+// YAML files layered over built-in defaults (DefaultTuningSpec): `phri tune --profile elderly`
+// reads share/tuning/profiles/elderly.yaml over the defaults, `--spec FILE` a user's file over
+// that. Every section and key is optional; unknown keys are errors ("file:line: key: …"). The
+// format, with every default, is share/tuning/default.yaml and docs/tuning.md.
+//
+//   name: elderly
+//   description: …
+//   variables:                       # merged by key into the default list
+//     human.mass: {lower: 0.02, upper: 0.5}
+//     human.damping: {lower: 0.2, upper: 5.0, start: 1.0}
+//     obstacle.d_l: {fixed: true, value: 1.0}   # or just `fixed` / `free`
+//   only_listed_variables: false     # true: the listed variables replace the default list
+//   cost:
+//     comfort_share: 0.5             # s of J = s C + (1 − s) E
+//     weights: {rms_force: 1, force_impulse: 1, human_energy: 1, jerk: 1,
+//               ise_u: 1, iae_u: 1, ise_theta: 1, iae_theta: 1, time_to_goal: 1}
+//     aggregation: mean              # mean | mean_plus_kappa_std | worst_case
+//     kappa: 1.0
+//   constraints: {no_collision: true, goal_in_time: true, min_clearance_m: 0.05, max_speed: 0.7,
+//                 design_condition: true, k_n_rho: 1.0, penalty: 1000, failure_penalty: 1e6}
+//   bank:                            # the runs every candidate is scored on
+//     scenarios: [paper_corridor]
+//     operators: [healthy]
+//     operator_samples: 3            # per operator: the profile as written + 2 sampled people
+//     operator_spread: 0.15          # relative σ of the sampled person's parameters
+//     seed: 1
+//     duration_s: 0                  # > 0 overrides each scenario's time limit
+//   held_out: {…same keys…}          # for the report only, never seen by the optimiser
+//   robustness: {enabled: false, phi_samples: 4, payload_factors: [1.3], seed: 7,
+//                covariance_scale: 1.0}
+//   optimizer:
+//     seed: 1
+//     threads: 0                     # 0: one per core
+//     checkpoint_every: 1
+//     stages:
+//       - {label: global, algorithm: GN_DIRECT_L, max_evaluations: 120}
+//       - {label: local, algorithm: LN_BOBYQA, max_evaluations: 80}
+//   pareto: {comfort_shares: [0.1, 0.9], evaluations: 20, algorithm: LN_BOBYQA}
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "phri/tuning/decision_space.h"
+#include "phri/tuning/robustness.h"
+#include "phri/tuning/tuner.h"
+#include "phri/tuning/tuning_problem.h"
+
+namespace phri::tuning {
+
+/// A spec file that cannot be used; what() is "file:line: key: expected …, got …".
+class SpecError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct BankSpec {
+  std::vector<std::string> scenarios;  // names in share/scenarios (without .yaml) or file paths
+  std::vector<std::string> operators;  // names in share/operators or file paths
+  int operator_samples = 1;            // ≥ 1: sample 0 is the profile as written
+  double operator_spread = 0.15;       // relative σ of a sampled person's parameters, [0, 1)
+  std::uint64_t seed = 1;              // of the sampled people and the sensor noise
+  double duration_s = 0.0;             // > 0 overrides the scenarios' time limits
+
+  bool empty() const { return scenarios.empty() || operators.empty(); }
+  bool IsValid(std::string* error = nullptr) const;
+};
+
+struct ParetoSpec {
+  std::vector<double> comfort_shares;  // extra local stages, one per share; empty = front from
+                                       // the main run's evaluations only
+  int evaluations = 20;                // per share
+  std::string algorithm = "LN_BOBYQA";
+};
+
+struct TuningSpec {
+  std::string name = "default";
+  std::string description;
+  std::vector<DecisionVariable> variables = DefaultDecisionVariables();
+  CostOptions cost;
+  BankSpec bank;
+  BankSpec held_out;
+  RobustnessOptions robustness;
+  std::vector<StageOptions> stages = TunerOptions::DefaultStages();
+  ParetoSpec pareto;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  int checkpoint_every = 1;
+  std::vector<std::string> sources;  // files applied, in order
+
+  bool IsValid(std::string* error = nullptr) const;
+  /// Every stage: the main ones, then one per Pareto share.
+  std::vector<StageOptions> AllStages() const;
+  /// Scales the main stages' budgets so they sum to `total` (each ≥ 1, proportional to the
+  /// spec's split); the Pareto stages get `total / 10` each (≥ 1) when they exist.
+  void SetTotalBudget(int total);
+};
+
+/// The built-in defaults: the 10 gains free, obstacle parameters fixed, equal weights,
+/// comfort_share 0.5, bank paper_corridor × healthy, GN_DIRECT_L (120) then LN_BOBYQA (80).
+TuningSpec DefaultTuningSpec();
+
+/// Applies a spec file over `spec`. Throws SpecError.
+void ApplyTuningSpecFile(TuningSpec* spec, const std::string& path);
+void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::string& source);
+
+/// The spec as JSON (for the manifest and the checkpoint's context).
+std::string TuningSpecToJson(const TuningSpec& spec);
+
+}  // namespace phri::tuning
