@@ -61,7 +61,7 @@ std::string ResolveShareFile(const std::string& name_or_path, const std::string&
       tried += "\n  " + candidate.string();
     }
   }
-  std::string message = "'" + name_or_path + "' is neither a file nor a known " + subdir + " name";
+  std::string message = "'" + name_or_path + "' is neither a file nor a name in share/" + subdir;
   if (!tried.empty()) message += "; tried:" + tried;
   const std::vector<std::string> names = ListShareNames(subdir, extension, executable_path);
   if (!names.empty()) {
