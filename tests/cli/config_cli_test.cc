@@ -1,0 +1,198 @@
+// `phri config ...` and the program's framework (--version, errors, exit codes), run as a process.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "phri/config/config_io.h"
+#include "phri/config/controller_config.h"
+#include "phri/version.h"
+
+namespace phri {
+
+void PrintTo(const ControllerConfig& config, std::ostream* os) {
+  *os << "\n" << ConfigToYaml(config);
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kBadDir = fs::path(PHRI_SOURCE_DIR) / "tests" / "data" / "bad" / "config";
+
+bool Contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+std::string ReadAll(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+class ConfigCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("phri_config_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs `phri <args>` (args are passed to the shell as written), capturing both streams.
+  RunResult Phri(const std::string& args) const {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string command = std::string("'") + PHRI_BINARY + "' " + args + " >'" +
+                                out.string() + "' 2>'" + err.string() + "'";
+    const int status = std::system(command.c_str());
+    RunResult run;
+    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    run.out = ReadAll(out);
+    run.err = ReadAll(err);
+    return run;
+  }
+
+  fs::path Write(const std::string& name, const std::string& text) const {
+    const fs::path path = dir_ / name;
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(ConfigCli, VersionNamesVersionAndCommit) {
+  const RunResult run = Phri("--version");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_TRUE(Contains(run.out, std::string("phri ") + kVersion)) << run.out;
+  EXPECT_TRUE(Contains(run.out, kGitCommit)) << run.out;
+}
+
+TEST_F(ConfigCli, UsageErrorsExitNonZeroWithAMessage) {
+  RunResult run = Phri("");
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_TRUE(Contains(run.err, "subcommand")) << run.err;
+  run = Phri("config show --format xml");
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_TRUE(Contains(run.err, "--format")) << run.err;
+  run = Phri("no-such-command");
+  EXPECT_NE(run.exit_code, 0);
+  run = Phri("config show --preset paper --config x.yaml");
+  EXPECT_NE(run.exit_code, 0);
+}
+
+TEST_F(ConfigCli, ShowPaperPresetAsJsonAndYaml) {
+  RunResult run = Phri("config show --preset paper --format json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(ParseConfigJson(run.out, "stdout"), PaperPreset());
+  run = Phri("config show --preset paper");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, ConfigToYaml(PaperPreset()));
+  EXPECT_EQ(ParseConfigYaml(run.out, "stdout"), PaperPreset());
+}
+
+TEST_F(ConfigCli, ShowUnknownPresetFailsListingTheNames) {
+  const RunResult run = Phri("config show --preset papr");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_TRUE(Contains(run.err, "phri: error: unknown preset 'papr' (known presets: paper)"))
+      << run.err;
+  EXPECT_TRUE(run.out.empty()) << run.out;
+}
+
+TEST_F(ConfigCli, ShowAFileWithOverlay) {
+  ControllerConfig config = PaperPreset();
+  config.human.damping = 2.5;
+  const fs::path base = Write("base.json", ConfigToJson(config));
+  const fs::path overlay =
+      Write("robot.yaml", "phri_controller:\n  ros__parameters:\n    robot:\n      phi1: 0.2604\n");
+  const RunResult run = Phri("config show --config '" + base.string() + "' --overlay '" +
+                       overlay.string() + "' --format json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  config.robot.phi[0] = 0.2604;
+  EXPECT_EQ(ParseConfigJson(run.out, "stdout"), config);
+}
+
+TEST_F(ConfigCli, ValidateAcceptsAValidFile) {
+  const fs::path good = Write("good.yaml", ConfigToYaml(PaperPreset()));
+  const fs::path good_json = Write("good.json", ConfigToJson(PaperPreset()));
+  const RunResult run = Phri("config validate '" + good.string() + "' '" + good_json.string() + "'");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, good.string() + ": valid\n" + good_json.string() + ": valid\n");
+  EXPECT_TRUE(run.err.empty()) << run.err;
+}
+
+TEST_F(ConfigCli, ValidateRejectsBadFilesWithTheReasons) {
+  const fs::path good = Write("good.yaml", ConfigToYaml(PaperPreset()));
+  std::string yaml = ConfigToYaml(PaperPreset());
+  yaml.replace(yaml.find("damping: 1.0"), 12, "damping: -1.5");
+  const fs::path bad = Write("gains.yaml", yaml);
+  const RunResult run = Phri("config validate '" + good.string() + "' '" + bad.string() + "'");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_TRUE(Contains(run.out, good.string() + ": valid")) << run.out;
+  EXPECT_TRUE(Contains(run.err,
+                       bad.string() + ":13: human.damping = -1.5 is out of bounds [0.01, 100] (1)"))
+      << run.err;
+  EXPECT_TRUE(Contains(run.err, "1 of 2 file(s) invalid")) << run.err;
+}
+
+TEST_F(ConfigCli, ValidateReportsEachKindOfBadFile) {
+  struct Case {
+    const char* file;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"unknown_key.yaml", "unknown key human.masss"},
+      {"int_for_double.yaml", "human.damping: expected a double written with a decimal point"},
+      {"wrong_array_length.yaml", "dynamic.k_d: expected a sequence of 2 doubles"},
+      {"missing_node.yaml", "missing the node phri_controller"},
+      {"extra_key_under_node.yaml", "only ros__parameters may appear under the node"},
+      {"empty.yaml", "the file is empty"},
+      {"binary_garbage.yaml", "not a text file"},
+      {"not_json.json", "not valid JSON"},
+      {"incomplete.yaml", "missing key human.mass ("},
+  };
+  for (const Case& c : cases) {
+    const std::string path = (kBadDir / c.file).string();
+    const RunResult run = Phri("config validate '" + path + "'");
+    EXPECT_EQ(run.exit_code, 1) << c.file;
+    EXPECT_TRUE(Contains(run.err, path)) << run.err;
+    EXPECT_TRUE(Contains(run.err, c.expected)) << c.file << ":\n" << run.err;
+    EXPECT_FALSE(Contains(run.out, "valid")) << run.out;
+  }
+  // --partial checks an overlay: the incomplete file is then valid, the bad ones are not.
+  RunResult run = Phri("config validate --partial '" + (kBadDir / "incomplete.yaml").string() + "'");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  run = Phri("config validate --partial '" + (kBadDir / "out_of_bounds.yaml").string() + "'");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_TRUE(Contains(run.err, "human.damping = -1.5 is out of bounds")) << run.err;
+  run = Phri("config validate '" + (dir_ / "absent.yaml").string() + "'");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_TRUE(Contains(run.err, "absent.yaml: cannot read the file")) << run.err;
+}
+
+TEST_F(ConfigCli, DocsPrintsTheGeneratedMarkdown) {
+  RunResult run = Phri("config docs");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, ConfigDocsMarkdown());
+  const fs::path out = dir_ / "config.md";
+  run = Phri("config docs -o '" + out.string() + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(ReadAll(out), ConfigDocsMarkdown());
+}
+
+}  // namespace
+}  // namespace phri
