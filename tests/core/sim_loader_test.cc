@@ -1,0 +1,145 @@
+// Scenario and operator-profile files: the shipped ones load, bad ones fail with file, line, key
+// and expectation.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "phri/sim/operator_profile.h"
+#include "phri/sim/scenario.h"
+#include "phri/sim/yaml_reader.h"
+#include "phri/util/share_path.h"
+
+namespace phri::sim {
+namespace {
+
+const std::string kShare = std::string(PHRI_SOURCE_DIR) + "/share";
+
+const char* kMinimal = R"(name: tiny
+duration: 10.0
+start: {x: 0.0, y: 0.0}
+route:
+  - [1.0, 0.0]
+)";
+
+// Parses `text` expecting a LoadError whose message contains every fragment.
+void ExpectScenarioError(const std::string& text, std::initializer_list<const char*> fragments) {
+  try {
+    ParseScenarioYaml(text, "test.yaml");
+    ADD_FAILURE() << "no error for:\n" << text;
+  } catch (const LoadError& e) {
+    const std::string message = e.what();
+    for (const char* f : fragments) {
+      EXPECT_NE(message.find(f), std::string::npos) << "'" << f << "' not in: " << message;
+    }
+  }
+}
+
+TEST(ScenarioLoaderTest, ShippedScenariosLoad) {
+  for (const char* name : {"paper_corridor", "door", "l_turn", "open_floor_load", "cluttered"}) {
+    SCOPED_TRACE(name);
+    const std::string path = ResolveShareFile(name, "scenarios");
+    const Scenario s = LoadScenario(path);
+    EXPECT_EQ(s.name, name);
+    EXPECT_TRUE(s.IsValid());
+    EXPECT_FALSE(s.route.empty());
+  }
+  const Scenario paper = LoadScenario(kShare + "/scenarios/paper_corridor.yaml");
+  EXPECT_GE(paper.map.FindPrimitive("obstacle1"), 0);
+  EXPECT_GE(paper.map.FindPrimitive("obstacle2"), 0);
+  int steer_into = 0;
+  for (const Waypoint& w : paper.route) steer_into += w.steer_into;
+  EXPECT_EQ(steer_into, 1);
+  const Scenario load = LoadScenario(kShare + "/scenarios/open_floor_load.yaml");
+  ASSERT_TRUE(load.plant_params.has_value());
+  EXPECT_NEAR(load.plant_params->phi[0], 2.5 * RobotParams::Pioneer3AT().phi[0], 1e-9);
+}
+
+TEST(ScenarioLoaderTest, MinimalDefaults) {
+  const Scenario s = ParseScenarioYaml(kMinimal, "test.yaml");
+  EXPECT_EQ(s.goal.centre.x, 1.0);  // defaults to the last waypoint
+  EXPECT_EQ(s.map.num_primitives(), 0);
+  EXPECT_FALSE(s.plant_params.has_value());
+  EXPECT_EQ(s.footprint.length, 0.5);
+}
+
+TEST(ScenarioLoaderTest, ErrorsNameFileLineKeyAndExpectation) {
+  ExpectScenarioError("duration: 10.0\nstart: {x: 0, y: 0}\nroute: [[1, 0]]\n",
+                      {"test.yaml", "missing key 'name'"});
+  ExpectScenarioError(std::string(kMinimal) + "speed: 3\n",
+                      {"test.yaml:6", "unknown key 'speed'", "expected one of"});
+  ExpectScenarioError(
+      std::string(kMinimal) + "map:\n  circles:\n    - {center: [1, 2], radius: -1}\n",
+      {"test.yaml:8", "key 'map.circles[0].radius'", "expected a number in (0"});
+  ExpectScenarioError(std::string(kMinimal) + "map:\n  boxes:\n    - {center: [1, 2], size: [1]}\n",
+                      {"key 'map.boxes[0].size'", "expected a sequence of 2 numbers"});
+  ExpectScenarioError("name: x\nduration: ten\nstart: {x: 0, y: 0}\nroute: [[1, 0]]\n",
+                      {"test.yaml:2", "key 'duration'", "\"ten\""});
+  ExpectScenarioError("name: x\nduration: 1\nstart: {x: 0, y: 0}\nroute: [[1, 0, 2]]\n",
+                      {"key 'route[0]'", "a point [x, y]"});
+  ExpectScenarioError("name: x\nduration: 1\nstart: {x: 0, y: 0}\nroute: []\n",
+                      {"key 'route'", "at least one waypoint"});
+  ExpectScenarioError(std::string(kMinimal) + "robot: {phi: [1, 1, 0, 1, 0]}\n",
+                      {"key 'robot.phi'", "6 numbers"});
+  ExpectScenarioError(std::string(kMinimal) + "robot: {phi: [-1, 1, 0, 1, 0, 1]}\n",
+                      {"key 'robot.phi'", "valid robot parameters"});
+  ExpectScenarioError(std::string(kMinimal) + "map:\n  walls:\n    - [[0, 0], [0, 0]]\n",
+                      {"map.walls[0][1]", "zero length"});
+  ExpectScenarioError("name: [unclosed\n", {"test.yaml", "YAML syntax error"});
+  ExpectScenarioError("", {"test.yaml", "empty file"});
+  EXPECT_THROW(LoadScenario("/nonexistent/phri/scenario.yaml"), LoadError);
+}
+
+TEST(OperatorLoaderTest, ShippedProfiles) {
+  const OperatorProfile healthy = LoadOperatorProfile(kShare + "/operators/healthy.yaml");
+  const OperatorProfile elderly = LoadOperatorProfile(kShare + "/operators/elderly.yaml");
+  EXPECT_TRUE(healthy.IsValid());
+  EXPECT_TRUE(elderly.IsValid());
+  // The elderly profile is weaker, slower and reacts later.
+  EXPECT_LT(elderly.push_strength, healthy.push_strength);
+  EXPECT_LT(elderly.preferred_speed, healthy.preferred_speed);
+  EXPECT_GT(elderly.reaction_time, healthy.reaction_time);
+  // The built-in healthy profile carries the same numbers as the file.
+  const OperatorProfile builtin = HealthyOperator();
+  EXPECT_EQ(builtin.preferred_speed, healthy.preferred_speed);
+  EXPECT_EQ(builtin.speed_gain, healthy.speed_gain);
+  EXPECT_EQ(builtin.feedforward, healthy.feedforward);
+  EXPECT_EQ(builtin.push_strength, healthy.push_strength);
+  EXPECT_EQ(builtin.reaction_time, healthy.reaction_time);
+  EXPECT_NEAR(builtin.max_bar_angle, healthy.max_bar_angle, 1e-4);
+  EXPECT_NEAR(builtin.bar_angle_noise_std, healthy.bar_angle_noise_std, 1e-4);
+}
+
+TEST(OperatorLoaderTest, Errors) {
+  auto message = [](const std::string& text) {
+    try {
+      ParseOperatorProfileYaml(text, "op.yaml");
+    } catch (const LoadError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("preferred_speed: 0.5\n").find("missing key 'name'"), std::string::npos);
+  const std::string negative = message("name: x\nreaction_time: -0.1\n");
+  EXPECT_NE(negative.find("op.yaml:2"), std::string::npos) << negative;
+  EXPECT_NE(negative.find("key 'reaction_time'"), std::string::npos) << negative;
+  EXPECT_NE(message("name: x\nstrength: 3\n").find("unknown key 'strength'"), std::string::npos);
+  EXPECT_NE(message("name: x\nmax_bar_angle_deg: 120\n").find("(0, 90]"), std::string::npos);
+  EXPECT_NE(message("name: x\nspeed_gain: 0\nfeedforward: 0\n").find("speed_gain + feedforward"),
+            std::string::npos);
+}
+
+TEST(SharePathTest, NamesResolveAndUnknownNamesListTheAvailableOnes) {
+  EXPECT_EQ(ResolveShareFile("door", "scenarios"), kShare + "/scenarios/door.yaml");
+  EXPECT_EQ(ResolveShareFile("door.yaml", "scenarios"), kShare + "/scenarios/door.yaml");
+  const std::string file = kShare + "/operators/elderly.yaml";
+  EXPECT_EQ(ResolveShareFile(file, "operators"), file);
+  try {
+    ResolveShareFile("no_such_scenario", "scenarios");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("paper_corridor"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace phri::sim
