@@ -120,7 +120,7 @@ TEST_F(ConfigCli, ShowAFileWithOverlay) {
   const fs::path overlay =
       Write("robot.yaml", "phri_controller:\n  ros__parameters:\n    robot:\n      phi1: 0.2604\n");
   const RunResult run = Phri("config show --config '" + base.string() + "' --overlay '" +
-                       overlay.string() + "' --format json");
+                             overlay.string() + "' --format json");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   config.robot.phi[0] = 0.2604;
   EXPECT_EQ(ParseConfigJson(run.out, "stdout"), config);
@@ -129,7 +129,8 @@ TEST_F(ConfigCli, ShowAFileWithOverlay) {
 TEST_F(ConfigCli, ValidateAcceptsAValidFile) {
   const fs::path good = Write("good.yaml", ConfigToYaml(PaperPreset()));
   const fs::path good_json = Write("good.json", ConfigToJson(PaperPreset()));
-  const RunResult run = Phri("config validate '" + good.string() + "' '" + good_json.string() + "'");
+  const RunResult run =
+      Phri("config validate '" + good.string() + "' '" + good_json.string() + "'");
   EXPECT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(run.out, good.string() + ": valid\n" + good_json.string() + ": valid\n");
   EXPECT_TRUE(run.err.empty()) << run.err;
@@ -174,7 +175,8 @@ TEST_F(ConfigCli, ValidateReportsEachKindOfBadFile) {
     EXPECT_FALSE(Contains(run.out, "valid")) << run.out;
   }
   // --partial checks an overlay: the incomplete file is then valid, the bad ones are not.
-  RunResult run = Phri("config validate --partial '" + (kBadDir / "incomplete.yaml").string() + "'");
+  RunResult run =
+      Phri("config validate --partial '" + (kBadDir / "incomplete.yaml").string() + "'");
   EXPECT_EQ(run.exit_code, 0) << run.err;
   run = Phri("config validate --partial '" + (kBadDir / "out_of_bounds.yaml").string() + "'");
   EXPECT_EQ(run.exit_code, 1);
