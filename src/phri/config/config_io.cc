@@ -35,6 +35,9 @@ using DoublePair = std::array<double, 2>;
 // A parsed file as a format-neutral tree, so YAML and JSON share every check below.
 
 struct RawNode {
+  // Defined out of line: clang (with libstdc++) rejects the implicit constructor of a struct that
+  // holds std::pair<std::string, RawNode> (the pair's explicit() check sees RawNode incomplete).
+  RawNode();
   enum class Kind { kNull, kBool, kInt, kDouble, kString, kMap, kSeq };
   Kind kind = Kind::kNull;
   std::string text;  // scalar text as written (kBool, kInt, kDouble, kString)
@@ -44,6 +47,7 @@ struct RawNode {
   std::vector<RawNode> seq;
   int line = 0;  // 1-based; 0 when unknown (JSON)
 };
+RawNode::RawNode() = default;
 
 std::string Quote(const std::string& text) {
   std::string shown = text.size() > 40 ? text.substr(0, 40) + "…" : text;
