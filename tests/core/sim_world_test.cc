@@ -150,5 +150,47 @@ TEST(LaserScannerTest, MatchesBruteForceOnRandomMaps) {
   EXPECT_GT(hits, 10000);  // the maps are not trivially empty
 }
 
+// Segments through, beside or in line with the scanner: the culling decides which arc a segment
+// subtends from an exact orientation test, so even these cases match the brute force.
+TEST(LaserScannerTest, MatchesBruteForceNearDegenerateGeometry) {
+  sim::Random rng(777);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * rng.Uniform(); };
+  const double offsets[] = {0.0, 1e-12, 1e-9, 1e-6, 1e-4, 1e-2};
+  LaserScanner scanner(LaserGeometry{181, 8.0, 0.25});
+  std::vector<double> fast(181), slow(181);
+  for (int trial = 0; trial < 5000; ++trial) {
+    const Pose2 pose{uniform(-3, 3), uniform(-3, 3), uniform(-20, 20)};
+    const Point o = scanner.Origin(pose);
+    const double angle = trial % 7 == 0 ? pose.psi + kPi / 2 * (trial % 3) : uniform(-kPi, kPi);
+    const Point d{std::cos(angle), std::sin(angle)}, normal{-d.y, d.x};
+    const double offset = offsets[trial % 6] * (trial % 2 ? 1.0 : -1.0);
+    const Point through = o + offset * normal;
+    // Mostly spanning the scanner; every fourth lies wholly on one side, in line with it.
+    const double s0 = trial % 4 == 3 ? uniform(0.1, 2.0) : -uniform(0.01, 5.0);
+    const double s1 = s0 + uniform(0.01, 6.0);
+    WorldMap map;
+    map.AddSegment(through + s0 * d, through + s1 * d);
+    map.AddCircle(o + uniform(0.3, 3.0) * d, uniform(0.05, 0.3));
+    scanner.Scan(map, pose, fast);
+    scanner.ScanBruteForce(map, pose, slow);
+    for (int i = 0; i < 181; ++i) {
+      ASSERT_EQ(fast[i], slow[i]) << "trial " << trial << " beam " << i;
+    }
+  }
+}
+
+TEST(GeometryTest, ApproxAtan2IsWithinItsBound) {
+  double worst = 0.0;
+  for (int i = 0; i <= 100000; ++i) {
+    const double a = -kPi + 2.0 * kPi * i / 100000.0;
+    for (double r : {1e-300, 1e-3, 1.0, 1e6}) {
+      worst = std::max(worst, std::abs(ApproxAtan2(r * std::sin(a), r * std::cos(a)) -
+                                       std::atan2(r * std::sin(a), r * std::cos(a))));
+    }
+  }
+  EXPECT_LT(worst, kApproxAtan2Error);
+  EXPECT_LT(worst, 1.2e-5);
+}
+
 }  // namespace
 }  // namespace phri::world

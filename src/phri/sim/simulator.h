@@ -31,9 +31,12 @@
 namespace phri::sim {
 
 struct SimulationOptions {
-  /// CVODES tolerances for the plant (robot, person, metric integrals).
-  double relative_tolerance = 1e-6;
-  double absolute_tolerance = 1e-8;
+  /// CVODES tolerances for the plant (robot, person, metric integrals). At the defaults the
+  /// trajectory of paper_corridor is within 1e-4 m and 1e-4 m/s of a 1e-11 reference and the
+  /// summary metrics agree to 4-5 digits; the closed loop amplifies larger errors (1e-4 gives
+  /// speed differences of 1e-2 m/s where a waypoint switch moves by one sample).
+  double relative_tolerance = 1e-5;
+  double absolute_tolerance = 1e-7;
   /// The plant is not stiff (time constants ≥ 0.1 s against T = 0.1 s): Adams is cheaper.
   CvodesMethod method = CvodesMethod::kAdams;
   /// With Adams: functional (fixed-point) iteration instead of Newton, so no Jacobian and no linear

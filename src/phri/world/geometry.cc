@@ -5,13 +5,12 @@
 namespace phri::world {
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Distance from a local-frame point to the axis-aligned box [−hl, hl] × [−hw, hw].
 double LocalBoxDistance(Point q, double hl, double hw) {
   const double dx = std::max(std::abs(q.x) - hl, 0.0);
   const double dy = std::max(std::abs(q.y) - hw, 0.0);
-  return std::hypot(dx, dy);
+  return std::sqrt(dx * dx + dy * dy);
 }
 
 // Liang–Barsky: whether the local-frame segment [a, b] meets the box [−hl, hl] × [−hw, hw].
@@ -65,13 +64,13 @@ void Box::Inflate(double margin) {
 double BoxDistance(const Box& a, const Box& b) {
   const double dx = std::max({a.lo.x - b.hi.x, b.lo.x - a.hi.x, 0.0});
   const double dy = std::max({a.lo.y - b.hi.y, b.lo.y - a.hi.y, 0.0});
-  return std::hypot(dx, dy);
+  return std::sqrt(dx * dx + dy * dy);
 }
 
 double BoxDistance(const Box& box, Point p) {
   const double dx = std::max({box.lo.x - p.x, p.x - box.hi.x, 0.0});
   const double dy = std::max({box.lo.y - p.y, p.y - box.hi.y, 0.0});
-  return std::hypot(dx, dy);
+  return std::sqrt(dx * dx + dy * dy);
 }
 
 double PointSegmentDistance(Point p, Point a, Point b) {
@@ -99,28 +98,19 @@ double SegmentSegmentDistance(Point a, Point b, Point c, Point d) {
                    PointSegmentDistance(c, a, b), PointSegmentDistance(d, a, b)});
 }
 
-double RaySegment(Point origin, Point dir, Point a, Point b) {
-  const Point e = b - a;
-  const double denom = Cross(dir, e);
-  if (denom == 0.0) return kInf;
-  const Point w = a - origin;
-  const double t = Cross(w, e) / denom;
-  const double s = Cross(w, dir) / denom;
-  if (t < 0.0 || s < 0.0 || s > 1.0) return kInf;
-  return t;
-}
-
-double RayCircle(Point origin, Point dir, Point centre, double radius) {
-  const Point w = centre - origin;
-  const double along = Dot(w, dir);
-  const double perp2 = Dot(w, w) - along * along;
-  const double disc = radius * radius - perp2;
-  if (disc < 0.0) return kInf;
-  const double root = std::sqrt(disc);
-  const double t_near = along - root;
-  if (t_near >= 0.0) return t_near;
-  const double t_far = along + root;
-  return t_far >= 0.0 ? t_far : kInf;
+double ApproxAtan2(double y, double x) {
+  constexpr double kPi = 3.14159265358979323846;
+  const double ax = std::abs(x), ay = std::abs(y);
+  if (ax == 0.0 && ay == 0.0) return 0.0;
+  const bool swap = ay > ax;
+  const double z = swap ? ax / ay : ay / ax;  // in [0, 1]
+  const double z2 = z * z;
+  // A&S 4.4.47: |error| ≤ 1e-5 on [0, 1].
+  double a =
+      z * (0.9998660 + z2 * (-0.3302995 + z2 * (0.1801410 + z2 * (-0.0851330 + z2 * 0.0208351))));
+  if (swap) a = 0.5 * kPi - a;
+  if (x < 0.0) a = kPi - a;
+  return y < 0.0 ? -a : a;
 }
 
 Point OrientedRect::ToLocal(Point p) const {

@@ -18,7 +18,7 @@ inline Point operator-(Point a, Point b) { return {a.x - b.x, a.y - b.y}; }
 inline Point operator*(double s, Point a) { return {s * a.x, s * a.y}; }
 inline double Dot(Point a, Point b) { return a.x * b.x + a.y * b.y; }
 inline double Cross(Point a, Point b) { return a.x * b.y - a.y * b.x; }
-inline double Norm(Point a) { return std::hypot(a.x, a.y); }
+inline double Norm(Point a) { return std::sqrt(a.x * a.x + a.y * a.y); }
 
 /// Axis-aligned bounding box; empty when lo > hi.
 struct Box {
@@ -43,12 +43,38 @@ bool SegmentsIntersect(Point a, Point b, Point c, Point d);
 double SegmentSegmentDistance(Point a, Point b, Point c, Point d);
 
 /// Ray origin + t·dir (|dir| = 1) against the segment [a, b]: the smallest t ≥ 0 of a hit, or
-/// +inf. A ray parallel to the segment does not hit it (a grazing ray has zero measure).
-double RaySegment(Point origin, Point dir, Point a, Point b);
+/// +inf. A ray parallel to the segment (to 1e-12 rad) does not hit it: a grazing ray has zero
+/// measure, and the intersection of near-parallel lines is only rounding.
+inline double RaySegment(Point origin, Point dir, Point a, Point b) {
+  const Point e = b - a;
+  const double denom = Cross(dir, e);
+  if (std::abs(denom) <= 1e-12 * (std::abs(e.x) + std::abs(e.y))) {
+    return std::numeric_limits<double>::infinity();
+  }
+  const Point w = a - origin;
+  const double t = Cross(w, e) / denom;
+  const double s = Cross(w, dir) / denom;
+  if (t < 0.0 || s < 0.0 || s > 1.0) return std::numeric_limits<double>::infinity();
+  return t;
+}
 
 /// Ray origin + t·dir (|dir| = 1) against the circle (centre, radius): the first t ≥ 0 where the
 /// ray meets the circle (the exit point when the origin is inside), or +inf.
-double RayCircle(Point origin, Point dir, Point centre, double radius);
+inline double RayCircle(Point origin, Point dir, Point centre, double radius) {
+  const Point w = centre - origin;
+  const double along = Dot(w, dir);
+  const double disc = radius * radius - (Dot(w, w) - along * along);
+  if (disc < 0.0) return std::numeric_limits<double>::infinity();
+  const double root = std::sqrt(disc);
+  if (along - root >= 0.0) return along - root;
+  return along + root >= 0.0 ? along + root : std::numeric_limits<double>::infinity();
+}
+
+/// atan2(y, x) to within 1.1e-5 rad (Abramowitz & Stegun 4.4.47), about five times cheaper than
+/// std::atan2; for conservative angular culling only, never for a result.
+double ApproxAtan2(double y, double x);
+/// The largest error of ApproxAtan2 [rad], with margin.
+inline constexpr double kApproxAtan2Error = 2e-5;
 
 /// An oriented rectangle: centre, heading, half length (along the heading) and half width.
 struct OrientedRect {

@@ -11,22 +11,38 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Angular margin on each interval so rounding in atan2 never drops a beam that grazes an end
-// point; the exact intersection test decides such beams.
-constexpr double kAngleMargin = 1e-9;
+// Angular margin on each interval, larger than the error of ApproxAtan2 plus rounding, so the
+// culling never drops a beam that can hit; the exact intersection test decides every beam kept.
+constexpr double kAngleMargin = kApproxAtan2Error + 1e-9;
+// Closer than this [m] the scanner counts as lying on a segment.
+constexpr double kOnSegment = 1e-9;
 
-// Angle of v relative to beam 0's direction `base`, wrapped to [−π/2, 3π/2): the forward half
-// plane [0, π] lies in the middle, the cut is straight behind the scanner.
+// Angle of v relative to beam 0's direction `base` (in (−π, π]), wrapped to [−π/2, 3π/2): the
+// forward half plane [0, π] lies in the middle, the cut is straight behind the scanner.
 double RelativeAngle(Point v, double base) {
-  double a = std::atan2(v.y, v.x) - base;
-  while (a < -0.5 * kPi) a += kTwoPi;
-  while (a >= 1.5 * kPi) a -= kTwoPi;
+  double a = ApproxAtan2(v.y, v.x) - base;  // in (−2π, 2π)
+  if (a < -0.5 * kPi) a += kTwoPi;
+  if (a < -0.5 * kPi) a += kTwoPi;
+  if (a >= 1.5 * kPi) a -= kTwoPi;
   return a;
 }
 
-double Hit(Point origin, Point dir, const Edge* edge, const Disc* disc) {
-  return edge ? RaySegment(origin, dir, edge->a, edge->b)
-              : RayCircle(origin, dir, disc->centre, disc->radius);
+// Beams whose angle lies in [lo, hi] (shifted by a turn where that overlaps [0, π]), as an index
+// range per shift, each tested with `hit(direction)`.
+template <class HitFn>
+void CastRange(double lo, double hi, double step, int n, const Point* directions, double* ranges,
+               HitFn&& hit) {
+  for (int k = -1; k <= 1; ++k) {
+    const double a = std::max(lo + k * kTwoPi, 0.0) - kAngleMargin;
+    const double b = std::min(hi + k * kTwoPi, kPi) + kAngleMargin;
+    if (a > b) continue;
+    const int first = std::max(0, static_cast<int>(std::ceil(a / step)));
+    const int last = std::min(n - 1, static_cast<int>(std::floor(b / step)));
+    for (int i = first; i <= last; ++i) {
+      const double t = hit(directions[i]);
+      if (t < ranges[i]) ranges[i] = t;
+    }
+  }
 }
 
 }  // namespace
@@ -70,59 +86,45 @@ void LaserScanner::PrepareDirections(const Pose2& pose) {
   }
 }
 
-void LaserScanner::CastInterval(double lo, double hi, const Edge* edge, const Disc* disc,
-                                Point origin, std::span<double> ranges) const {
-  const int n = geometry_.num_beams;
-  // The interval may sit one turn away from [0, π]: try the three shifts that can overlap it.
-  for (int k = -1; k <= 1; ++k) {
-    const double a = std::max(lo + k * kTwoPi, 0.0) - kAngleMargin;
-    const double b = std::min(hi + k * kTwoPi, kPi) + kAngleMargin;
-    if (a > b) continue;
-    const int first = std::max(0, static_cast<int>(std::ceil(a / step_)));
-    const int last = std::min(n - 1, static_cast<int>(std::floor(b / step_)));
-    for (int i = first; i <= last; ++i) {
-      const double t = Hit(origin, directions_[i], edge, disc);
-      if (t < ranges[i]) ranges[i] = t;
-    }
-  }
-}
-
 void LaserScanner::Scan(const WorldMap& map, const Pose2& pose, std::span<double> ranges) {
   const int n = geometry_.num_beams;
   std::fill(ranges.begin(), ranges.begin() + n, kInf);
   PrepareDirections(pose);
   const Point origin = Origin(pose);
-  const double base = pose.psi - 0.5 * kPi;
+  const double base = std::remainder(pose.psi - 0.5 * kPi, kTwoPi);  // in [−π, π]
   const double max_range = geometry_.max_range;
+  const Point* dirs = directions_.data();
+  double* out = ranges.data();
 
   for (const Edge& edge : map.edges()) {
     if (BoxDistance(edge.bounds, origin) > max_range) continue;
     const Point va = edge.a - origin, vb = edge.b - origin;
-    if (Cross(va, vb) == 0.0 && Dot(va, vb) <= 0.0) {
-      CastInterval(0.0, kPi, &edge, nullptr, origin, ranges);  // scanner on the segment
+    auto hit = [&](Point dir) { return RaySegment(origin, dir, edge.a, edge.b); };
+    if (PointSegmentDistance(origin, edge.a, edge.b) <= kOnSegment) {
+      // The scanner (numerically) on the segment: beams on either side may hit at t ≈ 0.
+      CastRange(0.0, kPi, step_, n, dirs, out, hit);
       continue;
     }
-    double lo = RelativeAngle(va, base), hi = RelativeAngle(vb, base);
-    if (lo > hi) std::swap(lo, hi);
-    // A segment not through the origin subtends less than π: the longer arc is the complement.
-    if (hi - lo > kPi) {
-      const double wrapped_lo = hi;
-      hi = lo + kTwoPi;
-      lo = wrapped_lo;
-    }
-    CastInterval(lo, hi, &edge, nullptr, origin, ranges);
+    // The segment subtends the arc from a to b counter-clockwise when a × b > 0 (exact sign), so
+    // the approximate angles only place the arc, never choose it.
+    const bool ccw = Cross(va, vb) > 0.0;
+    const double lo = RelativeAngle(ccw ? va : vb, base);
+    double hi = RelativeAngle(ccw ? vb : va, base);
+    if (hi < lo) hi += kTwoPi;
+    CastRange(lo, hi, step_, n, dirs, out, hit);
   }
   for (const Disc& disc : map.discs()) {
     const Point v = disc.centre - origin;
     const double d = Norm(v);
     if (d - disc.radius > max_range) continue;
+    auto hit = [&](Point dir) { return RayCircle(origin, dir, disc.centre, disc.radius); };
     if (d <= disc.radius) {
-      CastInterval(0.0, kPi, nullptr, &disc, origin, ranges);  // scanner inside the disc
+      CastRange(0.0, kPi, step_, n, dirs, out, hit);  // scanner inside the disc
       continue;
     }
     const double centre = RelativeAngle(v, base);
     const double half = std::asin(disc.radius / d);
-    CastInterval(centre - half, centre + half, nullptr, &disc, origin, ranges);
+    CastRange(centre - half, centre + half, step_, n, dirs, out, hit);
   }
   for (int i = 0; i < n; ++i) {
     if (ranges[i] > max_range) ranges[i] = kInf;

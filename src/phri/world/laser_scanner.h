@@ -51,8 +51,6 @@ class LaserScanner {
 
  private:
   void PrepareDirections(const Pose2& pose);
-  void CastInterval(double lo, double hi, const Edge* edge, const Disc* disc, Point origin,
-                    std::span<double> ranges) const;
 
   LaserGeometry geometry_;
   double step_ = 0.0;              // angle between beams [rad]
