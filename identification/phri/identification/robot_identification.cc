@@ -123,8 +123,9 @@ class OutputErrorProblem {
 
   FitSettings& settings() { return settings_; }
 
-  // Minimises from `estimate` (updated in place, also when not usable: then unchanged).
-  InnerFit Fit(Estimate* estimate) {
+  // Minimises from `estimate` (updated in place when usable). `coarse`: the looser tolerances
+  // of the delay search, whose inner fits only rank delays.
+  InnerFit Fit(Estimate* estimate, bool coarse = false) {
     Estimate trial = *estimate;
     for (int i = 0; i < kP; ++i) {
       trial.phi[i] = std::clamp(trial.phi[i], options_.lower_bounds[i], options_.upper_bounds[i]);
@@ -164,6 +165,17 @@ class OutputErrorProblem {
     solver_options.function_tolerance = options_.function_tolerance;
     solver_options.gradient_tolerance = options_.gradient_tolerance;
     solver_options.parameter_tolerance = options_.parameter_tolerance;
+    // With bounds, Ceres by default runs a projected line search in every iteration, which
+    // evaluates the Jacobian (a simulation with sensitivities) once more; the trust region
+    // step projected onto the bounds is good enough here and 1.5x cheaper.
+    solver_options.max_num_line_search_step_size_iterations = 0;
+    if (coarse) {
+      solver_options.function_tolerance = std::max(options_.function_tolerance, 1e-6);
+      solver_options.parameter_tolerance = std::max(options_.parameter_tolerance, 1e-6);
+      // Far from the best delay the fit may crawl towards degenerate (stiff, expensive)
+      // parameters; the cost there only has to rank the delay.
+      solver_options.max_num_iterations = std::min(options_.max_num_iterations, 20);
+    }
     solver_options.num_threads = 1;
     solver_options.logging_type = ceres::SILENT;
     solver_options.minimizer_progress_to_stdout = false;
@@ -686,8 +698,8 @@ RobotIdentificationSummary IdentifyRobot(std::span<const RobotExperiment> experi
   settings.simulation.delay = options.delay;
 
   InnerFit last;
-  auto run_fit = [&](Estimate* est) {
-    last = problem.Fit(est);
+  auto run_fit = [&](Estimate* est, bool coarse = false) {
+    last = problem.Fit(est, coarse);
     s.num_iterations += last.iterations;
     ++s.num_fits;
     return last;
@@ -719,7 +731,7 @@ RobotIdentificationSummary IdentifyRobot(std::span<const RobotExperiment> experi
     auto cost_at = [&](double delay) {
       settings.simulation.delay = delay;
       Estimate trial = best.cost < kInf ? best.estimate : estimate;
-      const InnerFit fit = run_fit(&trial);
+      const InnerFit fit = run_fit(&trial, /*coarse=*/true);
       s.delay_scan.push_back({delay, fit.final_cost});
       if (fit.usable && fit.final_cost < best.cost) best = {delay, fit.final_cost, trial};
       return fit.final_cost;

@@ -48,8 +48,9 @@ struct RobotIdentificationOptions {
 
   /// Parameters held at their start value (Ceres SubsetManifold).
   std::array<bool, RobotParams::kSize> fixed{};
-  /// Bounds per parameter (φ1, φ2 > 0: they divide in eq. 33). Infinite = none.
-  std::array<double, RobotParams::kSize> lower_bounds = {1e-4, 1e-4, -kInf, -kInf, -kInf, -kInf};
+  /// Bounds per parameter. φ1, φ2 > 0: they divide in eq. 33; 1e-3 s is also the lower bound a
+  /// controller configuration accepts. Infinite = none.
+  std::array<double, RobotParams::kSize> lower_bounds = {1e-3, 1e-3, -kInf, -kInf, -kInf, -kInf};
   std::array<double, RobotParams::kSize> upper_bounds = {kInf, kInf, kInf, kInf, kInf, kInf};
 
   /// Command delay [s]: used as given, or the start of nothing when estimate_delay.
@@ -57,7 +58,7 @@ struct RobotIdentificationOptions {
   bool estimate_delay = false;
   double delay_min = 0.0;         // [s] search interval for estimate_delay
   double delay_max = 0.5;         // [s]
-  double delay_tolerance = 2e-3;  // [s] width at which the golden-section search stops
+  double delay_tolerance = 5e-3;  // [s] width at which the golden-section search stops
   /// What the robot executes before the first logged command reaches it (see robot_simulation.h).
   Vector2 command_before_start = Vector2::Zero();
 
