@@ -1,0 +1,150 @@
+// `phri generate` and `phri identify`, run as processes: a synthetic log with known answers goes
+// in, the identified φ comes out in the report and in configuration files.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "phri/config/config_io.h"
+#include "phri/config/presets.h"
+#include "phri/io/dataset_loader.h"
+
+namespace phri {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadAll(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+class IdentifyCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("phri_identify_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  RunResult Phri(const std::string& args) const {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string command = std::string("'") + PHRI_BINARY + "' " + args + " >'" +
+                                out.string() + "' 2>'" + err.string() + "'";
+    const int status = std::system(command.c_str());
+    RunResult run;
+    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    run.out = ReadAll(out);
+    run.err = ReadAll(err);
+    return run;
+  }
+
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  fs::path dir_;
+};
+
+TEST_F(IdentifyCli, GenerateWritesAReproducibleLogAndManifest) {
+  const std::string args =
+      "generate --preset paper --excitation multisine --rate 10 --duration 5 --noise-u 0.005 "
+      "--noise-omega 0.01 --delay 0.1 --seed 3 ";
+  RunResult run = Phri(args + "--out " + Path("a.csv") + " --manifest " + Path("a.json"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  run = Phri(args + "--out " + Path("b.csv"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(ReadAll(Path("a.csv")), ReadAll(Path("b.csv")));
+  DatasetLoadOptions load;
+  load.kind = LogKind::kRobot;
+  const Dataset log = LoadDataset(Path("a.csv"), load);
+  EXPECT_EQ(log.size(), 51u);
+  for (const char* name : {"u_ref", "omega_ref", "u", "omega", "x", "y", "psi"}) {
+    EXPECT_TRUE(log.Has(name)) << name;
+  }
+  const nlohmann::json manifest = nlohmann::json::parse(ReadAll(Path("a.json")));
+  EXPECT_EQ(manifest["seed"], 3);
+  EXPECT_DOUBLE_EQ(manifest["phi"][0].get<double>(), 0.4072);
+  EXPECT_NE(manifest["command"].get<std::string>().find("--excitation multisine"),
+            std::string::npos);
+  run = Phri("generate --excitation sawtooth --out " + Path("c.csv"));
+  EXPECT_NE(run.exit_code, 0);
+}
+
+TEST_F(IdentifyCli, IdentifyWritesReportAndConfigs) {
+  RunResult run = Phri(
+      "generate --preset paper --excitation steps --duration 30 --u-mean 0.35 --u-amplitude "
+      "0.35 --noise-u 0.005 --noise-omega 0.01 --seed 4 --out " +
+      Path("est.csv"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  run = Phri(
+      "generate --preset paper --excitation chirp --duration 20 --u-mean 0.35 --u-amplitude "
+      "0.35 --noise-u 0.005 --noise-omega 0.01 --seed 5 --out " +
+      Path("val.csv"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  // An existing controller file with a non-default gain: --into must keep it.
+  ControllerConfig existing = PresetByName("paper");
+  existing.kinematic.k_rho = 0.77;
+  SaveConfigFile(Path("controller.yaml"), existing);
+
+  run = Phri("identify --data " + Path("est.csv") + " --validate " + Path("val.csv") +
+             " --fix phi3,phi5 --report " + Path("report.json") + " --out " + Path("robot.yaml") +
+             " --into " + Path("controller.yaml") + " --simulated " + Path("sim.csv"));
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  EXPECT_NE(run.out.find("validation"), std::string::npos) << run.out;
+
+  const nlohmann::json report = nlohmann::json::parse(ReadAll(Path("report.json")));
+  for (const char* key : {"phi", "phi_std", "ci95", "correlation", "fit_percent",
+                          "validation_fit_percent", "delay_s", "termination", "baselines"}) {
+    EXPECT_TRUE(report.contains(key)) << key;
+  }
+  EXPECT_EQ(report["termination"], "CONVERGENCE");
+  EXPECT_GT(report["validation_fit_percent"]["u"].get<double>(), 95.0);
+  EXPECT_TRUE(report["phi_std"][2].is_null());  // fixed
+  EXPECT_NEAR(report["phi"][0].get<double>(), 0.4072, 0.02 * 0.4072);
+  // Without --start a fixed parameter keeps the Pioneer 3AT preset value.
+  EXPECT_DOUBLE_EQ(report["phi"][2].get<double>(), -0.0287);
+
+  const ControllerConfig robot = LoadConfigFile(Path("robot.yaml"));
+  for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(robot.robot.phi[i], report["phi"][i].get<double>());
+  EXPECT_EQ(robot.kinematic.k_rho, PresetByName("paper").kinematic.k_rho);
+  const ControllerConfig updated = LoadConfigFile(Path("controller.yaml"));
+  EXPECT_EQ(updated.kinematic.k_rho, 0.77);
+  EXPECT_EQ(updated.robot, robot.robot);
+  EXPECT_TRUE(fs::exists(Path("sim.csv")));
+}
+
+TEST_F(IdentifyCli, BadArgumentsAreRefusedWithTheReason) {
+  RunResult run = Phri("generate --duration 5 --out " + Path("log.csv"));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  run = Phri("identify --data " + Path("log.csv") + " --fix phi9");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("phi9"), std::string::npos) << run.err;
+  run = Phri("identify --data " + Path("log.csv") + " --delay soon");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("--delay"), std::string::npos) << run.err;
+  run = Phri("identify --data " + Path("missing.csv"));
+  EXPECT_NE(run.exit_code, 0);
+  run = Phri("identify --help");
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_NE(run.out.find("--delay"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace phri
