@@ -17,6 +17,7 @@
 #include "phri/model/robot_dynamics.h"
 #include "phri/sim/person.h"
 #include "phri/sim/random.h"
+#include "phri/util/fast_nvector.h"
 #include "phri/util/number_format.h"
 #include "phri/world/laser_scanner.h"
 
@@ -145,6 +146,9 @@ struct Simulator::Impl {
         *error = "N_VNew_Serial failed";
         return false;
       }
+      // The solver's work vectors are cloned from `model`: give them the optimised kernels.
+      N_VEnableFusedOps_Serial(model, SUNTRUE);
+      UseOptimizedSerialKernels(model);
       nls = use_fixed_point ? SUNNonlinSol_FixedPoint(model, 0, session.context())
                             : SUNNonlinSol_Newton(model, session.context());
       N_VDestroy(model);
