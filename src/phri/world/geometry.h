@@ -47,17 +47,15 @@ double SegmentSegmentDistance(Point a, Point b, Point c, Point d);
 /// measure, and the intersection of near-parallel lines is only rounding.
 inline double RaySegment(Point origin, Point dir, Point a, Point b) {
   const Point e = b - a;
-  double denom = Cross(dir, e);
+  const double denom = Cross(dir, e);
   if (std::abs(denom) <= 1e-12 * (std::abs(e.x) + std::abs(e.y))) {
     return std::numeric_limits<double>::infinity();
   }
-  // t = (w × e) / denom, s = (w × dir) / denom; the range tests on the numerators avoid the
-  // divisions for the (many) beams that miss.
   const Point w = a - origin;
-  double num_t = Cross(w, e), num_s = Cross(w, dir);
-  if (denom < 0.0) denom = -denom, num_t = -num_t, num_s = -num_s;
-  if (num_t < 0.0 || num_s < 0.0 || num_s > denom) return std::numeric_limits<double>::infinity();
-  return num_t / denom;
+  const double t = Cross(w, e) / denom;
+  const double s = Cross(w, dir) / denom;
+  if (t < 0.0 || s < 0.0 || s > 1.0) return std::numeric_limits<double>::infinity();
+  return t;
 }
 
 /// Ray origin + t·dir (|dir| = 1) against the circle (centre, radius): the first t ≥ 0 where the
