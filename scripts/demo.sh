@@ -14,8 +14,9 @@ if "$phri" simulate --help >/dev/null 2>&1; then
     --out "$out/paper_corridor.csv" --summary "$out/paper_corridor_summary.json"
   cat "$out/paper_corridor_summary.json"; echo
   if "$phri" plot --help >/dev/null 2>&1; then
-    "$phri" plot --log "$out/paper_corridor.csv" --scenario paper_corridor --out-dir "$out/figures" \
-      && echo "figures: $out/figures"
+    "$phri" plot sim --log "$out/paper_corridor.csv" --scenario paper_corridor \
+      --out-dir "$out/figures" > /dev/null
+    echo "figures: $out/figures (trajectory and the paper's Fig. 12-17)"
   fi
 fi
 echo "outputs in $out"
