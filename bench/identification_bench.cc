@@ -1,0 +1,87 @@
+// Output-error identification (IdentifyRobot, default options: equation-error start, Ceres over
+// CVODES sensitivities, residual-based weights with one reweighting pass, delay 0, measured
+// initial state) on the real Wall3 log and on synthetic 100 Hz logs of 10 s to 1 h made in memory
+// by the generator of `phri generate` (steps excitation, noise σ_u = 0.005 m/s, σ_ω = 0.01 rad/s).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "bench_util.h"
+#include "phri/identification/robot_experiment.h"
+#include "phri/identification/robot_identification.h"
+#include "phri/io/dataset_loader.h"
+#include "phri/model/robot_log_generator.h"
+
+namespace phri {
+namespace {
+
+const std::string kWall3 = PHRI_SHARED_DIR "/datasets/wall3/IDENTIFICACION_DATOS.mat";
+
+void ReportIdentification(benchmark::State& state, const RobotIdentificationSummary& summary,
+                          size_t samples) {
+  if (!summary.success) state.SkipWithError(summary.message.c_str());
+  state.counters["samples"] = static_cast<double>(samples);
+  state.counters["fit_u_pct"] = summary.estimation.fit_percent.u;
+  state.counters["fit_w_pct"] = summary.estimation.fit_percent.omega;
+  state.counters["iterations"] = summary.num_iterations;
+  state.counters["fits"] = summary.num_fits;
+  bench::ReportPeakMemory(state);
+}
+
+void BM_IdentifyWall3(benchmark::State& state) {
+  if (!std::filesystem::exists(kWall3)) {
+    state.SkipWithError(("missing " + kWall3).c_str());
+    return;
+  }
+  DatasetLoadOptions load;
+  load.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
+  const std::vector<RobotExperiment> data = {ExperimentFromDataset(LoadDataset(kWall3, load))};
+  const RobotIdentificationOptions options;
+  RobotIdentificationSummary summary;
+  for (auto _ : state) {
+    summary = IdentifyRobot(data, options);
+    benchmark::DoNotOptimize(summary.phi);
+  }
+  ReportIdentification(state, summary, data.front().size());
+}
+BENCHMARK(BM_IdentifyWall3)->Unit(benchmark::kMillisecond);
+
+// Synthetic log of state.range(0) seconds at 100 Hz (true φ: the Pioneer 3AT set).
+void BM_IdentifySynthetic100Hz(benchmark::State& state) {
+  RobotLogOptions log;
+  log.excitation.type = ExcitationType::kSteps;
+  log.excitation.rate_hz = 100.0;
+  log.excitation.duration_s = static_cast<double>(state.range(0));
+  log.noise_u = 0.005;
+  log.noise_omega = 0.01;
+  log.seed = 1;
+  const std::vector<RobotExperiment> data = {ExperimentFromDataset(GenerateRobotLog(log))};
+  const RobotIdentificationOptions options;
+  RobotIdentificationSummary summary;
+  for (auto _ : state) {
+    summary = IdentifyRobot(data, options);
+    benchmark::DoNotOptimize(summary.phi);
+  }
+  ReportIdentification(state, summary, data.front().size());
+  // Largest relative error of φ against the true set (recovery check, not a timing).
+  double worst = 0.0;
+  const RobotParams truth = RobotParams::Pioneer3AT();
+  for (int i = 0; i < RobotParams::kSize; ++i) {
+    worst = std::max(worst, std::abs(summary.phi.phi[i] / truth.phi[i] - 1.0));
+  }
+  state.counters["max_rel_phi_err"] = worst;
+}
+BENCHMARK(BM_IdentifySynthetic100Hz)
+    ->ArgName("seconds")
+    ->Arg(10)
+    ->Arg(60)
+    ->Arg(600)
+    ->Arg(3600)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace phri
