@@ -1,5 +1,6 @@
 #include "phri/config/config_io.h"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -242,27 +243,60 @@ bool CheckText(const std::string& text, Problems* problems) {
   return true;
 }
 
+// Records where each document starts. Used instead of YAML::LoadAll, which in yaml-cpp 0.7 never
+// returns on a stray ',' at the top level (the token is never consumed, every pass yields another
+// empty document and memory grows without bound; found by fuzz/config_yaml_fuzzer).
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 RawNode ParseYamlTree(const std::string& text, Problems* problems) {
   if (!CheckText(text, problems)) return {};
-  std::vector<YAML::Node> documents;
+  YAML::Node document;
+  std::size_t num_documents = 0;
   try {
-    documents = YAML::LoadAll(text);
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentStarts handler;
+    while (parser.HandleNextDocument(handler)) {
+      const std::vector<YAML::Mark>& s = handler.starts;
+      if (s.size() >= 2 && s[s.size() - 1].pos == s[s.size() - 2].pos) {  // no progress
+        problems->Add(s.back().line + 1, "not valid YAML: unexpected ',' (column " +
+                                             std::to_string(s.back().column + 1) + ")");
+        return {};
+      }
+    }
+    num_documents = handler.starts.size();
+    if (num_documents == 1) document = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     problems->Add(
         e.mark.line >= 0 ? e.mark.line + 1 : 0,
         "not valid YAML: " + e.msg + " (column " + std::to_string(e.mark.column + 1) + ")");
     return {};
   }
-  if (documents.empty()) {
+  if (num_documents == 0) {
     problems->Add(0, "the file holds no YAML document");
     return {};
   }
-  if (documents.size() > 1) {
+  if (num_documents > 1) {
     problems->Add(
-        0, "the file holds " + std::to_string(documents.size()) + " YAML documents; expected one");
+        0, "the file holds " + std::to_string(num_documents) + " YAML documents; expected one");
     return {};
   }
-  return FromYaml(documents.front(), 1, problems);
+  return FromYaml(document, 1, problems);
 }
 
 RawNode ParseJsonTree(const std::string& text, Problems* problems) {
