@@ -4,8 +4,27 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <vector>
+
+// Counting global allocator (this test binary only): RobotSimulator must not allocate on
+// repeated calls of the same size (identification calls it thousands of times).
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace phri {
 namespace {
@@ -143,6 +162,23 @@ TEST(RobotSimulationTest, SensitivitiesMatchCentralDifferences) {
                                      : Eigen::VectorXd(r.dvelocity_dv0.col(i - 6));
     EXPECT_LT((an - fd).norm() / fd.norm(), 1e-4) << "column " << i;
   }
+}
+
+TEST(RobotSimulationTest, RepeatedCallsDoNotAllocate) {
+  const Log log = ExcitingLog(100, 0.1);
+  RobotSimulationOptions options;
+  options.param_sensitivities = true;
+  options.delay = 0.05;
+  RobotSimulator simulator;
+  RobotSimulationResult r;
+  RobotParams p = RobotParams::Pioneer3AT();
+  ASSERT_TRUE(simulator.Simulate(p, log.Input(), options, &r)) << r.message;
+  const long before = g_allocations.load();
+  for (int i = 0; i < 5; ++i) {
+    p.phi[0] *= 1.01;  // other parameters, same sizes
+    ASSERT_TRUE(simulator.Simulate(p, log.Input(), options, &r)) << r.message;
+  }
+  EXPECT_EQ(g_allocations.load(), before);
 }
 
 TEST(RobotSimulationTest, PoseIntegratesTheUnicycle) {
