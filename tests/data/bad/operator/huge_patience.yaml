@@ -1,0 +1,3 @@
+# problem: 30 years of patience
+name: bad
+patience: 1.0e9

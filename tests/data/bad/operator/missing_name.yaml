@@ -1,0 +1,2 @@
+# problem: no name
+preferred_speed: 0.5

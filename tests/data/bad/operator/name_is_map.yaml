@@ -1,0 +1,2 @@
+# problem: name is a map
+name: {first: a}

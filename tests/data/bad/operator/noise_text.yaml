@@ -1,0 +1,3 @@
+# problem: text in a number
+name: bad
+force_noise_std: low

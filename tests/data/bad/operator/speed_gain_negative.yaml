@@ -1,0 +1,3 @@
+# problem: a negative gain
+name: bad
+speed_gain: -150.0

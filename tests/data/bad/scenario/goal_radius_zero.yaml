@@ -1,0 +1,7 @@
+# problem: a goal no robot can reach
+name: bad
+duration: 30.0
+start: {x: 0.0, y: 0.0, heading_deg: 0.0}
+route:
+  - [3.0, 0.0]
+goal: {x: 3.0, y: 0.0, radius: 0.0}

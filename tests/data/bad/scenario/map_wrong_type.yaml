@@ -1,0 +1,7 @@
+# problem: map is a string
+name: bad
+duration: 30.0
+start: {x: 0.0, y: 0.0, heading_deg: 0.0}
+route:
+  - [3.0, 0.0]
+map: corridor

@@ -1,0 +1,4 @@
+# problem: no route section
+name: bad
+duration: 30.0
+start: {x: 0.0, y: 0.0}

@@ -1,0 +1,3 @@
+# problem: the document is a list, not a map
+- name
+- duration

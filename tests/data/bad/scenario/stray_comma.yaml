@@ -1,0 +1,2 @@
+# problem: a stray comma (the input that hung the config reader)
+,

@@ -1,0 +1,2 @@
+# Bad:"nnh_contrri_controller:
+, 0
