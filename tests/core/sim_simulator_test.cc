@@ -405,5 +405,29 @@ TEST(SimulationLogTest, CsvHasEveryColumnOnce) {
   EXPECT_NE(csv.find("\n1.5,1.5,"), std::string::npos);
 }
 
+TEST(SimulationLogTest, CsvRoundTripAndErrors) {
+  SimulationLog log;
+  const SimulationSummary s =
+      Simulate(PaperPreset(), LoadShipped("door"), HealthyOperator(), {}, &log);
+  ASSERT_GT(log.size(), 10u) << s.BriefReport();
+  const std::string csv = LogToCsv(log);
+  const SimulationLog back = ParseLogCsv(csv, "log.csv");
+  EXPECT_EQ(LogToCsv(back), csv);  // every number round-trips exactly (NaN columns included)
+  auto message = [](const std::string& text) {
+    try {
+      ParseLogCsv(text, "log.csv");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_NE(message("t,x\n0,1\n").find("missing column"), std::string::npos);
+  EXPECT_NE(message(header + ",extra\n").find("unknown column 'extra'"), std::string::npos);
+  const std::string bad_row = header + "\n" + std::string("abc") + csv.substr(csv.find('\n') + 2);
+  EXPECT_NE(message(bad_row).find("log.csv:2"), std::string::npos) << message(bad_row);
+  EXPECT_NE(message("").find("empty file"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace phri::sim

@@ -54,4 +54,9 @@ std::string LogToCsv(const SimulationLog& log);
 /// Writes LogToCsv atomically (throws std::runtime_error naming the path on failure).
 void WriteLogCsv(const std::string& path, const SimulationLog& log);
 
+/// Reads a log written by WriteLogCsv. Every column must be present (in any order; extra columns
+/// are an error too); throws std::runtime_error naming the file, line and column on a problem.
+SimulationLog ParseLogCsv(const std::string& text, const std::string& source);
+SimulationLog ReadLogCsv(const std::string& path);
+
 }  // namespace phri::sim
