@@ -29,4 +29,7 @@ void RegisterGenerateCommand(CLI::App& app);
 /// `phri simulate` (cli/simulate_command.cc).
 void RegisterSimulateCommand(CLI::App& app);
 
+/// `phri plot sim|admittance|fit|pareto` (cli/plot_command.cc): gnuplot figures.
+void RegisterPlotCommand(CLI::App& app);
+
 }  // namespace phri::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   phri::cli::RegisterIdentifyCommand(app);
   phri::cli::RegisterGenerateCommand(app);
   phri::cli::RegisterSimulateCommand(app);
+  phri::cli::RegisterPlotCommand(app);
 
   try {
     app.parse(argc, argv);
