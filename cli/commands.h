@@ -29,6 +29,12 @@ void RegisterGenerateCommand(CLI::App& app);
 /// `phri simulate` (cli/simulate_command.cc).
 void RegisterSimulateCommand(CLI::App& app);
 
+/// `phri tune` (cli/tune_command.cc).
+void RegisterTuneCommand(CLI::App& app);
+
+/// `phri tune-report` (cli/tune_report_command.cc): writes docs/tuning.md.
+void RegisterTuneReportCommand(CLI::App& app);
+
 /// `phri plot sim|admittance|fit|pareto` (cli/plot_command.cc): gnuplot figures.
 void RegisterPlotCommand(CLI::App& app);
 

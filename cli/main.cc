@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   phri::cli::RegisterIdentifyCommand(app);
   phri::cli::RegisterGenerateCommand(app);
   phri::cli::RegisterSimulateCommand(app);
+  phri::cli::RegisterTuneCommand(app);
+  phri::cli::RegisterTuneReportCommand(app);
   phri::cli::RegisterPlotCommand(app);
 
   try {

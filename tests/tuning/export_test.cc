@@ -91,7 +91,7 @@ pareto: {comfort_shares: [0.2, 0.9], evaluations: 5}
   EXPECT_EQ(spec.cost.weights.term[static_cast<int>(Term::kIseU)], 1.0);
   EXPECT_EQ(spec.cost.aggregation.mode, Aggregation::kMeanPlusKappaStd);
   EXPECT_EQ(spec.cost.constraints.max_speed, 0.5);
-  EXPECT_EQ(spec.cost.constraints.min_clearance_m, 0.05);  // default kept
+  EXPECT_EQ(spec.cost.constraints.min_clearance_m, 0.03);  // default kept
   EXPECT_EQ(spec.bank.scenarios.size(), 2u);
   EXPECT_EQ(spec.bank.seed, 9u);
   EXPECT_EQ(spec.seed, 4u);

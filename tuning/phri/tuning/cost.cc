@@ -68,8 +68,11 @@ bool ConstraintOptions::IsValid(std::string* error) const {
     return fail("k_n_rho = " + Num(k_n_rho) + " must be > 0");
   }
   if (!(penalty > 0.0) || !std::isfinite(penalty)) return fail("penalty must be finite and > 0");
-  // The worst infeasible cost is min(J, penalty) + penalty (1 + 5 · kMaxViolation).
-  const double worst_infeasible = penalty * (2.0 + 5.0 * kMaxViolation);
+  if (!std::isfinite(max_comfort_ratio) || !std::isfinite(max_error_ratio)) {
+    return fail("max_comfort_ratio, max_error_ratio must be finite");
+  }
+  // The worst infeasible cost is min(J, penalty) + penalty (1 + 7 · kMaxViolation).
+  const double worst_infeasible = penalty * (2.0 + 7.0 * kMaxViolation);
   if (!(failure_penalty > worst_infeasible) || !std::isfinite(failure_penalty)) {
     return fail("failure_penalty = " + Num(failure_penalty) +
                 " must be finite and above every infeasible cost (" + Num(worst_infeasible) + ")");
@@ -265,6 +268,16 @@ CostBreakdown CostModel::Evaluate(std::span<const RunMetrics> runs,
   if (constraints_.max_speed > 0.0) {
     violate((b.max_speed - constraints_.max_speed) / constraints_.max_speed,
             "speed " + Num(b.max_speed) + " m/s > limit " + Num(constraints_.max_speed) + " m/s");
+  }
+  if (constraints_.max_comfort_ratio > 0.0) {
+    violate((b.comfort - constraints_.max_comfort_ratio) / constraints_.max_comfort_ratio,
+            "comfort cost " + Num(b.comfort) + " > " + Num(constraints_.max_comfort_ratio) +
+                " x the paper's");
+  }
+  if (constraints_.max_error_ratio > 0.0) {
+    violate((b.error - constraints_.max_error_ratio) / constraints_.max_error_ratio,
+            "error cost " + Num(b.error) + " > " + Num(constraints_.max_error_ratio) +
+                " x the paper's");
   }
   const double q_l = config.kinematic.q_rho * std::tanh(constraints_.k_n_rho);  // q_ρL (eq. 25)
   b.design_margin = q_l - b.tracking_error_u;  // NaN when unmeasured

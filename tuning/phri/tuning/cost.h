@@ -15,6 +15,8 @@
 //   goal_in_time      fraction of runs that did not reach the goal within the time limit
 //   min_clearance     (c_min − min_r clearance) / c_min
 //   max_speed         (max_r speed − u_max) / u_max
+//   max_comfort_ratio (C − c_max) / c_max   (ε-constraint on the normalised comfort cost)
+//   max_error_ratio   (E − e_max) / e_max   (ε-constraint on the normalised error cost)
 //   design_condition  eq. 26: q_ρ tanh(k_Nρ) > |δ_ρ|, with |δ_ρ| the observed velocity tracking
 //                     error (RunMetrics::tracking_error_u, the worst run);
 //                     v = (|δ_ρ| − q_ρ tanh(k_Nρ)) / (q_ρ tanh(k_Nρ))
@@ -89,6 +91,10 @@ struct ConstraintOptions {
   bool goal_in_time = true;
   double min_clearance_m = 0.0;  // [m] ≤ 0: not checked
   double max_speed = 0.0;        // [m/s] ≤ 0: not checked
+  /// ε-constraints on the normalised group costs (1 = the paper's gains); ≤ 0: not checked.
+  /// E.g. max_error_ratio = 1.1: "no more than 10 % more control error than the paper".
+  double max_comfort_ratio = 0.0;
+  double max_error_ratio = 0.0;
   bool design_condition = true;  // eq. 26
   double k_n_rho = 1.0;          // k_Nρ of eq. 25–26 (> 0)
   double penalty = 1e3;          // added to an infeasible candidate (× (1 + Σ v))

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <set>
 #include <stdexcept>
 #include <type_traits>
@@ -59,6 +61,16 @@ bool WithField(Config& config, const std::string& key, F&& on_double) {
 
 std::string Num(double v) { return FormatShortest(v); }
 
+double RoundTo12Digits(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.12g", v);
+  return std::strtod(buffer, nullptr);
+}
+
+double Snap(double value, double start) {
+  return std::abs(value - start) <= 1e-12 * std::abs(start) ? start : value;
+}
+
 }  // namespace
 
 std::optional<FieldInfo> FindField(const std::string& key) {
@@ -103,8 +115,9 @@ std::vector<DecisionVariable> DefaultDecisionVariables(double factor) {
     const double v = GetField(paper, key);
     DecisionVariable var;
     var.key = key;
-    var.lower = std::max(v / factor, info.min);
-    var.upper = std::min(v * factor, info.max);
+    // 12 significant digits: 2.8 / 5 is 0.56, not 0.5599999999999999.
+    var.lower = std::max(RoundTo12Digits(v / factor), info.min);
+    var.upper = std::min(RoundTo12Digits(v * factor), info.max);
     var.fixed = fixed;
     variables.push_back(var);
   };
@@ -159,6 +172,7 @@ DecisionSpace::DecisionSpace(std::vector<DecisionVariable> variables,
       const double start =
           v.value ? *v.value : std::clamp(GetField(baseline, v.key), v.lower, v.upper);
       start_.push_back(std::clamp(std::log(start), lower_.back(), upper_.back()));
+      start_value_.push_back(start);
     }
   }
 }
@@ -194,7 +208,7 @@ ControllerConfig DecisionSpace::ToConfig(std::span<const double> x,
                                   ") is not finite");
     }
     const DecisionVariable& v = variables_[static_cast<std::size_t>(free_[i])];
-    SetField(&config, v.key, std::clamp(std::exp(x[i]), v.lower, v.upper));
+    SetField(&config, v.key, Snap(std::clamp(std::exp(x[i]), v.lower, v.upper), start_value_[i]));
   }
   return config;
 }
@@ -212,7 +226,7 @@ std::vector<double> DecisionSpace::Values(std::span<const double> x) const {
   std::vector<double> values;
   for (std::size_t i = 0; i < free_.size() && i < x.size(); ++i) {
     const DecisionVariable& v = variables_[static_cast<std::size_t>(free_[i])];
-    values.push_back(std::clamp(std::exp(x[i]), v.lower, v.upper));
+    values.push_back(Snap(std::clamp(std::exp(x[i]), v.lower, v.upper), start_value_[i]));
   }
   return values;
 }

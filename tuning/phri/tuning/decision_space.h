@@ -76,7 +76,9 @@ class DecisionSpace {
   std::vector<double> Clamp(std::span<const double> x) const;
 
   /// `base` with the fixed variables at their value and the free ones at exp(x_i), clamped into
-  /// the search bounds in linear space too (so an ulp of exp() never leaves them). Throws
+  /// the search bounds in linear space too (so an ulp of exp() never leaves them); a value within
+  /// 1e-12 (relative) of the variable's start is snapped to the start value, so that ln/exp
+  /// round-off does not export 0.5000000000000001 for the paper's 0.5. Throws
   /// std::invalid_argument if x has the wrong size or a non-finite element.
   ControllerConfig ToConfig(std::span<const double> x, const ControllerConfig& base) const;
   /// The free variables of `config` as x (ln of the values, clamped into the bounds).
@@ -88,6 +90,7 @@ class DecisionSpace {
   std::vector<DecisionVariable> variables_;
   std::vector<int> free_;  // indices into variables_
   std::vector<double> lower_, upper_, start_;
+  std::vector<double> start_value_;  // linear start of each free variable
 };
 
 }  // namespace phri::tuning

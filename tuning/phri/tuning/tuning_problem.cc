@@ -80,7 +80,8 @@ TuningProblem::TuningProblem(DecisionSpace space, ControllerConfig base, Control
   const ConstraintOptions& c = cost_.constraints;
   text += std::to_string(c.no_collision) + std::to_string(c.goal_in_time) +
           std::to_string(c.design_condition) + ";";
-  for (double v : {c.min_clearance_m, c.max_speed, c.k_n_rho, c.penalty, c.failure_penalty}) {
+  for (double v : {c.min_clearance_m, c.max_speed, c.max_comfort_ratio, c.max_error_ratio,
+                   c.k_n_rho, c.penalty, c.failure_penalty}) {
     AppendDouble(v, &text);
   }
   text += ToString(cost_.aggregation.mode);

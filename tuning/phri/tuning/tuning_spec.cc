@@ -180,13 +180,16 @@ void ApplyVariables(const Reader& r, const YAML::Node& node, bool only_listed,
 }
 
 void ApplyBank(const Reader& r, const YAML::Node& node, const std::string& key, BankSpec* bank) {
-  r.CheckKeys(
-      node, key,
-      {"scenarios", "operators", "operator_samples", "operator_spread", "seed", "duration_s"});
+  r.CheckKeys(node, key,
+              {"scenarios", "operators", "operator_samples", "include_nominal", "operator_spread",
+               "seed", "duration_s"});
   if (node["scenarios"]) bank->scenarios = r.Strings(node["scenarios"], key + ".scenarios");
   if (node["operators"]) bank->operators = r.Strings(node["operators"], key + ".operators");
   if (node["operator_samples"]) {
     bank->operator_samples = r.Int(node["operator_samples"], key + ".operator_samples");
+  }
+  if (node["include_nominal"]) {
+    bank->include_nominal = r.Bool(node["include_nominal"], key + ".include_nominal");
   }
   if (node["operator_spread"]) {
     bank->operator_spread = r.Number(node["operator_spread"], key + ".operator_spread");
@@ -222,6 +225,7 @@ nlohmann::json BankToJson(const BankSpec& b) {
   return {{"scenarios", b.scenarios},
           {"operators", b.operators},
           {"operator_samples", b.operator_samples},
+          {"include_nominal", b.include_nominal},
           {"operator_spread", b.operator_spread},
           {"seed", b.seed},
           {"duration_s", b.duration_s}};
@@ -310,11 +314,11 @@ TuningSpec DefaultTuningSpec() {
   TuningSpec spec;
   spec.name = "default";
   spec.description =
-      "The paper's ten gains, equal weights, the paper corridor with a healthy "
-      "operator.";
+      "the paper's ten gains, equal weights, the paper corridor with a healthy operator";
+  spec.held_out.seed = 101;
   spec.bank.scenarios = {"paper_corridor"};
   spec.bank.operators = {"healthy"};
-  spec.cost.constraints.min_clearance_m = 0.05;
+  spec.cost.constraints.min_clearance_m = 0.03;
   spec.cost.constraints.max_speed = 0.7;
   return spec;
 }
@@ -372,9 +376,10 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
     if (c["kappa"]) s.cost.aggregation.kappa = r.Number(c["kappa"], "cost.kappa");
   }
   if (const YAML::Node c = root["constraints"]) {
-    r.CheckKeys(c, "constraints",
-                {"no_collision", "goal_in_time", "min_clearance_m", "max_speed", "design_condition",
-                 "k_n_rho", "penalty", "failure_penalty"});
+    r.CheckKeys(
+        c, "constraints",
+        {"no_collision", "goal_in_time", "min_clearance_m", "max_speed", "max_comfort_ratio",
+         "max_error_ratio", "design_condition", "k_n_rho", "penalty", "failure_penalty"});
     ConstraintOptions& k = s.cost.constraints;
     if (c["no_collision"]) k.no_collision = r.Bool(c["no_collision"], "constraints.no_collision");
     if (c["goal_in_time"]) k.goal_in_time = r.Bool(c["goal_in_time"], "constraints.goal_in_time");
@@ -382,6 +387,12 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
       k.min_clearance_m = r.Number(c["min_clearance_m"], "constraints.min_clearance_m");
     }
     if (c["max_speed"]) k.max_speed = r.Number(c["max_speed"], "constraints.max_speed");
+    if (c["max_comfort_ratio"]) {
+      k.max_comfort_ratio = r.Number(c["max_comfort_ratio"], "constraints.max_comfort_ratio");
+    }
+    if (c["max_error_ratio"]) {
+      k.max_error_ratio = r.Number(c["max_error_ratio"], "constraints.max_error_ratio");
+    }
     if (c["design_condition"]) {
       k.design_condition = r.Bool(c["design_condition"], "constraints.design_condition");
     }
@@ -482,6 +493,8 @@ std::string TuningSpecToJson(const TuningSpec& spec) {
         {"goal_in_time", c.goal_in_time},
         {"min_clearance_m", c.min_clearance_m},
         {"max_speed", c.max_speed},
+        {"max_comfort_ratio", c.max_comfort_ratio},
+        {"max_error_ratio", c.max_error_ratio},
         {"design_condition", c.design_condition},
         {"k_n_rho", c.k_n_rho},
         {"penalty", c.penalty},

@@ -17,12 +17,14 @@
 //               ise_u: 1, iae_u: 1, ise_theta: 1, iae_theta: 1, time_to_goal: 1}
 //     aggregation: mean              # mean | mean_plus_kappa_std | worst_case
 //     kappa: 1.0
-//   constraints: {no_collision: true, goal_in_time: true, min_clearance_m: 0.05, max_speed: 0.7,
+//   constraints: {no_collision: true, goal_in_time: true, min_clearance_m: 0.03, max_speed: 0.7,
+//                 max_comfort_ratio: 0, max_error_ratio: 0,   # ε-constraints, 0 = off
 //                 design_condition: true, k_n_rho: 1.0, penalty: 1000, failure_penalty: 1e6}
 //   bank:                            # the runs every candidate is scored on
 //     scenarios: [paper_corridor]
 //     operators: [healthy]
 //     operator_samples: 3            # per operator: the profile as written + 2 sampled people
+//     include_nominal: true          # false: 3 sampled people (held-out banks)
 //     operator_spread: 0.15          # relative σ of the sampled person's parameters
 //     seed: 1
 //     duration_s: 0                  # > 0 overrides each scenario's time limit
@@ -59,7 +61,9 @@ class SpecError : public std::runtime_error {
 struct BankSpec {
   std::vector<std::string> scenarios;  // names in share/scenarios (without .yaml) or file paths
   std::vector<std::string> operators;  // names in share/operators or file paths
-  int operator_samples = 1;            // ≥ 1: sample 0 is the profile as written
+  int operator_samples = 1;            // people per operator profile, ≥ 1
+  bool include_nominal = true;         // the first person is the profile as written; false: all
+                                       // are sampled (held-out people not seen in tuning)
   double operator_spread = 0.15;       // relative σ of a sampled person's parameters, [0, 1)
   std::uint64_t seed = 1;              // of the sampled people and the sensor noise
   double duration_s = 0.0;             // > 0 overrides the scenarios' time limits

@@ -1,0 +1,233 @@
+// phri tune: NLopt finds M_h, D_h and the gains for a user profile, over closed-loop simulations,
+// and exports them as a ROS 2 parameter file plus a JSON manifest (docs/tuning.md).
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "commands.h"
+#include "phri/tuning/checkpoint.h"
+#include "phri/tuning/export.h"
+#include "phri/tuning/pareto.h"
+#include "phri/tuning/session.h"
+#include "phri/tuning/tuner.h"
+#include "phri/util/atomic_file.h"
+#include "phri/util/number_format.h"
+
+namespace phri::cli {
+namespace {
+
+// Set by the SIGINT handler; a signal handler can only reach static storage.
+std::atomic<bool> g_stop_requested{false};
+
+extern "C" void OnInterrupt(int) { g_stop_requested.store(true); }
+
+// Installs OnInterrupt for SIGINT while alive; a second Ctrl-C during the final writes is
+// ignored rather than killing the program half-way.
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    g_stop_requested = false;
+    struct sigaction action {};
+    action.sa_handler = &OnInterrupt;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous_);
+  }
+  ~InterruptGuard() { sigaction(SIGINT, &previous_, nullptr); }
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+ private:
+  struct sigaction previous_ {};
+};
+
+struct TuneOptions {
+  std::string robot;
+  std::string report;
+  std::string profile;
+  std::string spec;
+  std::optional<std::uint64_t> seed;
+  std::optional<int> max_evals;
+  std::optional<int> threads;
+  std::string resume;
+  std::string checkpoint_dir;
+  std::optional<int> pick;
+  std::string pareto;
+  std::string out;
+  std::string manifest;
+  bool no_progress = false;
+};
+
+std::string Clock(double seconds) {
+  if (!(seconds >= 0.0)) return "?";
+  const long s = static_cast<long>(seconds + 0.5);
+  char buffer[32];
+  if (s >= 3600) {
+    std::snprintf(buffer, sizeof buffer, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%ld:%02ld", s / 60, s % 60);
+  }
+  return buffer;
+}
+
+void PrintProgress(const tuning::TuningProgress& p) {
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "\r\033[Ktune [%s %d/%d]%s eval %d/%d  best J %.4f%s  elapsed %s  left ~%s",
+                p.stage_label.c_str(), p.stage + 1, p.num_stages, p.replaying ? " (replay)" : "",
+                p.evaluations, p.max_evaluations, p.best_total,
+                p.best_feasible ? "" : " (infeasible)", Clock(p.elapsed_s).c_str(),
+                Clock(p.remaining_s).c_str());
+  std::fputs(line, stderr);
+  std::fflush(stderr);
+}
+
+void PrintComparison(const char* title, const tuning::CostBreakdown& baseline,
+                     const tuning::CostBreakdown& tuned) {
+  std::cout << title << ": comfort " << FormatShortest(baseline.comfort) << " -> "
+            << FormatShortest(tuned.comfort) << ", error " << FormatShortest(baseline.error)
+            << " -> " << FormatShortest(tuned.error) << ", J " << FormatShortest(baseline.total)
+            << " -> " << FormatShortest(tuned.total) << " ("
+            << (tuned.feasible ? "feasible" : "infeasible: " + tuned.message) << ")\n";
+}
+
+void Run(const TuneOptions& o) {
+  tuning::TuningSessionOptions so;
+  so.profile = o.profile;
+  so.spec_file = o.spec;
+  so.robot_file = o.robot;
+  so.report_file = o.report;
+  so.seed = o.seed;
+  so.max_evaluations = o.max_evals;
+  so.threads = o.threads;
+  tuning::TuningSession session(so);
+  const tuning::TuningProblem& problem = session.problem();
+  std::cout << "profile " << session.profile() << ": " << session.bank().runs.size()
+            << " runs per candidate, " << problem.space().num_free() << " free variables, "
+            << session.threads() << " threads\n";
+  std::cout << "paper gains on the bank: "
+            << (problem.baseline().feasible ? "feasible"
+                                            : "infeasible (" + problem.baseline().message + ")")
+            << "\n";
+  for (const std::string& note : problem.cost_model().notes())
+    std::cout << "note: " << note << "\n";
+
+  // Checkpoint directory: --resume DIR, else --checkpoint DIR, else <out>.tuning/.
+  std::string dir = !o.resume.empty() ? o.resume : o.checkpoint_dir;
+  if (dir.empty()) dir = (std::filesystem::path(o.out).replace_extension("").string() + ".tuning");
+  std::filesystem::create_directories(dir);
+  const std::string checkpoint_file = (std::filesystem::path(dir) / "checkpoint.json").string();
+
+  tuning::TunerOptions options = session.MakeTunerOptions();
+  options.checkpoint_path = checkpoint_file;
+  if (!o.resume.empty()) {
+    const tuning::Checkpoint c = tuning::LoadCheckpoint(checkpoint_file);
+    options.resume_history = c.evaluations;
+    options.resume_fingerprint = c.fingerprint;
+    std::cout << "resuming from " << checkpoint_file << " (" << c.evaluations.size()
+              << " evaluations, " << c.termination << ")\n";
+  }
+  const bool interactive = !o.no_progress && isatty(STDERR_FILENO);
+  if (interactive) options.progress = &PrintProgress;
+
+  tuning::TuningSummary summary;
+  {
+    InterruptGuard guard;
+    options.stop_requested = &g_stop_requested;
+    summary = tuning::Tune(problem, options);
+  }
+  if (interactive) std::fputs("\n", stderr);
+  std::cout << summary.FullReport() << "\n";
+  if (summary.termination == tuning::TuningTermination::kResumeMismatch ||
+      summary.termination == tuning::TuningTermination::kInvalidInput) {
+    throw std::runtime_error(summary.message);
+  }
+
+  const int chosen = o.pick ? *o.pick : summary.best_id;
+  const std::string pareto_file =
+      !o.pareto.empty() ? o.pareto : (std::filesystem::path(dir) / "pareto.csv").string();
+  WriteFileAtomically(pareto_file, tuning::ParetoCsv(summary.history, problem.space(), chosen));
+  std::cout << "Pareto front (comfort vs error, " << tuning::ParetoFront(summary.history).size()
+            << " points, chosen #" << chosen << " marked): " << pareto_file << "\n";
+
+  tuning::ExportInput in;
+  in.profile = session.profile();
+  in.spec = &session.spec();
+  in.problem = &problem;
+  in.summary = &summary;
+  in.chosen_id = chosen;
+  in.identification = session.identification();
+  const tuning::EvaluationRecord& record = tuning::ChosenRecord(in);
+  PrintComparison("tuning bank, paper -> chosen", problem.baseline(), record.cost);
+  if (session.has_held_out() && record.cost.ok) {
+    in.held_out = session.CompareHeldOut(problem.ConfigAt(record.x));
+    in.held_out_labels = session.HeldOutLabels();
+    PrintComparison("held-out bank, paper -> chosen", in.held_out->baseline,
+                    in.held_out->candidate);
+  }
+  if (!record.cost.ok || !record.cost.feasible) {
+    std::cerr << "phri: error: evaluation #" << record.id << " is not feasible ("
+              << record.cost.message << "); nothing exported. The checkpoint is in " << dir << "\n";
+    throw CLI::RuntimeError(2);
+  }
+  tuning::ExportTuningResult(in, o.out, o.manifest);
+  std::cout << "controller: " << o.out << "\nmanifest: " << o.manifest << "\n";
+  if (summary.termination == tuning::TuningTermination::kInterrupted) {
+    std::cerr << "phri: interrupted: the best point so far was exported; continue with\n"
+              << "  phri tune ... --resume " << dir << "\n";
+    throw CLI::RuntimeError(130);
+  }
+}
+
+}  // namespace
+
+void RegisterTuneCommand(CLI::App& app) {
+  auto o = std::make_shared<TuneOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "tune",
+      "Tune M_h, D_h and the controller gains for a user profile: NLopt over closed-loop "
+      "simulations of a bank of scenarios and simulated people, costs normalised by the paper's "
+      "gains. Exports a ROS 2 parameter file for phri_controller and a JSON manifest.");
+  cmd->add_option("--robot", o->robot,
+                  "Robot configuration (e.g. from `phri identify --out robot.yaml`): its φ and "
+                  "limits are kept; a sidecar <stem>.report.json gives fit % and the covariance. "
+                  "Default: the paper's Pioneer 3AT");
+  cmd->add_option("--identification-report", o->report,
+                  "Identification report JSON (default: <robot stem>.report.json if present)");
+  cmd->add_option("--profile", o->profile,
+                  "User profile: healthy, elderly, visually_impaired, load_carrying "
+                  "(share/tuning/profiles) or a profile YAML file");
+  cmd->add_option("--spec", o->spec,
+                  "Tuning spec YAML applied over the profile (share/tuning/default.yaml shows "
+                  "every key)");
+  cmd->add_option("--seed", o->seed, "Optimiser seed (overrides the spec)");
+  cmd->add_option("--max-evals", o->max_evals,
+                  "Total evaluation budget, split over the spec's stages")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", o->threads,
+                  "Simulation threads (the result does not depend on it; default: the spec's, "
+                  "0 = one per core)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--checkpoint", o->checkpoint_dir,
+                  "Directory for checkpoint.json and pareto.csv (default: <out>.tuning)");
+  cmd->add_option("--resume", o->resume,
+                  "Resume the run checkpointed in DIR (same robot, profile, spec and seed): gives "
+                  "the result of an uninterrupted run");
+  cmd->add_option("--pick", o->pick,
+                  "Export this evaluation id (a row of pareto.csv) instead of the best; use with "
+                  "--resume DIR to pick from a finished run without re-simulating");
+  cmd->add_option("--pareto", o->pareto, "Pareto CSV (default: <checkpoint dir>/pareto.csv)");
+  cmd->add_option("--out", o->out, "Controller parameter file to write (ROS 2 YAML, or .json)")
+      ->required();
+  cmd->add_option("--manifest", o->manifest, "Manifest JSON to write")->required();
+  cmd->add_flag("--no-progress", o->no_progress, "No progress line on stderr");
+  cmd->callback([o] { Run(*o); });
+}
+
+}  // namespace phri::cli

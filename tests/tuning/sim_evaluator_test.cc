@@ -1,0 +1,195 @@
+// Tests of the simulator-backed evaluator: bank construction, sampled operators, metrics, bit-
+// identical results across thread counts on real closed-loop simulations, and a small tuning run
+// (resume included) on the simulator. Short scenarios and tiny budgets keep this fast.
+#include "phri/tuning/sim_evaluator.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <bit>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "phri/tuning/checkpoint.h"
+#include "phri/tuning/session.h"
+#include "phri/tuning/tuner.h"
+#include "tuning/synthetic_evaluator.h"
+
+namespace phri::tuning {
+namespace {
+
+BankSpec DoorBank(int samples = 2) {
+  BankSpec b;
+  b.scenarios = {"door"};
+  b.operators = {"healthy"};
+  b.operator_samples = samples;
+  b.seed = 3;
+  return b;
+}
+
+bool SameBits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+
+TEST(SimEvaluator, BankListsScenariosOperatorsSamplesAndPlants) {
+  BankSpec spec = DoorBank(3);
+  spec.scenarios = {"door", "open_floor_load"};  // the second has its own (loaded) plant
+  const RobotParams p3at = RobotParams::Pioneer3AT();
+  RobotParams heavy = p3at;
+  heavy.phi[0] *= 1.5;
+  const SimulationBank bank = MakeSimulationBank(spec, {{"nominal", p3at}, {"payload×1.5", heavy}});
+  // door: 3 people × 2 plants; open_floor_load: 3 people × its own plant only.
+  ASSERT_EQ(bank.runs.size(), 9u);
+  EXPECT_EQ(bank.runs[0].label, "door/healthy");
+  EXPECT_EQ(bank.runs[1].label, "door/healthy/payload×1.5");
+  EXPECT_EQ(bank.runs[2].label, "door/healthy#1");
+  EXPECT_EQ(bank.runs[6].label, "open_floor_load/healthy");
+  // Plant variants meet the same noise and the same person; scenarios the same person.
+  EXPECT_EQ(bank.runs[0].seed, bank.runs[1].seed);
+  EXPECT_NE(bank.runs[0].seed, bank.runs[2].seed);
+  EXPECT_EQ(bank.run_operators[0].preferred_speed, bank.operators[0].preferred_speed);
+  EXPECT_NE(bank.run_operators[2].preferred_speed, bank.operators[0].preferred_speed);
+  EXPECT_EQ(bank.run_operators[2].speed_gain, bank.run_operators[7].speed_gain);
+  for (const sim::OperatorProfile& p : bank.run_operators) EXPECT_TRUE(p.IsValid());
+
+  // Held-out style: no nominal person, another seed, other people.
+  BankSpec held = DoorBank(2);
+  held.include_nominal = false;
+  held.seed = 101;
+  const SimulationBank other = MakeSimulationBank(held, {{"nominal", p3at}});
+  ASSERT_EQ(other.runs.size(), 2u);
+  EXPECT_EQ(other.runs[0].label, "door/healthy#1");
+  EXPECT_NE(other.run_operators[0].speed_gain, bank.run_operators[2].speed_gain);
+
+  spec.scenarios = {"no_such_scenario"};
+  EXPECT_THROW(MakeSimulationBank(spec, {{"nominal", p3at}}), std::runtime_error);
+}
+
+TEST(SimEvaluator, MetricsFromASimulation) {
+  sim::SimulationSummary s;
+  s.termination = sim::Termination::kTimeOut;
+  s.reached_goal = false;
+  s.duration_s = 60.0;
+  s.rms_force_n = 20.0;
+  const RunMetrics timeout = MetricsFromSimulation(s, nullptr, 60.0, 1.0);
+  EXPECT_TRUE(timeout.ok);
+  EXPECT_FALSE(timeout.reached_goal);
+  EXPECT_EQ(timeout.terms[static_cast<int>(Term::kTimeToGoal)], 60.0);
+  EXPECT_EQ(timeout.terms[static_cast<int>(Term::kRmsForce)], 20.0);
+  EXPECT_TRUE(std::isnan(timeout.tracking_error_u));
+  s.termination = sim::Termination::kCollision;
+  s.duration_s = 12.0;
+  s.collisions = 1;
+  EXPECT_EQ(MetricsFromSimulation(s, nullptr, 60.0, 1.0).terms[static_cast<int>(Term::kTimeToGoal)],
+            60.0);  // a crash is not a fast arrival
+  s.termination = sim::Termination::kIntegratorFailure;
+  s.message = "CVODE too much work";
+  const RunMetrics failed = MetricsFromSimulation(s, nullptr, 60.0, 1.0);
+  EXPECT_FALSE(failed.ok);
+  EXPECT_NE(failed.failure.find("too much work"), std::string::npos);
+}
+
+TEST(SimEvaluator, RealRunsAreBitIdenticalForAnyThreadCount) {
+  RobotParams heavy = RobotParams::Pioneer3AT();
+  heavy.phi[0] *= 2.0;
+  heavy.phi[1] *= 2.0;
+  const auto bank = std::make_shared<const SimulationBank>(MakeSimulationBank(
+      DoorBank(2), {{"nominal", RobotParams::Pioneer3AT()}, {"payload×2", heavy}}));
+  BankEvaluator one(bank->runs, SimulationEvaluatorFactory(bank), 1);
+  BankEvaluator two(bank->runs, SimulationEvaluatorFactory(bank), 2);
+  ControllerConfig c = PaperPreset();
+  c.human.damping = 0.8;
+  const auto a = one.EvaluateAll(c);
+  const auto b = two.EvaluateAll(c);
+  const auto again = two.EvaluateAll(c);  // a reused simulator gives the same answer
+  ASSERT_EQ(a.size(), 4u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_TRUE(a[i].ok) << a[i].failure;
+    EXPECT_TRUE(a[i].reached_goal);
+    EXPECT_GT(a[i].terms[0], 5.0);  // the person pushes
+    EXPECT_TRUE(std::isfinite(a[i].tracking_error_u));
+    EXPECT_GE(a[i].tracking_error_u, 0.0);
+    for (int k = 0; k < kNumTerms; ++k) {
+      EXPECT_TRUE(SameBits(a[i].terms[static_cast<std::size_t>(k)],
+                           b[i].terms[static_cast<std::size_t>(k)]));
+      EXPECT_TRUE(SameBits(a[i].terms[static_cast<std::size_t>(k)],
+                           again[i].terms[static_cast<std::size_t>(k)]));
+    }
+    EXPECT_TRUE(SameBits(a[i].tracking_error_u, b[i].tracking_error_u));
+  }
+  // The heavier plant takes longer to respond: more velocity tracking error.
+  EXPECT_GT(a[1].tracking_error_u, a[0].tracking_error_u);
+}
+
+// A tiny tuning problem on the simulator: the door, one person, three variables.
+TuningProblem DoorProblem(int threads) {
+  const auto bank = std::make_shared<const SimulationBank>(
+      MakeSimulationBank(DoorBank(1), {{"nominal", RobotParams::Pioneer3AT()}}));
+  auto evaluator =
+      std::make_shared<BankEvaluator>(bank->runs, SimulationEvaluatorFactory(bank), threads);
+  const ControllerConfig paper = PaperPreset();
+  CostOptions cost;
+  cost.weights.comfort_share = 0.8;
+  cost.constraints.max_speed = 0.7;
+  return TuningProblem(DecisionSpace(testing::SyntheticVariables(), paper), paper, paper, evaluator,
+                       cost);
+}
+
+TEST(SimEvaluator, SmallTuningRunImprovesAndResumesExactly) {
+  TunerOptions o;
+  o.stages[0].max_evaluations = 9;
+  o.stages[1].max_evaluations = 6;
+  const TuningProblem problem = DoorProblem(2);
+  EXPECT_TRUE(problem.baseline().feasible) << problem.baseline().message;
+  const TuningSummary full = Tune(problem, o);
+  ASSERT_TRUE(full.usable()) << full.FullReport();
+  EXPECT_EQ(full.evaluations, 15);
+  EXPECT_LE(full.best.total, problem.baseline().total);
+
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "phri_tuning_sim_resume.json").string();
+  std::remove(path.c_str());
+  std::atomic<bool> stop{false};
+  TunerOptions interrupted = o;
+  interrupted.checkpoint_path = path;
+  interrupted.stop_requested = &stop;
+  interrupted.progress = [&](const TuningProgress& p) { stop = p.evaluations >= 11; };
+  const TuningSummary first = Tune(DoorProblem(1), interrupted);
+  ASSERT_EQ(first.termination, TuningTermination::kInterrupted);
+  const Checkpoint c = LoadCheckpoint(path);
+  TunerOptions resumed = o;
+  resumed.resume_history = c.evaluations;
+  resumed.resume_fingerprint = c.fingerprint;
+  const TuningSummary second = Tune(DoorProblem(2), resumed);
+  EXPECT_EQ(second.replayed_evaluations, 11);
+  ASSERT_EQ(second.history.size(), full.history.size());
+  for (std::size_t i = 0; i < full.history.size(); ++i) {
+    EXPECT_TRUE(SameBits(second.history[i].objective, full.history[i].objective)) << i;
+  }
+  EXPECT_EQ(second.best_id, full.best_id);
+  EXPECT_TRUE(testing::SameConfig(second.best_config, full.best_config));
+}
+
+TEST(SimEvaluator, ShippedProfilesBuildTheirBanks) {
+  for (const std::string profile : {"healthy", "elderly", "visually_impaired", "load_carrying"}) {
+    const TuningSpec spec = LoadTuningSpec(profile, "");
+    std::string error;
+    EXPECT_TRUE(spec.IsValid(&error)) << profile << ": " << error;
+    const auto plants = MakePlantVariants(RobotParams::Pioneer3AT(), std::nullopt, spec.robustness);
+    EXPECT_GT(MakeSimulationBank(spec.bank, plants).runs.size(), 1u) << profile;
+    EXPECT_GT(MakeSimulationBank(spec.held_out, plants).runs.size(), 1u) << profile;
+  }
+}
+
+TEST(SimEvaluator, DefaultFileRestatesTheBuiltInDefaults) {
+  TuningSpec spec = DefaultTuningSpec();
+  const std::string built_in = TuningSpecToJson(spec);
+  ApplyTuningSpecFile(&spec, std::string(PHRI_SOURCE_DIR) + "/share/tuning/default.yaml");
+  spec.sources.clear();
+  EXPECT_EQ(TuningSpecToJson(spec), built_in);
+}
+
+}  // namespace
+}  // namespace phri::tuning

@@ -1,0 +1,118 @@
+#include "phri/tuning/session.h"
+
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <thread>
+
+#include "phri/config/config_io.h"
+#include "phri/util/share_path.h"
+
+namespace phri::tuning {
+
+std::string ResolveProfileFile(const std::string& name_or_path) {
+  return ResolveShareFile(name_or_path, "tuning/profiles", ".yaml", CurrentExecutablePath());
+}
+
+std::vector<std::string> ProfileNames() {
+  return ListShareNames("tuning/profiles", ".yaml", CurrentExecutablePath());
+}
+
+TuningSpec LoadTuningSpec(const std::string& profile, const std::string& spec_file) {
+  TuningSpec spec = DefaultTuningSpec();
+  if (!profile.empty()) ApplyTuningSpecFile(&spec, ResolveProfileFile(profile));
+  if (!spec_file.empty()) ApplyTuningSpecFile(&spec, spec_file);
+  return spec;
+}
+
+ControllerConfig LoadRobotConfig(const std::string& path) {
+  if (path.empty()) return PaperPreset();
+  try {
+    return LoadConfigFile(path);
+  } catch (const ConfigError& complete_error) {
+    // Not a complete file: perhaps a partial one (only the robot section).
+    ControllerConfig config = PaperPreset();
+    try {
+      ApplyConfigOverlay(config, path);
+      return config;
+    } catch (const ConfigError&) {
+      throw complete_error;  // the complete-file message is the more helpful one
+    }
+  }
+}
+
+ControllerConfig PaperBaseline(const ControllerConfig& base, const TuningSpec& spec) {
+  ControllerConfig baseline = base;
+  const ControllerConfig paper = PaperPreset();
+  for (const DecisionVariable& v : spec.variables)
+    SetField(&baseline, v.key, GetField(paper, v.key));
+  return baseline;
+}
+
+TuningSession::TuningSession(const TuningSessionOptions& options) {
+  spec_ = LoadTuningSpec(options.profile, options.spec_file);
+  profile_ = options.profile.empty() ? spec_.name : options.profile;
+  if (options.seed) spec_.seed = *options.seed;
+  if (options.max_evaluations) spec_.SetTotalBudget(*options.max_evaluations);
+  if (options.threads) spec_.threads = *options.threads;
+  std::string error;
+  if (!spec_.IsValid(&error)) throw SpecError("tuning spec: " + error);
+  threads_ = spec_.threads > 0
+                 ? spec_.threads
+                 : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+
+  base_ = LoadRobotConfig(options.robot_file);
+  baseline_ = PaperBaseline(base_, spec_);
+  if (!options.robot_file.empty()) {
+    identification_ = ReadIdentification(options.robot_file, options.report_file);
+  } else {
+    identification_.robot_file = "";
+    identification_.notes.push_back("no robot file: the paper's Pioneer 3AT φ");
+  }
+  plants_ = MakePlantVariants(base_.robot, identification_.covariance, spec_.robustness);
+  bank_ = std::make_shared<const SimulationBank>(MakeSimulationBank(spec_.bank, plants_));
+  auto evaluator =
+      std::make_shared<BankEvaluator>(bank_->runs, SimulationEvaluatorFactory(bank_), threads_);
+  problem_ = std::make_unique<TuningProblem>(DecisionSpace(spec_.variables, baseline_), base_,
+                                             baseline_, evaluator, spec_.cost);
+}
+
+TunerOptions TuningSession::MakeTunerOptions() const {
+  TunerOptions o;
+  o.stages = spec_.AllStages();
+  o.seed = spec_.seed;
+  o.checkpoint_every = spec_.checkpoint_every;
+  o.checkpoint_extra_json = CheckpointContextJson();
+  return o;
+}
+
+BankComparison TuningSession::CompareHeldOut(const ControllerConfig& candidate) {
+  if (!has_held_out()) throw std::logic_error("the spec has no held_out bank");
+  if (!held_out_evaluator_) {
+    held_out_bank_ =
+        std::make_shared<const SimulationBank>(MakeSimulationBank(spec_.held_out, plants_));
+    held_out_evaluator_ = std::make_unique<BankEvaluator>(
+        held_out_bank_->runs, SimulationEvaluatorFactory(held_out_bank_), threads_);
+  }
+  return CompareOnBank(*held_out_evaluator_, baseline_, candidate, spec_.cost);
+}
+
+std::vector<std::string> TuningSession::HeldOutLabels() {
+  std::vector<std::string> labels;
+  if (!has_held_out()) return labels;
+  if (!held_out_bank_) {
+    held_out_bank_ =
+        std::make_shared<const SimulationBank>(MakeSimulationBank(spec_.held_out, plants_));
+  }
+  for (const RunSpec& r : held_out_bank_->runs) labels.push_back(r.label);
+  return labels;
+}
+
+std::string TuningSession::CheckpointContextJson() const {
+  const nlohmann::json j{{"profile", profile_},
+                         {"spec_sources", spec_.sources},
+                         {"robot_file", identification_.robot_file},
+                         {"robot_sha256", identification_.robot_sha256}};
+  return j.dump();
+}
+
+}  // namespace phri::tuning

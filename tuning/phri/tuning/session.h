@@ -1,0 +1,86 @@
+// Everything a tuning run needs, wired together: the spec (profile file + user spec), the robot
+// file (identified φ) and its identification report, the simulation banks (tuning and held-out),
+// the baseline and the TuningProblem. Used by `phri tune` and `phri tune-report`.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "phri/config/controller_config.h"
+#include "phri/tuning/bank_evaluator.h"
+#include "phri/tuning/export.h"
+#include "phri/tuning/sim_evaluator.h"
+#include "phri/tuning/tuning_problem.h"
+#include "phri/tuning/tuning_spec.h"
+
+namespace phri::tuning {
+
+/// The shipped profile file of `name` (share/tuning/profiles/<name>.yaml) or a path.
+std::string ResolveProfileFile(const std::string& name_or_path);
+/// Names of the shipped profiles.
+std::vector<std::string> ProfileNames();
+
+/// DefaultTuningSpec, then the profile file (unless empty), then the spec file (unless empty).
+TuningSpec LoadTuningSpec(const std::string& profile, const std::string& spec_file);
+
+/// The robot file: a complete configuration, or a partial one (e.g. only `robot:`) over the
+/// paper preset. "" gives the paper preset. Throws ConfigError.
+ControllerConfig LoadRobotConfig(const std::string& path);
+
+/// `base` with every decision variable (free or fixed) at the paper's value: the candidate the
+/// costs are normalised by.
+ControllerConfig PaperBaseline(const ControllerConfig& base, const TuningSpec& spec);
+
+struct TuningSessionOptions {
+  std::string profile;                 // name or file; "" = defaults only
+  std::string spec_file;               // "" = none
+  std::string robot_file;              // "" = the paper preset's robot
+  std::string report_file;             // identification report; "" = look next to the robot file
+  std::optional<std::uint64_t> seed;   // overrides the spec's optimiser seed
+  std::optional<int> max_evaluations;  // total budget, split over the stages (SetTotalBudget)
+  std::optional<int> threads;          // overrides the spec
+};
+
+class TuningSession {
+ public:
+  /// Loads and checks everything and evaluates the baseline. Throws with a precise message
+  /// (SpecError, ConfigError, sim::LoadError, std::invalid_argument, std::runtime_error).
+  explicit TuningSession(const TuningSessionOptions& options);
+
+  const TuningSpec& spec() const { return spec_; }
+  const std::string& profile() const { return profile_; }
+  const ControllerConfig& base() const { return base_; }
+  const ControllerConfig& baseline() const { return baseline_; }
+  const IdentificationInfo& identification() const { return identification_; }
+  const TuningProblem& problem() const { return *problem_; }
+  const SimulationBank& bank() const { return *bank_; }
+  int threads() const { return threads_; }
+
+  /// Tuner options from the spec (stages including Pareto ones, seed, checkpoint_every).
+  TunerOptions MakeTunerOptions() const;
+
+  bool has_held_out() const { return !spec_.held_out.empty(); }
+  /// Baseline and `candidate` on the held-out bank (built on first use). Throws
+  /// std::logic_error when there is no held-out bank.
+  BankComparison CompareHeldOut(const ControllerConfig& candidate);
+  std::vector<std::string> HeldOutLabels();
+
+  /// Context for the checkpoint's "extra" field (profile, spec and robot files).
+  std::string CheckpointContextJson() const;
+
+ private:
+  TuningSpec spec_;
+  std::string profile_;
+  ControllerConfig base_;
+  ControllerConfig baseline_;
+  IdentificationInfo identification_;
+  std::vector<PlantVariant> plants_;
+  std::shared_ptr<const SimulationBank> bank_;
+  std::unique_ptr<TuningProblem> problem_;
+  std::shared_ptr<const SimulationBank> held_out_bank_;
+  std::unique_ptr<BankEvaluator> held_out_evaluator_;
+  int threads_ = 1;
+};
+
+}  // namespace phri::tuning

@@ -1,0 +1,167 @@
+#include "phri/tuning/sim_evaluator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "phri/sim/random.h"
+#include "phri/util/share_path.h"
+
+namespace phri::tuning {
+namespace {
+
+std::uint64_t Mix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+std::uint64_t Combine(std::uint64_t seed, std::initializer_list<std::uint64_t> parts) {
+  std::uint64_t h = Mix(seed);
+  for (std::uint64_t p : parts) h = Mix(h ^ (p + 0x632BE59BD9B4E019ull));
+  return h;
+}
+
+class SimulationRunEvaluator : public RunEvaluator {
+ public:
+  explicit SimulationRunEvaluator(std::shared_ptr<const SimulationBank> bank)
+      : bank_(std::move(bank)), simulators_(bank_->scenarios.size() * bank_->plants.size()) {}
+
+  RunMetrics Evaluate(const ControllerConfig& config, const RunSpec& run) override {
+    const std::size_t s = static_cast<std::size_t>(run.scenario);
+    const std::size_t p = static_cast<std::size_t>(run.plant_variant);
+    std::unique_ptr<sim::Simulator>& simulator = simulators_[s * bank_->plants.size() + p];
+    if (!simulator) {
+      sim::Scenario scenario = bank_->scenarios[s];
+      if (p > 0) scenario.plant_params = bank_->plants[p].phi;
+      simulator = std::make_unique<sim::Simulator>(std::move(scenario));
+    }
+    sim::SimulationOptions options = bank_->options;
+    options.seed = run.seed;
+    const sim::SimulationSummary summary = simulator->Run(
+        config, bank_->run_operators[static_cast<std::size_t>(run.index)], options, &log_);
+    const sim::Scenario& scenario = simulator->scenario();
+    const double limit = options.duration > 0.0 ? options.duration : scenario.duration;
+    return MetricsFromSimulation(summary, &log_, limit, scenario.person_start_time);
+  }
+
+ private:
+  std::shared_ptr<const SimulationBank> bank_;
+  std::vector<std::unique_ptr<sim::Simulator>> simulators_;  // per (scenario, plant), lazily
+  sim::SimulationLog log_;                                   // reused across runs
+};
+
+}  // namespace
+
+sim::OperatorProfile SampleOperator(const sim::OperatorProfile& profile, double spread,
+                                    std::uint64_t seed, int operator_index, int sample) {
+  if (sample == 0 || spread == 0.0) return profile;
+  sim::Random rng(Combine(seed, {0x6f70ull, static_cast<std::uint64_t>(operator_index),
+                                 static_cast<std::uint64_t>(sample)}),
+                  /*stream=*/21);
+  auto factor = [&] { return std::exp(spread * std::clamp(rng.Gaussian(), -2.5, 2.5)); };
+  sim::OperatorProfile p = profile;
+  p.preferred_speed *= factor();
+  p.speed_gain *= factor();
+  p.feedforward *= factor();
+  p.push_strength *= factor();
+  p.pull_strength *= factor();
+  p.reaction_time *= factor();
+  p.heading_gain *= factor();
+  p.name = profile.name + "#" + std::to_string(sample);
+  return p;
+}
+
+RunMetrics MetricsFromSimulation(const sim::SimulationSummary& summary,
+                                 const sim::SimulationLog* log, double time_limit,
+                                 double person_start_time) {
+  RunMetrics m;
+  if (summary.termination == sim::Termination::kIntegratorFailure ||
+      summary.termination == sim::Termination::kInvalidInput) {
+    m.ok = false;
+    m.failure = std::string(sim::ToString(summary.termination)) + ": " + summary.message;
+    return m;
+  }
+  m.terms[static_cast<std::size_t>(Term::kRmsForce)] = summary.rms_force_n;
+  m.terms[static_cast<std::size_t>(Term::kForceImpulse)] = summary.force_impulse_ns;
+  m.terms[static_cast<std::size_t>(Term::kHumanEnergy)] = summary.human_energy_j;
+  m.terms[static_cast<std::size_t>(Term::kJerk)] = summary.jerk_cost;
+  m.terms[static_cast<std::size_t>(Term::kIseU)] = summary.ise_u;
+  m.terms[static_cast<std::size_t>(Term::kIaeU)] = summary.iae_u;
+  m.terms[static_cast<std::size_t>(Term::kIseTheta)] = summary.ise_theta;
+  m.terms[static_cast<std::size_t>(Term::kIaeTheta)] = summary.iae_theta;
+  m.terms[static_cast<std::size_t>(Term::kTimeToGoal)] =
+      summary.reached_goal ? summary.duration_s : time_limit;
+  m.reached_goal = summary.reached_goal;
+  m.collisions = summary.collisions;
+  m.min_clearance_m = summary.min_clearance_m;
+  m.max_speed = summary.max_speed;
+  m.tracking_error_u = std::numeric_limits<double>::quiet_NaN();
+  if (log && log->size() > 0) {
+    std::vector<double> deltas;
+    deltas.reserve(log->size());
+    for (std::size_t k = 0; k < log->size(); ++k) {
+      if (log->t[k] < person_start_time) continue;
+      const double d = std::abs(log->u_rc[k] - log->u[k]);
+      if (std::isfinite(d)) deltas.push_back(d);
+    }
+    if (!deltas.empty()) {
+      const std::size_t i = static_cast<std::size_t>(std::floor(0.95 * (deltas.size() - 1)));
+      std::nth_element(deltas.begin(), deltas.begin() + static_cast<std::ptrdiff_t>(i),
+                       deltas.end());
+      m.tracking_error_u = deltas[i];
+    }
+  }
+  return m;
+}
+
+SimulationBank MakeSimulationBank(const BankSpec& spec, const std::vector<PlantVariant>& plants) {
+  std::string error;
+  if (spec.empty()) throw std::invalid_argument("the bank needs a scenario and an operator");
+  if (!spec.IsValid(&error)) throw std::invalid_argument("bank: " + error);
+  if (plants.empty()) throw std::invalid_argument("the bank needs at least the nominal plant");
+  SimulationBank bank;
+  const std::string exe = CurrentExecutablePath();
+  for (const std::string& name : spec.scenarios) {
+    bank.scenarios.push_back(sim::LoadScenario(ResolveShareFile(name, "scenarios", ".yaml", exe)));
+  }
+  for (const std::string& name : spec.operators) {
+    bank.operators.push_back(
+        sim::LoadOperatorProfile(ResolveShareFile(name, "operators", ".yaml", exe)));
+  }
+  bank.plants = plants;
+  bank.options.duration = spec.duration_s;
+  for (std::size_t s = 0; s < bank.scenarios.size(); ++s) {
+    const bool own_plant = bank.scenarios[s].plant_params.has_value();
+    for (std::size_t o = 0; o < bank.operators.size(); ++o) {
+      const int first = spec.include_nominal ? 0 : 1;
+      for (int k = first; k < first + spec.operator_samples; ++k) {
+        const sim::OperatorProfile person = SampleOperator(bank.operators[o], spec.operator_spread,
+                                                           spec.seed, static_cast<int>(o), k);
+        const std::uint64_t seed = Combine(spec.seed, {s, o, static_cast<std::uint64_t>(k)});
+        for (std::size_t p = 0; p < (own_plant ? 1 : plants.size()); ++p) {
+          RunSpec run;
+          run.index = static_cast<int>(bank.runs.size());
+          run.scenario = static_cast<int>(s);
+          run.operator_profile = static_cast<int>(o);
+          run.operator_sample = k;
+          run.plant_variant = static_cast<int>(p);
+          run.seed = seed;
+          run.label = bank.scenarios[s].name + "/" + person.name +
+                      (p > 0 ? "/" + plants[p].label : std::string());
+          bank.runs.push_back(run);
+          bank.run_operators.push_back(person);
+        }
+      }
+    }
+  }
+  return bank;
+}
+
+RunEvaluatorFactory SimulationEvaluatorFactory(std::shared_ptr<const SimulationBank> bank) {
+  return [bank] { return std::make_unique<SimulationRunEvaluator>(bank); };
+}
+
+}  // namespace phri::tuning
