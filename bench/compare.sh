@@ -6,13 +6,14 @@
 #      options: equation-error start, residual-based weights, one reweighting pass, delay 0),
 #      timed end to end (process wall clock, includes loading the .mat) and as reported by phri
 #      (solver.time_s), vs least_squares over solve_ivp.
-# Prints both times, the ratio and both fit %.
+# Prints both times (wall clock and CPU: on a shared machine the CPU time is the fair one), the
+# ratio and both fit %.
 # Usage: bench/compare.sh [BUILD_DIR]   (default: build-perf next to this script's repo)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 repo="$(dirname "$here")"
 build="${1:-$repo/build-perf}"
-phri="$build/bin/phri"
+phri="${PHRI_BIN:-$build/bin/phri}"  # PHRI_BIN overrides (e.g. another build)
 bench="$build/bin/phri_bench"
 wall3="${PHRI_WALL3:-$repo/../shared/datasets/wall3/IDENTIFICACION_DATOS.mat}"
 py=/usr/bin/python3  # Debian's python with numpy/scipy (not a pyenv one on PATH)
@@ -25,10 +26,11 @@ done
 
 echo "== phri: identify Wall3"
 start=$(date +%s.%N)
-"$phri" identify --data "$wall3" --map u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts \
+/usr/bin/time -f '%U %S' -o "$tmp/cpu.txt" "$phri" identify --data "$wall3" --map u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts \
   --report "$tmp/report.json" -q
 end=$(date +%s.%N)
 phri_wall=$(echo "$end - $start" | bc -l)
+phri_cpu=$(awk '{print $1 + $2}' "$tmp/cpu.txt")
 phri_solver=$(jq -r '.solver.time_s' "$tmp/report.json")
 phri_fit_u=$(jq -r '.fit_percent.u' "$tmp/report.json")
 phri_fit_w=$(jq -r '.fit_percent.omega' "$tmp/report.json")
@@ -37,6 +39,7 @@ echo "== phri: open loop 501 samples"
 "$bench" --benchmark_filter='BM_RobotOpenLoop/samples:501/sensitivities:0$' \
   --benchmark_format=json --benchmark_out="$tmp/open.json" --benchmark_out_format=json >/dev/null
 phri_open_ms=$(jq -r '.benchmarks[0].real_time' "$tmp/open.json")
+phri_open_cpu_ms=$(jq -r '.benchmarks[0].cpu_time' "$tmp/open.json")
 phri_open_unit=$(jq -r '.benchmarks[0].time_unit' "$tmp/open.json")
 [[ "$phri_open_unit" == "ms" ]] || { echo "unexpected unit $phri_open_unit" >&2; exit 1; }
 
@@ -45,16 +48,22 @@ echo "== SciPy peer (this takes minutes)"
 get() { sed -n "s/^$1: \([^ ]*\).*/\1/p" "$tmp/peer.txt"; }
 peer_open_ms=$(get peer_open_loop_501_ms)
 peer_id_s=$(get peer_identify_wall3_s)
+peer_open_cpu_ms=$(get peer_open_loop_501_cpu_ms)
+peer_id_cpu_s=$(get peer_identify_wall3_cpu_s)
 peer_fit_u=$(get peer_fit_u_pct)
 peer_fit_w=$(get peer_fit_w_pct)
 
 echo
 printf '%-36s %14s %14s %10s\n' "work" "phri" "SciPy peer" "ratio"
-printf '%-36s %11.4f ms %11.1f ms %9.0fx\n' "open loop, 501 samples" "$phri_open_ms" "$peer_open_ms" \
-  "$(echo "$peer_open_ms / $phri_open_ms" | bc -l)"
-printf '%-36s %12.3f s %12.2f s %9.0fx\n' "identify Wall3 (process wall clock)" "$phri_wall" \
+printf '%-36s %11.3f ms %11.1f ms %9.1fx\n' "open loop, 501 samples (wall)" "$phri_open_ms" \
+  "$peer_open_ms" "$(echo "$peer_open_ms / $phri_open_ms" | bc -l)"
+printf '%-36s %11.3f ms %11.1f ms %9.1fx\n' "open loop, 501 samples (CPU)" "$phri_open_cpu_ms" \
+  "$peer_open_cpu_ms" "$(echo "$peer_open_cpu_ms / $phri_open_cpu_ms" | bc -l)"
+printf '%-36s %12.3f s %12.2f s %9.1fx\n' "identify Wall3 (process wall clock)" "$phri_wall" \
   "$peer_id_s" "$(echo "$peer_id_s / $phri_wall" | bc -l)"
-printf '%-36s %12.3f s %12.2f s %9.0fx\n' "identify Wall3 (phri solver.time_s)" "$phri_solver" \
+printf '%-36s %12.3f s %12.2f s %9.1fx\n' "identify Wall3 (phri solver.time_s)" "$phri_solver" \
   "$peer_id_s" "$(echo "$peer_id_s / $phri_solver" | bc -l)"
+printf '%-36s %12.3f s %12.2f s %9.1fx\n' "identify Wall3 (process CPU)" "$phri_cpu" \
+  "$peer_id_cpu_s" "$(echo "$peer_id_cpu_s / $phri_cpu" | bc -l)"
 printf '%-36s %12.2f %% %12.2f %%\n' "fit u" "$phri_fit_u" "$peer_fit_u"
 printf '%-36s %12.2f %% %12.2f %%\n' "fit omega" "$phri_fit_w" "$peer_fit_w"

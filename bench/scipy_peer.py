@@ -18,7 +18,7 @@ What it does, as a competent SciPy user would write it:
     evaluation), weights 1/sigma per output with sigma the RMS residual of the start point's free
     run, then one reweighted fit with sigma from the first fit's residuals (what phri's default
     IdentifyRobot does: residual-based weights, reweighting_passes = 1, delay 0).
-  * Prints the times (wall clock, time.perf_counter) and the fit % per output,
+  * Prints the times (wall clock, time.perf_counter, and CPU, time.process_time) and the fit % per output,
     100 (1 - ||y - yhat|| / ||y - mean y||) over all samples (as phri's EvaluateRobotModel), as "key: value" lines read by bench/compare.sh.
 
 Run with Debian's python (numpy/scipy): /usr/bin/python3 bench/scipy_peer.py [path/to/IDENTIFICACION_DATOS.mat]
@@ -85,10 +85,11 @@ def main():
     cu = 0.2 * np.sin(0.7 * tt) + 0.1 * ((np.arange(n) // 17) % 2)
     cw = 1.5 * np.sin(0.35 * tt) * np.cos(0.9 * tt)
     reps = 5
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(reps):
         simulate(PIONEER, tt, cu, cw, [0.0, 0.0])
     print(f"peer_open_loop_501_ms: {1e3 * (time.perf_counter() - t0) / reps:.3f}")
+    print(f"peer_open_loop_501_cpu_ms: {1e3 * (time.process_time() - c0) / reps:.3f}")
 
     d = scipy.io.loadmat(path)
     u, w = d["u"].ravel().astype(float), d["w"].ravel().astype(float)
@@ -97,7 +98,7 @@ def main():
     t = ts * np.arange(len(u))
     v0 = [u[0], w[0]]
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     phi0 = equation_error(t, u_ref, w_ref, u, w)
     phi0[:2] = np.maximum(phi0[:2], 1e-3)
     sim = simulate(phi0, t, u_ref, w_ref, v0)
@@ -116,8 +117,9 @@ def main():
         phi, nfev = res.x, nfev + res.nfev
         sim = simulate(phi, t, u_ref, w_ref, v0)
         sigma = np.sqrt(np.mean((sim[1:] - np.c_[u, w][1:]) ** 2, axis=0))
-    elapsed = time.perf_counter() - t0
+    elapsed, cpu = time.perf_counter() - t0, time.process_time() - c0
     print(f"peer_identify_wall3_s: {elapsed:.3f}")
+    print(f"peer_identify_wall3_cpu_s: {cpu:.3f}")
     print(f"peer_least_squares_nfev: {nfev} (function evaluations; each finite-difference Jacobian"
           " costs 6 more simulations)")
     print(f"peer_status: {res.status} {res.message}")

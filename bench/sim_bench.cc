@@ -55,9 +55,9 @@ void BM_LaserScanCluttered(benchmark::State& state) {
   const int beams = scanner.geometry().num_beams;
   std::vector<double> ranges(beams);
   std::vector<Pose2> poses;
-  Point from{scenario.start.x, scenario.start.y};
+  world::Point from{scenario.start.x, scenario.start.y};
   for (const auto& waypoint : scenario.route) {
-    const Point to = waypoint.point;
+    const world::Point to = waypoint.point;
     for (int i = 0; i < 16; ++i) {
       const double s = i / 16.0;
       Pose2 p;
