@@ -494,6 +494,23 @@ Dataset LoadCsv(const std::string& path, const DatasetLoadOptions& options) {
           "' but the file has " + std::to_string(rows) + " rows (must be rows or rows - 1)");
     }
     dataset.num_commands = *num_commands_comment;
+    // A padded last command is a copy of the one before (what WriteDatasetCsv writes); a file
+    // edited since then is refused here rather than failing Dataset::IsValid later.
+    if (dataset.LastCommandPadded()) {
+      for (const char* name : {"u_ref", "omega_ref"}) {
+        const auto it = dataset.signals.find(name);
+        if (it == dataset.signals.end()) continue;
+        const std::vector<double>& c = it->second;
+        if (c[rows - 1] != c[rows - 2]) {
+          throw std::runtime_error(
+              at(row_lines[rows - 1]) + ": column '" + name +
+              "': '# phri: num_commands=" + std::to_string(*num_commands_comment) +
+              "' marks the last row's command as a padded copy, but it differs from the row "
+              "before (" +
+              Num(c[rows - 1]) + " vs " + Num(c[rows - 2]) + ")");
+        }
+      }
+    }
   }
   dataset.notes = std::move(notes);
   return dataset;
