@@ -23,8 +23,7 @@ const std::string kShare = PHRI_SOURCE_DIR "/share";
 // Simulator is reused across iterations, as a tuning worker does.
 void BM_ClosedLoopPaperCorridor(benchmark::State& state) {
   sim::Simulator simulator(sim::LoadScenario(kShare + "/scenarios/paper_corridor.yaml"));
-  const sim::OperatorProfile person =
-      sim::LoadOperatorProfile(kShare + "/operators/healthy.yaml");
+  const sim::OperatorProfile person = sim::LoadOperatorProfile(kShare + "/operators/healthy.yaml");
   const ControllerConfig config;
   const sim::SimulationOptions options;
   sim::SimulationSummary summary;

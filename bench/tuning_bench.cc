@@ -42,7 +42,8 @@ void BM_TuningBankEvaluation(benchmark::State& state) {
   state.counters["runs"] = runs;
   state.counters["threads"] = evaluator.num_threads();
   state.counters["failed_runs"] = failed;
-  state.counters["runs_per_s"] = benchmark::Counter(runs, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["runs_per_s"] =
+      benchmark::Counter(runs, benchmark::Counter::kIsIterationInvariantRate);
   bench::ReportPeakMemory(state);
 }
 // Real (wall-clock) time: with 2 threads the CPU time of the calling thread says nothing.
