@@ -27,11 +27,17 @@ fi
 jq -rs '[.[].benchmarks[] | select(.name | startswith("BM_IdentifySynthetic100Hz"))]
         | sort_by(.samples) | .[] | [(.name | capture("seconds:(?<s>[0-9]+)").s), .real_time,
         .cpu_time, .samples] | @tsv' "$out"/*.json > "$out/identification_scaling.dat"
-# threads  runs_per_s  real_ms
-jq -rs '[.[].benchmarks[] | select(.name | startswith("BM_TuningBankEvaluation"))]
-        | sort_by(.threads) | .[] | [.threads, .runs_per_s, .real_time, .cpu_time] | @tsv' \
-  "$out"/*.json > "$out/tuning_threads.dat"
-
+# threads  runs_per_s  real_ms  cpu_ms, one block (two blank lines apart) per result file
+: > "$out/tuning_threads.dat"
+tuning_titles=()
+for f in "$out"/*.json; do
+  rows=$(jq -r '[.benchmarks[] | select(.name | startswith("BM_TuningBankEvaluation"))]
+         | sort_by(.threads) | .[] | [.threads, .runs_per_s, .real_time, .cpu_time] | @tsv' "$f")
+  [[ -n "$rows" ]] || continue
+  load=$(jq -r '.context.load_avg[0] | . * 10 | round / 10' "$f")
+  printf '%s\n\n\n' "$rows" >> "$out/tuning_threads.dat"
+  tuning_titles+=("$(basename "$f" .json), load average $load")
+done
 cat > "$out/identification_scaling.gp" <<GP
 set terminal pngcairo size 800,550 font ",11"
 set output "$fig/perf_identification_scaling.png"
@@ -51,12 +57,13 @@ gnuplot "$out/identification_scaling.gp"
 cat > "$out/tuning_threads.gp" <<GP
 set terminal pngcairo size 800,550 font ",11"
 set output "$fig/perf_tuning_threads.png"
-set title "Tuning: one bank evaluation (20 closed-loop runs), wall-clock throughput vs threads\n(measured while other processes loaded the 2 cores: load average about 10)"
+set title "Tuning: one bank evaluation (20 closed-loop runs), wall-clock throughput vs threads\n(other processes shared the 2 cores; the load average of each run is in the key)"
 set xlabel "threads"; set ylabel "runs per second"
-set xrange [0.5:2.5]; set xtics 1; set yrange [0:*]; set grid; set key top left
-r1 = system("awk '\$1==1{print \$2}' $out/tuning_threads.dat") + 0
-plot "$out/tuning_threads.dat" using 1:2 with linespoints pt 7 ps 1.5 title "measured", \
-     r1*x with lines dt 2 title "ideal (linear)", \
+set xrange [0.5:2.5]; set xtics 1; set yrange [0:*]; set grid; set key top left noenhanced noenhanced
+r1 = system("awk 'NR==1{print \$2}' $out/tuning_threads.dat") + 0
+plot for [i=0:${#tuning_titles[@]}-1] "$out/tuning_threads.dat" index i using 1:2 \\
+       with linespoints pt 7 ps 1.5 title word("${tuning_titles[*]// /_}", i+1), \\
+     r1*x with lines dt 2 title "ideal (linear, from the first)", \\
      "<echo 2 ".sprintf("%g", 1.7*r1) using 1:2 with points pt 2 ps 2 lw 2 lc rgb "red" \\
        title "target: 1.7x one thread"
 GP
