@@ -1,5 +1,5 @@
 // phri tune: NLopt finds M_h, D_h and the gains for a user profile, over closed-loop simulations,
-// and exports them as a ROS 2 parameter file plus a JSON manifest (docs/tuning.md).
+// and exports them as a ROS 2 parameter file plus a JSON manifest (docs/tuning-method.md).
 #include <unistd.h>
 
 #include <atomic>

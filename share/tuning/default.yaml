@@ -1,6 +1,6 @@
 # The tuning spec with every default written out (`phri tune` uses these values for any key a
 # profile or --spec file does not set). Copy this file, edit it, and pass it with --spec FILE;
-# every key is optional. Format and meaning of each key: docs/tuning.md.
+# every key is optional. Format and meaning of each key: docs/tuning-method.md.
 name: default
 description: the paper's ten gains, equal weights, the paper corridor with a healthy operator
 

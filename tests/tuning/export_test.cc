@@ -97,10 +97,20 @@ pareto: {comfort_shares: [0.2, 0.9], evaluations: 5}
   EXPECT_EQ(spec.seed, 4u);
   ASSERT_EQ(spec.AllStages().size(), 4u);
   EXPECT_EQ(*spec.AllStages()[3].comfort_share, 0.9);
-  spec.SetTotalBudget(80);
+  spec.SetTotalBudget(100);  // 2 Pareto shares × 10, then 80 split 30:10
+  EXPECT_EQ(spec.pareto.evaluations, 10);
   EXPECT_EQ(spec.stages[0].max_evaluations, 60);
   EXPECT_EQ(spec.stages[1].max_evaluations, 20);
-  EXPECT_EQ(spec.pareto.evaluations, 8);
+  int total = 0;
+  for (const StageOptions& s : spec.AllStages()) total += s.max_evaluations;
+  EXPECT_EQ(total, 100);
+  spec.SetTotalBudget(3);
+  total = 0;
+  for (const StageOptions& s : spec.AllStages()) {
+    EXPECT_GE(s.max_evaluations, 1);
+    total += s.max_evaluations;
+  }
+  EXPECT_EQ(total, 4);  // every stage needs ≥ 1
   // The spec's JSON is valid JSON with the variables.
   const auto j = nlohmann::json::parse(TuningSpecToJson(spec));
   EXPECT_EQ(j["variables"].size(), spec.variables.size());

@@ -10,8 +10,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 
+#include "phri/config/config_io.h"
 #include "phri/tuning/checkpoint.h"
 #include "phri/tuning/session.h"
 #include "phri/tuning/tuner.h"
@@ -189,6 +191,52 @@ TEST(SimEvaluator, DefaultFileRestatesTheBuiltInDefaults) {
   ApplyTuningSpecFile(&spec, std::string(PHRI_SOURCE_DIR) + "/share/tuning/default.yaml");
   spec.sources.clear();
   EXPECT_EQ(TuningSpecToJson(spec), built_in);
+}
+
+}  // namespace
+}  // namespace phri::tuning
+
+namespace phri::tuning {
+namespace {
+
+TEST(TuningSession, RobotFileReportAndRobustnessGiveTheBank) {
+  const auto dir = std::filesystem::temp_directory_path() / "phri_tuning_session_test";
+  std::filesystem::create_directories(dir);
+  ControllerConfig robot = PaperPreset();
+  robot.robot.phi = {0.35, 0.27, -0.02, 0.99, 0.001, 1.0};
+  robot.limits.max_linear_speed = 0.6;  // a robot-file value that is not a decision variable
+  SaveConfigFile((dir / "robot.yaml").string(), robot);
+  std::ofstream((dir / "robot.report.json").string())
+      << R"({"phi_std": [0.01, 0.01, 0.002, 0.01, 0.001, 0.01],
+             "correlation": [[1,0,0,0,0,0],[0,1,0,0,0,0],[0,0,1,0,0,0],
+                             [0,0,0,1,0,0],[0,0,0,0,1,0],[0,0,0,0,0,1]],
+             "fit_percent": {"u": 95.0, "omega": 90.0}})";
+  std::ofstream((dir / "spec.yaml").string()) << R"(
+variables: {human.damping: free, human.mass: free}
+only_listed_variables: true
+bank: {scenarios: [door], operators: [healthy], operator_samples: 1}
+robustness: {enabled: true, phi_samples: 2, payload_factors: [1.5]}
+optimizer: {threads: 2}
+)";
+  TuningSessionOptions o;
+  o.robot_file = (dir / "robot.yaml").string();
+  o.spec_file = (dir / "spec.yaml").string();
+  o.max_evaluations = 10;
+  TuningSession session(o);
+  EXPECT_EQ(*session.identification().fit_percent_u, 95.0);
+  ASSERT_EQ(session.bank().runs.size(), 4u);  // nominal, payload, 2 φ draws
+  EXPECT_EQ(session.bank().runs[2].label, "door/healthy/phi#1");
+  EXPECT_EQ(session.bank().plants[0].phi, robot.robot);
+  EXPECT_NE(session.bank().plants[2].phi, robot.robot);
+  // The baseline is the robot file with the paper's gains; non-variables keep the robot's value.
+  EXPECT_EQ(session.baseline().robot.phi, robot.robot.phi);
+  EXPECT_EQ(session.baseline().limits.max_linear_speed, 0.6);
+  EXPECT_EQ(session.baseline().human.damping, PaperPreset().human.damping);
+  EXPECT_EQ(session.spec().stages[0].max_evaluations + session.spec().stages[1].max_evaluations,
+            10);
+  const TuningSummary s = Tune(session.problem(), session.MakeTunerOptions());
+  EXPECT_EQ(s.evaluations, 10);
+  EXPECT_EQ(s.best_config.limits.max_linear_speed, 0.6);
 }
 
 }  // namespace

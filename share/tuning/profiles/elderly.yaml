@@ -2,9 +2,11 @@
 # The paper: elderly or handicapped users need less effort. So the search minimises mostly the
 # comfort cost (force, impulse, energy, jerk; comfort_share 0.8) and allows at most 10 % more
 # control error than the paper's gains (an epsilon-constraint), never a collision, and a lower
-# speed limit than the robot's. The plant is varied with a payload (phi1, phi2 x 1.5): without it
-# the search weakens the dynamic compensation (K_D) to smooth the ride on the empty robot, and the
-# gains then track poorly on a loaded one. Copy and edit, pass with --spec FILE.
+# speed limit than the robot's. The plant is varied with a payload (phi1, phi2 x 2.5, as heavy as
+# share/scenarios/open_floor_load.yaml): tuned on the empty robot only, the search weakens K_D and
+# q_rho to smooth the ride, and those gains track poorly on a loaded robot (eq. 26 fails there;
+# measured: error cost 1.9-2.6 x the paper's on the held-out bank). Copy and edit, pass with
+# --spec FILE.
 name: elderly
 description: older adult; less effort, error at most 10 % worse than the paper, 0.5 m/s limit
 
@@ -33,7 +35,7 @@ held_out:
 
 robustness:
   enabled: true
-  payload_factors: [1.5]
+  payload_factors: [2.5]
 
 optimizer:
   seed: 1

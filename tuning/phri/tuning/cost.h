@@ -1,6 +1,6 @@
 // The tuning cost: measured terms of closed-loop runs, normalised by their value at the paper's
 // gains, weighted into a comfort cost and an error cost, plus hard constraints as large finite
-// penalties (docs/tuning.md, "Cost").
+// penalties (docs/tuning-method.md, "Cost").
 //
 // For a candidate configuration, every run r of the bank (scenario × operator sample × plant
 // variant) gives raw terms t_i(r). Each term is aggregated over the runs in run order,

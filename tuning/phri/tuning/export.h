@@ -1,7 +1,7 @@
 // Export of a tuning result: the chosen gains as a ROS 2 parameter file for phri_controller (the
 // core configuration schema, config_io.h) and a JSON manifest that says where they came from.
 //
-// Manifest (schema "phri.tuning.manifest/1"; docs/tuning.md lists every field):
+// Manifest (schema "phri.tuning.manifest/1"; docs/tuning-method.md lists every field):
 //   schema, phri_version, git_commit, created_utc, profile, spec (the whole spec: variables with
 //   bounds, weights, constraints, banks, optimiser stages and budget, seed), controller_file and
 //   its sha256, chosen_id, termination, evaluations, time_s, bank (run labels), variables (key,

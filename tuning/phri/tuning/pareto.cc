@@ -38,7 +38,13 @@ std::string ParetoCsv(const std::vector<EvaluationRecord>& history, const Decisi
   out << "id,stage,comfort,error,total,feasible,on_front,chosen";
   for (const std::string& key : space.FreeKeys()) out << "," << key;
   out << "\n";
-  for (const EvaluationRecord& r : history) {
+  // Rows in order of increasing comfort cost (then id), so the front draws as a line.
+  std::vector<const EvaluationRecord*> rows;
+  for (const EvaluationRecord& r : history) rows.push_back(&r);
+  std::stable_sort(rows.begin(), rows.end(),
+                   [](const auto* a, const auto* b) { return a->cost.comfort < b->cost.comfort; });
+  for (const EvaluationRecord* row : rows) {
+    const EvaluationRecord& r = *row;
     out << r.id << "," << r.stage << "," << FormatShortest(r.cost.comfort) << ","
         << FormatShortest(r.cost.error) << "," << FormatShortest(r.cost.total) << ","
         << (r.cost.ok && r.cost.feasible ? 1 : 0) << "," << (on_front.count(r.id) ? 1 : 0) << ","

@@ -4,7 +4,8 @@
 // main search explores around one weighting s; the spec's `pareto.comfort_shares` add local
 // stages at other weightings (a weight sweep, tuner.h), which fill in the ends of the front.
 //
-// CSV (one row per evaluation, front rows flagged), for `phri plot` and spreadsheets:
+// CSV (one row per evaluation, in order of increasing comfort cost, front rows flagged), for
+// `phri plot pareto --front FILE` and spreadsheets:
 //   id,stage,comfort,error,total,feasible,on_front,chosen,<variable keys…>
 // `chosen` marks the exported point (the best J unless another id was picked).
 #pragma once

@@ -37,6 +37,29 @@ std::string Feasibility(const CostBreakdown& b) {
   return "infeasible: " + b.message;
 }
 
+// The two terms of a group with the largest ratio to the baseline, e.g. "ise_u ×2.23, iae_u
+// ×1.13": the reason a group cost went up.
+std::string WorstTerms(const CostBreakdown& b, bool comfort) {
+  int first = -1, second = -1;
+  for (int i = 0; i < kNumTerms; ++i) {
+    if (IsComfortTerm(i) != comfort) continue;
+    const double v = b.normalised[static_cast<std::size_t>(i)];
+    if (first < 0 || v > b.normalised[static_cast<std::size_t>(first)]) {
+      second = first;
+      first = i;
+    } else if (second < 0 || v > b.normalised[static_cast<std::size_t>(second)]) {
+      second = i;
+    }
+  }
+  std::string out;
+  for (int i : {first, second}) {
+    if (i < 0) continue;
+    if (!out.empty()) out += ", ";
+    out += std::string(TermName(i)) + " ×" + Fixed(b.normalised[static_cast<std::size_t>(i)], 2);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<TargetCheck> CheckTargets(const ProfileReport& r) {
@@ -69,14 +92,28 @@ std::vector<TargetCheck> CheckTargets(const ProfileReport& r) {
     checks.push_back({"no collision (tuning and held-out banks)", best.ok && collisions == 0,
                       std::to_string(collisions) + " colliding runs"});
     checks.push_back({"error cost at most 10 % worse (E ≤ 1.10) on the tuning bank",
-                      best.ok && best.error <= 1.1, "E = " + Fixed(best.error)});
+                      best.ok && best.error <= 1.1,
+                      "E = " + Fixed(best.error) + " (largest: " + WorstTerms(best, false) + ")"});
     checks.push_back(held_out_improvement(true));
+    checks.push_back(
+        {"(stricter reading) error cost at most 10 % worse on the held-out bank too",
+         have_held_out && r.held_out->candidate.ok && r.held_out->candidate.error <= 1.1,
+         have_held_out ? "E = " + Fixed(r.held_out->candidate.error) +
+                             " (largest: " + WorstTerms(r.held_out->candidate, false) + ")"
+                       : "no held-out"});
   } else if (r.profile == "healthy") {
     checks.push_back({"error cost down (E < 1) on the tuning bank", best.ok && best.error < 1.0,
                       "E = " + Fixed(best.error)});
     checks.push_back({"comfort at most 10 % worse (C ≤ 1.10) on the tuning bank",
-                      best.ok && best.comfort <= 1.1, "C = " + Fixed(best.comfort)});
+                      best.ok && best.comfort <= 1.1,
+                      "C = " + Fixed(best.comfort) + " (largest: " + WorstTerms(best, true) + ")"});
     checks.push_back(held_out_improvement(false));
+    checks.push_back(
+        {"(stricter reading) comfort at most 10 % worse on the held-out bank too",
+         have_held_out && r.held_out->candidate.ok && r.held_out->candidate.comfort <= 1.1,
+         have_held_out ? "C = " + Fixed(r.held_out->candidate.comfort) +
+                             " (largest: " + WorstTerms(r.held_out->candidate, true) + ")"
+                       : "no held-out"});
   }
   return checks;
 }
@@ -95,7 +132,8 @@ std::string TuningReportMarkdown(const std::vector<ProfileReport>& reports,
         "the error terms, J = s·C + (1 − s)·E with the profile's comfort share s. The tuned gains "
         "are then run, unchanged, on the held-out bank: scenarios the optimiser never saw and "
         "people sampled with another seed (no nominal profile), normalised by the paper's gains "
-        "on that bank. Ratios below 1 are improvements.\n\n";
+        "on that bank. Ratios below 1 are improvements. Method, cost terms, constraints and file "
+        "formats: [tuning-method.md](tuning-method.md).\n\n";
 
   md << "## Summary\n\n";
   md << "| profile | evaluations | C bank | E bank | J bank | C held-out | E held-out | "
@@ -192,7 +230,14 @@ std::string TuningReportMarkdown(const std::vector<ProfileReport>& reports,
     if (r.held_out) {
       md << " Held-out: paper " << Feasibility(hb) << ", tuned " << Feasibility(ht) << ".";
     }
-    md << "\n\n";
+    md << " Largest ratios (tuned / paper) — tuning bank: comfort " << WorstTerms(best, true)
+       << "; error " << WorstTerms(best, false);
+    if (r.held_out) {
+      md << "; held-out: comfort " << WorstTerms(ht, true) << "; error " << WorstTerms(ht, false);
+    }
+    md << ". (A ratio is relative to the paper's value on the same bank: a term that is small "
+          "there, such as the jerk of a straight run, shows large ratios for small absolute "
+          "changes.)\n\n";
 
     md << "| variable | unit | paper | tuned |\n|---|---|---|---|\n";
     for (const ProfileReport::Variable& v : r.variables) {

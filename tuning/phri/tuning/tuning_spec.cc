@@ -293,19 +293,24 @@ std::vector<StageOptions> TuningSpec::AllStages() const {
 
 void TuningSpec::SetTotalBudget(int total) {
   total = std::max(total, 1);
+  int main_total = total;
   if (!pareto.comfort_shares.empty()) {
-    pareto.evaluations = std::max(1, total / 10);
+    // A tenth of the budget per Pareto share, as long as the main stages keep at least half.
+    const int shares = static_cast<int>(pareto.comfort_shares.size());
+    pareto.evaluations = std::max(1, std::min(total / 10, total / (2 * shares)));
+    main_total = std::max(static_cast<int>(stages.size()), total - shares * pareto.evaluations);
   }
   const int old =
       std::accumulate(stages.begin(), stages.end(), 0,
                       [](int a, const StageOptions& s) { return a + s.max_evaluations; });
   int given = 0;
   for (std::size_t i = 0; i < stages.size(); ++i) {
+    const int left = static_cast<int>(stages.size() - i - 1);  // stages after this one
     const int share = i + 1 == stages.size()
-                          ? total - given
-                          : static_cast<int>(std::llround(static_cast<double>(total) *
+                          ? main_total - given
+                          : static_cast<int>(std::llround(static_cast<double>(main_total) *
                                                           stages[i].max_evaluations / old));
-    stages[i].max_evaluations = std::max(1, share);
+    stages[i].max_evaluations = std::max(1, std::min(share, main_total - given - left));
     given += stages[i].max_evaluations;
   }
 }

@@ -2,7 +2,7 @@
 // YAML files layered over built-in defaults (DefaultTuningSpec): `phri tune --profile elderly`
 // reads share/tuning/profiles/elderly.yaml over the defaults, `--spec FILE` a user's file over
 // that. Every section and key is optional; unknown keys are errors ("file:line: key: …"). The
-// format, with every default, is share/tuning/default.yaml and docs/tuning.md.
+// format, with every default, is share/tuning/default.yaml and docs/tuning-method.md.
 //
 //   name: elderly
 //   description: …
@@ -97,8 +97,9 @@ struct TuningSpec {
   bool IsValid(std::string* error = nullptr) const;
   /// Every stage: the main ones, then one per Pareto share.
   std::vector<StageOptions> AllStages() const;
-  /// Scales the main stages' budgets so they sum to `total` (each ≥ 1, proportional to the
-  /// spec's split); the Pareto stages get `total / 10` each (≥ 1) when they exist.
+  /// Sets the budget of all stages to `total` evaluations: each Pareto share gets a tenth (at
+  /// most half of the budget over all shares, each ≥ 1), the main stages share the rest in the
+  /// spec's proportions (each ≥ 1).
   void SetTotalBudget(int total);
 };
 

@@ -1,0 +1,148 @@
+// `phri tune`, run as a process on a tiny problem (the door scenario, one person, three
+// variables, a few dozen evaluations): export + manifest, the runtime loads the file, Ctrl-C
+// saves the best point and the resumed run equals an uninterrupted one, --pick exports another
+// point, errors are reported.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+#include "cli/phri_runner.h"
+#include "phri/config/config_io.h"
+#include "phri/control/controller.h"
+
+namespace phri {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kTinySpec = R"(
+name: tiny
+variables:
+  human.mass: free
+  human.damping: free
+  kinematic.k_rho: free
+only_listed_variables: true
+cost: {comfort_share: 0.7}
+bank: {scenarios: [door], operators: [healthy], operator_samples: 1}
+optimizer:
+  threads: 1
+  stages:
+    - {label: global, algorithm: GN_DIRECT_L, max_evaluations: 24}
+    - {label: local, algorithm: LN_BOBYQA, max_evaluations: 12}
+)";
+
+class TuneCli : public testing::PhriCliTest {
+ protected:
+  std::string Args(const std::string& extra) const {
+    return "tune --spec '" + (dir_ / "tiny.yaml").string() + "' --no-progress " + extra;
+  }
+  std::string P(const std::string& name) const { return "'" + (dir_ / name).string() + "'"; }
+};
+
+// The configuration of a written file, as canonical text (the header comments differ).
+std::string Canonical(const fs::path& path) { return ConfigToYaml(LoadConfigFile(path.string())); }
+
+TEST_F(TuneCli, ExportsAControllerFileTheRuntimeLoadsAndAManifest) {
+  Write("tiny.yaml", kTinySpec);
+  const auto run = Phri(Args("--out " + P("c.yaml") + " --manifest " + P("m.json")));
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  EXPECT_NE(run.out.find("Tuning completed"), std::string::npos) << run.out;
+  const ControllerConfig config = LoadConfigFile((dir_ / "c.yaml").string());
+  EXPECT_NO_THROW(Controller controller(config));
+  const auto manifest = nlohmann::json::parse(testing::ReadFile(dir_ / "m.json"));
+  EXPECT_EQ(manifest["schema"], "phri.tuning.manifest/1");
+  EXPECT_EQ(manifest["variables"].size(), 3u);
+  EXPECT_EQ(manifest["budget"]["max_evaluations"], 36);
+  EXPECT_EQ(manifest["variables"][1]["value"].get<double>(), config.human.damping);
+  EXPECT_TRUE(fs::exists(dir_ / "c.tuning" / "checkpoint.json"));
+  const std::string pareto = testing::ReadFile(dir_ / "c.tuning" / "pareto.csv");
+  EXPECT_EQ(pareto.substr(0, pareto.find('\n')),
+            "id,stage,comfort,error,total,feasible,on_front,chosen,human.mass,human.damping,"
+            "kinematic.k_rho");
+}
+
+TEST_F(TuneCli, InterruptSavesTheBestPointAndResumeEqualsAnUninterruptedRun) {
+  Write("tiny.yaml", kTinySpec);
+  // Uninterrupted reference.
+  const auto full = Phri(Args("--checkpoint " + P("full") + " --out " + P("full.yaml") +
+                              " --manifest " + P("full.json")));
+  ASSERT_EQ(full.exit_code, 0) << full.err;
+
+  // The same run, interrupted by SIGINT as soon as the first checkpoint exists.
+  const fs::path checkpoint = dir_ / "part" / "checkpoint.json";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string spec = (dir_ / "tiny.yaml").string(), out = (dir_ / "part.yaml").string(),
+                      manifest = (dir_ / "part.json").string(), dir = (dir_ / "part").string(),
+                      log = (dir_ / "part.log").string();
+    std::freopen(log.c_str(), "w", stdout);
+    std::freopen(log.c_str(), "a", stderr);
+    execl(PHRI_BINARY, PHRI_BINARY, "tune", "--spec", spec.c_str(), "--no-progress", "--checkpoint",
+          dir.c_str(), "--out", out.c_str(), "--manifest", manifest.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int i = 0; i < 6000 && !fs::exists(checkpoint); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << testing::ReadFile(dir_ / "part.log");
+  if (WEXITSTATUS(status) == 0) GTEST_SKIP() << "the run finished before the signal arrived";
+  ASSERT_EQ(WEXITSTATUS(status), 130) << testing::ReadFile(dir_ / "part.log");
+  const std::string log = testing::ReadFile(dir_ / "part.log");
+  EXPECT_NE(log.find("interrupted"), std::string::npos) << log;
+  EXPECT_NE(log.find("--resume"), std::string::npos) << log;
+  const auto saved = nlohmann::json::parse(testing::ReadFile(checkpoint));
+  EXPECT_EQ(saved["termination"], "interrupted");
+  EXPECT_FALSE(saved["finished"].get<bool>());
+  EXPECT_LT(saved["evaluations"].size(), 36u);
+  EXPECT_TRUE(fs::exists(dir_ / "part.yaml"));  // the best point so far, exported
+
+  // Resume: the same result as the uninterrupted run.
+  const auto resumed = Phri(Args("--resume " + P("part") + " --out " + P("resumed.yaml") +
+                                 " --manifest " + P("resumed.json")));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(resumed.out.find("replayed"), std::string::npos) << resumed.out;
+  EXPECT_EQ(Canonical(dir_ / "resumed.yaml"), Canonical(dir_ / "full.yaml"));
+  const auto a = nlohmann::json::parse(testing::ReadFile(dir_ / "full.json"));
+  const auto b = nlohmann::json::parse(testing::ReadFile(dir_ / "resumed.json"));
+  EXPECT_EQ(a["chosen_id"], b["chosen_id"]);
+  EXPECT_EQ(a["cost"], b["cost"]);
+  EXPECT_EQ(a["fingerprint"], b["fingerprint"]);
+
+  // Pick another point of the finished run without re-running the search.
+  const auto picked = Phri(Args("--resume " + P("full") + " --pick 2 --out " + P("pick.yaml") +
+                                " --manifest " + P("pick.json")));
+  ASSERT_EQ(picked.exit_code, 0) << picked.err;
+  EXPECT_EQ(nlohmann::json::parse(testing::ReadFile(dir_ / "pick.json"))["chosen_id"], 2);
+  EXPECT_NE(testing::ReadFile(dir_ / "full" / "pareto.csv").find("\n"), std::string::npos);
+}
+
+TEST_F(TuneCli, ReportsBadInputs) {
+  const auto profile =
+      Phri("tune --profile no_such_profile --out " + P("x.yaml") + " --manifest " + P("x.json"));
+  EXPECT_EQ(profile.exit_code, 1);
+  EXPECT_NE(profile.err.find("no_such_profile"), std::string::npos) << profile.err;
+  EXPECT_NE(profile.err.find("elderly"), std::string::npos) << profile.err;  // the known names
+  Write("bad.yaml", "cost:\n  weights: {comfort: 2}\n");
+  const auto spec =
+      Phri("tune --spec " + P("bad.yaml") + " --out " + P("x.yaml") + " --manifest " + P("x.json"));
+  EXPECT_EQ(spec.exit_code, 1);
+  EXPECT_NE(spec.err.find("bad.yaml:2"), std::string::npos) << spec.err;
+  const auto missing = Phri("tune --profile elderly");
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "x.yaml"));
+}
+
+}  // namespace
+}  // namespace phri
