@@ -341,7 +341,7 @@ RawNode ParseJsonTree(const std::string& text, Problems* problems) {
   Json json;
   try {
     json = Json::parse(text, callback);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for a number overflow
     std::string what = e.what();
     const auto bracket = what.find("] ");
     if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
