@@ -151,6 +151,7 @@ const BadFile kBadFiles[] = {
     {Kind::kConfig, "bad/config/truncated.yaml", "laser"},
     {Kind::kConfig, "bad/config/truncated.json", "JSON"},
     {Kind::kConfig, "regression/config_yaml_stray_comma.yaml", "YAML"},
+    {Kind::kConfig, "regression/config_json_number_overflow.json", "JSON"},
     // Logs (CSV and MAT).
     {Kind::kDataset, "bad/dataset/bar_angle_degrees.csv", "bar_angle"},
     {Kind::kDataset, "bad/dataset/comments_only.csv", "header"},
@@ -181,6 +182,8 @@ const BadFile kBadFiles[] = {
     {Kind::kDataset, "bad/dataset/wrong_cell_count.csv", "cell"},
     {Kind::kDataset, "regression/dataset_csv_padded_command_differs.csv", "u_ref"},
     {Kind::kDataset, "regression/dataset_mat_huge_rank.mat", "MAT"},
+    {Kind::kDataset, "regression/dataset_mat_rank_1e9.mat", "MAT"},
+    {Kind::kDataset, "regression/dataset_csv_v4_probe_bomb.bin", "binary"},
     // Scenarios.
     {Kind::kScenario, "bad/scenario/binary_garbage.yaml", "YAML"},
     {Kind::kScenario, "bad/scenario/box_negative_size.yaml", "map.boxes[0].size"},

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -201,6 +202,47 @@ bool LooksLikeMat(const std::string& prefix) {
   // v5 and v7.3 start with a text header "MATLAB 5.0 MAT-file" / "MATLAB 7.3 MAT-file";
   // a bare HDF5 file (v7.3 without the user block) starts with the HDF5 signature.
   return prefix.rfind("MATLAB", 0) == 0 || prefix.rfind("\x89HDF\r\n\x1a\n", 0) == 0;
+}
+
+// A MAT v4 file has no text header: it starts with the header of its first variable, five
+// int32 (type MOPT, mrows, ncols, imagf, namlen) in the file's byte order. libmatio's v4 probe
+// (Mat_Open on a file without a v5/v7.3 header) trusts mrows × ncols and can allocate and clear
+// gigabytes for a few bytes of garbage (fuzz/dataset_csv_fuzzer: a 272-byte file took 1.9 GB and
+// 16 s). So matio only sees such a file when that first header is plausible and its data fits in
+// the file.
+bool PlausibleMat4Header(const std::string& prefix, std::uintmax_t file_size) {
+  if (prefix.size() < 20) return false;
+  static constexpr std::uint64_t kBytesPerElement[] = {8, 4, 4, 2, 2, 1};  // P = 0 … 5
+  for (const bool big_endian : {false, true}) {
+    auto word = [&](int i) {
+      std::uint32_t w = 0;
+      for (int b = 0; b < 4; ++b) {
+        const auto byte = static_cast<unsigned char>(prefix[4 * i + (big_endian ? b : 3 - b)]);
+        w = (w << 8) | byte;
+      }
+      return static_cast<std::int32_t>(w);
+    };
+    const std::int32_t type = word(0), mrows = word(1), ncols = word(2), imagf = word(3),
+                       namlen = word(4);
+    if (type < 0 || type >= 5000) continue;  // M (machine) 0…4
+    const int o = (type / 100) % 10, p = (type / 10) % 10, t = type % 10;
+    if (o != 0 || p > 5 || t > 2) continue;
+    if (mrows < 0 || ncols < 0 || (imagf != 0 && imagf != 1) || namlen < 1 || namlen > 4096) {
+      continue;
+    }
+    const std::uint64_t data = static_cast<std::uint64_t>(mrows) *
+                               static_cast<std::uint64_t>(ncols) * kBytesPerElement[p] *
+                               static_cast<std::uint64_t>(1 + imagf);
+    if (20 + static_cast<std::uint64_t>(namlen) + data <= file_size) return true;
+  }
+  return false;
+}
+
+// LooksLikeMat, or a plausible v4 file (see PlausibleMat4Header).
+bool SafeForMatio(const std::string& path, const std::string& prefix) {
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  return LooksLikeMat(prefix) || (!ec && PlausibleMat4Header(prefix, size));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -643,9 +685,18 @@ void ConvertData(const void* data, size_t n, std::vector<double>* out) {
   for (size_t i = 0; i < n; ++i) (*out)[i] = static_cast<double>(typed[i]);
 }
 
+// More dimensions than any log variable has (MATLAB itself has no fixed limit).
+constexpr int kMaxMatRank = 64;
+
 class MatReader {
  public:
   explicit MatReader(std::string path) : path_(std::move(path)) {
+    if (!SafeForMatio(path_, ReadPrefix(path_, 512))) {
+      throw std::runtime_error(path_ +
+                               ": not a readable MAT file (no MATLAB 5/7.3 header, and the first "
+                               "bytes are not a MAT v4 variable header whose data fits in the "
+                               "file: corrupt, truncated, or not a MAT file)");
+    }
     mat_.reset(Mat_Open(path_.c_str(), MAT_ACC_RDONLY));
     if (!mat_) {
       throw std::runtime_error(path_ +
@@ -656,6 +707,12 @@ class MatReader {
     while (true) {
       MatVarPtr var(Mat_VarReadNextInfo(mat_.get()));
       if (!var) break;
+      // A corrupt header can claim millions of dimensions; copying them would cost gigabytes.
+      if (var->rank < 0 || var->rank > kMaxMatRank) {
+        throw std::runtime_error(path_ + ": corrupt MAT file (variable '" +
+                                 std::string(var->name ? var->name : "") + "' claims " +
+                                 std::to_string(var->rank) + " dimensions)");
+      }
       MatVarInfo info;
       info.name = var->name ? var->name : "";
       info.class_type = var->class_type;
@@ -770,6 +827,7 @@ class MatReader {
 
 // For binary files without a MAT header or extension (a v4 file renamed): can matio open it?
 bool MatioCanOpen(const std::string& path) {
+  if (!SafeForMatio(path, ReadPrefix(path, 512))) return false;
   MatLogCapture quiet;
   MatPtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   return mat != nullptr;
