@@ -196,7 +196,8 @@ std::string BuildManifestJson(const ExportInput& in, const std::string& controll
       {"validation_fit_percent",
        {{"u", Optional(id.validation_fit_percent_u)},
         {"omega", Optional(id.validation_fit_percent_omega)}}},
-      {"covariance_used", in.spec->robustness.enabled && id.covariance.has_value()},
+      {"covariance_used", in.spec->robustness.enabled && in.spec->robustness.phi_samples > 0 &&
+                              id.covariance.has_value()},
       {"notes", id.notes},
       {"phi", config.robot.phi}};
   int budget = 0;

@@ -1,5 +1,6 @@
 #include "phri/tuning/report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -239,6 +240,22 @@ std::string TuningReportMarkdown(const std::vector<ProfileReport>& reports,
           "there, such as the jerk of a straight run, shows large ratios for small absolute "
           "changes.)\n\n";
 
+    // The gains that moved most (in log space): where to look when a held-out term got worse.
+    std::vector<const ProfileReport::Variable*> moved;
+    for (const ProfileReport::Variable& v : r.variables) {
+      if (!v.fixed && v.paper > 0.0 && v.tuned > 0.0) moved.push_back(&v);
+    }
+    std::sort(moved.begin(), moved.end(), [](const auto* a, const auto* b) {
+      return std::abs(std::log(a->tuned / a->paper)) > std::abs(std::log(b->tuned / b->paper));
+    });
+    if (!moved.empty()) {
+      md << "Largest changes of the gains: ";
+      for (std::size_t i = 0; i < moved.size() && i < 4; ++i) {
+        md << (i ? ", " : "") << "`" << moved[i]->key << "` ×"
+           << Fixed(moved[i]->tuned / moved[i]->paper, 2);
+      }
+      md << ".\n\n";
+    }
     md << "| variable | unit | paper | tuned |\n|---|---|---|---|\n";
     for (const ProfileReport::Variable& v : r.variables) {
       if (v.fixed) continue;
