@@ -406,6 +406,22 @@ std::vector<BadCase> BadCases() {
       {"two_documents.yaml", {"2 YAML documents"}, 1},
       {"empty.yaml", {"the file is empty"}, 1},
       {"binary_garbage.yaml", {"not a text file (NUL byte at offset 17)"}, 1},
+      // Complete controller files with one bad value (also used by tests/cli/bad_input_test).
+      {"num_beams_negative.yaml", {":40: laser.num_beams = -181 is out of bounds [2, 4096]"}, 1},
+      {"num_beams_overflow.yaml", {":40: laser.num_beams = 99999999999999999999 does not fit"}, 1},
+      {"inf_value.yaml", {":29: obstacle.d_l = inf is not a finite number"}, 1},
+      {"nan_value.yaml", {":4: sample_time = nan is not a finite number"}, 1},
+      {"human_mass_negative.yaml", {":13: human.mass = -0.1 is out of bounds [0.001, 10]"}, 1},
+      {"gain_negative.yaml", {":17: kinematic.k_rho = -0.5 is out of bounds"}, 1},
+      {"huge_value.yaml", {":25: dynamic.k_d[0] = 1e+300 is out of bounds [0.001, 50]"}, 1},
+      {"max_speed_above_sensor.yaml",
+       {":51: limits.max_linear_speed = 3 must be below sensors.max_speed_reading = 2"},
+       1},
+      {"omega_limit_deg_per_s.yaml",
+       {":52: limits.max_angular_speed = 140 is out of bounds [0.01, 20] (rad/s)"},
+       1},
+      {"truncated.json", {"not valid JSON", "line 20, column 11"}, 1},
+      {"truncated.yaml", {":39: laser: expected a group", "\"num_b\""}, 1},
   };
 }
 

@@ -1,5 +1,7 @@
 #include "phri/util/cvodes_session.h"
 
+#include "phri/util/fast_nvector.h"
+
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
@@ -126,6 +128,9 @@ bool CvodesSession::Initialize(const CvodesProblem& problem, double t0,
     // Fused and array vector operations: with forward sensitivities CVODES works on arrays of
     // tiny vectors, where one call per array instead of one per vector is much cheaper.
     N_VEnableFusedOps_Serial(s.state, SUNTRUE);
+    // Debian's SUNDIALS is built without optimisation: swap in phri's bit-identical kernels
+    // (fast_nvector.h); every vector CVODES clones from this template inherits them.
+    UseOptimizedSerialKernels(s.state);
     s.num_states = problem.num_states;
     s.method = problem.method;
     s.rhs = problem.rhs;
