@@ -8,7 +8,12 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static phri::fuzz::InputFile file(".mat");
   const std::string& path = file.Write(data, size);
-  phri::fuzz::LoadUnderAllOptions(path);
+  // Reading the file is the same for every LogKind (only the required-signal check after it
+  // differs, and the CSV target covers that), so one plain load and one mapped load suffice.
+  phri::DatasetLoadOptions plain;
+  plain.kind = phri::LogKind::kInteraction;
+  plain.check_plausibility = false;
+  phri::fuzz::LoadOne(path, plain);
   // The Wall3 layout: commands and velocities as columns of a matrix, a scalar sample time.
   phri::DatasetLoadOptions mapped;
   mapped.mapping = {{"u_ref", "uref_c"},

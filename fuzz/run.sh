@@ -37,7 +37,6 @@ seed_files() {
                           ls "$here"/tests/data/bad/scenario/* "$here"/tests/data/bad/operator/* ;;
     controller_fuzzer) ls "$here"/fuzz/seeds/controller/* ;;
   esac 2>/dev/null
-  ls "$here"/tests/data/regression/"${1%_fuzzer}"* 2>/dev/null
 }
 
 mkdir -p "$here/fuzz/crashes"

@@ -13,6 +13,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -338,6 +339,8 @@ TEST(ControllerProperty, RandomAndAdversarialFramesGiveSafeCommands) {
         }
       }
     }
+    std::printf("[ figures  ] %-24s %d frames, %ld faults injected, %ld stops, %ld saturated\n",
+                named.name, kSeeds * kSteps, faults, stops, saturated);
     // The generator really exercised both sides (guards the test against a silent no-op).
     EXPECT_GT(faults, kSeeds * kSteps / 20) << named.name;
     EXPECT_GT(kSeeds * kSteps - stops, kSeeds * kSteps / 2) << named.name;
@@ -554,6 +557,7 @@ std::vector<OutOfBounds> JustOutsideBounds() {
 TEST(ControllerProperty, EveryFieldJustOutsideItsBoundsIsRefusedEverywhere) {
   const std::vector<OutOfBounds> cases = JustOutsideBounds();
   ASSERT_GT(cases.size(), 150u);  // 40 double fields × 5 + 2 arrays × 10 + 1 int × 2
+  std::printf("[ figures  ] %zu out-of-bounds configurations\n", cases.size());
   for (const OutOfBounds& c : cases) {
     SCOPED_TRACE(c.description);
     std::string errors;
