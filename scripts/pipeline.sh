@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole pipeline on bundled data, each step printing its result:
-#   1. identify phi from the bundled Pioneer 3AT log (datasets/p3at_synthetic),
+#   1. identify phi and the command delay from the bundled Pioneer 3AT log (datasets/p3at_synthetic),
 #   2. tune the gains for a user profile with a small budget, against that robot,
 #   3. export them (ROS 2 parameter file + manifest),
 #   4. run paper_corridor in closed loop with the exported file.
@@ -16,7 +16,7 @@ mkdir -p "$out"
 data=$here/datasets/p3at_synthetic
 
 echo "== 1. Identify the robot (phi1..phi6) from $data/estimation.csv =="
-"$phri" identify --data "$data/estimation.csv" --validate "$data/validation.csv" \
+"$phri" identify --data "$data/estimation.csv" --validate "$data/validation.csv" --delay auto \
   --out "$out/robot.yaml" --report "$out/robot.report.json" --quiet
 
 echo "== 2-3. Tune for the '$profile' profile ($evals evaluations) and export =="
