@@ -330,6 +330,9 @@ struct Case {
   std::string fragment;           // must appear in stderr
 };
 
+// gtest prints the parameter in test listings and ctest names: the case name, not a byte dump.
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+
 std::string Identifier(std::string text) {
   for (char& c : text) {
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
