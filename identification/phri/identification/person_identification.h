@@ -1,0 +1,191 @@
+// Identification of the person from an interaction log (docs/identification.md, "The person"):
+//
+//  1. the apparent admittance: an effective M_h, D_h of eq. 1, M_h u̇ + D_h u = f_H cos θ̃ / scale,
+//     fitted from a force signal to a velocity signal by the exact zero-order-hold form of eq. 1
+//     (phri::DiscreteAdmittance), u_k = a u_{k−1} + (1 − a) w_{k−d} / (scale D_h), a = e^(−D_h
+//     T/M_h), w = f cos θ: a linear least-squares (ARX) start, then an output-error fit of the
+//     free-run response with Ceres. Against the admittance's own output u_VIFH (a phri simulate
+//     log) this returns the controller's M_h, D_h; against the measured u_R it is what the person
+//     felt, including the kinematic controller and the robot's dynamics;
+//  2. the simulated person (phri/sim/person.h): an output-error fit of the person's force. Along
+//     the logged pose and u_R the force is simulated through SimulatedPerson (wanted speed, clamp
+//     by strength, first-order lag; the same functions phri simulate integrates) and Ceres fits
+//     speed_gain, feedforward, reaction_time, preferred_speed, acceleration_time, the start time
+//     and the push and pull strengths (central numeric derivatives; few parameters). Strength is
+//     identifiable only where the clamp was active; feedforward and preferred_speed separate only
+//     through the stop (without one the log determines (feedforward + speed_gain)·preferred_speed
+//     and feedforward is held); identifiability comes from the SVD of the column-normalised
+//     Jacobian, as in robot identification.
+//
+// Nothing here exposes Ceres.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "phri/io/dataset.h"
+#include "phri/sim/operator_profile.h"
+#include "phri/sim/scenario.h"
+
+namespace phri {
+
+// ---------------------------------------------------------------------------------------------
+// Apparent admittance
+
+struct ApparentAdmittanceOptions {
+  double force_scale = 100.0;  // [N] the admittance's force scale (ControllerConfig::Human)
+  int max_delay_samples = 3;   // delays d = 0..max tried; the best output-error fit is kept
+  int max_num_iterations = 50;
+  bool IsValid(std::string* error = nullptr) const;
+};
+
+struct ApparentAdmittance {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  bool ok = false;
+  std::string message;    // why not ok
+  std::string output;     // which velocity: "u_vifh" or "u"
+  double mass = kNaN;     // M_h (as in eq. 1, with the force scale)
+  double damping = kNaN;  // D_h
+  double mass_std = kNaN, damping_std = kNaN;
+  double time_constant_s = kNaN;  // M_h / D_h
+  int delay_samples = 0;          // d
+  double sample_time_s = kNaN;
+  double force_scale = kNaN;  // [N] as given; SI mass M_h·scale kg, damping D_h·scale N·s/m
+  double fit_percent = kNaN;  // free-run response vs the velocity, 100 (1 − ‖e‖ / ‖y − ȳ‖)
+  double rms_error = kNaN;  // [m/s]
+  int num_samples = 0;
+};
+
+/// Fits eq. 1 from force·cos(angle) to `velocity` (same length as t; t uniform to 1 %).
+ApparentAdmittance FitApparentAdmittance(const std::vector<double>& t,
+                                         const std::vector<double>& force,
+                                         const std::vector<double>& angle,
+                                         const std::vector<double>& velocity,
+                                         const ApparentAdmittanceOptions& options = {});
+
+// ---------------------------------------------------------------------------------------------
+// The simulated person
+
+/// The fitted parameters, in this order everywhere (report arrays, --fix names).
+enum PersonParameter : int {
+  kSpeedGain = 0,     // speed_gain [N·s/m]
+  kFeedforward,       // feedforward [N·s/m]
+  kReactionTime,      // reaction_time [s]
+  kPreferredSpeed,    // preferred_speed [m/s]
+  kAccelerationTime,  // acceleration_time [s]
+  kStartTime,         // person_start_time [s] (a scenario field)
+  kPushStrength,      // push_strength [N]
+  kPullStrength,      // pull_strength [N]
+  kNumPersonParameters,
+};
+/// "speed_gain", …, "pull_strength".
+const char* PersonParameterName(int index);
+
+/// What the person fit reads from an interaction log (each signal the length of t).
+struct PersonLog {
+  std::string source;
+  std::vector<double> t;
+  std::vector<double> x, y, psi;  // robot pose [m, m, rad]
+  std::vector<double> u;          // measured u_R [m/s]
+  std::vector<double> force;      // the person's force f_H [N] (sensor, > 0 push)
+  std::vector<double> bar_angle;  // [rad]
+  // Present in a phri simulate log: the admittance's input and output (eq. 1).
+  std::vector<double> admittance_force, admittance_angle, u_vifh;
+  std::vector<std::string> notes;  // which column was used for what
+
+  size_t size() const { return t.size(); }
+};
+
+/// Builds a PersonLog: needs t, u, x, y, psi, bar_angle and a force — `force_column` if not empty,
+/// else f_human (a phri simulate log: the person's force before the sensor filter), else f_h,
+/// else f_push − f_pull. Throws std::runtime_error naming the source and the missing signal.
+PersonLog PersonLogFromDataset(const Dataset& dataset, const std::string& force_column = "");
+
+/// A scenario for the person's route when none is given: start at the first logged pose, a
+/// waypoint about every `spacing` m along the logged path, the last at the final position.
+sim::Scenario RouteFromLog(const PersonLog& log, double spacing = 1.0);
+
+struct PersonIdentificationOptions {
+  /// Start values, and the values of everything not fitted (waypoint_radius, patience, ...).
+  sim::OperatorProfile initial = sim::HealthyOperator();
+  /// The route and person_start_time (the start value of kStartTime). Unset: RouteFromLog, and the
+  /// start time from the first clear force.
+  std::optional<sim::Scenario> scenario;
+  /// Parameters held at their start value. kStartTime is fixed by default when a scenario is
+  /// given (set it here explicitly to override: see start_time_free).
+  std::array<bool, kNumPersonParameters> fixed{};
+  std::optional<bool> start_time_free;  // unset: free iff no scenario
+  int substeps = 4;  // RK4 steps per sample interval (pose and u_R interpolated linearly)
+  int max_num_iterations = 100;
+  /// Singular values below rank_tolerance × the largest are null directions.
+  double rank_tolerance = 1e-6;
+  /// A strength counts as identified only if the clamp was active on at least this many samples.
+  int min_saturated_samples = 5;
+  /// Feedforward and preferred_speed are fitted separately only if the person's stop (wanted
+  /// speed below 0.9 of preferred by the remaining distance) covers at least this many samples;
+  /// otherwise feedforward is held at its start value (they are confounded without the stop).
+  int min_stop_samples = 10;
+  ApparentAdmittanceOptions admittance;
+
+  bool IsValid(std::string* error = nullptr) const;
+  /// Parses "feedforward,acceleration_time" into `fixed`. False with a message on an unknown name.
+  static bool ParseFixed(const std::string& spec, std::array<bool, kNumPersonParameters>* fixed,
+                         std::string* error);
+};
+
+struct PersonIdentificationSummary {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  bool success = false;
+  std::string termination;  // Ceres' termination type, or why it did not run
+  std::string message;
+  int iterations = 0;
+
+  sim::OperatorProfile profile;  // initial with the fitted values
+  double person_start_time = kNaN;
+  std::array<double, kNumPersonParameters> value{};
+  std::array<double, kNumPersonParameters> initial_value{};
+  std::array<double, kNumPersonParameters> stddev{};      // NaN: fixed or not identifiable
+  std::array<bool, kNumPersonParameters> estimated{};     // free in the fit
+  std::array<bool, kNumPersonParameters> identifiable{};  // estimated and determined by the data
+  std::vector<std::string> not_identifiable;
+  std::vector<std::string> notes;  // identifiability in words (strength never reached, ...)
+  Eigen::MatrixXd covariance;      // over kNumPersonParameters (NaN rows: not determined)
+  Eigen::MatrixXd correlation;
+  /// (feedforward + speed_gain)·preferred_speed [N]: the push the person wants at full wanted
+  /// speed with the robot at rest; determined by any log, unlike its factors (see the header).
+  double wanted_push = kNaN, wanted_push_std = kNaN;
+  bool feedforward_held = false;  // the log has no stop: feedforward held at its start value
+  int stop_samples = 0;           // samples where the stop profile is below 0.9
+  double condition_number = kNaN;
+
+  double max_push_observed = kNaN, max_pull_observed = kNaN;   // [N] largest push, pull (≥ 0)
+  int push_saturated_samples = 0, pull_saturated_samples = 0;  // fitted model's clamp active
+  double force_fit_percent = kNaN;
+  double force_rms_residual = kNaN;  // [N]
+  int num_samples = 0;
+  std::vector<double> simulated_force;  // the fitted model's f_H along the log
+
+  std::optional<ApparentAdmittance> admittance_output;  // f_h cos θ̃ → u_VIFH (simulate logs)
+  ApparentAdmittance admittance_velocity;               // f_H cos β → u_R, what the person felt
+
+  std::string FullReport() const;   // readable table
+  std::string BriefReport() const;  // one line
+  std::string ToJson() const;       // documented in docs/identification.md
+};
+
+/// The person's force along the log for `profile` and `scenario` (route, person_start_time),
+/// starting from `initial_force`; `push_clamped`/`pull_clamped` (optional) count the samples
+/// whose target was clamped. Uses sim::SimulatedPerson, replaying its discrete decisions.
+std::vector<double> SimulatePersonForce(const PersonLog& log, const sim::OperatorProfile& profile,
+                                        const sim::Scenario& scenario, double initial_force,
+                                        int substeps = 4, int* push_clamped = nullptr,
+                                        int* pull_clamped = nullptr);
+
+PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
+                                           const PersonIdentificationOptions& options = {});
+
+}  // namespace phri
