@@ -36,8 +36,8 @@ void BM_RobotOpenLoop(benchmark::State& state) {
   }
   if (!result.ok()) state.SkipWithError(result.message.c_str());
   state.SetItemsProcessed(state.iterations() * state.range(0));
-  state.counters["samples_per_s"] =
-      benchmark::Counter(static_cast<double>(state.range(0)), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["samples_per_s"] = benchmark::Counter(
+      static_cast<double>(state.range(0)), benchmark::Counter::kIsIterationInvariantRate);
   bench::ReportPeakMemory(state);
 }
 BENCHMARK(BM_RobotOpenLoop)
@@ -47,6 +47,60 @@ BENCHMARK(BM_RobotOpenLoop)
     ->Args({36000, 0})
     ->Args({360000, 0})
     ->Args({360000, 1})
+    ->Unit(benchmark::kMillisecond);
+
+// The integrator settings for identification, side by side: cost per sample, steps per sample and
+// the error against a reference run at rtol 1e-12 (velocity: max |Δv|; sensitivities: max |Δs|
+// relative to max |s|). Args: sensitivities (0/1), solver (0 BDF + Newton, 1 Adams + Newton,
+// 2 Adams + fixed point), -log10(rtol), sensitivity error control (0/1, CVODES module only),
+// sensitivities as CVODES's module (1) or as an augmented system (0). 501 samples of the command
+// log at 10 Hz.
+void BM_RobotOpenLoopSettings(benchmark::State& state) {
+  const CommandLog log(501);
+  RobotSimulationOptions options;
+  options.param_sensitivities = state.range(0) != 0;
+  const int solver = static_cast<int>(state.range(1));
+  options.method = solver == 0 ? CvodesMethod::kBdf : CvodesMethod::kAdams;
+  options.iteration = solver == 2 ? CvodesIteration::kFixedPoint : CvodesIteration::kNewton;
+  options.relative_tolerance = std::pow(10.0, -static_cast<double>(state.range(2)));
+  options.absolute_tolerance = 1e-2 * options.relative_tolerance;
+  options.sensitivity_error_control = state.range(3) != 0;
+  options.sensitivity_integration =
+      state.range(4) != 0 ? RobotSimulationOptions::SensitivityIntegration::kCvodesModule
+                          : RobotSimulationOptions::SensitivityIntegration::kAugmentedSystem;
+
+  RobotSimulationOptions reference = options;
+  reference.method = CvodesMethod::kBdf;
+  reference.iteration = CvodesIteration::kNewton;
+  reference.relative_tolerance = 1e-12;
+  reference.absolute_tolerance = 1e-14;
+  reference.sensitivity_error_control = true;
+  reference.sensitivity_integration = RobotSimulationOptions::SensitivityIntegration::kCvodesModule;
+  RobotSimulator simulator;
+  RobotSimulationResult exact, result;
+  simulator.Simulate(RobotParams::Pioneer3AT(), log.Input(), reference, &exact);
+  for (auto _ : state) {
+    simulator.Simulate(RobotParams::Pioneer3AT(), log.Input(), options, &result);
+    benchmark::DoNotOptimize(result.velocity.data());
+  }
+  if (!result.ok() || !exact.ok()) {
+    state.SkipWithError((result.message + exact.message).c_str());
+    return;
+  }
+  state.counters["steps_per_sample"] = static_cast<double>(result.num_steps) / 500.0;
+  state.counters["max_velocity_err"] = (result.velocity - exact.velocity).cwiseAbs().maxCoeff();
+  if (options.param_sensitivities) {
+    state.counters["max_sens_rel_err"] =
+        (result.dvelocity_dphi - exact.dvelocity_dphi).cwiseAbs().maxCoeff() /
+        exact.dvelocity_dphi.cwiseAbs().maxCoeff();
+  }
+  state.SetItemsProcessed(state.iterations() * 501);
+}
+BENCHMARK(BM_RobotOpenLoopSettings)
+    ->ArgNames({"sens", "solver", "rtol_exp", "errcon", "module"})
+    ->ArgsProduct({{0}, {0, 1, 2}, {6, 8}, {1}, {0}})
+    ->ArgsProduct({{1}, {0, 1, 2}, {6, 8}, {0, 1}, {1}})
+    ->ArgsProduct({{1}, {0, 1, 2}, {6, 8}, {1}, {0}})
     ->Unit(benchmark::kMillisecond);
 
 void BM_ControllerUpdate(benchmark::State& state) {

@@ -122,11 +122,26 @@ TEST(RobotSimulationTest, IntegerDelayEqualsShiftedCommands) {
   EXPECT_LT((a.velocity - b.velocity).cwiseAbs().maxCoeff(), 1e-7);
 }
 
-TEST(RobotSimulationTest, SensitivitiesMatchCentralDifferences) {
+// Every way of integrating the sensitivities (robot_simulation.h) against central differences.
+struct SensitivitySetup {
+  const char* name;
+  CvodesMethod method;
+  CvodesIteration iteration;
+  RobotSimulationOptions::SensitivityIntegration integration;
+  CvodesSensitivityCorrector corrector;
+};
+
+class SensitivityTest : public ::testing::TestWithParam<SensitivitySetup> {};
+
+TEST_P(SensitivityTest, MatchesCentralDifferences) {
   const RobotParams p{{0.35, 0.25, -0.03, 0.95, 0.05, 1.05}};
   const Log log = ExcitingLog(80, 0.1);
   const Vector2 v0(0.1, -0.2);
   RobotSimulationOptions options;
+  options.method = GetParam().method;
+  options.iteration = GetParam().iteration;
+  options.sensitivity_integration = GetParam().integration;
+  options.sensitivity_corrector = GetParam().corrector;
   options.param_sensitivities = true;
   options.initial_state_sensitivities = true;
   options.delay = 0.13;
@@ -162,6 +177,71 @@ TEST(RobotSimulationTest, SensitivitiesMatchCentralDifferences) {
                                      : Eigen::VectorXd(r.dvelocity_dv0.col(i - 6));
     EXPECT_LT((an - fd).norm() / fd.norm(), 1e-4) << "column " << i;
   }
+}
+
+using Integration = RobotSimulationOptions::SensitivityIntegration;
+INSTANTIATE_TEST_SUITE_P(
+    RobotSimulationTest, SensitivityTest,
+    ::testing::Values(SensitivitySetup{"AugmentedAdamsFixedPoint", CvodesMethod::kAdams,
+                                       CvodesIteration::kFixedPoint, Integration::kAugmentedSystem,
+                                       CvodesSensitivityCorrector::kStaggered},
+                      SensitivitySetup{"AugmentedBdfNewton", CvodesMethod::kBdf,
+                                       CvodesIteration::kNewton, Integration::kAugmentedSystem,
+                                       CvodesSensitivityCorrector::kStaggered},
+                      SensitivitySetup{"ModuleStaggeredBdfNewton", CvodesMethod::kBdf,
+                                       CvodesIteration::kNewton, Integration::kCvodesModule,
+                                       CvodesSensitivityCorrector::kStaggered},
+                      SensitivitySetup{"ModuleSimultaneousAdamsFixedPoint", CvodesMethod::kAdams,
+                                       CvodesIteration::kFixedPoint, Integration::kCvodesModule,
+                                       CvodesSensitivityCorrector::kSimultaneous},
+                      SensitivitySetup{"ModuleStaggeredAdamsFixedPoint", CvodesMethod::kAdams,
+                                       CvodesIteration::kFixedPoint, Integration::kCvodesModule,
+                                       CvodesSensitivityCorrector::kStaggered}),
+    [](const ::testing::TestParamInfo<SensitivitySetup>& info) { return info.param.name; });
+
+// The two sensitivity integrations and both solvers, reading the samples between input switches
+// off CVODES's interpolant, agree with a tight run that ends a step at every sample (its commands
+// change, by 1e-13, at every sample).
+TEST(RobotSimulationTest, SolversAndInterpolationAgree) {
+  const RobotParams p = RobotParams::Pioneer3AT();
+  Log steps = ExcitingLog(300, 0.01);
+  for (size_t k = 0; k < steps.u_ref.size(); ++k) {  // holds of 50 samples
+    steps.u_ref[k] = steps.u_ref[k - k % 50];
+    steps.omega_ref[k] = steps.omega_ref[k - k % 50];
+  }
+  Log every = steps;
+  for (size_t k = 0; k < every.u_ref.size(); ++k) every.u_ref[k] += 1e-13 * (k % 2);
+  RobotSimulationOptions options;
+  options.param_sensitivities = true;
+  options.relative_tolerance = 1e-8;
+  options.absolute_tolerance = 1e-10;
+  RobotSimulator simulator;
+  RobotSimulationResult reference, r;
+  RobotSimulationOptions exact = options;  // every sample ends a step, tolerances 1e-12
+  exact.relative_tolerance = 1e-12;
+  exact.absolute_tolerance = 1e-14;
+  ASSERT_TRUE(simulator.Simulate(p, every.Input(), exact, &reference)) << reference.message;
+  for (CvodesMethod method : {CvodesMethod::kBdf, CvodesMethod::kAdams}) {
+    for (Integration integration : {Integration::kAugmentedSystem, Integration::kCvodesModule}) {
+      RobotSimulationOptions o = options;
+      o.method = method;
+      o.iteration =
+          method == CvodesMethod::kAdams ? CvodesIteration::kFixedPoint : CvodesIteration::kNewton;
+      o.sensitivity_integration = integration;
+      ASSERT_TRUE(simulator.Simulate(p, steps.Input(), o, &r)) << r.message;
+      // Global error of a 1e-8 tolerance over 3 s, velocities ~0.5: a few 1e-8.
+      EXPECT_LT((r.velocity - reference.velocity).cwiseAbs().maxCoeff(), 3e-7);
+      EXPECT_LT((r.dvelocity_dphi - reference.dvelocity_dphi).cwiseAbs().maxCoeff(),
+                1e-5 * reference.dvelocity_dphi.cwiseAbs().maxCoeff());
+    }
+  }
+  // Interpolating takes fewer steps than ending one at every sample (here about half).
+  RobotSimulationResult plain_steps, plain_every;
+  options.param_sensitivities = false;
+  ASSERT_TRUE(simulator.Simulate(p, steps.Input(), options, &plain_steps));
+  ASSERT_TRUE(simulator.Simulate(p, every.Input(), options, &plain_every));
+  EXPECT_LT(plain_steps.num_steps, 0.75 * plain_every.num_steps)
+      << plain_steps.num_steps << " vs " << plain_every.num_steps;
 }
 
 TEST(RobotSimulationTest, RepeatedCallsDoNotAllocate) {

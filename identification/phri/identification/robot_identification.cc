@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <numbers>
 #include <sstream>
@@ -14,6 +15,20 @@
 
 namespace phri {
 namespace {
+
+// The free-run simulation every fit, statistic and baseline of one identification uses.
+RobotSimulationOptions SimulationOptionsFor(const RobotIdentificationOptions& options) {
+  RobotSimulationOptions sim;
+  sim.method = options.method;
+  sim.iteration = options.method == CvodesMethod::kAdams ? CvodesIteration::kFixedPoint
+                                                         : CvodesIteration::kNewton;
+  sim.relative_tolerance = options.relative_tolerance;
+  sim.absolute_tolerance = options.absolute_tolerance;
+  sim.max_num_steps = options.max_num_steps;
+  sim.command_before_start = options.command_before_start;
+  sim.delay = options.delay;
+  return sim;
+}
 
 constexpr int kP = RobotParams::kSize;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -109,12 +124,7 @@ class OutputErrorProblem {
   OutputErrorProblem(std::span<const RobotExperiment> experiments,
                      const RobotIdentificationOptions& options)
       : experiments_(experiments), options_(options) {
-    settings_.simulation.method = options.method;
-    settings_.simulation.relative_tolerance = options.relative_tolerance;
-    settings_.simulation.absolute_tolerance = options.absolute_tolerance;
-    settings_.simulation.max_num_steps = options.max_num_steps;
-    settings_.simulation.command_before_start = options.command_before_start;
-    settings_.simulation.delay = options.delay;
+    settings_.simulation = SimulationOptionsFor(options);
     const bool estimate_v0 = options.initial_state == InitialStateMode::kEstimated;
     for (const RobotExperiment& e : experiments) {
       costs_.push_back(std::make_unique<ExperimentCost>(e, estimate_v0, settings_));
@@ -177,8 +187,9 @@ class OutputErrorProblem {
       solver_options.max_num_iterations = std::min(options_.max_num_iterations, 20);
     }
     solver_options.num_threads = 1;
-    solver_options.logging_type = ceres::SILENT;
-    solver_options.minimizer_progress_to_stdout = false;
+    solver_options.logging_type =
+        std::getenv("PHRI_CERES_PROGRESS") ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+    solver_options.minimizer_progress_to_stdout = std::getenv("PHRI_CERES_PROGRESS") != nullptr;
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, &problem, &summary);
 
@@ -618,13 +629,7 @@ RobotIdentificationSummary IdentifyRobot(std::span<const RobotExperiment> experi
   ee_options.fixed_values = options.initial_params.value_or(options.fallback);
   ee_options.fallback = options.fallback;
   s.equation_error = FitEquationError(experiments, ee_options);
-  RobotSimulationOptions sim;
-  sim.method = options.method;
-  sim.relative_tolerance = options.relative_tolerance;
-  sim.absolute_tolerance = options.absolute_tolerance;
-  sim.max_num_steps = options.max_num_steps;
-  sim.command_before_start = options.command_before_start;
-  sim.delay = options.delay;
+  RobotSimulationOptions sim = SimulationOptionsFor(options);
   if (s.equation_error.ok) {
     int determined = 0;
     for (bool d : s.equation_error.determined) determined += d;

@@ -68,11 +68,19 @@ struct RobotIdentificationOptions {
   std::optional<Vector2> output_sigma;
   int reweighting_passes = 1;  // fits after the first, each with σ from the previous residuals
 
-  /// Simulation. 1e-6 keeps the simulation error far below any real sensor noise; tighten it
-  /// for noise-free synthetic data.
-  CvodesMethod method = CvodesMethod::kBdf;
-  double relative_tolerance = 1e-6;
-  double absolute_tolerance = 1e-8;
+  /// Simulation. The model is non-stiff at every plausible φ (time constants φ1/φ4, φ2/φ6 of
+  /// tenths of a second against steps of milliseconds), so Adams with fixed-point iteration is the
+  /// cheap default; kBdf (with Newton iteration) is there for stiff trial points. The
+  /// sensitivities are integrated as an augmented system (robot_simulation.h). Measured by
+  /// BM_RobotOpenLoopSettings and BM_IdentifyWall3 (docs/performance.md).
+  /// The tolerances are tighter than the data need (1e-6 would already keep the simulation error
+  /// far below any real sensor noise) because the fit needs a smooth cost: at 1e-6 the step-size
+  /// control makes the cost jitter by ~2e-6 relative between nearby φ, and Ceres spends ~4× the
+  /// iterations chasing that jitter (Wall3: 45 iterations at 1e-6, 12 at 1e-8, the same φ within
+  /// its σ), while each simulation costs only ~40 % more.
+  CvodesMethod method = CvodesMethod::kAdams;
+  double relative_tolerance = 1e-8;
+  double absolute_tolerance = 1e-10;
   long max_num_steps = 20000;
 
   /// Ceres.

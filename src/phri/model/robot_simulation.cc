@@ -26,7 +26,28 @@ struct OdeContext {
   Vector2 command = Vector2::Zero();
   bool pose = false;
   bool param_sensitivities = false;  // sensitivities 0..5 are ∂/∂φ, then ∂/∂v0
+  // Augmented system: num_augmented sensitivities of [u ω] stored after the first `base` states.
+  int num_augmented = 0;
+  int base = 2;
 };
+
+// s_i' = (∂f/∂v) s_i + ∂f/∂p_i for the augmented sensitivities (∂f/∂v0 = 0).
+void AugmentedSensitivityRates(const OdeContext& c, const double* y, double* dy) {
+  const Vector2 v(y[0], y[1]);
+  const Eigen::Matrix2d jv = RobotAccelerationJacobianVelocity(c.params, v);
+  Eigen::Matrix<double, 2, kNumParams> jp;
+  if (c.param_sensitivities) jp = RobotAccelerationJacobianParams(c.params, v, c.command);
+  for (int i = 0; i < c.num_augmented; ++i) {
+    const double* s = y + c.base + 2 * i;
+    double* ds = dy + c.base + 2 * i;
+    ds[0] = jv(0, 0) * s[0] + jv(0, 1) * s[1];
+    ds[1] = jv(1, 0) * s[0] + jv(1, 1) * s[1];
+    if (c.param_sensitivities && i < kNumParams) {
+      ds[0] += jp(0, i);
+      ds[1] += jp(1, i);
+    }
+  }
+}
 
 int Rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
   const auto& c = *static_cast<const OdeContext*>(user_data);
@@ -41,6 +62,12 @@ int Rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
     ds[2] = rates[0];
     ds[3] = rates[1];
     ds[4] = rates[2];
+  }
+  if (c.num_augmented > 0) {
+    AugmentedSensitivityRates(c, s, ds);
+    for (int i = c.base; i < c.base + 2 * c.num_augmented; ++i) {
+      if (!std::isfinite(ds[i])) return 1;
+    }
   }
   return Finite(a) ? 0 : 1;  // > 0: recoverable, CVODES retries with a smaller step
 }
@@ -68,8 +95,20 @@ int Jacobian(sunrealtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix jac, void
              N_Vector /*tmp1*/, N_Vector /*tmp2*/, N_Vector /*tmp3*/) {
   const auto& c = *static_cast<const OdeContext*>(user_data);
   SUNMatZero(jac);
-  StateJacobian(c, N_VGetArrayPointer(y),
-                [&](int i, int j, double value) { SM_ELEMENT_D(jac, i, j) = value; });
+  const double* state = N_VGetArrayPointer(y);
+  StateJacobian(c, state, [&](int i, int j, double value) { SM_ELEMENT_D(jac, i, j) = value; });
+  if (c.num_augmented > 0) {
+    // Block diagonal in the sensitivities (the ∂²f/∂v² s_i coupling to v is left out: a modified
+    // Newton iteration matrix, which only slows convergence, never the answer).
+    const Eigen::Matrix2d jv =
+        RobotAccelerationJacobianVelocity(c.params, Vector2(state[0], state[1]));
+    for (int i = 0; i < c.num_augmented; ++i) {
+      const int b = c.base + 2 * i;
+      for (int r = 0; r < 2; ++r) {
+        for (int q = 0; q < 2; ++q) SM_ELEMENT_D(jac, b + r, b + q) = jv(r, q);
+      }
+    }
+  }
   return 0;
 }
 
@@ -170,6 +209,9 @@ struct RobotSimulator::Impl {
   std::vector<Breakpoint> points;
   std::vector<double> initial_sensitivities;
   std::vector<double> pbar;
+  std::vector<Vector2> interval_command;
+  std::vector<double> y0;                   // augmented initial state
+  std::vector<double> absolute_tolerances;  // augmented system
 };
 
 RobotSimulator::RobotSimulator() : impl_(std::make_unique<Impl>()) {}
@@ -196,6 +238,9 @@ bool RobotSimulator::Simulate(const RobotParams& params, const RobotSimulationIn
   const int n = options.integrate_pose ? 5 : 2;
   const int num_param_sens = options.param_sensitivities ? kNumParams : 0;
   const int num_sens = num_param_sens + (options.initial_state_sensitivities ? 2 : 0);
+  const bool augmented =
+      num_sens > 0 && options.sensitivity_integration ==
+                          RobotSimulationOptions::SensitivityIntegration::kAugmentedSystem;
   r.velocity.resize(num_samples, 2);
   r.pose.resize(options.integrate_pose ? num_samples : 0, 3);
   r.dvelocity_dphi.resize(options.param_sensitivities ? 2 * num_samples : 0, kNumParams);
@@ -206,7 +251,9 @@ bool RobotSimulator::Simulate(const RobotParams& params, const RobotSimulationIn
     r.velocity(k, 1) = state[1];
     if (options.integrate_pose) r.pose.row(k) << state[2], state[3], state[4];
     for (int i = 0; i < num_sens; ++i) {
-      const double* s = (k == 0) ? &m.initial_sensitivities[i * n] : m.session.SensitivityData(i);
+      const double* s = augmented  ? state + n + 2 * i
+                        : (k == 0) ? &m.initial_sensitivities[i * n]
+                                   : m.session.SensitivityData(i);
       if (i < num_param_sens) {
         r.dvelocity_dphi(2 * k, i) = s[0];
         r.dvelocity_dphi(2 * k + 1, i) = s[1];
@@ -225,7 +272,23 @@ bool RobotSimulator::Simulate(const RobotParams& params, const RobotSimulationIn
     m.initial_sensitivities[num_param_sens * n + 0] = 1.0;
     m.initial_sensitivities[(num_param_sens + 1) * n + 1] = 1.0;
   }
-  record(0, y0);
+  // Scale each sensitivity by its parameter's size (φ3 ≈ 0.03 vs φ4 ≈ 1); floor tiny ones.
+  m.pbar.assign(num_sens, 1.0);
+  for (int i = 0; i < num_param_sens; ++i) m.pbar[i] = std::max(std::abs(params.phi[i]), 1e-2);
+  const int num_total = augmented ? n + 2 * num_sens : n;
+  m.y0.assign(y0, y0 + n);
+  m.absolute_tolerances.clear();
+  if (augmented) {
+    m.y0.resize(num_total, 0.0);
+    m.absolute_tolerances.assign(num_total, options.absolute_tolerance);
+    for (int i = 0; i < num_sens; ++i) {
+      m.y0[n + 2 * i] = m.initial_sensitivities[i * n];
+      m.y0[n + 2 * i + 1] = m.initial_sensitivities[i * n + 1];
+      m.absolute_tolerances[n + 2 * i] = m.absolute_tolerances[n + 2 * i + 1] =
+          options.absolute_tolerance / m.pbar[i];
+    }
+  }
+  record(0, m.y0.data());
   if (num_samples == 1) return true;
 
   // Breakpoints: every sample, plus every delayed switch t_j + d that falls between samples.
@@ -249,13 +312,19 @@ bool RobotSimulator::Simulate(const RobotParams& params, const RobotSimulationIn
   c.pose = options.integrate_pose;
   c.param_sensitivities = options.param_sensitivities;
   c.command = options.command_before_start;
+  c.base = n;
+  c.num_augmented = augmented ? num_sens : 0;
 
   CvodesProblem problem;
-  problem.num_states = n;
+  problem.num_states = num_total;
+  problem.absolute_tolerances = m.absolute_tolerances;
   problem.rhs = &Rhs;
   problem.jacobian = &Jacobian;
   problem.user_data = &c;
   problem.method = options.method;
+  problem.iteration = options.iteration;
+  problem.sensitivity_corrector = options.sensitivity_corrector;
+  problem.sensitivity_error_control = options.sensitivity_error_control;
   problem.relative_tolerance = options.relative_tolerance;
   problem.absolute_tolerance = options.absolute_tolerance;
   problem.max_num_steps = options.max_num_steps;
@@ -264,40 +333,50 @@ bool RobotSimulator::Simulate(const RobotParams& params, const RobotSimulationIn
     r.message = what + ": " + m.session.last_error();
     return false;
   };
-  if (!m.session.Initialize(problem, t[0], std::span<const double>(y0, n))) {
+  if (!m.session.Initialize(problem, t[0], m.y0)) {
     return solver_failure("CVODES initialisation");
   }
-  if (num_sens > 0) {
-    // Scale each sensitivity by its parameter's size (φ3 ≈ 0.03 vs φ4 ≈ 1); floor tiny ones.
-    m.pbar.assign(num_sens, 1.0);
-    for (int i = 0; i < num_param_sens; ++i) m.pbar[i] = std::max(std::abs(params.phi[i]), 1e-2);
+  if (num_sens > 0 && !augmented) {
     if (!m.session.InitializeSensitivities(num_sens, &SensitivityRhs, m.initial_sensitivities,
                                            m.pbar)) {
       return solver_failure("CVODES sensitivity initialisation");
     }
   }
 
-  int next_command = 0;  // first command not yet applied
-  bool started = false;
-  for (size_t p = 0; p + 1 < m.points.size(); ++p) {
-    const double a = m.points[p].t, b = m.points[p + 1].t;
-    Vector2 command = c.command;
-    while (next_command < num_samples - 1 && t[next_command] + d <= a + kTimeEpsilon) {
-      command = Vector2(input.u_ref[next_command], input.omega_ref[next_command]);
-      ++next_command;
+  // The command applied on each interval [points[p], points[p + 1]), and where it next changes:
+  // the integrator stops (tstop) only there, and reads the samples in between off CVODES's
+  // interpolant (as accurate as the steps themselves) instead of ending a step at each sample.
+  const int num_intervals = static_cast<int>(m.points.size()) - 1;
+  m.interval_command.resize(num_intervals);
+  {
+    int next_command = 0;  // first command not yet applied
+    Vector2 command = options.command_before_start;
+    for (int p = 0; p < num_intervals; ++p) {
+      while (next_command < num_samples - 1 &&
+             t[next_command] + d <= m.points[p].t + kTimeEpsilon) {
+        command = Vector2(input.u_ref[next_command], input.omega_ref[next_command]);
+        ++next_command;
+      }
+      m.interval_command[p] = command;
     }
-    if (!started || command != c.command) {
+  }
+  double stop_time = 0.0;
+  for (int p = 0; p < num_intervals; ++p) {
+    const double a = m.points[p].t, b = m.points[p + 1].t;
+    if (p == 0 || m.interval_command[p] != c.command) {
       // The input switches at a: restart so no step straddles the discontinuity.
-      if (started) {
+      if (p > 0) {
         r.num_steps += m.session.NumSteps();
         if (!m.session.Restart(a)) {
           return solver_failure("CVODES restart at t = " + std::to_string(a));
         }
       }
-      c.command = command;
-      started = true;
+      c.command = m.interval_command[p];
+      int q = p + 1;
+      while (q < num_intervals && m.interval_command[q] == c.command) ++q;
+      stop_time = m.points[q].t;
     }
-    if (!m.session.Advance(b)) {
+    if (!m.session.Advance(b, stop_time)) {
       return solver_failure("CVODES integration from t = " + std::to_string(a) + " to " +
                             std::to_string(b));
     }

@@ -22,6 +22,21 @@ namespace phri {
 
 struct RobotSimulationOptions {
   CvodesMethod method = CvodesMethod::kBdf;
+  CvodesIteration iteration = CvodesIteration::kNewton;
+  CvodesSensitivityCorrector sensitivity_corrector = CvodesSensitivityCorrector::kStaggered;
+  bool sensitivity_error_control = true;
+  /// How the forward sensitivities are integrated (both use the same analytic right-hand side
+  /// s' = (∂f/∂v) s + ∂f/∂p):
+  ///  - kAugmentedSystem: as extra states of one CVODES system [v, s_1 … s_k], every component
+  ///    under the error test (tolerances for s_i scaled by 1/p̄_i, as CVODES's EE tolerances).
+  ///    On this 2-state model CVODES's cost is per vector operation, not per entry, so one
+  ///    vector of 2 + 2k entries is ~3× cheaper than k + 1 vectors of 2 (BM_RobotOpenLoopSettings).
+  ///    With Newton iteration the iteration matrix ignores ∂²f/∂v² terms (a modified Newton,
+  ///    as CVODES's staggered corrector does).
+  ///  - kCvodesModule: CVODES's sensitivity module (CVodeSensInit1), staggered or simultaneous
+  ///    corrector, sensitivity error control as set below.
+  enum class SensitivityIntegration { kAugmentedSystem, kCvodesModule };
+  SensitivityIntegration sensitivity_integration = SensitivityIntegration::kAugmentedSystem;
   double relative_tolerance = 1e-8;
   double absolute_tolerance = 1e-10;
   long max_num_steps = 20000;  // internal CVODES steps allowed per integration interval

@@ -1,16 +1,17 @@
 #include "phri/util/cvodes_session.h"
 
-#include "phri/util/fast_nvector.h"
-
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "phri/util/fast_nvector.h"
 
 namespace phri {
 
@@ -27,6 +28,16 @@ bool CvodesProblem::IsValid(std::string* error) const {
   if (!(absolute_tolerance > 0.0) || !std::isfinite(absolute_tolerance)) {
     return fail("CvodesProblem: absolute_tolerance must be finite and > 0");
   }
+  if (!absolute_tolerances.empty()) {
+    if (static_cast<int>(absolute_tolerances.size()) != num_states) {
+      return fail("CvodesProblem: absolute_tolerances must have num_states entries");
+    }
+    for (double a : absolute_tolerances) {
+      if (!(a > 0.0) || !std::isfinite(a)) {
+        return fail("CvodesProblem: absolute_tolerances must be finite and > 0");
+      }
+    }
+  }
   if (max_num_steps <= 0) return fail("CvodesProblem: max_num_steps must be > 0");
   if (!(max_step >= 0.0) || !std::isfinite(max_step)) {
     return fail("CvodesProblem: max_step must be finite and >= 0 (0 = no limit)");
@@ -38,8 +49,14 @@ struct CvodesSession::Impl {
   SUNContext context = nullptr;
   void* memory = nullptr;
   N_Vector state = nullptr;
+  N_Vector tolerances = nullptr;  // per-state absolute tolerances, when given
   SUNMatrix matrix = nullptr;
   SUNLinearSolver linear_solver = nullptr;
+  SUNNonlinearSolver fixed_point = nullptr;              // state, when iteration is fixed-point
+  SUNNonlinearSolver fixed_point_sensitivity = nullptr;  // sensitivities, idem
+  CvodesIteration iteration = CvodesIteration::kNewton;
+  CvodesSensitivityCorrector corrector = CvodesSensitivityCorrector::kStaggered;
+  bool sensitivity_error_control = true;
   N_Vector* sensitivities = nullptr;
   int num_states = 0;
   int num_sensitivities = 0;
@@ -58,6 +75,8 @@ struct CvodesSession::Impl {
   }
 
   void FreeSensitivities() {
+    if (fixed_point_sensitivity) SUNNonlinSolFree(fixed_point_sensitivity);
+    fixed_point_sensitivity = nullptr;
     if (sensitivities) N_VDestroyVectorArray(sensitivities, num_sensitivities);
     sensitivities = nullptr;
     num_sensitivities = 0;
@@ -69,14 +88,23 @@ struct CvodesSession::Impl {
     if (memory && sensitivities_allocated) CVodeSensFree(memory);
     FreeSensitivities();
     if (memory) CVodeFree(&memory);
+    if (fixed_point) SUNNonlinSolFree(fixed_point);
+    fixed_point = nullptr;
+    iteration = CvodesIteration::kNewton;
     if (linear_solver) SUNLinSolFree(linear_solver);
     if (matrix) SUNMatDestroy(matrix);
     if (state) N_VDestroy(state);
+    if (tolerances) N_VDestroy(tolerances);
+    tolerances = nullptr;
     memory = nullptr;
     linear_solver = nullptr;
     matrix = nullptr;
     state = nullptr;
     num_states = 0;
+  }
+
+  int Corrector() const {
+    return corrector == CvodesSensitivityCorrector::kSimultaneous ? CV_SIMULTANEOUS : CV_STAGGERED;
   }
 
   // Records `what` plus the handler's message; always returns false.
@@ -120,7 +148,9 @@ bool CvodesSession::Initialize(const CvodesProblem& problem, double t0,
     return false;
   }
   const bool reuse = s.memory != nullptr && s.num_states == problem.num_states &&
-                     s.method == problem.method && s.rhs == problem.rhs;  // ReInit keeps rhs
+                     s.method == problem.method && s.iteration == problem.iteration &&
+                     s.corrector == problem.sensitivity_corrector &&
+                     s.rhs == problem.rhs;  // ReInit keeps rhs
   if (!reuse) {
     s.FreeSolver();
     s.state = N_VNew_Serial(problem.num_states, s.context);
@@ -147,6 +177,14 @@ bool CvodesSession::Initialize(const CvodesProblem& problem, double t0,
     if (!s.linear_solver) return s.Fail("SUNLinSol_Dense", -1);
     flag = CVodeSetLinearSolver(s.memory, s.linear_solver, s.matrix);
     if (flag < 0) return s.Fail("CVodeSetLinearSolver", flag);
+    s.iteration = problem.iteration;
+    s.corrector = problem.sensitivity_corrector;
+    if (s.iteration == CvodesIteration::kFixedPoint) {
+      s.fixed_point = SUNNonlinSol_FixedPoint(s.state, 0, s.context);
+      if (!s.fixed_point) return s.Fail("SUNNonlinSol_FixedPoint", -1);
+      flag = CVodeSetNonlinearSolver(s.memory, s.fixed_point);
+      if (flag < 0) return s.Fail("CVodeSetNonlinearSolver", flag);
+    }
   } else {
     for (int i = 0; i < s.num_states; ++i) NV_Ith_S(s.state, i) = y0[i];
     if (s.sensitivities_on) {
@@ -157,12 +195,24 @@ bool CvodesSession::Initialize(const CvodesProblem& problem, double t0,
     const int flag = CVodeReInit(s.memory, t0, s.state);
     if (flag < 0) return s.Fail("CVodeReInit", flag);
   }
+  s.sensitivity_error_control = problem.sensitivity_error_control;
   int flag = CVodeSetUserData(s.memory, problem.user_data);
   if (flag < 0) return s.Fail("CVodeSetUserData", flag);
   flag = CVodeSetJacFn(s.memory, problem.jacobian);
   if (flag < 0) return s.Fail("CVodeSetJacFn", flag);
-  flag = CVodeSStolerances(s.memory, problem.relative_tolerance, problem.absolute_tolerance);
-  if (flag < 0) return s.Fail("CVodeSStolerances", flag);
+  if (problem.absolute_tolerances.empty()) {
+    flag = CVodeSStolerances(s.memory, problem.relative_tolerance, problem.absolute_tolerance);
+    if (flag < 0) return s.Fail("CVodeSStolerances", flag);
+  } else {
+    if (!s.tolerances) {
+      s.tolerances = N_VClone(s.state);
+      if (!s.tolerances) return s.Fail("N_VClone", -1);
+    }
+    for (int i = 0; i < s.num_states; ++i)
+      NV_Ith_S(s.tolerances, i) = problem.absolute_tolerances[i];
+    flag = CVodeSVtolerances(s.memory, problem.relative_tolerance, s.tolerances);  // copies them
+    if (flag < 0) return s.Fail("CVodeSVtolerances", flag);
+  }
   flag = CVodeSetMaxNumSteps(s.memory, problem.max_num_steps);
   if (flag < 0) return s.Fail("CVodeSetMaxNumSteps", flag);
   flag = CVodeSetMaxStep(s.memory, problem.max_step);
@@ -209,21 +259,31 @@ bool CvodesSession::InitializeSensitivities(int num_sensitivities, CVSensRhs1Fn 
     for (int j = 0; j < s.num_states; ++j) data[j] = initial[i * s.num_states + j];
   }
   int flag = 0;
+  const int corrector = s.Corrector();
   if (!s.sensitivities_allocated) {
-    flag =
-        CVodeSensInit1(s.memory, num_sensitivities, CV_STAGGERED, sensitivity_rhs, s.sensitivities);
+    flag = CVodeSensInit1(s.memory, num_sensitivities, corrector, sensitivity_rhs, s.sensitivities);
     if (flag < 0) return s.Fail("CVodeSensInit1", flag);
     s.sensitivities_allocated = true;
     s.sensitivity_rhs = sensitivity_rhs;
+    if (s.iteration == CvodesIteration::kFixedPoint) {
+      // The simultaneous corrector iterates on the state and all sensitivities together.
+      const bool simultaneous = s.corrector == CvodesSensitivityCorrector::kSimultaneous;
+      s.fixed_point_sensitivity = SUNNonlinSol_FixedPointSens(
+          simultaneous ? num_sensitivities + 1 : num_sensitivities, s.state, 0, s.context);
+      if (!s.fixed_point_sensitivity) return s.Fail("SUNNonlinSol_FixedPointSens", -1);
+      flag = simultaneous ? CVodeSetNonlinearSolverSensSim(s.memory, s.fixed_point_sensitivity)
+                          : CVodeSetNonlinearSolverSensStg(s.memory, s.fixed_point_sensitivity);
+      if (flag < 0) return s.Fail("CVodeSetNonlinearSolverSens", flag);
+    }
   } else {
-    flag = CVodeSensReInit(s.memory, CV_STAGGERED, s.sensitivities);
+    flag = CVodeSensReInit(s.memory, corrector, s.sensitivities);
     if (flag < 0) return s.Fail("CVodeSensReInit", flag);
   }
   s.sensitivities_on = true;
   // Without tolerances CVode fails with -22 (anchors.md); EE tolerances scale atol by 1/pbar.
   flag = CVodeSensEEtolerances(s.memory);
   if (flag < 0) return s.Fail("CVodeSensEEtolerances", flag);
-  flag = CVodeSetSensErrCon(s.memory, SUNTRUE);
+  flag = CVodeSetSensErrCon(s.memory, s.sensitivity_error_control ? SUNTRUE : SUNFALSE);
   if (flag < 0) return s.Fail("CVodeSetSensErrCon", flag);
   flag = CVodeSetSensParams(s.memory, nullptr, s.pbar.data(), nullptr);
   if (flag < 0) return s.Fail("CVodeSetSensParams", flag);
@@ -240,20 +300,26 @@ bool CvodesSession::Restart(double t0) {
   int flag = CVodeReInit(s.memory, t0, s.state);
   if (flag < 0) return s.Fail("CVodeReInit", flag);
   if (s.sensitivities_on) {
-    flag = CVodeSensReInit(s.memory, CV_STAGGERED, s.sensitivities);
+    flag = CVodeSensReInit(s.memory, s.Corrector(), s.sensitivities);
     if (flag < 0) return s.Fail("CVodeSensReInit", flag);
   }
   return true;
 }
 
-bool CvodesSession::Advance(double t_out) {
+bool CvodesSession::Advance(double t_out) { return Advance(t_out, t_out); }
+
+bool CvodesSession::Advance(double t_out, double t_stop) {
   Impl& s = *impl_;
   s.pending.clear();
   if (!s.memory) {
     s.last_error = "CvodesSession::Advance: call Initialize first";
     return false;
   }
-  int flag = CVodeSetStopTime(s.memory, t_out);
+  if (!(t_stop >= t_out)) {
+    s.last_error = "CvodesSession::Advance: t_stop must be >= t_out";
+    return false;
+  }
+  int flag = CVodeSetStopTime(s.memory, t_stop);
   if (flag < 0) return s.Fail("CVodeSetStopTime", flag);
   sunrealtype t_reached = 0.0;
   flag = CVode(s.memory, t_out, s.state, &t_reached, CV_NORMAL);

@@ -22,8 +22,17 @@
 namespace phri {
 
 /// Linear multistep method. BDF suits stiff problems (the usual choice); Adams–Moulton is cheaper
-/// on smooth non-stiff ones. Both use a Newton iteration with the dense direct linear solver.
+/// on smooth non-stiff ones.
 enum class CvodesMethod { kBdf, kAdams };
+
+/// How each implicit step's nonlinear system is solved: Newton with the dense direct linear solver
+/// (needed for stiff problems), or fixed-point (functional) iteration, which needs no Jacobian and
+/// no linear solve and is the cheap choice for Adams on non-stiff problems.
+enum class CvodesIteration { kNewton, kFixedPoint };
+
+/// How forward sensitivities are corrected: after the state converged (staggered, CVODES's usual
+/// choice) or together with it (simultaneous).
+enum class CvodesSensitivityCorrector { kStaggered, kSimultaneous };
 
 /// What the integrator is asked to solve: y' = rhs(t, y), n states, with a dense Jacobian
 /// (jacobian == nullptr makes CVODES use difference quotients).
@@ -33,8 +42,15 @@ struct CvodesProblem {
   CVLsJacFn jacobian = nullptr;
   void* user_data = nullptr;  // passed to rhs, jacobian and the sensitivity rhs
   CvodesMethod method = CvodesMethod::kBdf;
+  CvodesIteration iteration = CvodesIteration::kNewton;
+  CvodesSensitivityCorrector sensitivity_corrector = CvodesSensitivityCorrector::kStaggered;
+  /// Sensitivities take part in the local error test (more accurate sensitivities, smaller steps).
+  bool sensitivity_error_control = true;
   double relative_tolerance = 1e-8;
   double absolute_tolerance = 1e-10;
+  /// Per-state absolute tolerances (num_states entries) instead of absolute_tolerance; the span
+  /// must stay valid until Initialize returns.
+  std::span<const double> absolute_tolerances;
   long max_num_steps = 20000;  // internal steps allowed per Advance() call
   double max_step = 0.0;       // [time units]; 0 = no limit
 
@@ -74,6 +90,10 @@ class CvodesSession {
   /// Integrates to exactly t_out (CVodeSetStopTime + CV_NORMAL). On return the state vector (and
   /// the sensitivity vectors) hold the solution at t_out. False on CVODES failure.
   bool Advance(double t_out);
+  /// Integrates without stepping past t_stop ≥ t_out (the next input switch) and returns the
+  /// solution at t_out, interpolated when the last step went beyond it: outputs between switches
+  /// cost no extra steps.
+  bool Advance(double t_out, double t_stop);
 
   /// The state, num_states doubles (valid after Initialize).
   double* StateData();
