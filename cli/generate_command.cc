@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "config_source.h"
+#include "output_paths.h"
 #include "phri/io/dataset_loader.h"
 #include "phri/model/robot_log_generator.h"
 #include "phri/util/atomic_file.h"
@@ -47,15 +48,15 @@ std::string CommandLine(const GenerateOptions& o) {
 }
 
 void Run(const GenerateOptions& o) {
+  CheckOutputPaths({{"--out", o.out}, {"--manifest", o.manifest}});
   RobotLogOptions log = o.log;
   log.phi = o.config.Resolve().robot;
   if (!ParseExcitationType(o.excitation, &log.excitation.type)) {
     throw std::invalid_argument("--excitation: expected steps, multisine or chirp");
   }
   const Dataset dataset = GenerateRobotLog(log);
-  WriteDatasetCsv(o.out, dataset);
-  std::cerr << "wrote " << o.out << " (" << dataset.size() << " samples, "
-            << ToString(log.excitation.type) << ", seed " << log.seed << ")\n";
+  // The log and its manifest are prepared, then written together.
+  std::vector<FileContent> files = {{o.out, DatasetToCsv(o.out, dataset)}};
   if (!o.manifest.empty()) {
     nlohmann::json m;
     m["generator"] = std::string("phri ") + kVersion + " (git " + kGitCommit + ")";
@@ -74,8 +75,11 @@ void Run(const GenerateOptions& o) {
                        {"omega_mean", log.excitation.omega_mean},
                        {"omega_amplitude", log.excitation.omega_amplitude},
                        {"time_jitter", log.excitation.time_jitter}};
-    WriteFileAtomically(o.manifest, m.dump(2) + "\n");
+    files.push_back({o.manifest, m.dump(2) + "\n"});
   }
+  WriteFilesAtomically(files);
+  std::cerr << "wrote " << o.out << " (" << dataset.size() << " samples, "
+            << ToString(log.excitation.type) << ", seed " << log.seed << ")\n";
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -9,6 +10,7 @@
 
 #include "commands.h"
 #include "dataset_source.h"
+#include "output_paths.h"
 #include "phri/config/config_io.h"
 #include "phri/config/presets.h"
 #include "phri/identification/robot_identification.h"
@@ -107,6 +109,9 @@ std::string SimulatedCsv(const std::vector<RobotExperiment>& experiments,
   return out.str();
 }
 
+// Checks every option, input and output target, then identifies, then writes all outputs at
+// the end (WriteFilesAtomically): a bad argument, log or --into file writes nothing, and the
+// --into file is only ever replaced by a complete, valid configuration.
 void Run(const IdentifyOptions& o) {
   RobotIdentificationOptions options;
   std::string error;
@@ -123,6 +128,10 @@ void Run(const IdentifyOptions& o) {
       if (used != o.delay.size()) throw std::invalid_argument("");
     } catch (const std::exception&) {
       throw std::invalid_argument("--delay: expected seconds or 'auto', got '" + o.delay + "'");
+    }
+    if (!(options.delay >= 0.0) || !std::isfinite(options.delay)) {
+      throw std::invalid_argument("--delay: expected a finite delay >= 0 s or 'auto', got '" +
+                                  o.delay + "'");
     }
   }
   options.initial_state =
@@ -144,33 +153,46 @@ void Run(const IdentifyOptions& o) {
   options.absolute_tolerance = o.atol;
   options.max_num_iterations = o.max_iterations;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
-
   const DatasetLoadOptions load = o.source.Options(LogKind::kRobot);
+
+  // Output targets, and the --into file (it must be a valid complete configuration now, not
+  // after minutes of fitting).
+  CheckOutputPaths(
+      {{"--out", o.out}, {"--into", o.into}, {"--report", o.report}, {"--simulated", o.simulated}});
+  std::optional<ControllerConfig> into;
+  if (!o.into.empty()) into = LoadConfigFile(o.into);
+
   const std::vector<RobotExperiment> data = LoadExperiments(o.data, load);
   const std::vector<RobotExperiment> validation = LoadExperiments(o.validate, load);
 
   const RobotIdentificationSummary s = IdentifyRobot(data, options, validation);
   if (!o.quiet) std::cout << s.FullReport();
   std::cout << s.BriefReport() << "\n";
-  if (!o.report.empty()) WriteFileAtomically(o.report, s.ToJson() + "\n");
-  if (!o.simulated.empty()) WriteFileAtomically(o.simulated, SimulatedCsv(data, s.experiments));
+
+  // The report and the simulated velocities are written also when the fit failed (they say
+  // why); a configuration only from a successful fit.
+  std::vector<FileContent> files;
+  if (!o.report.empty()) files.push_back({o.report, s.ToJson() + "\n"});
+  if (!o.simulated.empty()) files.push_back({o.simulated, SimulatedCsv(data, s.experiments)});
+  if (s.success) {
+    const std::string header = Provenance(o, s);
+    if (!o.out.empty()) {
+      ControllerConfig config = PresetByName("paper");
+      config.robot = s.phi;
+      files.push_back({o.out, ConfigFileText(o.out, config, header)});
+    }
+    if (into) {
+      into->robot = s.phi;
+      files.push_back({o.into, ConfigFileText(o.into, *into, header)});
+    }
+  }
+  WriteFilesAtomically(files);
   if (!s.success) {
     throw std::runtime_error("identification failed (" + s.termination + "): " + s.message +
                              (o.out.empty() && o.into.empty() ? "" : "; no config written"));
   }
-  const std::string header = Provenance(o, s);
-  if (!o.out.empty()) {
-    ControllerConfig config = PresetByName("paper");
-    config.robot = s.phi;
-    SaveConfigFile(o.out, config, header);
-    std::cerr << "wrote " << o.out << " (paper preset with the identified phi)\n";
-  }
-  if (!o.into.empty()) {
-    ControllerConfig config = LoadConfigFile(o.into);
-    config.robot = s.phi;
-    SaveConfigFile(o.into, config, header);
-    std::cerr << "updated the robot section of " << o.into << "\n";
-  }
+  if (!o.out.empty()) std::cerr << "wrote " << o.out << " (paper preset with the identified phi)\n";
+  if (into) std::cerr << "updated the robot section of " << o.into << "\n";
 }
 
 }  // namespace

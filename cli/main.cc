@@ -24,6 +24,22 @@ int main(int argc, char** argv) {
   phri::cli::RegisterTuneReportCommand(app);
   phri::cli::RegisterPlotCommand(app);
 
+  // CLI11 answers an unknown first word only with "A subcommand is required": name it.
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      known = known || sub->check_name(word);
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "phri: error: unknown subcommand '" << word << "' (expected one of " << names
+                << "; see phri --help)\n";
+      return static_cast<int>(CLI::ExitCodes::ExtrasError);
+    }
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -84,6 +84,17 @@ void RequireColumns(const std::string& path, const std::vector<std::string>& col
   }
 }
 
+/// Creates --out-dir: called only once the inputs are known to be good, just before the first
+/// write, so that a refused command leaves no directory behind.
+void Prepare(const PlotOptions& o) {
+  std::error_code error;
+  fs::create_directories(o.out_dir, error);
+  if (error) {
+    throw std::runtime_error("--out-dir " + o.out_dir +
+                             ": cannot create the directory: " + error.message());
+  }
+}
+
 /// Writes `body` (the plot commands) as DIR/NAME.FORMAT.gp once per format and runs gnuplot.
 std::vector<std::string> RunGnuplot(const PlotOptions& o, const std::string& name,
                                     const std::string& body) {
@@ -144,10 +155,12 @@ std::vector<std::string> PlotSimulation(const PlotOptions& o) {
   };
 
   std::string map_plot;
+  if (o.scenario.empty()) Prepare(o);
   if (!o.scenario.empty()) {
     const std::string path =
         ResolveShareFile(o.scenario, "scenarios", ".yaml", CurrentExecutablePath());
     const sim::Scenario scenario = sim::LoadScenario(path);
+    Prepare(o);
     const std::string map_file = (fs::path(o.out_dir) / "map.csv").string();
     WriteFileAtomically(map_file, MapData(scenario.map));
     map_plot = Quote(map_file) + " using 1:2 with lines lw 3 lc rgb 'black' title 'map', ";
@@ -211,6 +224,7 @@ std::vector<std::string> PlotAdmittance(const PlotOptions& o) {
     for (auto [m, d] : cases) data << "," << AdmittanceStepResponse({m, d, 1.0}, 1.0, t);
     data << "\n";
   }
+  Prepare(o);
   const std::string data_file = (fs::path(o.out_dir) / "fig3_admittance.csv").string();
   WriteFileAtomically(data_file, data.str());
   std::string plot =
@@ -227,6 +241,7 @@ std::vector<std::string> PlotAdmittance(const PlotOptions& o) {
 
 std::vector<std::string> PlotFit(const PlotOptions& o) {
   RequireColumns(o.simulated, {"t", "u", "omega", "u_sim", "omega_sim"});
+  Prepare(o);
   const std::string f = Quote(o.simulated);
   auto line = [&](const std::string& y, const std::string& style, const std::string& title) {
     return f + " using (column('t')):(" + y + ") with lines " + style + " title " + Quote(title);
@@ -254,6 +269,7 @@ std::vector<std::string> PlotFit(const PlotOptions& o) {
 
 std::vector<std::string> PlotPareto(const PlotOptions& o) {
   RequireColumns(o.front, {"comfort", "error", "feasible", "on_front", "chosen"});
+  Prepare(o);
   const std::string f = Quote(o.front);
   auto where = [&](const char* flag) {
     return f + " using (column('" + flag + "') > 0 ? column('comfort') : 1/0):(column('error'))";
@@ -275,12 +291,6 @@ void AddCommon(CLI::App* cmd, PlotOptions* o) {
   cmd->add_option("--format", o->format, "png, svg or both")
       ->check(CLI::IsMember({"png", "svg", "both"}))
       ->capture_default_str();
-}
-
-void Prepare(const PlotOptions& o) {
-  std::error_code error;
-  fs::create_directories(o.out_dir, error);
-  if (error) throw std::runtime_error(o.out_dir + ": cannot create directory: " + error.message());
 }
 
 void Print(const std::vector<std::string>& images) {
@@ -306,37 +316,25 @@ void RegisterPlotCommand(CLI::App& app) {
   sim->add_flag("--ran-without-gaussian", o->ran_without_gaussian,
                 "The log was made with phri simulate --no-gaussian (labels of Fig. 16-17)");
   AddCommon(sim, o.get());
-  sim->callback([o] {
-    Prepare(*o);
-    Print(PlotSimulation(*o));
-  });
+  sim->callback([o] { Print(PlotSimulation(*o)); });
 
   auto* adm = plot->add_subcommand("admittance", "Fig. 3: u_VIFH step responses");
   AddCommon(adm, o.get());
-  adm->callback([o] {
-    Prepare(*o);
-    Print(PlotAdmittance(*o));
-  });
+  adm->callback([o] { Print(PlotAdmittance(*o)); });
 
   auto* fit = plot->add_subcommand("fit", "Measured vs simulated velocities and residuals");
   fit->add_option("--simulated", o->simulated, "CSV written by phri identify --simulated")
       ->required()
       ->check(CLI::ExistingFile);
   AddCommon(fit, o.get());
-  fit->callback([o] {
-    Prepare(*o);
-    Print(PlotFit(*o));
-  });
+  fit->callback([o] { Print(PlotFit(*o)); });
 
   auto* pareto = plot->add_subcommand("pareto", "Tuning trade-off: comfort vs error");
   pareto->add_option("--front", o->front, "Pareto CSV written by phri tune")
       ->required()
       ->check(CLI::ExistingFile);
   AddCommon(pareto, o.get());
-  pareto->callback([o] {
-    Prepare(*o);
-    Print(PlotPareto(*o));
-  });
+  pareto->callback([o] { Print(PlotPareto(*o)); });
 }
 
 }  // namespace phri::cli

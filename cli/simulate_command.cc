@@ -3,9 +3,11 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "config_source.h"
+#include "output_paths.h"
 #include "phri/sim/simulator.h"
 #include "phri/util/atomic_file.h"
 #include "phri/util/share_path.h"
@@ -29,6 +31,7 @@ struct SimulateOptions {
 };
 
 void Run(const SimulateOptions& o) {
+  CheckOutputPaths({{"--out", o.out}, {"--summary", o.summary}});
   const ControllerConfig config = o.source.Resolve();
   const std::string exe = CurrentExecutablePath();
   const std::string scenario_path = ResolveShareFile(o.scenario, "scenarios", ".yaml", exe);
@@ -53,7 +56,9 @@ void Run(const SimulateOptions& o) {
     throw std::invalid_argument(summary.message);
   }
 
-  if (!o.out.empty()) sim::WriteLogCsv(o.out, log);
+  // Both outputs are prepared, then written together (none when one cannot be written).
+  std::vector<FileContent> files;
+  if (!o.out.empty()) files.push_back({o.out, sim::LogToCsv(log)});
   if (!o.summary.empty()) {
     nlohmann::ordered_json j = nlohmann::ordered_json::parse(sim::SummaryToJson(summary));
     j["inputs"] = {{"scenario", scenario.name},
@@ -65,8 +70,9 @@ void Run(const SimulateOptions& o) {
                    {"gaussian_zone", config.obstacle.gaussian_zone && !o.no_gaussian},
                    {"relative_tolerance", options.relative_tolerance},
                    {"absolute_tolerance", options.absolute_tolerance}};
-    WriteFileAtomically(o.summary, j.dump(2) + "\n");
+    files.push_back({o.summary, j.dump(2) + "\n"});
   }
+  WriteFilesAtomically(files);
   std::cout << scenario.name << " with " << person.name << ": " << summary.BriefReport() << "\n";
   if (!o.out.empty()) std::cout << "log: " << o.out << " (" << log.size() << " rows)\n";
   if (!o.summary.empty()) std::cout << "summary: " << o.summary << "\n";

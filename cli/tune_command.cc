@@ -12,6 +12,7 @@
 #include <string>
 
 #include "commands.h"
+#include "output_paths.h"
 #include "phri/tuning/checkpoint.h"
 #include "phri/tuning/export.h"
 #include "phri/tuning/pareto.h"
@@ -98,6 +99,7 @@ void PrintComparison(const char* title, const tuning::CostBreakdown& baseline,
 }
 
 void Run(const TuneOptions& o) {
+  CheckOutputPaths({{"--out", o.out}, {"--manifest", o.manifest}, {"--pareto", o.pareto}});
   tuning::TuningSessionOptions so;
   so.profile = o.profile;
   so.spec_file = o.spec;

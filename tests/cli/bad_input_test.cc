@@ -5,8 +5,8 @@
 //   - a message on stderr that names the file (or the argument) and the problem, in a few lines
 //     (when the reader lists several problems, every line names the file);
 //   - no sanitizer report, no uncaught exception;
-//   - nothing left in the output directory (no output file, no *.tmp.* file), and an input file
-//     given for update (identify --into) unchanged.
+//   - nothing left in the output directory (no output file, no *.tmp.* file, no directory), and
+//     an input file given for update (identify --into) unchanged.
 // The test is a table: a command is one line in kCommands (with the kind of file it reads), a bad
 // file is one line in kBadFiles, a bad argument one line in kBadArguments. Commands whose
 // subcommand this phri binary does not have are skipped.
@@ -110,7 +110,7 @@ struct BadFile {
 // clang-format off
 const BadFile kBadFiles[] = {
     // Complete controller configurations (each also refused as an overlay unless listed below).
-    {Kind::kConfig, "bad/config/array_element_type.yaml", "dynamic.k_d"},
+    {Kind::kConfig, "bad/config/array_element_type.yaml", "dynamic.q_d[1]"},
     {Kind::kConfig, "bad/config/binary_garbage.yaml", "binary"},
     {Kind::kConfig, "bad/config/bool_not_true_false.yaml", "true or false"},
     {Kind::kConfig, "bad/config/cross_field_laser.yaml", "laser.min_range"},
@@ -122,8 +122,8 @@ const BadFile kBadFiles[] = {
     {Kind::kConfig, "bad/config/extra_node.yaml", "phri_controller"},
     {Kind::kConfig, "bad/config/group_as_scalar.yaml", "human"},
     {Kind::kConfig, "bad/config/incomplete.yaml", "missing key"},
-    {Kind::kConfig, "bad/config/int_for_double.json", "human.mass"},
-    {Kind::kConfig, "bad/config/int_for_double.yaml", "human.mass"},
+    {Kind::kConfig, "bad/config/int_for_double.json", "human.damping"},
+    {Kind::kConfig, "bad/config/int_for_double.yaml", "human.damping"},
     {Kind::kConfig, "bad/config/map_for_scalar.yaml", "human.mass"},
     {Kind::kConfig, "bad/config/missing_node.yaml", "phri_controller"},
     {Kind::kConfig, "bad/config/missing_ros_parameters.yaml", "ros__parameters"},
@@ -137,7 +137,7 @@ const BadFile kBadFiles[] = {
     {Kind::kConfig, "bad/config/unknown_key.yaml", "human.masss"},
     {Kind::kConfig, "bad/config/unstable_filter.yaml", "gamma"},
     {Kind::kConfig, "bad/config/wrong_array_length.yaml", "dynamic.k_d"},
-    {Kind::kConfig, "bad/config/wrong_type_string.yaml", "human.mass"},
+    {Kind::kConfig, "bad/config/wrong_type_string.yaml", "human.damping"},
     {Kind::kConfig, "bad/config/cross_field_stale.yaml", "sample_time"},
     {Kind::kConfig, "bad/config/human_mass_negative.yaml", "human.mass = -0.1"},
     {Kind::kConfig, "bad/config/gain_negative.yaml", "kinematic.k_rho = -0.5"},
@@ -155,13 +155,13 @@ const BadFile kBadFiles[] = {
     // Logs (CSV and MAT).
     {Kind::kDataset, "bad/dataset/bar_angle_degrees.csv", "bar_angle"},
     {Kind::kDataset, "bad/dataset/comments_only.csv", "header"},
-    {Kind::kDataset, "bad/dataset/duplicate_column.csv", "u_ref"},
+    {Kind::kDataset, "bad/dataset/duplicate_column.csv", "'u' appears twice"},
     {Kind::kDataset, "bad/dataset/empty.csv", "empty"},
     {Kind::kDataset, "bad/dataset/empty_cell.csv", "empty"},
     {Kind::kDataset, "bad/dataset/empty_column_name.csv", "column"},
-    {Kind::kDataset, "bad/dataset/empty_line_inside.csv", "blank"},
+    {Kind::kDataset, "bad/dataset/empty_line_inside.csv", "empty line"},
     {Kind::kDataset, "bad/dataset/extra_cell.csv", "cell"},
-    {Kind::kDataset, "bad/dataset/force_counts.csv", "f_push"},
+    {Kind::kDataset, "bad/dataset/force_counts.csv", "|f_h| = 25000"},
     {Kind::kDataset, "bad/dataset/garbage.bin", "garbage.bin"},
     {Kind::kDataset, "bad/dataset/garbage.mat", "MAT"},
     {Kind::kDataset, "bad/dataset/header_only.csv", "row"},
@@ -176,13 +176,14 @@ const BadFile kBadFiles[] = {
     {Kind::kDataset, "bad/dataset/semicolon.csv", "semicolon.csv"},
     {Kind::kDataset, "bad/dataset/speed_cm_per_s.csv", "u"},
     {Kind::kDataset, "bad/dataset/text_cell.csv", "number"},
-    {Kind::kDataset, "bad/dataset/time_decreasing.csv", "increasing"},
-    {Kind::kDataset, "bad/dataset/time_repeated.csv", "increasing"},
+    {Kind::kDataset, "bad/dataset/time_decreasing.csv", "strictly increase"},
+    {Kind::kDataset, "bad/dataset/time_repeated.csv", "strictly increase"},
     {Kind::kDataset, "bad/dataset/truncated.mat", "MAT"},
     {Kind::kDataset, "bad/dataset/wrong_cell_count.csv", "cell"},
     {Kind::kDataset, "regression/dataset_csv_padded_command_differs.csv", "u_ref"},
     {Kind::kDataset, "regression/dataset_mat_huge_rank.mat", "MAT"},
     {Kind::kDataset, "regression/dataset_mat_rank_1e9.mat", "MAT"},
+    {Kind::kDataset, "regression/dataset_mat_v4_name_length_1.7GB.mat", "MAT"},
     {Kind::kDataset, "regression/dataset_csv_v4_probe_bomb.bin", "binary"},
     // Scenarios.
     {Kind::kScenario, "bad/scenario/binary_garbage.yaml", "YAML"},
@@ -461,11 +462,11 @@ std::vector<std::string> NonEmptyLines(const std::string& text) {
   return lines;
 }
 
-// Files (not directories) under `dir`.
+// Files and directories under `dir` (a refused command must not create directories either).
 std::vector<std::string> ListRecursive(const fs::path& dir) {
   std::vector<std::string> files;
   for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-    if (!entry.is_directory()) files.push_back(fs::relative(entry.path(), dir).string());
+    files.push_back(fs::relative(entry.path(), dir).string() + (entry.is_directory() ? "/" : ""));
   }
   std::sort(files.begin(), files.end());
   return files;
@@ -493,11 +494,7 @@ class BadInput : public ::testing::TestWithParam<Case> {
   fs::path root_, out_, input_, capture_;
 };
 
-// Disabled in the default suite: 98 of its cases still fail (outputs left behind by identify
-// --report before --into is checked, phri plot creating --out-dir before validating its input,
-// messages for some argument errors). Run with --gtest_also_run_disabled_tests; see
-// docs/reliability.md and issue 7.
-TEST_P(BadInput, DISABLED_RefusedCleanly) {
+TEST_P(BadInput, RefusedCleanly) {
   const Case& c = GetParam();
   ASSERT_TRUE(fs::exists(PHRI_BINARY)) << PHRI_BINARY;
   if (!HasSubcommand(c.subcommand, capture_) && c.name.rfind("args__unknown_subcommand", 0) != 0) {

@@ -69,5 +69,31 @@ TEST(AtomicFile, FailureThrowsNamingThePathAndLeavesNothing) {
   fs::remove_all(dir);
 }
 
+// The outputs of one command: when one cannot be written, none is replaced and no temporary
+// file is left (identify --report/--out/--into, simulate --out/--summary, generate).
+TEST(AtomicFile, SeveralFilesAllOrNothingWhenWritingFails) {
+  const fs::path dir = MakeTempDir("several");
+  const fs::path a = dir / "a.txt", b = dir / "b.txt";
+  WriteFileAtomically(a.string(), "old a");
+  const fs::path unwritable = dir / "missing_subdir" / "c.txt";
+  try {
+    WriteFilesAtomically(
+        {{a.string(), "new a"}, {b.string(), "new b"}, {unwritable.string(), "c"}});
+    FAIL() << "expected an exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(unwritable.string()), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(ReadAll(a), "old a");
+  EXPECT_FALSE(fs::exists(b));
+  EXPECT_EQ(CountEntries(dir), 1);  // a.txt only: no temporaries
+
+  WriteFilesAtomically({{a.string(), "new a"}, {b.string(), "new b"}});
+  EXPECT_EQ(ReadAll(a), "new a");
+  EXPECT_EQ(ReadAll(b), "new b");
+  EXPECT_EQ(CountEntries(dir), 2);
+  WriteFilesAtomically({});
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace phri

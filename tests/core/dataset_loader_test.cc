@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -15,6 +16,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "phri/io/mat_layout.h"
 
 namespace phri {
 namespace {
@@ -358,6 +361,54 @@ TEST(DatasetBadInput, PlausibilityCheckCanBeSwitchedOff) {
   options.check_plausibility = false;
   const Dataset d = LoadDataset((kBadDir / "omega_deg_per_s.csv").string(), options);
   EXPECT_EQ(d.Get("omega").back(), 28.6);
+}
+
+// libmatio trusts the sizes a MAT file claims; the loader checks them against the file first
+// (FindMatLayoutProblem). Files matio writes pass; a forged size is refused naming the variable.
+void PatchWord(const std::string& path, std::streamoff offset, std::uint32_t little_endian) {
+  std::fstream file(path, std::ios::in | std::ios::out | std::ios::binary);
+  file.seekp(offset);
+  for (int b = 0; b < 4; ++b) file.put(static_cast<char>((little_endian >> (8 * b)) & 0xff));
+}
+
+TEST(DatasetMatLayout, FilesMatioWritesPassAndForgedSizesAreRefused) {
+  TempDir dir("mat_layout");
+  const std::vector<MatVar> vars = {Row("t", {0, 0.1, 0.2}), Row("u", {1, 2, 3})};
+  for (const mat_ft version : {MAT_FT_MAT4, MAT_FT_MAT5}) {
+    const std::string path = dir / (version == MAT_FT_MAT4 ? "v4.mat" : "v5.mat");
+    WriteMat(path, vars, version);
+    EXPECT_EQ(FindMatLayoutProblem(path), "") << path;
+  }
+  EXPECT_EQ(FindMatLayoutProblem(kWall3.string()), "");
+
+  // v4: the second header (after "t": 20 + 2 name bytes + 3 doubles) claims a 1.7 GB name.
+  const std::string v4 = dir / "v4.mat";
+  PatchWord(v4, 46 + 16, 1717986918u);
+  std::string error = LoadError(v4);
+  EXPECT_NE(error.find(v4 + ": corrupt or truncated MAT file: v4 variable #2 at byte 46 (after "
+                            "'t'): claims a 1717986918-byte name"),
+            std::string::npos)
+      << error;
+
+  // v5 (uncompressed): the first matrix's name tag (after the 128-byte header, the element tag,
+  // array flags and 2 dimensions) claims 2 GB.
+  const std::string v5 = dir / "v5.mat";
+  PatchWord(v5, 168, 1);  // miINT8, in the long tag form
+  PatchWord(v5, 172, 0x7fffffffu);
+  error = LoadError(v5);
+  EXPECT_NE(error.find(v5 + ": corrupt or truncated MAT file: variable #1 (header at byte 128): "
+                            "its name subelement (2147483647 bytes claimed) does not fit"),
+            std::string::npos)
+      << error;
+
+  // Dimensions a file cannot hold, whatever its compression.
+  const std::size_t small[] = {1, 1000};
+  const std::size_t huge[] = {100000, 100000};
+  EXPECT_TRUE(MatElementsPlausible(small, 2, 100));
+  EXPECT_FALSE(MatElementsPlausible(huge, 2, 1000));
+  const std::size_t overflow[] = {SIZE_MAX, SIZE_MAX, 0};
+  EXPECT_TRUE(MatElementsPlausible(overflow, 3, 100));  // a zero dimension: empty
+  EXPECT_FALSE(MatElementsPlausible(overflow, 2, 100));
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -506,6 +506,11 @@ class TreeReader {
     return it == leaves_.end() ? 0 : it->second->line;
   }
   bool Failed(const std::string& key) const { return failed_.count(key) > 0; }
+  std::vector<std::string> Keys() const {
+    std::vector<std::string> keys;
+    for (const auto& [key, node] : leaves_) keys.push_back(key);
+    return keys;
+  }
 
  private:
   template <class T>
@@ -610,7 +615,7 @@ class TreeReader {
 
 // Reads `root` over `config` (complete: every key required), then validates the result.
 void ReadConfigTree(const RawNode& root, bool complete, ControllerConfig& config,
-                    Problems* problems) {
+                    Problems* problems, std::vector<std::string>* keys) {
   if (!problems->empty()) return;  // the text did not parse
   TreeReader reader(problems);
   if (!reader.ReadRoot(root)) {
@@ -624,6 +629,7 @@ void ReadConfigTree(const RawNode& root, bool complete, ControllerConfig& config
   }
   problems->ThrowIfAny();
   config = result;
+  if (keys) *keys = reader.Keys();
 }
 
 enum class Format { kYaml, kJson };
@@ -658,12 +664,12 @@ std::string ReadFileText(const std::string& path) {
 }
 
 void ParseInto(const std::string& text, const std::string& source, Format format, bool complete,
-               ControllerConfig& config) {
+               ControllerConfig& config, std::vector<std::string>* keys = nullptr) {
   Problems problems(source);
   const RawNode root =
       format == Format::kJson ? ParseJsonTree(text, &problems) : ParseYamlTree(text, &problems);
   problems.ThrowIfAny();
-  ReadConfigTree(root, complete, config, &problems);
+  ReadConfigTree(root, complete, config, &problems, keys);
 }
 
 std::string JoinLines(const std::vector<std::string>& lines) {
@@ -756,9 +762,10 @@ void ApplyConfigOverlayJson(ControllerConfig& base, const std::string& text,
   ParseInto(text, source, Format::kJson, /*complete=*/false, base);
 }
 
-void ApplyConfigOverlay(ControllerConfig& base, const std::string& path) {
+void ApplyConfigOverlay(ControllerConfig& base, const std::string& path,
+                        std::vector<std::string>* keys) {
   const std::string text = ReadFileText(path);
-  ParseInto(text, path, FormatOf(path, &text), /*complete=*/false, base);
+  ParseInto(text, path, FormatOf(path, &text), /*complete=*/false, base, keys);
 }
 
 std::string ConfigToYaml(const ControllerConfig& config, const std::string& header_comment) {
@@ -816,17 +823,20 @@ std::string ConfigToJson(const ControllerConfig& config) {
   return root.dump(2) + "\n";
 }
 
-void SaveConfigFile(const std::string& path, const ControllerConfig& config,
-                    const std::string& header_comment) {
+std::string ConfigFileText(const std::string& path, const ControllerConfig& config,
+                           const std::string& header_comment) {
   std::vector<std::string> lines;
   for (const ConfigProblem& p : FindConfigProblems(config)) {
     lines.push_back(path + ": refusing to write an invalid configuration: " + p.message);
   }
   if (!lines.empty()) throw ConfigError(lines);
-  const std::string text = FormatOf(path, nullptr) == Format::kJson
-                               ? ConfigToJson(config)
-                               : ConfigToYaml(config, header_comment);
-  WriteFileAtomically(path, text);
+  return FormatOf(path, nullptr) == Format::kJson ? ConfigToJson(config)
+                                                  : ConfigToYaml(config, header_comment);
+}
+
+void SaveConfigFile(const std::string& path, const ControllerConfig& config,
+                    const std::string& header_comment) {
+  WriteFileAtomically(path, ConfigFileText(path, config, header_comment));
 }
 
 std::string ConfigDocsMarkdown() {

@@ -59,7 +59,9 @@ ControllerConfig ParseConfigJson(const std::string& text, const std::string& sou
 /// Applies a partial file (same format, same strictness on keys, types and bounds) over `base`:
 /// keys the file does not name keep their value in `base`. The result is validated as a whole
 /// (so a cross-field rule may fail against a base value). `base` is unchanged on error.
-void ApplyConfigOverlay(ControllerConfig& base, const std::string& path);
+/// `keys`, when given, receives the dotted keys the file sets (sorted).
+void ApplyConfigOverlay(ControllerConfig& base, const std::string& path,
+                        std::vector<std::string>* keys = nullptr);
 void ApplyConfigOverlayYaml(ControllerConfig& base, const std::string& text,
                             const std::string& source);
 void ApplyConfigOverlayJson(ControllerConfig& base, const std::string& text,
@@ -69,6 +71,12 @@ void ApplyConfigOverlayJson(ControllerConfig& base, const std::string& text,
 /// Neither validates: SaveConfigFile does.
 std::string ConfigToYaml(const ControllerConfig& config, const std::string& header_comment = "");
 std::string ConfigToJson(const ControllerConfig& config);
+
+/// The text SaveConfigFile writes to `path`: validates `config` (throwing ConfigError naming
+/// `path` when invalid) and formats it for the extension (.json, else YAML). For commands that
+/// prepare all their outputs before writing any.
+std::string ConfigFileText(const std::string& path, const ControllerConfig& config,
+                           const std::string& header_comment = "");
 
 /// Validates `config` (throwing ConfigError naming `path`, and writing nothing, when invalid),
 /// then writes it atomically in the format of the extension (.json, else YAML).

@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "phri/io/mat_layout.h"
 #include "phri/util/atomic_file.h"
 
 namespace phri {
@@ -685,9 +686,6 @@ void ConvertData(const void* data, size_t n, std::vector<double>* out) {
   for (size_t i = 0; i < n; ++i) (*out)[i] = static_cast<double>(typed[i]);
 }
 
-// More dimensions than any log variable has (MATLAB itself has no fixed limit).
-constexpr int kMaxMatRank = 64;
-
 class MatReader {
  public:
   explicit MatReader(std::string path) : path_(std::move(path)) {
@@ -697,6 +695,13 @@ class MatReader {
                                "bytes are not a MAT v4 variable header whose data fits in the "
                                "file: corrupt, truncated, or not a MAT file)");
     }
+    // libmatio trusts the sizes a file claims (a 514-byte file claiming a 1.7 GB name cost
+    // 12 s and 1.7 GB): check them against the file first.
+    if (const std::string problem = FindMatLayoutProblem(path_); !problem.empty()) {
+      throw std::runtime_error(path_ + ": corrupt or truncated MAT file: " + problem);
+    }
+    std::error_code size_error;
+    const std::uintmax_t file_size = std::filesystem::file_size(path_, size_error);
     mat_.reset(Mat_Open(path_.c_str(), MAT_ACC_RDONLY));
     if (!mat_) {
       throw std::runtime_error(path_ +
@@ -712,6 +717,17 @@ class MatReader {
         throw std::runtime_error(path_ + ": corrupt MAT file (variable '" +
                                  std::string(var->name ? var->name : "") + "' claims " +
                                  std::to_string(var->rank) + " dimensions)");
+      }
+      // A compressed variable's dimensions are only seen here: cap them before Mat_VarRead.
+      if (!size_error && !MatElementsPlausible(var->dims, var->rank, file_size)) {
+        std::string shape;
+        for (int i = 0; i < var->rank; ++i) {
+          shape += (i ? "x" : "") + std::to_string(var->dims[i]);
+        }
+        throw std::runtime_error(path_ + ": corrupt MAT file (variable '" +
+                                 std::string(var->name ? var->name : "") + "' claims " + shape +
+                                 " elements, more than a " + std::to_string(file_size) +
+                                 "-byte file can hold)");
       }
       MatVarInfo info;
       info.name = var->name ? var->name : "";
@@ -1229,6 +1245,10 @@ Dataset LoadDataset(const std::string& path, const DatasetLoadOptions& options) 
 }
 
 void WriteDatasetCsv(const std::string& path, const Dataset& dataset) {
+  WriteFileAtomically(path, DatasetToCsv(path, dataset));
+}
+
+std::string DatasetToCsv(const std::string& path, const Dataset& dataset) {
   if (std::string error; !dataset.IsValid(&error)) {
     throw std::invalid_argument("cannot write " + path + ": " + error);
   }
@@ -1272,7 +1292,7 @@ void WriteDatasetCsv(const std::string& path, const Dataset& dataset) {
     }
     out += '\n';
   }
-  WriteFileAtomically(path, out);
+  return out;
 }
 
 }  // namespace phri

@@ -101,4 +101,7 @@ Dataset LoadDataset(const std::string& path, const DatasetLoadOptions& options =
 /// std::runtime_error naming the path if writing fails.
 void WriteDatasetCsv(const std::string& path, const Dataset& dataset);
 
+/// The text WriteDatasetCsv writes (`path` only names the file in messages); throws as it does.
+std::string DatasetToCsv(const std::string& path, const Dataset& dataset);
+
 }  // namespace phri

@@ -26,9 +26,9 @@ std::string DirectoryOf(const std::string& path) {
   return path.substr(0, slash);
 }
 
-}  // namespace
-
-void WriteFileAtomically(const std::string& path, const std::string& content) {
+// Writes `content` to a new temporary file beside `path` and fsyncs it; returns its name. On
+// failure nothing is left behind and std::runtime_error names `path`.
+std::string Stage(const std::string& path, const std::string& content) {
   if (path.empty()) throw std::runtime_error("cannot write a file with an empty path");
   std::string pattern = path + ".tmp.XXXXXX";
   std::vector<char> name(pattern.begin(), pattern.end());
@@ -63,13 +63,45 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
   }
   if (::fsync(fd) != 0) abort("fsync failed", errno, true);
   if (::close(fd) != 0) abort("close failed", errno, false);
-  if (::rename(temp.c_str(), path.c_str()) != 0) abort("rename failed", errno, false);
+  return temp;
+}
 
+// Renames the staged `temp` over `path` (removing `temp` on failure) and makes it durable.
+void Commit(const std::string& temp, const std::string& path) {
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    const int error_number = errno;
+    ::unlink(temp.c_str());
+    Fail(path, "rename failed (" + temp + ")", error_number);
+  }
   // Make the rename itself durable; failure here does not undo the (already visible) write.
   const int dir_fd = ::open(DirectoryOf(path).c_str(), O_RDONLY | O_DIRECTORY);
   if (dir_fd >= 0) {
     ::fsync(dir_fd);
     ::close(dir_fd);
+  }
+}
+
+}  // namespace
+
+void WriteFileAtomically(const std::string& path, const std::string& content) {
+  Commit(Stage(path, content), path);
+}
+
+void WriteFilesAtomically(const std::vector<FileContent>& files) {
+  std::vector<std::string> temps;
+  try {
+    for (const FileContent& file : files) temps.push_back(Stage(file.path, file.content));
+  } catch (...) {
+    for (const std::string& temp : temps) ::unlink(temp.c_str());
+    throw;
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    try {
+      Commit(temps[i], files[i].path);
+    } catch (...) {
+      for (std::size_t j = i + 1; j < temps.size(); ++j) ::unlink(temps[j].c_str());
+      throw;
+    }
   }
 }
 

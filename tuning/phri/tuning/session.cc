@@ -1,5 +1,6 @@
 #include "phri/tuning/session.h"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
@@ -31,12 +32,26 @@ ControllerConfig LoadRobotConfig(const std::string& path) {
   } catch (const ConfigError& complete_error) {
     // Not a complete file: perhaps a partial one (only the robot section).
     ControllerConfig config = PaperPreset();
+    std::vector<std::string> keys;
     try {
-      ApplyConfigOverlay(config, path);
-      return config;
+      ApplyConfigOverlay(config, path, &keys);
     } catch (const ConfigError&) {
       throw complete_error;  // the complete-file message is the more helpful one
     }
+    // A robot file that does not give the robot would silently tune the paper's Pioneer 3AT.
+    std::string missing;
+    for (const std::string_view key : RobotParams::kNames) {
+      const std::string name = "robot." + std::string(key);
+      if (std::find(keys.begin(), keys.end(), name) == keys.end()) {
+        missing += (missing.empty() ? "" : ", ") + name;
+      }
+    }
+    if (!missing.empty()) {
+      throw ConfigError({path + ": missing key " + missing +
+                         " (a robot file is a complete configuration, or a partial one that sets "
+                         "at least robot.phi1..phi6)"});
+    }
+    return config;
   }
 }
 

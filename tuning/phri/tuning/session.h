@@ -24,8 +24,8 @@ std::vector<std::string> ProfileNames();
 /// DefaultTuningSpec, then the profile file (unless empty), then the spec file (unless empty).
 TuningSpec LoadTuningSpec(const std::string& profile, const std::string& spec_file);
 
-/// The robot file: a complete configuration, or a partial one (e.g. only `robot:`) over the
-/// paper preset. "" gives the paper preset. Throws ConfigError.
+/// The robot file: a complete configuration, or a partial one over the paper preset that sets
+/// at least robot.phi1..phi6 (e.g. only `robot:`). "" gives the paper preset. Throws ConfigError.
 ControllerConfig LoadRobotConfig(const std::string& path);
 
 /// `base` with every decision variable (free or fixed) at the paper's value: the candidate the

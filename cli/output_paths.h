@@ -1,0 +1,22 @@
+// Checks of the files a command will write, made before it reads or computes anything, so that
+// a bad output path fails at once and never after other outputs were written.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace phri::cli {
+
+/// An output of a command: the flag that names it (for messages) and the path ("" = not asked).
+struct OutputPath {
+  std::string flag;
+  std::string path;
+};
+
+/// Throws std::invalid_argument, naming the flag and the path, when a given path cannot be
+/// written: it is a directory, its directory does not exist, is not a directory or is not
+/// writable, or two outputs name the same file. Writes nothing.
+void CheckOutputPaths(const std::vector<OutputPath>& outputs);
+
+}  // namespace phri::cli

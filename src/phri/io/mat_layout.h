@@ -1,0 +1,31 @@
+// A pre-check of the sizes a MAT file claims, made before libmatio reads it. libmatio (1.5.23)
+// trusts every size in a file: a variable header of a few bytes claiming a 1.7 GB name or a
+// matrix of 10^9 elements makes it allocate and clear that much (fuzz/dataset_mat_fuzzer). This
+// walks the variable headers with the file size in hand and names the first one that cannot be
+// true. Internal to the dataset loader; declared here to be tested.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace phri {
+
+/// The most dimensions a MAT variable may have here (MATLAB has no fixed limit; logs have 2).
+inline constexpr int kMaxMatRank = 64;
+
+/// "" when every variable header of the MAT file at `path` fits in the file, else what is wrong
+/// ("variable 'u' (byte 484): ..."), without the path. v4 files (no text header): every
+/// header must be plausible (type, imagf 0/1, a name of 1..4096 bytes) and its name and data
+/// must fit in what is left of the file. v5: every top-level element must fit in the file; for
+/// an uncompressed matrix also its dimensions (rank <= kMaxMatRank), its name, and its number of
+/// elements (at least one byte each) must fit in the element. Compressed elements are checked
+/// as a whole only; see MatElementsPlausible for what matio then reports. v7.3 (HDF5) files are
+/// not examined. Unreadable files give "" (the caller's open reports them).
+std::string FindMatLayoutProblem(const std::string& path);
+
+/// Whether a variable of `dims` can come from a file of `file_size` bytes: its element count
+/// (without overflow) at most 1032 per byte of file, zlib's largest inflate ratio. A cap for
+/// compressed variables, whose claimed dimensions only matio's inflate sees.
+bool MatElementsPlausible(const std::size_t* dims, int rank, std::uintmax_t file_size);
+
+}  // namespace phri
