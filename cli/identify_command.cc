@@ -32,9 +32,12 @@ struct IdentifyOptions {
   std::string start;
   double sigma_u = 0.0, sigma_omega = 0.0;
   std::vector<std::string> compare;
-  std::string method = "bdf";
-  double rtol = 1e-6, atol = 1e-8;
-  int max_iterations = 100;
+  // Defaults are the library's (robot_identification.h says why).
+  std::string method =
+      RobotIdentificationOptions{}.method == CvodesMethod::kAdams ? "adams" : "bdf";
+  double rtol = RobotIdentificationOptions{}.relative_tolerance;
+  double atol = RobotIdentificationOptions{}.absolute_tolerance;
+  int max_iterations = RobotIdentificationOptions{}.max_num_iterations;
   std::string out, into, report, simulated;
   bool quiet = false;
 };
@@ -255,7 +258,9 @@ void RegisterIdentifyCommand(CLI::App& app) {
                   "Also report the fit % of other parameters on the same data, e.g. "
                   "--compare paper=0.4072,0.2937,-0.0287,0.9979,-0.0004,0.9865 (repeatable)")
       ->type_name("NAME=LIST");
-  cmd->add_option("--method", o->method, "ODE method of the simulation (CVODES)")
+  cmd->add_option("--method", o->method,
+                  "ODE method of the simulation (CVODES): adams (Adams-Moulton, fixed-point "
+                  "iteration: the fast choice for this non-stiff model) or bdf (BDF, Newton)")
       ->check(CLI::IsMember({"bdf", "adams"}))
       ->capture_default_str();
   cmd->add_option("--rtol", o->rtol, "Relative tolerance of the simulation")

@@ -66,11 +66,24 @@ class ExperimentCost final : public ceres::CostFunction {
                                                : experiment_.FirstMeasurement();
     const bool want_phi = jacobians != nullptr && jacobians[0] != nullptr;
     const bool want_v0 = estimate_initial_state_ && jacobians != nullptr && jacobians[1] != nullptr;
-    RobotSimulationOptions options = settings_.simulation;
-    options.param_sensitivities = want_phi;
-    options.initial_state_sensitivities = want_v0;
-    if (!simulator_.Simulate(phi, experiment_.SimulationInput(v0), options, &result_)) {
-      return false;
+    // Ceres evaluates a trial point's cost, then, if it accepts the step, the Jacobian at the same
+    // point. With the augmented sensitivity system a simulation with sensitivities costs ~1.5x
+    // one without, so every simulation computes them and the Jacobian request after an accepted
+    // step is served from that run: ~35 % less work per iteration when most steps are accepted.
+    const bool cached = cache_valid_ && phi.phi == cached_phi_ && v0 == cached_v0_ &&
+                        settings_.simulation.delay == cached_delay_;
+    if (!cached) {
+      cache_valid_ = false;
+      RobotSimulationOptions options = settings_.simulation;
+      options.param_sensitivities = true;
+      options.initial_state_sensitivities = estimate_initial_state_;
+      if (!simulator_.Simulate(phi, experiment_.SimulationInput(v0), options, &result_)) {
+        return false;
+      }
+      cache_valid_ = true;
+      cached_phi_ = phi.phi;
+      cached_v0_ = v0;
+      cached_delay_ = settings_.simulation.delay;
     }
     const Vector2& w = settings_.weight;
     const int n = static_cast<int>(experiment_.size());
@@ -99,8 +112,12 @@ class ExperimentCost final : public ceres::CostFunction {
   const bool estimate_initial_state_;
   const int first_;
   const FitSettings& settings_;
-  mutable RobotSimulator simulator_;  // one CVODES memory per cost, reused over all evaluations
-  mutable RobotSimulationResult result_;
+  mutable RobotSimulator simulator_;      // one CVODES memory per cost, reused over all evaluations
+  mutable RobotSimulationResult result_;  // the last simulation, with sensitivities
+  mutable bool cache_valid_ = false;
+  mutable std::array<double, kP> cached_phi_{};
+  mutable Vector2 cached_v0_ = Vector2::Zero();
+  mutable double cached_delay_ = 0.0;
 };
 
 // The free parameters of one identification and their current values.
