@@ -23,6 +23,9 @@ void RegisterConfigCommand(CLI::App& app);
 /// `phri identify` (cli/identify_command.cc).
 void RegisterIdentifyCommand(CLI::App& app);
 
+/// `phri identify-person` (cli/identify_person_command.cc).
+void RegisterIdentifyPersonCommand(CLI::App& app);
+
 /// `phri generate` (cli/generate_command.cc).
 void RegisterGenerateCommand(CLI::App& app);
 

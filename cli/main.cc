@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   // Every subcommand registers here (declared in commands.h).
   phri::cli::RegisterConfigCommand(app);
   phri::cli::RegisterIdentifyCommand(app);
+  phri::cli::RegisterIdentifyPersonCommand(app);
   phri::cli::RegisterGenerateCommand(app);
   phri::cli::RegisterSimulateCommand(app);
   phri::cli::RegisterTuneCommand(app);

@@ -581,8 +581,46 @@ PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
     }
     return fit;
   };
+  auto cost_of = [&](const std::vector<double>& point) {
+    std::vector<double> r(num_residuals);
+    if (!residual(point.data(), r.data())) return kInf;
+    double sum = 0.0;
+    for (double v : r) sum += v * v;
+    return sum;
+  };
+  // Two starts, the better kept: (a) directly, the strengths at the observed extremes; (b) first
+  // without the clamp, then with it. From a start far from the person, (a)'s clamp is active
+  // almost everywhere and flattens the cost in every other parameter; (b) suffers when the person
+  // pushed at full strength for long (the unclamped stage bends the gains to explain the
+  // plateau).
+  int iterations = 0;
   FitResult fit = fit_free();
-  int iterations = fit.iterations;
+  iterations += fit.iterations;
+  {
+    const std::vector<double> q_direct = q;
+    const ParameterArray base_direct = base;
+    const std::vector<int> free_direct = free;
+    const double cost_direct = cost_of(q);
+
+    const auto user_fixed = fixed;
+    fixed[kPushStrength] = fixed[kPullStrength] = true;
+    if (!user_fixed[kPushStrength]) base[kPushStrength] = upper[kPushStrength];
+    if (!user_fixed[kPullStrength]) base[kPullStrength] = upper[kPullStrength];
+    iterations += fit_free().iterations;
+    base = expand(q.data());
+    fixed = user_fixed;
+    base[kPushStrength] = x0[kPushStrength];
+    base[kPullStrength] = x0[kPullStrength];
+    const FitResult staged = fit_free();
+    iterations += staged.iterations;
+    if (cost_of(q) < cost_direct) {
+      fit = staged;
+    } else {
+      q = q_direct;
+      base = base_direct;
+      free = free_direct;
+    }
+  }
 
   // Feedforward and preferred speed enter the force as (feedforward + speed_gain)·preferred_speed
   // wherever the wanted speed is the start ramp or the full speed; only the stop, whose distance
