@@ -11,7 +11,9 @@
 #include "phri/config/controller_config.h"
 #include "phri/tuning/bank_evaluator.h"
 #include "phri/tuning/robustness.h"
+#include "phri/tuning/session.h"
 #include "phri/tuning/sim_evaluator.h"
+#include "phri/tuning/tuner.h"
 
 namespace phri {
 namespace {
@@ -52,6 +54,36 @@ BENCHMARK(BM_TuningBankEvaluation)
     ->Arg(1)
     ->Arg(2)
     ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// A short full tuning run, as `phri tune --profile healthy --max-evaluations 40` does it:
+// loading the profile and the bank, the baseline, then the optimiser stages within a budget of
+// 40 evaluations (split over the stages), on 1 and 2 threads. Reports the evaluations per second
+// and the best J (the same for both thread counts: results do not depend on them).
+void BM_TuningShortRun(benchmark::State& state) {
+  tuning::TuningSessionOptions options;
+  options.profile = "healthy";
+  options.max_evaluations = 40;
+  options.threads = static_cast<int>(state.range(0));
+  tuning::TuningSummary summary;
+  for (auto _ : state) {
+    tuning::TuningSession session(options);
+    summary = tuning::Tune(session.problem(), session.MakeTunerOptions());
+    benchmark::DoNotOptimize(summary.best_x.data());
+  }
+  if (!summary.usable()) state.SkipWithError(summary.message.c_str());
+  state.counters["evaluations"] = summary.evaluations;
+  state.counters["best_J"] = summary.best.total;
+  state.counters["evaluations_per_s"] =
+      benchmark::Counter(summary.evaluations, benchmark::Counter::kIsIterationInvariantRate);
+  bench::ReportPeakMemory(state);
+}
+BENCHMARK(BM_TuningShortRun)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
