@@ -13,20 +13,8 @@
 
 #include "core/test_scans.h"
 
-// Counting global allocator: every operator new in this test binary goes through here.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// RobotSimulator / Controller::Update must not allocate on repeated calls.
+#include "common/counting_allocator.h"  // the one file of this binary that includes it
 
 namespace phri {
 namespace {
@@ -60,7 +48,7 @@ TEST(Controller, UpdateDoesNotAllocate) {
   Bench b;
   AddDisc(b.scan, 0.6, 0.2, 0.2);
   b.Step(b.Frame(30.0));  // warm-up outside the count
-  const long before = g_allocations.load();
+  const long before = phri::testing::AllocationCount();
   for (int k = 0; k < 200; ++k) {
     SensorFrame f = b.Frame(30.0 + (k % 7), 0.1 * std::sin(0.1 * k));
     if (k % 50 == 17) f.f_push = std::nan("");  // the safe-stop path too
@@ -68,7 +56,7 @@ TEST(Controller, UpdateDoesNotAllocate) {
     b.Step(f);
   }
   b.controller.UpdateWithoutFrame(b.t);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(phri::testing::AllocationCount() - before, 0);
 }
 
 TEST(Controller, PushMovesForwardAndBarAngleTurns) {

@@ -10,21 +10,8 @@
 #include <new>
 #include <vector>
 
-// Counting global allocator (this test binary only): RobotSimulator must not allocate on
-// repeated calls of the same size (identification calls it thousands of times).
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// RobotSimulator / Controller::Update must not allocate on repeated calls.
+#include "common/counting_allocator.h"  // the one file of this binary that includes it
 
 namespace phri {
 namespace {
@@ -253,12 +240,12 @@ TEST(RobotSimulationTest, RepeatedCallsDoNotAllocate) {
   RobotSimulationResult r;
   RobotParams p = RobotParams::Pioneer3AT();
   ASSERT_TRUE(simulator.Simulate(p, log.Input(), options, &r)) << r.message;
-  const long before = g_allocations.load();
+  const long before = phri::testing::AllocationCount();
   for (int i = 0; i < 5; ++i) {
     p.phi[0] *= 1.01;  // other parameters, same sizes
     ASSERT_TRUE(simulator.Simulate(p, log.Input(), options, &r)) << r.message;
   }
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(phri::testing::AllocationCount(), before);
 }
 
 TEST(RobotSimulationTest, PoseIntegratesTheUnicycle) {
