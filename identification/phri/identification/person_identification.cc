@@ -490,6 +490,13 @@ PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
   s.admittance_velocity =
       FitApparentAdmittance(log.t, log.force, log.bar_angle, log.u, options.admittance);
   s.admittance_velocity.output = "u";
+  if (s.admittance_velocity.ok && s.admittance_velocity.fit_percent < 50.0) {
+    s.notes.push_back(
+        "the robot's velocity is poorly explained by an admittance from the person's force (fit " +
+        std::to_string(static_cast<int>(std::round(s.admittance_velocity.fit_percent))) +
+        " %): obstacles (eq. 4-5) or limits held the robot back; the apparent admittance is "
+        "meaningful on a free-space segment (--segment)");
+  }
 
   // Observed extremes, the start values of the strengths.
   double max_push = 0.0, max_pull = 0.0, max_abs = 0.0;
