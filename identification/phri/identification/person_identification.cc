@@ -13,6 +13,7 @@
 
 #include "phri/model/robot_dynamics.h"
 #include "phri/sim/person.h"
+#include "phri/util/text.h"
 
 namespace phri {
 
@@ -402,12 +403,7 @@ bool PersonIdentificationOptions::ParseFixed(const std::string& spec,
                                              std::array<bool, kNumPersonParameters>* fixed,
                                              std::string* error) {
   std::array<bool, kNumPersonParameters> result = *fixed;
-  std::stringstream in(spec);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    item.erase(0, item.find_first_not_of(" \t"));
-    item.erase(item.find_last_not_of(" \t") + 1);
-    if (item.empty()) continue;
+  for (const std::string& item : SplitList(spec)) {
     int found = -1;
     for (int i = 0; i < kNumPersonParameters; ++i) {
       if (item == PersonParameterName(i)) found = i;

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "phri/util/text.h"
+
 namespace phri {
 namespace {
 
@@ -493,12 +495,7 @@ bool RobotIdentificationOptions::IsValid(std::string* error) const {
 bool RobotIdentificationOptions::ParseFixed(const std::string& spec,
                                             std::array<bool, RobotParams::kSize>* fixed,
                                             std::string* error) {
-  std::stringstream in(spec);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    item.erase(0, item.find_first_not_of(" \t"));
-    item.erase(item.find_last_not_of(" \t") + 1);
-    if (item.empty()) continue;
+  for (const std::string& item : SplitList(spec)) {
     int index = -1;
     for (int i = 0; i < kP; ++i) {
       if (item == RobotParams::kNames[i] || item == std::to_string(i + 1)) index = i;
