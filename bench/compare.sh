@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Side by side: phri vs the SciPy peer (bench/scipy_peer.py) on the same work, in one run.
-#   1. open-loop simulation of the robot model over 501 samples (phri_bench
-#      BM_RobotOpenLoop/samples:501/sensitivities:0 vs solve_ivp sample to sample);
+#   1. open-loop simulation of the robot model over 501 samples at the same tolerances (phri_bench
+#      BM_RobotOpenLoopSettings, Adams + fixed point, rtol 1e-6 / atol 1e-8, vs solve_ivp RK45
+#      sample to sample, rtol 1e-6 / atol 1e-8);
 #   2. output-error identification on the Wall3 log (`phri identify ... --report`, default
-#      options: equation-error start, residual-based weights, one reweighting pass, delay 0),
+#      options: equation-error start, residual-based weights, one reweighting pass, delay 0,
+#      simulation tolerances 1e-8 / 1e-10, i.e. 100x tighter than the peer's),
 #      timed end to end (process wall clock, includes loading the .mat) and as reported by phri
 #      (solver.time_s), vs least_squares over solve_ivp.
 # Prints both times (wall clock and CPU: on a shared machine the CPU time is the fair one), the
@@ -36,7 +38,9 @@ phri_fit_u=$(jq -r '.fit_percent.u' "$tmp/report.json")
 phri_fit_w=$(jq -r '.fit_percent.omega' "$tmp/report.json")
 
 echo "== phri: open loop 501 samples"
-"$bench" --benchmark_filter='BM_RobotOpenLoop/samples:501/sensitivities:0$' \
+# At the peer's tolerances (rtol 1e-6, atol 1e-8), with phri's choice for this model (Adams +
+# fixed-point iteration, as identification uses).
+"$bench" --benchmark_filter='BM_RobotOpenLoopSettings/sens:0/solver:2/rtol_exp:6/errcon:1/module:0$' \
   --benchmark_format=json --benchmark_out="$tmp/open.json" --benchmark_out_format=json >/dev/null
 phri_open_ms=$(jq -r '.benchmarks[0].real_time' "$tmp/open.json")
 phri_open_cpu_ms=$(jq -r '.benchmarks[0].cpu_time' "$tmp/open.json")

@@ -7,9 +7,10 @@ What it does, as a competent SciPy user would write it:
         phi2 dw/dt = w_ref - phi5 u w - phi6 w
   * Open-loop simulation: scipy.integrate.solve_ivp (RK45, the plant is not stiff), integrated
     sample to sample with the command held constant over each interval (zero-order hold, no
-    integration across an input switch), rtol=1e-6, atol=1e-8 (phri's identification
-    tolerances). Timed on the same 501-sample command sequence as phri_bench's
-    BM_RobotOpenLoop/samples:501/sensitivities:0 (bench/model_bench.cc, CommandLog).
+    integration across an input switch), rtol=1e-6, atol=1e-8 (far below any sensor noise; phri's
+    identification uses 1e-8 / 1e-10 for a smooth cost, see docs/identification.md). Timed on the
+    same 501-sample command sequence as phri_bench's BM_RobotOpenLoopSettings at the same
+    tolerances (bench/model_bench.cc, CommandLog).
   * Output-error identification on the Wall3 log (IDENTIFICACION_DATOS.mat: uref_c, wref_c, u, w,
     ts): start from the equation-error least squares (forward differences, the regressor at the
     sample), then scipy.optimize.least_squares (TRF, bounds phi1, phi2 >= 1e-3, finite-difference
