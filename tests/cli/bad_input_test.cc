@@ -183,7 +183,9 @@ const BadFile kBadFiles[] = {
     {Kind::kDataset, "regression/dataset_csv_padded_command_differs.csv", "u_ref"},
     {Kind::kDataset, "regression/dataset_mat_huge_rank.mat", "MAT"},
     {Kind::kDataset, "regression/dataset_mat_rank_1e9.mat", "MAT"},
+    {Kind::kDataset, "regression/dataset_mat_v4_byte_order_name_1.8GB.mat", "MAT"},
     {Kind::kDataset, "regression/dataset_mat_v4_name_length_1.7GB.mat", "MAT"},
+    {Kind::kDataset, "regression/dataset_mat_v5_behind_hdf5_signature.mat", "MAT"},
     {Kind::kDataset, "regression/dataset_csv_v4_probe_bomb.bin", "binary"},
     // Scenarios.
     {Kind::kScenario, "bad/scenario/binary_garbage.yaml", "YAML"},

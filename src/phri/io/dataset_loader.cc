@@ -214,7 +214,10 @@ bool LooksLikeMat(const std::string& prefix) {
 bool PlausibleMat4Header(const std::string& prefix, std::uintmax_t file_size) {
   if (prefix.size() < 20) return false;
   static constexpr std::uint64_t kBytesPerElement[] = {8, 4, 4, 2, 2, 1};  // P = 0 … 5
-  for (const bool big_endian : {false, true}) {
+  // The byte order matio will use, not any order that looks plausible (see Mat4BigEndian).
+  const std::optional<bool> order = Mat4BigEndian(prefix);
+  if (!order) return false;
+  for (const bool big_endian : {*order}) {
     auto word = [&](int i) {
       std::uint32_t w = 0;
       for (int b = 0; b < 4; ++b) {

@@ -70,7 +70,15 @@ std::string CheckV4(File& file) {
     bool plausible = false;
     std::uint64_t next = 0;
     std::string name;
-    for (const bool big_endian : {false, true}) {
+    // Only the byte order matio will read the header in counts (a header plausible the other
+    // way round is what it would allocate by: fuzz/dataset_mat_fuzzer, 1.8 GB for 137 bytes).
+    const std::optional<bool> order = Mat4BigEndian(*header);
+    if (!order) {
+      return "v4 variable #" + std::to_string(index) + " at byte " + std::to_string(offset) +
+             (previous.empty() ? "" : " (after '" + previous + "')") +
+             ": no MAT v4 type code in its first 4 bytes";
+    }
+    for (const bool big_endian : {*order}) {
       auto word = [&](int i) {
         return static_cast<std::int32_t>(Word(*header, 4 * i, big_endian));
       };
@@ -112,7 +120,7 @@ std::string CheckV4(File& file) {
         }
       }
       if (plausible) break;
-      if (problem.empty()) problem = why;  // the file's own (little-endian) reading first
+      problem = why;
     }
     if (!plausible) return problem;
     previous = name;
@@ -247,23 +255,45 @@ std::string CheckV5(File& file, bool big) {
 
 }  // namespace
 
+std::optional<bool> Mat4BigEndian(const std::string& header) {
+  if (header.size() < 4) return std::nullopt;
+  // As Mat_VarReadNextInfo4: the type word read little-endian (x86), swapped when outside
+  // 0..4052; its thousands digit M then says the order of the file (0 little, 1 big endian).
+  auto in_range = [](std::uint32_t w) { return w <= 4052u; };
+  std::uint32_t type = Word(header, 0, /*big_endian=*/false);
+  if (!in_range(type)) {
+    type = Word(header, 0, /*big_endian=*/true);
+    if (!in_range(type)) return std::nullopt;
+  }
+  const std::uint32_t m = type / 1000;
+  if (m > 1) return std::nullopt;  // VAX and Cray formats: matio refuses them
+  return m == 1;
+}
+
 std::string FindMatLayoutProblem(const std::string& path) {
   File file(path);
   if (!file.ok()) return "";
   const std::optional<std::string> header = file.Read(0, std::min<std::uint64_t>(128, file.size()));
   if (!header) return "";
-  if (header->rfind("\x89HDF\r\n\x1a\n", 0) == 0) return "";  // v7.3 without the user block
-  if (header->rfind("MATLAB", 0) == 0) {
-    if (header->size() < 128) return "";  // matio refuses a truncated header itself
-    const std::uint16_t version =
-        static_cast<std::uint16_t>((static_cast<unsigned char>((*header)[124]) << 8) |
-                                   static_cast<unsigned char>((*header)[125]));
-    if (version == 0x0200 || version == 0x0002) return "";  // v7.3: HDF5 after a user block
+  // Decide as libmatio does: by the version and endian indicator at bytes 124..127 of the
+  // 128-byte header, whatever the text before them says (fuzz/dataset_mat_fuzzer: a v5 body
+  // behind an HDF5 signature went to matio's v5 reader and cost a 4.7 GB allocation).
+  if (header->size() == 128) {
     const std::string endian = header->substr(126, 2);
-    if (endian != "IM" && endian != "MI") return "";  // not v5: matio decides
-    return CheckV5(file, /*big=*/endian == "MI");
+    if (endian == "IM" || endian == "MI") {
+      const bool big = endian == "MI";
+      const auto b124 = static_cast<unsigned char>((*header)[124]);
+      const auto b125 = static_cast<unsigned char>((*header)[125]);
+      const unsigned version = big ? (b124 << 8) | b125 : (b125 << 8) | b124;
+      if (version == 0x0200) return "";  // v7.3: HDF5 after a user block, read by libhdf5
+      return CheckV5(file, big);
+    }
   }
-  return CheckV4(file);
+  // v7.3 without the user block, or a text header without a valid indicator (truncated): matio
+  // opens the first with libhdf5 and refuses the second itself (as a v4 probe, "MATL" and
+  // "\x89HDF" are no v4 type code).
+  if (header->rfind("\x89HDF\r\n\x1a\n", 0) == 0 || header->rfind("MATLAB", 0) == 0) return "";
+  return CheckV4(file);  // anything else matio probes as v4
 }
 
 bool MatElementsPlausible(const std::size_t* dims, int rank, std::uintmax_t file_size) {

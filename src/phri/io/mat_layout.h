@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 namespace phri {
@@ -16,12 +17,19 @@ inline constexpr int kMaxMatRank = 64;
 /// "" when every variable header of the MAT file at `path` fits in the file, else what is wrong
 /// ("variable 'u' (byte 484): ..."), without the path. v4 files (no text header): every
 /// header must be plausible (type, imagf 0/1, a name of 1..4096 bytes) and its name and data
-/// must fit in what is left of the file. v5: every top-level element must fit in the file; for
+/// must fit in what is left of the file, read in the byte order matio will use (Mat4BigEndian).
+/// v5 (decided as matio does, by the version and endian indicator at bytes 124..127, whatever
+/// the text before them): every top-level element must fit in the file; for
 /// an uncompressed matrix also its dimensions (rank <= kMaxMatRank), its name, and its number of
 /// elements (at least one byte each) must fit in the element. Compressed elements are checked
 /// as a whole only; see MatElementsPlausible for what matio then reports. v7.3 (HDF5) files are
 /// not examined. Unreadable files give "" (the caller's open reports them).
 std::string FindMatLayoutProblem(const std::string& path);
+
+/// The byte order libmatio reads the MAT v4 header at the start of `header` in (true: big
+/// endian), decided from the type word alone as Mat_VarReadNextInfo4 does; nullopt when matio
+/// would refuse the type. A check of the other fields must use this order, not any plausible one.
+std::optional<bool> Mat4BigEndian(const std::string& header);
 
 /// Whether a variable of `dims` can come from a file of `file_size` bytes: its element count
 /// (without overflow) at most 1032 per byte of file, zlib's largest inflate ratio. A cap for
