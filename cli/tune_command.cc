@@ -63,6 +63,7 @@ struct TuneOptions {
   std::string out;
   std::string manifest;
   bool no_progress = false;
+  bool progress = false;
 };
 
 std::string Clock(double seconds) {
@@ -77,14 +78,16 @@ std::string Clock(double seconds) {
   return buffer;
 }
 
-void PrintProgress(const tuning::TuningProgress& p) {
+// One progress line: redrawn in place on a terminal, one line per evaluation otherwise
+// (--progress into a log file).
+void PrintProgress(const tuning::TuningProgress& p, bool terminal) {
   char line[256];
   std::snprintf(line, sizeof line,
-                "\r\033[Ktune [%s %d/%d]%s eval %d/%d  best J %.4f%s  elapsed %s  left ~%s",
-                p.stage_label.c_str(), p.stage + 1, p.num_stages, p.replaying ? " (replay)" : "",
-                p.evaluations, p.max_evaluations, p.best_total,
+                "%stune [%s %d/%d]%s eval %d/%d  best J %.4f%s  elapsed %s  left ~%s%s",
+                terminal ? "\r\033[K" : "", p.stage_label.c_str(), p.stage + 1, p.num_stages,
+                p.replaying ? " (replay)" : "", p.evaluations, p.max_evaluations, p.best_total,
                 p.best_feasible ? "" : " (infeasible)", Clock(p.elapsed_s).c_str(),
-                Clock(p.remaining_s).c_str());
+                Clock(p.remaining_s).c_str(), terminal ? "" : "\n");
   std::fputs(line, stderr);
   std::fflush(stderr);
 }
@@ -135,8 +138,11 @@ void Run(const TuneOptions& o) {
     std::cout << "resuming from " << checkpoint_file << " (" << c.evaluations.size()
               << " evaluations, " << c.termination << ")\n";
   }
-  const bool interactive = !o.no_progress && isatty(STDERR_FILENO);
-  if (interactive) options.progress = &PrintProgress;
+  const bool terminal = isatty(STDERR_FILENO) != 0;
+  const bool interactive = o.progress || (!o.no_progress && terminal);
+  if (interactive) {
+    options.progress = [terminal](const tuning::TuningProgress& p) { PrintProgress(p, terminal); };
+  }
 
   tuning::TuningSummary summary;
   {
@@ -144,7 +150,7 @@ void Run(const TuneOptions& o) {
     options.stop_requested = &g_stop_requested;
     summary = tuning::Tune(problem, options);
   }
-  if (interactive) std::fputs("\n", stderr);
+  if (interactive && terminal) std::fputs("\n", stderr);  // end the redrawn line
   std::cout << summary.FullReport() << "\n";
   if (summary.termination == tuning::TuningTermination::kResumeMismatch ||
       summary.termination == tuning::TuningTermination::kInvalidInput) {
@@ -229,6 +235,9 @@ void RegisterTuneCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--manifest", o->manifest, "Manifest JSON to write")->required();
   cmd->add_flag("--no-progress", o->no_progress, "No progress line on stderr");
+  cmd->add_flag("--progress", o->progress,
+                "Progress on stderr even when it is not a terminal (one line per evaluation)")
+      ->excludes("--no-progress");
   cmd->callback([o] { Run(*o); });
 }
 

@@ -8,8 +8,10 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -66,6 +68,37 @@ TEST_F(TuneCli, ExportsAControllerFileTheRuntimeLoadsAndAManifest) {
   EXPECT_EQ(pareto.substr(0, pareto.find('\n')),
             "id,stage,comfort,error,total,feasible,on_front,chosen,human.mass,human.damping,"
             "kinematic.k_rho");
+}
+
+// --progress into a file: one line per evaluation, counting up to the budget, each with the best
+// J so far (never increasing within a stage).
+TEST_F(TuneCli, ProgressLinesCountEvaluationsAndTheBestJ) {
+  Write("tiny.yaml", kTinySpec);
+  std::string args = Args("--progress --out " + P("c.yaml") + " --manifest " + P("m.json"));
+  args.replace(args.find(" --no-progress"), 14, "");
+  const auto run = Phri(args);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::istringstream lines(run.err);
+  int count = 0, last_eval = 0;
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.rfind("tune [", 0) != 0) continue;
+    ++count;
+    int eval = 0, budget = 0;
+    const size_t at = line.find(" eval ");
+    ASSERT_NE(at, std::string::npos) << line;
+    ASSERT_EQ(std::sscanf(line.c_str() + at, " eval %d/%d", &eval, &budget), 2) << line;
+    EXPECT_EQ(budget, 36) << line;
+    EXPECT_GT(eval, last_eval) << line;
+    last_eval = eval;
+    EXPECT_NE(line.find("best J "), std::string::npos) << line;
+    EXPECT_EQ(line.find('\r'), std::string::npos) << "no terminal control codes in a file";
+  }
+  EXPECT_EQ(count, 36) << run.err;
+  EXPECT_EQ(last_eval, 36);
+  // Not both.
+  EXPECT_NE(Phri(Args("--progress --out " + P("d.yaml") + " --manifest " + P("d.json"))).exit_code,
+            0);
 }
 
 TEST_F(TuneCli, InterruptSavesTheBestPointAndResumeEqualsAnUninterruptedRun) {
