@@ -50,10 +50,12 @@ void BM_IdentifyWall3(benchmark::State& state) {
 }
 BENCHMARK(BM_IdentifyWall3)->Unit(benchmark::kMillisecond);
 
-// Synthetic log of state.range(0) seconds at 100 Hz (true φ: the Pioneer 3AT set).
+// Synthetic log of state.range(0) seconds at 100 Hz (true φ: the Pioneer 3AT set), `phri
+// generate`'s default excitation (multi-level random steps held 0.5–3 s), or with the second
+// argument 1 a multisine, whose command changes at every sample (the integrator restarts at each).
 void BM_IdentifySynthetic100Hz(benchmark::State& state) {
   RobotLogOptions log;
-  log.excitation.type = ExcitationType::kSteps;
+  log.excitation.type = state.range(1) != 0 ? ExcitationType::kMultisine : ExcitationType::kSteps;
   log.excitation.rate_hz = 100.0;
   log.excitation.duration_s = static_cast<double>(state.range(0));
   log.noise_u = 0.005;
@@ -76,11 +78,12 @@ void BM_IdentifySynthetic100Hz(benchmark::State& state) {
   state.counters["max_rel_phi_err"] = worst;
 }
 BENCHMARK(BM_IdentifySynthetic100Hz)
-    ->ArgName("seconds")
-    ->Arg(10)
-    ->Arg(60)
-    ->Arg(600)
-    ->Arg(3600)
+    ->ArgNames({"seconds", "multisine"})
+    ->Args({10, 0})
+    ->Args({60, 0})
+    ->Args({600, 0})
+    ->Args({3600, 0})
+    ->Args({60, 1})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

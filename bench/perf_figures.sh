@@ -17,14 +17,14 @@ fig="$repo/docs/figures"
 mkdir -p "$out" "$fig"
 
 if [[ $plot_only == 0 ]]; then
-  "$bench" --benchmark_filter='BM_IdentifySynthetic100Hz' \
+  "$bench" --benchmark_filter='BM_IdentifySynthetic100Hz/seconds:[0-9]+/multisine:0$' \
     --benchmark_out="$out/identification_scaling.json" --benchmark_out_format=json
   "$bench" --benchmark_filter='BM_TuningBankEvaluation' \
     --benchmark_out="$out/tuning_threads.json" --benchmark_out_format=json
 fi
 
 # seconds  real_ms  cpu_ms  samples
-jq -rs '[.[].benchmarks[] | select(.name | startswith("BM_IdentifySynthetic100Hz"))]
+jq -rs '[.[].benchmarks[] | select(.name | test("BM_IdentifySynthetic100Hz/seconds:[0-9]+(/multisine:0)?$"))]
         | sort_by(.samples) | .[] | [(.name | capture("seconds:(?<s>[0-9]+)").s), .real_time,
         .cpu_time, .samples] | @tsv' "$out"/*.json > "$out/identification_scaling.dat"
 # threads  runs_per_s  real_ms  cpu_ms, one block (two blank lines apart) per result file
@@ -57,7 +57,7 @@ gnuplot "$out/identification_scaling.gp"
 cat > "$out/tuning_threads.gp" <<GP
 set terminal pngcairo size 800,550 font ",11"
 set output "$fig/perf_tuning_threads.png"
-set title "Tuning: one bank evaluation (20 closed-loop runs), wall-clock throughput vs threads\n(other processes shared the 2 cores; the load average of each run is in the key)"
+set title "Tuning: one bank evaluation (20 closed-loop runs), wall-clock throughput vs threads\n(the 1-minute load average at the start of the run is in the key)"
 set xlabel "threads"; set ylabel "runs per second"
 set xrange [0.5:2.5]; set xtics 1; set yrange [0:*]; set grid; set key top left noenhanced noenhanced
 r1 = system("awk 'NR==1{print \$2}' $out/tuning_threads.dat") + 0
