@@ -153,8 +153,9 @@ class OutputErrorProblem {
   FitSettings& settings() { return settings_; }
 
   // Minimises from `estimate` (updated in place when usable). `coarse`: the looser tolerances
-  // of the delay search, whose inner fits only rank delays.
-  InnerFit Fit(Estimate* estimate, bool coarse = false) {
+  // of the delay search, whose inner fits only rank delays; `abandon_above` (coarse only): stop
+  // once the cost is above it and improving by less than 2 % per iteration.
+  InnerFit Fit(Estimate* estimate, bool coarse = false, double abandon_above = kInf) {
     Estimate trial = *estimate;
     for (int i = 0; i < kP; ++i) {
       trial.phi[i] = std::clamp(trial.phi[i], options_.lower_bounds[i], options_.upper_bounds[i]);
@@ -204,6 +205,24 @@ class OutputErrorProblem {
       // Far from the best delay the fit may crawl towards degenerate (stiff, expensive)
       // parameters; the cost there only has to rank the delay.
       solver_options.max_num_iterations = std::min(options_.max_num_iterations, 20);
+    }
+    // A delay far from the best makes the fit crawl towards degenerate, stiff parameters (Wall3
+    // at 0.3–0.5 s: φ1, φ2 → their 1e-3 bound, time constants of 1 ms that every input switch
+    // excites, ~0.25 s per iteration): once such a fit is clearly losing (cost above 1.2× the
+    // best delay's so far and improving by < 2 % per iteration), its cost has ranked the delay.
+    struct Abandon : ceres::IterationCallback {
+      double above = kInf;
+      double previous = kInf;
+      ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+        const bool slow = it.cost > (1.0 - 0.02) * previous;
+        if (it.step_is_successful) previous = it.cost;
+        return (it.iteration > 0 && it.cost > above && slow) ? ceres::SOLVER_TERMINATE_SUCCESSFULLY
+                                                             : ceres::SOLVER_CONTINUE;
+      }
+    } abandon;
+    if (coarse && std::isfinite(abandon_above)) {
+      abandon.above = abandon_above;
+      solver_options.callbacks.push_back(&abandon);
     }
     solver_options.num_threads = 1;
     solver_options.logging_type =
@@ -717,8 +736,8 @@ RobotIdentificationSummary IdentifyRobot(std::span<const RobotExperiment> experi
   settings.simulation.delay = options.delay;
 
   InnerFit last;
-  auto run_fit = [&](Estimate* est, bool coarse = false) {
-    last = problem.Fit(est, coarse);
+  auto run_fit = [&](Estimate* est, bool coarse = false, double abandon_above = kInf) {
+    last = problem.Fit(est, coarse, abandon_above);
     s.num_iterations += last.iterations;
     ++s.num_fits;
     return last;
@@ -750,7 +769,7 @@ RobotIdentificationSummary IdentifyRobot(std::span<const RobotExperiment> experi
     auto cost_at = [&](double delay) {
       settings.simulation.delay = delay;
       Estimate trial = best.cost < kInf ? best.estimate : estimate;
-      const InnerFit fit = run_fit(&trial, /*coarse=*/true);
+      const InnerFit fit = run_fit(&trial, /*coarse=*/true, 1.2 * best.cost);
       s.delay_scan.push_back({delay, fit.final_cost});
       if (fit.usable && fit.final_cost < best.cost) best = {delay, fit.final_cost, trial};
       return fit.final_cost;
