@@ -33,6 +33,7 @@ void ReportIdentification(benchmark::State& state, const RobotIdentificationSumm
 }
 
 void BM_IdentifyWall3(benchmark::State& state) {
+  bench::ResetPeakMemory();
   if (!std::filesystem::exists(kWall3)) {
     state.SkipWithError(("missing " + kWall3).c_str());
     return;
@@ -54,6 +55,7 @@ BENCHMARK(BM_IdentifyWall3)->Unit(benchmark::kMillisecond);
 // generate`'s default excitation (multi-level random steps held 0.5–3 s), or with the second
 // argument 1 a multisine, whose command changes at every sample (the integrator restarts at each).
 void BM_IdentifySynthetic100Hz(benchmark::State& state) {
+  bench::ResetPeakMemory();
   RobotLogOptions log;
   log.excitation.type = state.range(1) != 0 ? ExcitationType::kMultisine : ExcitationType::kSteps;
   log.excitation.rate_hz = 100.0;

@@ -25,6 +25,7 @@ struct CommandLog {
 };
 
 void BM_RobotOpenLoop(benchmark::State& state) {
+  bench::ResetPeakMemory();
   const CommandLog log(static_cast<int>(state.range(0)));
   RobotSimulationOptions options;
   options.param_sensitivities = state.range(1) != 0;
@@ -56,6 +57,7 @@ BENCHMARK(BM_RobotOpenLoop)
 // sensitivities as CVODES's module (1) or as an augmented system (0). 501 samples of the command
 // log at 10 Hz.
 void BM_RobotOpenLoopSettings(benchmark::State& state) {
+  bench::ResetPeakMemory();
   const CommandLog log(501);
   RobotSimulationOptions options;
   options.param_sensitivities = state.range(0) != 0;
@@ -95,6 +97,7 @@ void BM_RobotOpenLoopSettings(benchmark::State& state) {
         exact.dvelocity_dphi.cwiseAbs().maxCoeff();
   }
   state.SetItemsProcessed(state.iterations() * 501);
+  bench::ReportPeakMemory(state);
 }
 BENCHMARK(BM_RobotOpenLoopSettings)
     ->ArgNames({"sens", "solver", "rtol_exp", "errcon", "module"})
@@ -104,6 +107,7 @@ BENCHMARK(BM_RobotOpenLoopSettings)
     ->Unit(benchmark::kMillisecond);
 
 void BM_ControllerUpdate(benchmark::State& state) {
+  bench::ResetPeakMemory();
   Controller controller{ControllerConfig{}};
   std::vector<double> scan(181, 3.0);
   for (int i = 60; i < 120; ++i) scan[i] = 0.8;
@@ -118,6 +122,7 @@ void BM_ControllerUpdate(benchmark::State& state) {
     t += 0.1;
   }
   state.SetItemsProcessed(state.iterations());
+  bench::ReportPeakMemory(state);
 }
 BENCHMARK(BM_ControllerUpdate);
 

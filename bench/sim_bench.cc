@@ -22,6 +22,7 @@ const std::string kShare = PHRI_SOURCE_DIR "/share";
 // paper_corridor scenario with the healthy operator and the default (paper) configuration. The
 // Simulator is reused across iterations, as a tuning worker does.
 void BM_ClosedLoopPaperCorridor(benchmark::State& state) {
+  bench::ResetPeakMemory();
   sim::Simulator simulator(sim::LoadScenario(kShare + "/scenarios/paper_corridor.yaml"));
   const sim::OperatorProfile person = sim::LoadOperatorProfile(kShare + "/operators/healthy.yaml");
   const ControllerConfig config;
@@ -49,6 +50,7 @@ BENCHMARK(BM_ClosedLoopPaperCorridor)->Unit(benchmark::kMillisecond);
 // One 181-beam scan of the cluttered scenario's map from poses along its route (a fixed set of
 // 64 poses between the start and the waypoints, cycled), with the default laser geometry.
 void BM_LaserScanCluttered(benchmark::State& state) {
+  bench::ResetPeakMemory();
   const sim::Scenario scenario = sim::LoadScenario(kShare + "/scenarios/cluttered.yaml");
   world::LaserScanner scanner;
   const int beams = scanner.geometry().num_beams;

@@ -29,6 +29,7 @@ std::shared_ptr<const tuning::SimulationBank> BenchBank() {
 }
 
 void BM_TuningBankEvaluation(benchmark::State& state) {
+  bench::ResetPeakMemory();
   const auto bank = BenchBank();
   tuning::BankEvaluator evaluator(bank->runs, tuning::SimulationEvaluatorFactory(bank),
                                   static_cast<int>(state.range(0)));
@@ -61,6 +62,7 @@ BENCHMARK(BM_TuningBankEvaluation)
 // 40 evaluations (split over the stages), on 1 and 2 threads. Reports the evaluations per second
 // and the best J (the same for both thread counts: results do not depend on them).
 void BM_TuningShortRun(benchmark::State& state) {
+  bench::ResetPeakMemory();
   tuning::TuningSessionOptions options;
   options.profile = "healthy";
   options.max_evaluations = 40;
