@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <iostream>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -374,6 +375,28 @@ TEST(SimulatorTest, CollisionEndsTheRun) {
   EXPECT_EQ(avoided.termination, Termination::kTimeOut);
   EXPECT_EQ(avoided.collisions, 0);
   EXPECT_GT(avoided.min_clearance_m, 0.05);
+}
+
+// A divergent closed loop (issue 7 item 4): a plant with negative damping (φ4, φ6 < 0: each
+// velocity grows by itself, e^{t/0.4 s}) that the controller cannot hold with its saturated
+// commands. The run must end with a status naming the failure and finite metrics, not an abort.
+TEST(SimulatorTest, DivergentClosedLoopEndsWithAStatus) {
+  Scenario scenario = LoadShipped("open_floor_load");
+  RobotParams unstable = RobotParams::Pioneer3AT();
+  unstable.phi[3] = -1.0;
+  unstable.phi[5] = -1.0;
+  scenario.plant_params = unstable;
+  SimulationLog log;
+  const SimulationSummary s = Simulate(PaperPreset(), scenario, HealthyOperator(), {}, &log);
+  std::cout << "[ divergent ] " << s.BriefReport() << "\n";
+  EXPECT_NE(s.termination, Termination::kInvalidInput) << s.message;
+  EXPECT_NE(s.termination, Termination::kGoalReached) << s.BriefReport();
+  EXPECT_FALSE(s.message.empty());
+  EXPECT_TRUE(std::isfinite(s.duration_s));
+  ASSERT_FALSE(log.u.empty());
+  double worst = 0.0;
+  for (double u : log.u) worst = std::max(worst, std::abs(u));
+  EXPECT_GT(worst, 2.0) << "the loop did not diverge";
 }
 
 TEST(SimulatorTest, ShippedScenariosCompleteWithBothOperators) {

@@ -1,8 +1,6 @@
 #include "phri/sim/simulator.h"
 
 #include <nvector/nvector_serial.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
-#include <sunnonlinsol/sunnonlinsol_newton.h>
 
 #include <algorithm>
 #include <cmath>
@@ -17,7 +15,6 @@
 #include "phri/model/robot_dynamics.h"
 #include "phri/sim/person.h"
 #include "phri/sim/random.h"
-#include "phri/util/fast_nvector.h"
 #include "phri/util/number_format.h"
 #include "phri/world/laser_scanner.h"
 
@@ -125,45 +122,8 @@ std::string SummaryToJson(const SimulationSummary& s) {
 
 struct Simulator::Impl {
   explicit Impl(Scenario s) : scenario(std::move(s)) {}
-  ~Impl() {
-    // Before the session's CVodeFree, which leaves solvers it does not own alone.
-    if (fixed_point) SUNNonlinSolFree(fixed_point);
-    if (newton) SUNNonlinSolFree(newton);
-  }
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
-
-  // Attaches the nonlinear solver of the options: fixed-point (functional) iteration for Adams on
-  // this non-stiff plant, which needs no Jacobian and no linear solve, else Newton. The solvers are
-  // created once and reused. Returns false with `error` on failure.
-  bool AttachNonlinearSolver(const SimulationOptions& options, std::string* error) {
-    const bool use_fixed_point =
-        options.fixed_point_iteration && options.method == CvodesMethod::kAdams;
-    SUNNonlinearSolver& nls = use_fixed_point ? fixed_point : newton;
-    if (!nls) {
-      N_Vector model = N_VNew_Serial(kNumStates, session.context());
-      if (!model) {
-        *error = "N_VNew_Serial failed";
-        return false;
-      }
-      // The solver's work vectors are cloned from `model`: give them the optimised kernels.
-      N_VEnableFusedOps_Serial(model, SUNTRUE);
-      UseOptimizedSerialKernels(model);
-      nls = use_fixed_point ? SUNNonlinSol_FixedPoint(model, 0, session.context())
-                            : SUNNonlinSol_Newton(model, session.context());
-      N_VDestroy(model);
-      if (!nls) {
-        *error = "creating the CVODES nonlinear solver failed";
-        return false;
-      }
-    }
-    const int flag = CVodeSetNonlinearSolver(session.cvode_memory(), nls);
-    if (flag < 0) {
-      *error = "CVodeSetNonlinearSolver failed (flag " + std::to_string(flag) + ")";
-      return false;
-    }
-    return true;
-  }
 
   // CVODES right-hand side of the plant; user_data is the Impl.
   static int Rhs(sunrealtype t, N_Vector y_vector, N_Vector ydot_vector, void* user_data) {
@@ -197,8 +157,6 @@ struct Simulator::Impl {
   RobotParams plant;
   Vector2 command = Vector2::Zero();
   SimulatedPerson person;
-  SUNNonlinearSolver fixed_point = nullptr;
-  SUNNonlinearSolver newton = nullptr;
   // Reused buffers.
   world::LaserScanner scanner;
   std::vector<double> ranges;
@@ -266,17 +224,17 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
   problem.rhs = &Impl::Rhs;
   problem.user_data = this;
   problem.method = options.method;
+  // Fixed-point (functional) iteration for Adams on this non-stiff plant: no Jacobian, no linear
+  // solve.
+  problem.iteration = options.fixed_point_iteration && options.method == CvodesMethod::kAdams
+                          ? CvodesIteration::kFixedPoint
+                          : CvodesIteration::kNewton;
   problem.relative_tolerance = options.relative_tolerance;
   problem.absolute_tolerance = options.absolute_tolerance;
   problem.max_num_steps = options.max_steps_per_sample;
   if (!session.Initialize(problem, 0.0, y0)) {
     summary.termination = Termination::kIntegratorFailure;
     summary.message = session.last_error();
-    return summary;
-  }
-  if (!AttachNonlinearSolver(options, &error)) {
-    summary.termination = Termination::kIntegratorFailure;
-    summary.message = error;
     return summary;
   }
 
