@@ -1,7 +1,7 @@
 // `phri tune`, run as a process on a tiny problem (the door scenario, one person, three
 // variables, a few dozen evaluations): export + manifest, the runtime loads the file, Ctrl-C
 // saves the best point and the resumed run equals an uninterrupted one, --pick exports another
-// point, errors are reported.
+// point, a run killed with SIGKILL at any moment leaves only complete files, errors are reported.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -99,6 +100,74 @@ TEST_F(TuneCli, ProgressLinesCountEvaluationsAndTheBestJ) {
   // Not both.
   EXPECT_NE(Phri(Args("--progress --out " + P("d.yaml") + " --manifest " + P("d.json"))).exit_code,
             0);
+}
+
+// Durability (issue 7 item 7): a tuning run killed with SIGKILL at any moment leaves each of its
+// files absent or complete (written to a temporary file and renamed), never half-written, and a
+// killed run resumes from its checkpoint to the same result as an uninterrupted one.
+TEST_F(TuneCli, KilledAtAnyMomentLeavesOnlyCompleteFiles) {
+  Write("tiny.yaml", kTinySpec);
+  const auto full = Phri(Args("--checkpoint " + P("full") + " --out " + P("full.yaml") +
+                              " --manifest " + P("full.json")));
+  ASSERT_EQ(full.exit_code, 0) << full.err;
+  int killed_with_checkpoint = 0, killed = 0, resumed_runs = 0;
+  // Fixed moments, then (−1) as soon as the first checkpoint exists, so at least one kill lands
+  // after it however slow the machine is (sanitizers, load).
+  for (int delay_ms : {40, 80, 120, 160, 200, 240, 280, 320, -1}) {
+    SCOPED_TRACE("killed after " + std::to_string(delay_ms) + " ms");
+    const std::string tag = "k" + std::to_string(delay_ms + 1);
+    const fs::path dir = dir_ / tag, out = dir_ / (tag + ".yaml"),
+                   manifest = dir_ / (tag + ".json");
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const std::string spec = (dir_ / "tiny.yaml").string(),
+                        log = (dir_ / (tag + ".log")).string();
+      std::freopen(log.c_str(), "w", stdout);
+      std::freopen(log.c_str(), "a", stderr);
+      execl(PHRI_BINARY, PHRI_BINARY, "tune", "--spec", spec.c_str(), "--no-progress",
+            "--checkpoint", dir.c_str(), "--out", out.c_str(), "--manifest", manifest.c_str(),
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    if (delay_ms >= 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    } else {
+      for (int i = 0; i < 12000 && !fs::exists(dir / "checkpoint.json"); ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+    }
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    killed += WIFSIGNALED(status) ? 1 : 0;
+    // Whatever exists is complete: the checkpoint and the manifest parse as JSON with their
+    // schema, the controller file loads as a valid configuration.
+    const fs::path checkpoint = dir / "checkpoint.json";
+    if (fs::exists(checkpoint)) {
+      ++killed_with_checkpoint;
+      nlohmann::json saved;
+      ASSERT_NO_THROW(saved = nlohmann::json::parse(testing::ReadFile(checkpoint)));
+      EXPECT_TRUE(saved.contains("evaluations"));
+    }
+    if (fs::exists(manifest)) {
+      nlohmann::json m;
+      ASSERT_NO_THROW(m = nlohmann::json::parse(testing::ReadFile(manifest)));
+      EXPECT_EQ(m["schema"], "phri.tuning.manifest/1");
+    }
+    if (fs::exists(out)) EXPECT_NO_THROW(LoadConfigFile(out.string()));
+    // A killed run with a checkpoint resumes to the uninterrupted result.
+    if (fs::exists(checkpoint) && WIFSIGNALED(status)) {
+      const auto resumed = Phri(Args("--resume '" + dir.string() + "' --out " + P(tag + "r.yaml") +
+                                     " --manifest " + P(tag + "r.json")));
+      ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+      EXPECT_EQ(Canonical(dir_ / (tag + "r.yaml")), Canonical(dir_ / "full.yaml"));
+      ++resumed_runs;
+    }
+  }
+  std::cout << "[ durability ] " << killed << " of 9 runs killed, " << killed_with_checkpoint
+            << " with a checkpoint, " << resumed_runs << " resumed to the uninterrupted result\n";
+  EXPECT_GT(resumed_runs, 0) << "no kill landed after the first checkpoint";
 }
 
 TEST_F(TuneCli, InterruptSavesTheBestPointAndResumeEqualsAnUninterruptedRun) {
