@@ -99,6 +99,30 @@ TEST(RobotIdentificationTest, KnownDelayIsRecovered) {
   std::cout << s.BriefReport() << "\n";
 }
 
+// Determinism (issue 7 item 6): the same data and options give bit-identical estimates,
+// uncertainty and statistics, also from a fresh process state (new simulators) and with the
+// delay search; identification runs on one thread, so there is no thread count to vary.
+TEST(RobotIdentificationTest, SameInputsGiveBitIdenticalResults) {
+  const std::vector<RobotExperiment> data = {
+      Synthetic(ExcitationType::kMultisine, 5, 0.005, 0.01, 0.1, 20.0)};
+  RobotIdentificationOptions options;
+  options.estimate_delay = true;
+  const RobotIdentificationSummary a = IdentifyRobot(data, options);
+  const RobotIdentificationSummary b = IdentifyRobot(data, options);
+  ASSERT_TRUE(a.success) << a.FullReport();
+  EXPECT_EQ(a.phi.phi, b.phi.phi);
+  EXPECT_EQ(a.delay_s, b.delay_s);
+  EXPECT_EQ(a.uncertainty.stddev, b.uncertainty.stddev);
+  EXPECT_EQ(a.uncertainty.covariance, b.uncertainty.covariance);
+  EXPECT_EQ(a.estimation.fit_percent.u, b.estimation.fit_percent.u);
+  EXPECT_EQ(a.estimation.fit_percent.omega, b.estimation.fit_percent.omega);
+  EXPECT_EQ(a.num_iterations, b.num_iterations);
+  ASSERT_EQ(a.delay_scan.size(), b.delay_scan.size());
+  for (size_t i = 0; i < a.delay_scan.size(); ++i) {
+    EXPECT_EQ(a.delay_scan[i].cost, b.delay_scan[i].cost) << i;
+  }
+}
+
 TEST(RobotIdentificationTest, OmegaNeverExcitedIsReportedNotIdentifiable) {
   RobotLogOptions gen;
   gen.excitation.omega_mean = 0.0;
