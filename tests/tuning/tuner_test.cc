@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <memory>
 #include <string>
 
@@ -322,6 +323,24 @@ TEST(Tuner, FailuresAreLargeFinitePenaltiesAndTheSearchGoesOn) {
   }
   ASSERT_TRUE(r.usable());
   EXPECT_NEAR(r.best_config.human.damping, 0.6, 0.6 * 0.05);
+}
+
+// An NLopt failure inside a run (issue 7 item 4): CRS2 with a population of 1 (it needs more
+// than n + 1 points) is refused by NLopt when the stage starts; the stage reports it, the next
+// stage still runs, and the run ends with kStageFailed and a usable best point.
+TEST(Tuner, NloptFailureInAStageIsReportedAndLaterStagesRun) {
+  TunerOptions o;
+  StageOptions bad = Stage("crs", "GN_CRS2_LM", 20);
+  bad.population = 1;
+  o.stages = {bad, Stage("local", "LN_BOBYQA", 20)};
+  const TuningSummary s = Tune(MakeProblem(2), o);
+  ASSERT_EQ(s.stages.size(), 2u);
+  EXPECT_EQ(s.termination, TuningTermination::kStageFailed) << s.FullReport();
+  EXPECT_NE(s.stages[0].result, "SUCCESS") << s.stages[0].message;
+  EXPECT_FALSE(s.stages[0].message.empty());
+  EXPECT_GT(s.stages[1].evaluations, 0);
+  EXPECT_TRUE(s.usable()) << s.FullReport();
+  std::cout << "[ nlopt ] stage 1: " << s.stages[0].result << ": " << s.stages[0].message << "\n";
 }
 
 TEST(Tuner, InvalidStagesAreReportedNotThrown) {
