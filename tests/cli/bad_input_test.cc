@@ -87,6 +87,13 @@ const Command kCommands[] = {
      Kind::kDataset,
      {"identify", "--data", "{good_log}", "--validate", "{file}", "--out", "{out}/robot.yaml",
       "--report", "{out}/report.json"}},
+    // An interaction log: the same reader with other required columns, so only the file name is
+    // checked in the message.
+    {"identify_person_data",
+     Kind::kDataset,
+     {"identify-person", "--data", "{file}", "--out", "{out}/operator.yaml", "--report",
+      "{out}/report.json"},
+     false},
     {"plot_fit",
      Kind::kDataset,
      {"plot", "fit", "--simulated", "{file}", "--out-dir", "{out}/plots"},
