@@ -61,6 +61,29 @@ TEST_F(IdentifyPersonCli, RecoversTheElderlyOperatorAndWritesALoadableProfile) {
   EXPECT_NE(ReadFile(dir_ / "elderly_fit.yaml").find("name: elderly_fit"), std::string::npos);
 }
 
+// Other sensor-noise seeds of the same session: seed 2 once stopped in a local minimum (speed
+// gain 26, reaction time 0.02 s, force fit 95.6 %) before the extra starts.
+TEST_F(IdentifyPersonCli, RecoversTheElderlyOperatorWhateverTheNoiseSeed) {
+  for (int seed : {2, 3}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const std::string log = "log" + std::to_string(seed) + ".csv";
+    const std::string report = "report" + std::to_string(seed) + ".json";
+    ASSERT_EQ(Phri("simulate --scenario open_floor_load --operator elderly --seed " +
+                   std::to_string(seed) + " --out " + Path(log))
+                  .exit_code,
+              0);
+    const auto run = Phri("identify-person --data " + Path(log) +
+                          " --scenario open_floor_load --operator healthy --report " +
+                          Path(report) + " --quiet");
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    const auto j = nlohmann::json::parse(ReadFile(dir_ / report));
+    auto value = [&](const char* name) { return j["parameters"][name]["value"].get<double>(); };
+    EXPECT_NEAR(value("speed_gain"), 80.0, 80.0 * 0.03);
+    EXPECT_NEAR(value("reaction_time"), 0.25, 0.25 * 0.03);
+    EXPECT_GT(j["force"]["fit_percent"].get<double>(), 99.0);
+  }
+}
+
 TEST_F(IdentifyPersonCli, BadInputFailsWithOneLineAndWritesNothing) {
   Write("robot.csv", "t,u_ref,omega_ref,u,omega\n0,0,0,0,0\n0.1,0,0,0,0\n0.2,0,0,0,0\n");
   struct Case {

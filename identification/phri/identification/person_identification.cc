@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "phri/model/robot_dynamics.h"
 #include "phri/sim/person.h"
@@ -591,7 +592,7 @@ PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
     for (double v : r) sum += v * v;
     return sum;
   };
-  // Two starts, the better kept: (a) directly, the strengths at the observed extremes; (b) first
+  // Starts, the best kept: (a) directly, the strengths at the observed extremes; (b) first
   // without the clamp, then with it. From a start far from the person, (a)'s clamp is active
   // almost everywhere and flattens the cost in every other parameter; (b) suffers when the person
   // pushed at full strength for long (the unclamped stage bends the gains to explain the
@@ -622,6 +623,34 @@ PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
       q = q_direct;
       base = base_direct;
       free = free_direct;
+    }
+  }
+  // Two more starts, the gain and the reaction time moved the two ways they trade off (a slower
+  // person with a larger gain looks alike for a while): from a start on the wrong side the fit
+  // can stop in a local minimum (an elderly log, seed 2, from the healthy profile: force fit
+  // 95.6 % at speed_gain 26, reaction time 0.02 s, against 99.97 % at the truth 80, 0.25 s).
+  for (const auto& [gain_factor, lag_factor] : {std::pair{0.5, 2.0}, std::pair{2.0, 0.5}}) {
+    const std::vector<double> q_best = q;
+    const ParameterArray base_best = base;
+    const std::vector<int> free_best = free;
+    const double cost_best = cost_of(q);
+    base = x0;
+    if (!fixed[kSpeedGain]) {
+      base[kSpeedGain] =
+          std::clamp(x0[kSpeedGain] * gain_factor, lower[kSpeedGain], upper[kSpeedGain]);
+    }
+    if (!fixed[kReactionTime]) {
+      base[kReactionTime] =
+          std::clamp(x0[kReactionTime] * lag_factor, lower[kReactionTime], upper[kReactionTime]);
+    }
+    const FitResult other = fit_free();
+    iterations += other.iterations;
+    if (cost_of(q) < cost_best) {
+      fit = other;
+    } else {
+      q = q_best;
+      base = base_best;
+      free = free_best;
     }
   }
 
