@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # The whole pipeline on bundled data, each step printing its result:
 #   1. identify phi and the command delay from the bundled Pioneer 3AT log (datasets/p3at_synthetic),
-#   2. tune the gains for a user profile with a small budget, against that robot,
+#   1b. identify the person: an interaction log of the profile's operator walking the open floor
+#       (made here by `phri simulate`, standing in for a logged session), fitted from the healthy
+#       profile by `phri identify-person` into an operator file,
+#   2. tune the gains for a user profile and that person with a small budget, against that robot,
 #   3. export them (ROS 2 parameter file + manifest),
-#   4. run paper_corridor in closed loop with the exported file.
+#   4. run paper_corridor in closed loop with the exported file and the identified person.
 # Usage: scripts/pipeline.sh [PATH_TO_PHRI] [PROFILE] [MAX_EVALS]   (defaults: elderly, 60)
 # Outputs in $PHRI_PIPELINE_OUT (default ./phri-pipeline). About a minute on 2 cores.
 set -euo pipefail
@@ -19,16 +22,31 @@ echo "== 1. Identify the robot (phi1..phi6) from $data/estimation.csv =="
 "$phri" identify --data "$data/estimation.csv" --validate "$data/validation.csv" --delay auto \
   --out "$out/robot.yaml" --report "$out/robot.report.json" --quiet
 
-echo "== 2-3. Tune for the '$profile' profile ($evals evaluations) and export =="
-"$phri" tune --robot "$out/robot.yaml" --profile "$profile" --max-evals "$evals" \
+operator=$profile
+case "$profile" in load_carrying) operator=healthy ;; esac
+echo "== 1b. Identify the person ('$operator' operator, from an open-floor interaction log) =="
+"$phri" simulate --scenario open_floor_load --operator "$operator" --seed 2 \
+  --out "$out/interaction.csv" >/dev/null
+"$phri" identify-person --data "$out/interaction.csv" --scenario open_floor_load \
+  --operator healthy --name "${operator}_identified" --out "$out/operator.yaml" \
+  --report "$out/operator.report.json" --quiet
+
+# Tune for that person: the profile's objectives and constraints, its bank's people replaced by
+# the identified one (and the people sampled around them).
+cat > "$out/person.spec.yaml" <<SPEC
+bank: {operators: ["$out/operator.yaml"]}
+held_out: {operators: ["$out/operator.yaml"]}
+SPEC
+
+echo "== 2-3. Tune for the '$profile' profile and the identified person ($evals evaluations), export =="
+"$phri" tune --robot "$out/robot.yaml" --profile "$profile" --spec "$out/person.spec.yaml" \
+  --max-evals "$evals" \
   --checkpoint "$out/tuning" --out "$out/controller.yaml" --manifest "$out/manifest.json" \
   | sed -n '/^tuning bank/,$p'
 
-echo "== 4. paper_corridor with the exported controller ($profile operator) =="
-operator=$profile
-case "$profile" in load_carrying) operator=healthy ;; esac
-"$phri" simulate --config "$out/controller.yaml" --scenario paper_corridor --operator "$operator" \
-  --seed 1 --summary "$out/paper_corridor_tuned.json"
-"$phri" simulate --config "$out/robot.yaml" --scenario paper_corridor --operator "$operator" --seed 1 \
-  --summary "$out/paper_corridor_paper.json" | sed 's/^/paper gains: /'
+echo "== 4. paper_corridor with the exported controller (the identified person) =="
+"$phri" simulate --config "$out/controller.yaml" --scenario paper_corridor \
+  --operator "$out/operator.yaml" --seed 1 --summary "$out/paper_corridor_tuned.json"
+"$phri" simulate --config "$out/robot.yaml" --scenario paper_corridor --operator "$out/operator.yaml" \
+  --seed 1 --summary "$out/paper_corridor_paper.json" | sed 's/^/paper gains: /'
 echo "outputs in $out"
