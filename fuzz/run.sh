@@ -2,6 +2,7 @@
 # Builds the libFuzzer targets with clang into build-fuzz and runs each for N seconds.
 #   fuzz/run.sh [SECONDS] [TARGET...]     default 60 s each, all targets
 # Environment: PHRI_FUZZ_BUILD_DIR (default ./build-fuzz), PHRI_JOBS (build jobs, default 2),
+#              PHRI_FUZZ_SEED (libFuzzer -seed, default 1: the same mutations on every run),
 #              PHRI_FUZZ_TIMEOUT (seconds one input may take before it counts as a hang, default 60:
 #              wall clock, so generous on a loaded machine).
 # Prints executions per target; exits non-zero when a target crashed (sanitizer report, trap,
@@ -51,7 +52,8 @@ for t in "${targets[@]}"; do
   max_len=16384
   [ "$t" = controller_fuzzer ] && max_len=8192
   echo "fuzz: $t for ${seconds}s ($(ls "$seeds" | wc -l) seeds, $(ls "$corpus" | wc -l) corpus)"
-  "$build/fuzz/$t" -max_total_time="$seconds" -timeout="${PHRI_FUZZ_TIMEOUT:-60}" -rss_limit_mb=2048 \
+  "$build/fuzz/$t" -seed="${PHRI_FUZZ_SEED:-1}" -max_total_time="$seconds" \
+    -timeout="${PHRI_FUZZ_TIMEOUT:-60}" -rss_limit_mb=2048 \
     -max_len="$max_len" -print_final_stats=1 -artifact_prefix="$here/fuzz/crashes/$t-" \
     "$corpus" "$seeds" >"$log" 2>&1
   rc=$?
