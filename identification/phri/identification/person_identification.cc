@@ -600,12 +600,23 @@ PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
   int iterations = 0;
   FitResult fit = fit_free();
   iterations += fit.iterations;
-  {
-    const std::vector<double> q_direct = q;
-    const ParameterArray base_direct = base;
-    const std::vector<int> free_direct = free;
-    const double cost_direct = cost_of(q);
-
+  // Runs another start (`run` sets base/fixed up and fits) and keeps it only if it ends lower.
+  auto keep_better = [&](const std::function<FitResult()>& run) {
+    const std::vector<double> q_best = q;
+    const ParameterArray base_best = base;
+    const std::vector<int> free_best = free;
+    const double cost_best = cost_of(q);
+    const FitResult other = run();
+    iterations += other.iterations;
+    if (cost_of(q) < cost_best) {
+      fit = other;
+    } else {
+      q = q_best;
+      base = base_best;
+      free = free_best;
+    }
+  };
+  keep_better([&] {  // (b)
     const auto user_fixed = fixed;
     fixed[kPushStrength] = fixed[kPullStrength] = true;
     if (!user_fixed[kPushStrength]) base[kPushStrength] = upper[kPushStrength];
@@ -615,43 +626,26 @@ PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
     fixed = user_fixed;
     base[kPushStrength] = x0[kPushStrength];
     base[kPullStrength] = x0[kPullStrength];
-    const FitResult staged = fit_free();
-    iterations += staged.iterations;
-    if (cost_of(q) < cost_direct) {
-      fit = staged;
-    } else {
-      q = q_direct;
-      base = base_direct;
-      free = free_direct;
-    }
-  }
+    return fit_free();
+  });
   // Two more starts, the gain and the reaction time moved the two ways they trade off (a slower
   // person with a larger gain looks alike for a while): from a start on the wrong side the fit
   // can stop in a local minimum (an elderly log, seed 2, from the healthy profile: force fit
   // 95.6 % at speed_gain 26, reaction time 0.02 s, against 99.97 % at the truth 80, 0.25 s).
-  for (const auto& [gain_factor, lag_factor] : {std::pair{0.5, 2.0}, std::pair{2.0, 0.5}}) {
-    const std::vector<double> q_best = q;
-    const ParameterArray base_best = base;
-    const std::vector<int> free_best = free;
-    const double cost_best = cost_of(q);
-    base = x0;
-    if (!fixed[kSpeedGain]) {
-      base[kSpeedGain] =
-          std::clamp(x0[kSpeedGain] * gain_factor, lower[kSpeedGain], upper[kSpeedGain]);
-    }
-    if (!fixed[kReactionTime]) {
-      base[kReactionTime] =
-          std::clamp(x0[kReactionTime] * lag_factor, lower[kReactionTime], upper[kReactionTime]);
-    }
-    const FitResult other = fit_free();
-    iterations += other.iterations;
-    if (cost_of(q) < cost_best) {
-      fit = other;
-    } else {
-      q = q_best;
-      base = base_best;
-      free = free_best;
-    }
+  for (const std::pair<double, double>& factors : {std::pair{0.5, 2.0}, std::pair{2.0, 0.5}}) {
+    const double gain_factor = factors.first, lag_factor = factors.second;
+    keep_better([&] {
+      base = x0;
+      if (!fixed[kSpeedGain]) {
+        base[kSpeedGain] =
+            std::clamp(x0[kSpeedGain] * gain_factor, lower[kSpeedGain], upper[kSpeedGain]);
+      }
+      if (!fixed[kReactionTime]) {
+        base[kReactionTime] =
+            std::clamp(x0[kReactionTime] * lag_factor, lower[kReactionTime], upper[kReactionTime]);
+      }
+      return fit_free();
+    });
   }
 
   // Feedforward and preferred speed enter the force as (feedforward + speed_gain)·preferred_speed
