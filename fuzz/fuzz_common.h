@@ -27,8 +27,11 @@ class InputFile {
  public:
   explicit InputFile(const char* extension) {
     const char* dir = std::getenv("TMPDIR");
-    path_ = std::string(dir && *dir ? dir : "/tmp") + "/phri_fuzz_" + std::to_string(::getpid()) +
-            extension;
+    // The pid padded to a fixed width: the path's length, and so every message that names it,
+    // is the same in every run, which keeps a run of fixed work reproducible (fuzz/run.sh).
+    char pid[16];
+    std::snprintf(pid, sizeof pid, "%010d", static_cast<int>(::getpid()));
+    path_ = std::string(dir && *dir ? dir : "/tmp") + "/phri_fuzz_" + pid + extension;
   }
   ~InputFile() { std::remove(path_.c_str()); }
   InputFile(const InputFile&) = delete;

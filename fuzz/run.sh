@@ -1,22 +1,41 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets with clang into build-fuzz and runs each for N seconds.
-#   fuzz/run.sh [SECONDS] [TARGET...]     default 60 s each, all targets
+# Builds the libFuzzer targets with clang into build-fuzz and runs them, in one of two modes:
+#   fuzz/run.sh ci [TARGET...]        fixed work (what CI runs): each target executes a fixed
+#                                     number of inputs (-runs, table below) with a fixed -seed,
+#                                     from an empty corpus over the committed seeds and every
+#                                     regression input. The same build gives the same executions,
+#                                     corpus and verdict on any machine, idle or loaded.
+#   fuzz/run.sh SECONDS [TARGET...]   open-ended exploration: each target for SECONDS of wall
+#                                     clock, growing a corpus kept in <build>/corpus/<target>
+#                                     between runs. How far it gets depends on the machine; what
+#                                     it finds becomes a regression input and a fix.
 # Environment: PHRI_FUZZ_BUILD_DIR (default ./build-fuzz), PHRI_JOBS (build jobs, default 2),
-#              PHRI_FUZZ_SEED (libFuzzer -seed, default 1: the same mutations on every run),
-#              PHRI_FUZZ_TIMEOUT (seconds one input may take before it counts as a hang, default 60:
-#              wall clock, so generous on a loaded machine).
-# Prints executions per target; exits non-zero when a target crashed (sanitizer report, trap,
-# timeout or out-of-memory). Crashing inputs are kept in fuzz/crashes/<target>-<kind>-<sha1>;
-# turn each into a regression test (tests/data/regression/ + a test asserting a clean error).
-# The grown corpus is kept in <build>/corpus/<target> between runs (longer runs: docs/reliability.md).
+#              PHRI_FUZZ_SEED (libFuzzer -seed, default 1), PHRI_FUZZ_RUNS_SCALE (ci mode: the
+#              table's runs times this integer, default 1), PHRI_FUZZ_TIMEOUT (seconds one input
+#              may take before it counts as a hang, default 60: wall clock, so generous enough
+#              that a loaded machine never reaches it).
+# Memory limits are explicit: -rss_limit_mb=2048 and -malloc_limit_mb=512 (a single allocation
+# over 512 MB fails the run; every reader's per-byte bound, docs/reliability.md, is far below).
+# Prints executions and a digest of the final corpus per target; exits non-zero when a target
+# crashed (sanitizer report, trap, timeout or out-of-memory). Crashing inputs are kept in
+# fuzz/crashes/<target>-<kind>-<sha1>; turn each into a regression input
+# (tests/data/regression/<target prefix>_*.*) and fix the reader.
 set -uo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${PHRI_FUZZ_BUILD_DIR:-$here/build-fuzz}
 jobs=${PHRI_JOBS:-2}
-seconds=${1:-60}
+mode=${1:-ci}
 shift || true
 all_targets=(dataset_csv_fuzzer dataset_mat_fuzzer config_yaml_fuzzer config_json_fuzzer
              scenario_yaml_fuzzer controller_fuzzer)
+# Fixed work per target in ci mode: about 30 s each on an idle 2-core machine.
+declare -A ci_runs=([dataset_csv_fuzzer]=50000 [dataset_mat_fuzzer]=50000
+                    [config_yaml_fuzzer]=16000 [config_json_fuzzer]=80000
+                    [scenario_yaml_fuzzer]=30000 [controller_fuzzer]=150000)
+if [ "$mode" != ci ] && ! [[ "$mode" =~ ^[0-9]+$ ]]; then
+  echo "usage: $0 ci|SECONDS [TARGET...]" >&2
+  exit 2
+fi
 targets=("$@")
 ((${#targets[@]})) || targets=("${all_targets[@]}")
 
@@ -26,18 +45,24 @@ if [ ! -f "$build/build.ninja" ]; then
 fi
 cmake --build "$build" --target "${targets[@]}" -j "$jobs" || exit 1
 
-# Seed corpora: small files from the repository (read-only inputs to libFuzzer).
+# Seed corpora: small files from the repository (read-only inputs to libFuzzer), each target's
+# regression inputs included, listed in a fixed order.
 seed_files() {
+  local regression="$here/tests/data/regression"
   case "$1" in
     dataset_csv_fuzzer) ls "$here"/fuzz/seeds/dataset_csv/* "$here"/tests/data/bad/dataset/*.csv
-                        ls "$here"/tests/data/bad/dataset/*.bin ;;
-    dataset_mat_fuzzer) ls "$here"/fuzz/seeds/dataset_mat/* "$here"/tests/data/bad/dataset/*.mat ;;
-    config_yaml_fuzzer) ls "$here"/fuzz/seeds/config_yaml/* "$here"/tests/data/bad/config/*.yaml ;;
-    config_json_fuzzer) ls "$here"/fuzz/seeds/config_json/* "$here"/tests/data/bad/config/*.json ;;
+                        ls "$here"/tests/data/bad/dataset/*.bin "$regression"/dataset_csv_* ;;
+    dataset_mat_fuzzer) ls "$here"/fuzz/seeds/dataset_mat/* "$here"/tests/data/bad/dataset/*.mat
+                        ls "$regression"/dataset_mat_* ;;
+    config_yaml_fuzzer) ls "$here"/fuzz/seeds/config_yaml/* "$here"/tests/data/bad/config/*.yaml
+                        ls "$regression"/config_yaml_* ;;
+    config_json_fuzzer) ls "$here"/fuzz/seeds/config_json/* "$here"/tests/data/bad/config/*.json
+                        ls "$regression"/config_json_* ;;
     scenario_yaml_fuzzer) ls "$here"/share/scenarios/*.yaml "$here"/share/operators/*.yaml
-                          ls "$here"/tests/data/bad/scenario/* "$here"/tests/data/bad/operator/* ;;
+                          ls "$here"/tests/data/bad/scenario/* "$here"/tests/data/bad/operator/*
+                          ls "$regression"/scenario_yaml_* ;;
     controller_fuzzer) ls "$here"/fuzz/seeds/controller/* ;;
-  esac 2>/dev/null
+  esac 2>/dev/null | LC_ALL=C sort
 }
 
 mkdir -p "$here/fuzz/crashes"
@@ -46,19 +71,33 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 status=0
 summary=()
 for t in "${targets[@]}"; do
-  seeds="$build/seeds/$t" corpus="$build/corpus/$t" log="$build/fuzz/$t.log"
-  rm -rf "$seeds" && mkdir -p "$seeds" "$corpus"
+  seeds="$build/seeds/$t" log="$build/fuzz/$t.log" scratch="$build/tmp/$t"
+  rm -rf "$seeds" "$scratch" && mkdir -p "$seeds" "$scratch"
   seed_files "$t" | while read -r f; do [ -f "$f" ] && cp "$f" "$seeds/"; done
   max_len=16384
   [ "$t" = controller_fuzzer ] && max_len=8192
-  echo "fuzz: $t for ${seconds}s ($(ls "$seeds" | wc -l) seeds, $(ls "$corpus" | wc -l) corpus)"
-  "$build/fuzz/$t" -seed="${PHRI_FUZZ_SEED:-1}" -max_total_time="$seconds" \
-    -timeout="${PHRI_FUZZ_TIMEOUT:-60}" -rss_limit_mb=2048 \
+  if [ "$mode" = ci ]; then
+    # A fresh corpus each time: the run's result depends on the build and the seeds only.
+    corpus="$build/ci-corpus/$t"
+    rm -rf "$corpus" && mkdir -p "$corpus"
+    runs=$((${ci_runs[$t]} * ${PHRI_FUZZ_RUNS_SCALE:-1}))
+    budget=(-runs="$runs")
+    echo "fuzz: $t, $runs executions ($(ls "$seeds" | wc -l) seeds)"
+  else
+    corpus="$build/corpus/$t"
+    mkdir -p "$corpus"
+    budget=(-max_total_time="$mode")
+    echo "fuzz: $t for ${mode}s ($(ls "$seeds" | wc -l) seeds, $(ls "$corpus" | wc -l) corpus)"
+  fi
+  # -reload=0: the corpus on disk is this process's own; nothing is re-read on a timer.
+  TMPDIR="$scratch" "$build/fuzz/$t" -seed="${PHRI_FUZZ_SEED:-1}" "${budget[@]}" -reload=0 \
+    -timeout="${PHRI_FUZZ_TIMEOUT:-60}" -rss_limit_mb=2048 -malloc_limit_mb=512 \
     -max_len="$max_len" -print_final_stats=1 -artifact_prefix="$here/fuzz/crashes/$t-" \
     "$corpus" "$seeds" >"$log" 2>&1
   rc=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+  digest=$(ls "$corpus" | LC_ALL=C sort | sha256sum | cut -c1-12)
   result=ok
   if [ "$rc" != 0 ]; then
     artifact=$(sed -n 's/.*Test unit written to \(.*\)$/\1/p' "$log" | tail -1)
@@ -66,9 +105,13 @@ for t in "${targets[@]}"; do
     status=1
     grep -m3 -E 'ERROR|SUMMARY|contract violated|deadly signal' "$log" | sed 's/^/    /'
   fi
-  summary+=("$(printf '%-22s %12s execs %8s exec/s  corpus %5s  %s' "$t" "${execs:-?}" \
-    "${rate:-?}" "$(ls "$corpus" | wc -l)" "$result")")
+  summary+=("$(printf '%-22s %9s execs %7s exec/s  corpus %5s (%s)  %s' "$t" "${execs:-?}" \
+    "${rate:-?}" "$(ls "$corpus" | wc -l)" "$digest" "$result")")
 done
-echo "fuzz summary (${seconds}s per target; logs in $build/fuzz/*.log):"
+if [ "$mode" = ci ]; then
+  echo "fuzz summary (fixed work, -seed=${PHRI_FUZZ_SEED:-1}; logs in $build/fuzz/*.log):"
+else
+  echo "fuzz summary (${mode}s per target; logs in $build/fuzz/*.log):"
+fi
 printf '  %s\n' "${summary[@]}"
 exit $status

@@ -28,13 +28,21 @@ phri_add_test_suite(phri_core_tests core phri_core)
 phri_add_test_suite(phri_identification_tests identification phri_identification Ceres::ceres)
 phri_add_test_suite(phri_tuning_tests tuning phri_tuning)
 phri_add_test_suite(phri_cli_tests cli phri_core)
+# The readers' memory bounds are measured by replacing malloc, which the sanitizers replace too.
+if(NOT PHRI_SANITIZE)
+  phri_add_test_suite(phri_memory_tests memory phri_core phri_tuning)
+  if(TARGET phri_memory_tests)
+    target_link_libraries(phri_memory_tests PRIVATE PkgConfig::MATIO)
+  endif()
+endif()
 if(TARGET phri_cli_tests AND TARGET phri)
   add_dependencies(phri_cli_tests phri)
 endif()
 
-# The dataset tests write small .mat files with libmatio itself (phri_core links it privately).
+# The dataset tests write small .mat files with libmatio and zlib themselves (phri_core links
+# them privately).
 if(TARGET phri_core_tests)
-  target_link_libraries(phri_core_tests PRIVATE PkgConfig::MATIO)
+  target_link_libraries(phri_core_tests PRIVATE PkgConfig::MATIO ZLIB::ZLIB)
 endif()
 
 # find_package(phri) works for a downstream robot program (issue: installable CMake package).

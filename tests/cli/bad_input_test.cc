@@ -159,6 +159,7 @@ const BadFile kBadFiles[] = {
     {Kind::kConfig, "bad/config/truncated.json", "JSON"},
     {Kind::kConfig, "regression/config_yaml_stray_comma.yaml", "YAML"},
     {Kind::kConfig, "regression/config_json_number_overflow.json", "JSON"},
+    {Kind::kConfig, "regression/config_yaml_alias_billion_laughs.yaml", "aliases"},
     // Logs (CSV and MAT).
     {Kind::kDataset, "bad/dataset/bar_angle_degrees.csv", "bar_angle"},
     {Kind::kDataset, "bad/dataset/comments_only.csv", "header"},
@@ -193,8 +194,10 @@ const BadFile kBadFiles[] = {
     {Kind::kDataset, "regression/dataset_mat_v4_byte_order_name_1.8GB.mat", "MAT"},
     {Kind::kDataset, "regression/dataset_mat_v4_name_length_1.7GB.mat", "MAT"},
     {Kind::kDataset, "regression/dataset_mat_v5_behind_hdf5_signature.mat", "MAT"},
+    {Kind::kDataset, "regression/dataset_mat_compressed_name_3GB.mat", "MAT"},
     {Kind::kDataset, "regression/dataset_csv_v4_probe_bomb.bin", "binary"},
     // Scenarios.
+    {Kind::kScenario, "regression/scenario_yaml_alias_billion_laughs.yaml", "aliases"},
     {Kind::kScenario, "bad/scenario/binary_garbage.yaml", "YAML"},
     {Kind::kScenario, "bad/scenario/box_negative_size.yaml", "map.boxes[0].size"},
     {Kind::kScenario, "bad/scenario/circle_negative_radius.yaml", "map.circles[0].radius"},

@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 #include <matio.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <numbers>
 #include <random>
@@ -409,6 +411,96 @@ TEST(DatasetMatLayout, FilesMatioWritesPassAndForgedSizesAreRefused) {
   const std::size_t overflow[] = {SIZE_MAX, SIZE_MAX, 0};
   EXPECT_TRUE(MatElementsPlausible(overflow, 3, 100));  // a zero dimension: empty
   EXPECT_FALSE(MatElementsPlausible(overflow, 2, 100));
+}
+
+// A compressed element's claims are bounded by what its compressed bytes can inflate to (zlib's
+// ratio is at most about 1032): matio inflates the header and allocates by it before anything
+// else can check it. The element is built by hand: a matrix matio wrote, patched, deflated.
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void SetWord(std::string* bytes, std::size_t offset, std::uint32_t little_endian) {
+  for (int b = 0; b < 4; ++b) (*bytes)[offset + b] = static_cast<char>(little_endian >> (8 * b));
+}
+
+// A v5 file whose one variable is `element` (tag and data of a miMATRIX) deflated.
+void WriteCompressedMat(const std::string& path, const std::string& header,
+                        const std::string& element) {
+  uLongf size = compressBound(element.size());
+  std::string deflated(size, '\0');
+  ASSERT_EQ(compress2(reinterpret_cast<Bytef*>(deflated.data()), &size,
+                      reinterpret_cast<const Bytef*>(element.data()), element.size(), 6),
+            Z_OK);
+  deflated.resize(size);
+  std::string tag(8, '\0');
+  SetWord(&tag, 0, 15);  // miCOMPRESSED
+  SetWord(&tag, 4, static_cast<std::uint32_t>(deflated.size()));
+  std::ofstream(path, std::ios::binary) << header << tag << deflated;
+}
+
+TEST(DatasetMatLayout, CompressedElementsClaimNoMoreThanTheyCanInflateTo) {
+  TempDir dir("mat_compressed");
+  const std::string plain = dir / "plain.mat";
+  WriteMat(plain, {Row("t", {0, 0.1, 0.2, 0.3})}, MAT_FT_MAT5);
+  const std::string bytes = ReadBytes(plain);
+  const std::string header = bytes.substr(0, 128), element = bytes.substr(128);
+
+  const std::string good = dir / "good.mat";
+  WriteCompressedMat(good, header, element);
+  EXPECT_EQ(FindMatLayoutProblem(good), "");
+  DatasetLoadOptions any;
+  any.kind = LogKind::kAny;
+  EXPECT_EQ(LoadDataset(good, any).t.size(), 4u);
+
+  // The name tag (element byte 40, as in the uncompressed case above) claims 2 GB.
+  std::string big_name = element;
+  SetWord(&big_name, 40, 1);
+  SetWord(&big_name, 44, 0x7fffffffu);
+  const std::string named = dir / "name.mat";
+  WriteCompressedMat(named, header, big_name);
+  std::string problem = FindMatLayoutProblem(named);
+  EXPECT_NE(problem.find("variable #1 (compressed element at byte 128"), std::string::npos)
+      << problem;
+  EXPECT_NE(problem.find("its name subelement (2147483647 bytes claimed) does not fit"),
+            std::string::npos)
+      << problem;
+
+  // The inflated matrix claims more than its few compressed bytes could ever inflate to.
+  std::string big_matrix = element;
+  SetWord(&big_matrix, 4, 0x7ffffff0u);
+  const std::string claimed = dir / "matrix.mat";
+  WriteCompressedMat(claimed, header, big_matrix);
+  problem = FindMatLayoutProblem(claimed);
+  EXPECT_NE(problem.find("claims 2147483632 bytes inflated, more than its compressed bytes can "
+                         "inflate to"),
+            std::string::npos)
+      << problem;
+
+  // A cell whose one element claims a 2 GB name: containers are checked all the way down.
+  // (matio writes no cells here; patch the class of the matrix to mxCELL and nest a copy.)
+  std::string cell = element;
+  SetWord(&cell, 16, 1);  // array flags: mxCELL_CLASS
+  cell = cell.substr(0, 48);   // tag, flags, dims (1x4), name "t" (small form)
+  SetWord(&cell, 24 + 12, 1);     // dims 1x1: one cell
+  cell += big_name;
+  SetWord(&cell, 4, static_cast<std::uint32_t>(cell.size() - 8));
+  const std::string nested = dir / "cell.mat";
+  WriteCompressedMat(nested, header, cell);
+  problem = FindMatLayoutProblem(nested);
+  EXPECT_NE(problem.find("(in a cell or struct): its name subelement (2147483647 bytes"),
+            std::string::npos)
+      << problem;
+
+  // The input that made libmatio ask for 3 GB: a 52-byte element claiming a 3 GB name.
+  const std::string regression =
+      std::string(PHRI_SOURCE_DIR) + "/tests/data/regression/dataset_mat_compressed_name_3GB.mat";
+  problem = FindMatLayoutProblem(regression);
+  EXPECT_NE(problem.find("variable #3 (compressed element at byte 285, 52 bytes): its name "
+                         "subelement (3067401473 bytes claimed)"),
+            std::string::npos)
+      << problem;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -3,6 +3,7 @@
 #include "phri/tuning/export.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -23,7 +24,8 @@ namespace phri::tuning {
 namespace {
 
 std::string TempDir() {
-  const auto dir = std::filesystem::temp_directory_path() / "phri_tuning_export_test";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("phri_tuning_export_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir.string();
 }

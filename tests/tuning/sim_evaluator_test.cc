@@ -4,6 +4,7 @@
 #include "phri/tuning/sim_evaluator.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <bit>
@@ -150,8 +151,9 @@ TEST(SimEvaluator, SmallTuningRunImprovesAndResumesExactly) {
   EXPECT_EQ(full.evaluations, 15);
   EXPECT_LE(full.best.total, problem.baseline().total);
 
-  const std::string path =
-      (std::filesystem::temp_directory_path() / "phri_tuning_sim_resume.json").string();
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("phri_tuning_sim_resume_" + std::to_string(::getpid()) + ".json"))
+                               .string();
   std::remove(path.c_str());
   std::atomic<bool> stop{false};
   TunerOptions interrupted = o;
@@ -200,7 +202,8 @@ namespace phri::tuning {
 namespace {
 
 TEST(TuningSession, RobotFileReportAndRobustnessGiveTheBank) {
-  const auto dir = std::filesystem::temp_directory_path() / "phri_tuning_session_test";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("phri_tuning_session_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   ControllerConfig robot = PaperPreset();
   robot.robot.phi = {0.35, 0.27, -0.02, 0.99, 0.001, 1.0};

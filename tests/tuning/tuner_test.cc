@@ -4,6 +4,7 @@
 #include "phri/tuning/tuner.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <bit>
@@ -33,7 +34,8 @@ using testing::SyntheticRuns;
 using testing::SyntheticVariables;
 
 std::string TempPath(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "phri_tuning_test";
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("phri_tuning_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }

@@ -25,6 +25,7 @@
 
 #include "phri/util/atomic_file.h"
 #include "phri/util/number_format.h"
+#include "phri/util/yaml_aliases.h"
 
 namespace phri {
 namespace {
@@ -280,6 +281,11 @@ RawNode ParseYamlTree(const std::string& text, Problems* problems) {
       }
     }
     num_documents = handler.starts.size();
+    if (const int line = FirstYamlAliasLine(text); num_documents == 1 && line > 0) {
+      problems->Add(line, "YAML aliases (*name) are not accepted: ROS 2 rejects them, and each "
+                          "one repeats its anchor's values");
+      return {};
+    }
     if (num_documents == 1) document = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     problems->Add(

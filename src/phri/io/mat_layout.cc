@@ -1,5 +1,7 @@
 #include "phri/io/mat_layout.h"
 
+#include <zlib.h>
+
 #include <array>
 #include <filesystem>
 #include <fstream>
@@ -51,10 +53,13 @@ std::uint32_t Word(const std::string& bytes, std::size_t at, bool big_endian) {
 
 std::string CString(const std::string& bytes) { return bytes.substr(0, bytes.find('\0')); }
 
-std::string Where(int index, const std::string& name, std::uint64_t offset) {
-  return "variable " + (name.empty() ? "#" + std::to_string(index) : "'" + name + "'") +
-         " (header at byte " + std::to_string(offset) + ")";
+// "variable 'u' (header at byte 484)"; `place` says where the header is.
+std::string Where(int index, const std::string& name, const std::string& place) {
+  return "variable " + (name.empty() ? "#" + std::to_string(index) : "'" + name + "'") + " (" +
+         place + ")";
 }
+
+std::string HeaderAt(std::uint64_t offset) { return "header at byte " + std::to_string(offset); }
 
 // --- v4: a sequence of [type, mrows, ncols, imagf, namlen] int32 headers, name, data.
 
@@ -131,6 +136,20 @@ std::string CheckV4(File& file) {
 
 // --- v5: a 128-byte header, then tagged elements.
 
+// The inflated start of a compressed element, read like a file: its size is what inflated.
+class Inflated {
+ public:
+  std::uint64_t size() const { return bytes_.size(); }
+  std::optional<std::string> Read(std::uint64_t offset, std::size_t n) const {
+    if (offset > bytes_.size() || n > bytes_.size() - offset) return std::nullopt;
+    return bytes_.substr(static_cast<std::size_t>(offset), n);
+  }
+  std::string& bytes() { return bytes_; }
+
+ private:
+  std::string bytes_;
+};
+
 struct Tag {
   std::uint32_t type = 0;
   std::uint64_t bytes = 0;  // of data
@@ -139,9 +158,10 @@ struct Tag {
 };
 
 // The subelement tag at `offset` (small-element form included); nullopt past `end`.
-std::optional<Tag> ReadTag(File& file, std::uint64_t offset, std::uint64_t end, bool big) {
+template <class Source>
+std::optional<Tag> ReadTag(Source& source, std::uint64_t offset, std::uint64_t end, bool big) {
   if (end < offset || end - offset < 8) return std::nullopt;
-  const std::optional<std::string> raw = file.Read(offset, 8);
+  const std::optional<std::string> raw = source.Read(offset, 8);
   if (!raw) return std::nullopt;
   const std::uint32_t first = Word(*raw, 0, big);
   Tag tag;
@@ -160,22 +180,37 @@ std::optional<Tag> ReadTag(File& file, std::uint64_t offset, std::uint64_t end, 
   return tag;
 }
 
-std::string CheckV5Matrix(File& file, const Tag& element, std::uint64_t offset, bool big,
-                          int index) {
+// The array classes whose elements hold further matrices (matio reads their headers while
+// listing the variables, so every claim inside them must be checked too).
+constexpr std::uint32_t kMxCellClass = 1, kMxStructClass = 2, kMxObjectClass = 3;
+// Nesting deeper than this is refused (matio recurses once per level).
+constexpr int kMaxMatNesting = 32;
+
+// Checks the miMATRIX element `element` of `source` and, for cells, structs and objects, every
+// matrix inside it. Messages name the top-level variable `index`, whose header is at `place`.
+template <class Source>
+std::string CheckV5Matrix(Source& source, const Tag& element, const std::string& place, bool big,
+                          int index, int depth) {
   const std::uint64_t end = element.data + element.bytes;
   if (element.bytes == 0) return "";  // an empty placeholder
-  auto where = [&](const std::string& name) { return Where(index, name, offset); };
+  auto where = [&](const std::string& name) {
+    return Where(index, name, place) + (depth > 0 ? " (in a cell or struct)" : "");
+  };
+  if (depth > kMaxMatNesting) {
+    return where("") + ": cells or structs nested more than " + std::to_string(kMaxMatNesting) +
+           " deep";
+  }
   std::uint64_t at = element.data;
-  const std::optional<Tag> flags = ReadTag(file, at, end, big);
+  const std::optional<Tag> flags = ReadTag(source, at, end, big);
   if (!flags || flags->type != kMiUint32 || flags->bytes != 8 || flags->total > end - at) {
     return where("") + ": no array-flags subelement where the matrix starts";
   }
-  const std::optional<std::string> flag_bytes = file.Read(flags->data, 8);
+  const std::optional<std::string> flag_bytes = source.Read(flags->data, 8);
   if (!flag_bytes) return where("") + ": truncated array flags";
   const std::uint32_t class_type = Word(*flag_bytes, 0, big) & 0xff;
   at += flags->total;
 
-  const std::optional<Tag> dims = ReadTag(file, at, end, big);
+  const std::optional<Tag> dims = ReadTag(source, at, end, big);
   if (dims && dims->type == kMiInt32 && dims->bytes / 4 > kMaxMatRank) {
     return where("") + ": claims " + std::to_string(dims->bytes / 4) + " dimensions (at most " +
            std::to_string(kMaxMatRank) + ")";
@@ -186,7 +221,7 @@ std::string CheckV5Matrix(File& file, const Tag& element, std::uint64_t offset, 
   }
   const std::uint64_t rank = dims->bytes / 4;
   const std::optional<std::string> dim_bytes =
-      file.Read(dims->data, static_cast<std::size_t>(dims->bytes));
+      source.Read(dims->data, static_cast<std::size_t>(dims->bytes));
   if (!dim_bytes) return where("") + ": truncated dimensions";
   std::vector<std::int32_t> shape;
   for (std::uint64_t i = 0; i < rank; ++i) {
@@ -194,7 +229,7 @@ std::string CheckV5Matrix(File& file, const Tag& element, std::uint64_t offset, 
   }
   at += dims->total;
 
-  const std::optional<Tag> name_tag = ReadTag(file, at, end, big);
+  const std::optional<Tag> name_tag = ReadTag(source, at, end, big);
   if (!name_tag || name_tag->type != kMiInt8 || name_tag->total > end - at) {
     const std::uint64_t claimed = name_tag ? name_tag->bytes : 0;
     return where("") + ": its name subelement (" + std::to_string(claimed) +
@@ -202,7 +237,7 @@ std::string CheckV5Matrix(File& file, const Tag& element, std::uint64_t offset, 
            " remaining bytes";
   }
   const std::optional<std::string> name_bytes =
-      file.Read(name_tag->data, static_cast<std::size_t>(name_tag->bytes));
+      source.Read(name_tag->data, static_cast<std::size_t>(name_tag->bytes));
   const std::string name = name_bytes ? CString(*name_bytes) : "";
   at += name_tag->total;
 
@@ -222,7 +257,153 @@ std::string CheckV5Matrix(File& file, const Tag& element, std::uint64_t offset, 
     return where(name) + ": claims " + shape_text + " elements but holds only " +
            std::to_string(end - at) + " bytes of data";
   }
+  if (class_type != kMxCellClass && class_type != kMxStructClass && class_type != kMxObjectClass) {
+    return "";
+  }
+
+  // Containers: [class name (objects)] [field name length, field names (structs, objects)],
+  // then one miMATRIX per cell, or per element and field. Each takes at least an 8-byte tag.
+  std::uint64_t fields = 1;
+  if (class_type == kMxObjectClass) {
+    const std::optional<Tag> class_name = ReadTag(source, at, end, big);
+    if (!class_name || class_name->type != kMiInt8 || class_name->total > end - at) {
+      return where(name) + ": its class name does not fit in the variable";
+    }
+    at += class_name->total;
+  }
+  if (class_type != kMxCellClass) {
+    const std::optional<Tag> length_tag = ReadTag(source, at, end, big);
+    const std::optional<std::string> length_bytes =
+        length_tag ? source.Read(length_tag->data, 4) : std::nullopt;
+    if (!length_tag || length_tag->type != kMiInt32 || length_tag->bytes != 4 ||
+        length_tag->total > end - at || !length_bytes) {
+      return where(name) + ": no field-name length where the struct's fields start";
+    }
+    const std::uint32_t name_length = Word(*length_bytes, 0, big);
+    at += length_tag->total;
+    const std::optional<Tag> names_tag = ReadTag(source, at, end, big);
+    if (!names_tag || names_tag->type != kMiInt8 || names_tag->total > end - at ||
+        name_length == 0 || names_tag->bytes % name_length != 0) {
+      return where(name) + ": its field names do not fit in the variable (" +
+             std::to_string(end - at) + " bytes left)";
+    }
+    fields = names_tag->bytes / name_length;
+    at += names_tag->total;
+  }
+  const std::uint64_t left = end - at;
+  if (overflow || (fields != 0 && numel > left / 8 / fields)) {
+    return where(name) + ": claims " + shape_text + " elements" +
+           (class_type == kMxCellClass ? "" : " of " + std::to_string(fields) + " fields") +
+           " but holds only " + std::to_string(left) + " bytes for them";
+  }
+  for (std::uint64_t i = 0; i < numel * fields; ++i) {
+    const std::optional<Tag> child = ReadTag(source, at, end, big);
+    if (!child) {
+      // A prefix of an inflated element ends here: what matio reads next is checked by inflate.
+      if (at >= source.size()) return "";
+      return where(name) + ": element " + std::to_string(i + 1) + " of " +
+             std::to_string(numel * fields) + " is missing";
+    }
+    if (child->type != kMiMatrix || child->bytes > end - child->data) {
+      return where(name) + ": element " + std::to_string(i + 1) + " claims " +
+             std::to_string(child->bytes) + " bytes, more than the variable holds";
+    }
+    if (std::string problem = CheckV5Matrix(source, *child, place, big, index, depth + 1);
+        !problem.empty()) {
+      return problem;
+    }
+    at += child->total;
+  }
   return "";
+}
+
+// zlib's largest inflate ratio (deflate's longest match per code): no stream of n bytes
+// inflates to more than about 1032 n.
+constexpr std::uint64_t kMaxInflateRatio = 1032;
+// How much of a compressed element is inflated to check it: enough for any numeric header
+// (tags, 64 dimensions, a long name); cells and structs are inflated up to the whole element.
+constexpr std::uint64_t kInflatedHeaderBytes = 4096;
+
+// Inflates the first bytes of the compressed element's `compressed_bytes` bytes at `data`,
+// stopping at `limit` bytes of output. Returns false with zlib's reason when the stream is
+// corrupt before `limit` bytes came out (a short valid stream returns true).
+bool InflatePrefix(File& file, std::uint64_t data, std::uint64_t compressed_bytes,
+                   std::uint64_t limit, Inflated* out, std::string* why) {
+  z_stream zs{};
+  if (inflateInit(&zs) != Z_OK) {
+    *why = "zlib could not start";
+    return false;
+  }
+  std::string& bytes = out->bytes();
+  constexpr std::size_t kChunk = 16384;
+  std::string output(kChunk, '\0');
+  std::uint64_t read = 0;
+  int rc = Z_OK;
+  while (bytes.size() < limit && read < compressed_bytes && rc == Z_OK) {
+    const std::size_t n =
+        static_cast<std::size_t>(std::min<std::uint64_t>(kChunk, compressed_bytes - read));
+    const std::optional<std::string> input = file.Read(data + read, n);
+    if (!input) break;
+    read += n;
+    zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(input->data()));
+    zs.avail_in = static_cast<uInt>(n);
+    while (zs.avail_in > 0 && bytes.size() < limit && rc == Z_OK) {
+      zs.next_out = reinterpret_cast<Bytef*>(output.data());
+      zs.avail_out =
+          static_cast<uInt>(std::min<std::uint64_t>(output.size(), limit - bytes.size()));
+      rc = inflate(&zs, Z_NO_FLUSH);
+      bytes.append(output.data(), reinterpret_cast<char*>(zs.next_out) - output.data());
+    }
+  }
+  inflateEnd(&zs);
+  if (rc != Z_OK && rc != Z_STREAM_END && bytes.size() < limit) {
+    *why = std::string("its compressed data does not inflate (zlib: ") +
+           (zs.msg ? zs.msg : "error " + std::to_string(rc)) + ") after " +
+           std::to_string(bytes.size()) + " bytes";
+    return false;
+  }
+  return true;
+}
+
+// A compressed element (miCOMPRESSED) holds one deflated element; matio inflates its header
+// and allocates by what it claims. What it may claim is bounded by what its compressed bytes
+// can inflate to (a 52-byte element claiming a 3 GB name is refused here).
+std::string CheckV5Compressed(File& file, const Tag& compressed, std::uint64_t offset, bool big,
+                              int index) {
+  const std::uint64_t most = compressed.bytes * kMaxInflateRatio;
+  Inflated inflated;
+  std::string why;
+  if (!InflatePrefix(file, compressed.data, compressed.bytes, kInflatedHeaderBytes, &inflated,
+                     &why) &&
+      inflated.size() < 8) {
+    return Where(index, "", HeaderAt(offset)) + " (compressed): " + why;
+  }
+  const std::optional<Tag> inner = ReadTag(inflated, 0, inflated.size(), big);
+  if (!inner || inner->type != kMiMatrix) return "";  // matio skips what is not a matrix
+  const std::string place = "compressed element at byte " + std::to_string(offset) + ", " +
+                            std::to_string(compressed.bytes) + " bytes";
+  auto where = [&] { return Where(index, "", place); };
+  if (inner->bytes > most) {
+    return where() + ": claims " + std::to_string(inner->bytes) +
+           " bytes inflated, more than its compressed bytes can inflate to (" +
+           std::to_string(most) + ")";
+  }
+  // Containers are checked whole: inflate the element (at most `most` bytes, as above).
+  if (inner->bytes + 8 > inflated.size() && inflated.size() >= kInflatedHeaderBytes) {
+    const std::optional<std::string> flags = inflated.Read(16, 4);
+    const std::uint32_t class_type = flags ? Word(*flags, 0, big) & 0xff : 0;
+    if (class_type == kMxCellClass || class_type == kMxStructClass ||
+        class_type == kMxObjectClass) {
+      inflated = Inflated();
+      InflatePrefix(file, compressed.data, compressed.bytes, inner->bytes + 8, &inflated, &why);
+    }
+  }
+  std::string problem = CheckV5Matrix(inflated, *inner, place, big, index, 0);
+  // A stream that breaks off inside the header: say so, after any claim already seen false.
+  if (!why.empty() && inflated.size() < std::min(inner->bytes + 8, kInflatedHeaderBytes)) {
+    problem = problem.empty() ? where() + ": " + why : problem + "; " + why;
+  }
+  return problem;
 }
 
 std::string CheckV5(File& file, bool big) {
@@ -236,14 +417,14 @@ std::string CheckV5(File& file, bool big) {
     tag.data = offset + 8;
     const std::uint64_t left = file.size() - offset - 8;
     if (tag.bytes > left) {
-      return Where(index, "", offset) + ": its element claims " + std::to_string(tag.bytes) +
-             " bytes but only " + std::to_string(left) + " are left in the file";
+      return Where(index, "", HeaderAt(offset)) + ": its element claims " +
+             std::to_string(tag.bytes) + " bytes but only " + std::to_string(left) +
+             " are left in the file";
     }
-    if (tag.type == kMiMatrix) {
-      if (std::string problem = CheckV5Matrix(file, tag, offset, big, index); !problem.empty()) {
-        return problem;
-      }
-    }
+    std::string problem;
+    if (tag.type == kMiMatrix) problem = CheckV5Matrix(file, tag, HeaderAt(offset), big, index, 0);
+    if (tag.type == kMiCompressed) problem = CheckV5Compressed(file, tag, offset, big, index);
+    if (!problem.empty()) return problem;
     // Compressed elements are not padded; others are padded to 8 bytes.
     std::uint64_t next = tag.data + tag.bytes;
     if (tag.type != kMiCompressed) next = tag.data + ((tag.bytes + 7) / 8) * 8;
@@ -297,7 +478,6 @@ std::string FindMatLayoutProblem(const std::string& path) {
 }
 
 bool MatElementsPlausible(const std::size_t* dims, int rank, std::uintmax_t file_size) {
-  constexpr std::uint64_t kMaxInflateRatio = 1032;
   const std::uint64_t cap = static_cast<std::uint64_t>(file_size) * kMaxInflateRatio;
   for (int i = 0; i < rank; ++i) {
     if (dims[i] == 0) return true;  // empty, whatever the other dimensions claim

@@ -20,10 +20,13 @@ inline constexpr int kMaxMatRank = 64;
 /// must fit in what is left of the file, read in the byte order matio will use (Mat4BigEndian).
 /// v5 (decided as matio does, by the version and endian indicator at bytes 124..127, whatever
 /// the text before them): every top-level element must fit in the file; for
-/// an uncompressed matrix also its dimensions (rank <= kMaxMatRank), its name, and its number of
-/// elements (at least one byte each) must fit in the element. Compressed elements are checked
-/// as a whole only; see MatElementsPlausible for what matio then reports. v7.3 (HDF5) files are
-/// not examined. Unreadable files give "" (the caller's open reports them).
+/// a matrix also its dimensions (rank <= kMaxMatRank), its name, its number of elements (at
+/// least one byte each) and, for cells, structs and objects, every matrix inside them (nested
+/// at most 32 deep) must fit in the element. A compressed element (miCOMPRESSED) is inflated as
+/// far as its header (whole, for cells and structs) and checked the same way, against the size
+/// the inflated element claims, which may be at most 1032 times its compressed bytes (zlib's
+/// largest ratio): matio allocates by those claims as soon as it lists the variables. v7.3
+/// (HDF5) files are not examined. Unreadable files give "" (the caller's open reports them).
 std::string FindMatLayoutProblem(const std::string& path);
 
 /// The byte order libmatio reads the MAT v4 header at the start of `header` in (true: big

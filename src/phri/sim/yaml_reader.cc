@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "phri/util/number_format.h"
+#include "phri/util/yaml_aliases.h"
 
 namespace phri::sim {
 
@@ -58,6 +59,10 @@ YamlField YamlField::Parse(const std::string& text, const std::string& source) {
   } catch (const YAML::Exception& e) {
     throw LoadError(source + ":" + std::to_string(e.mark.line + 1) +
                     ": YAML syntax error: " + e.msg);
+  }
+  if (const int line = FirstYamlAliasLine(text); line > 0) {
+    throw LoadError(source + ":" + std::to_string(line) +
+                    ": YAML aliases (*name) are not accepted (each one repeats its anchor)");
   }
   if (!root.IsDefined() || root.IsNull()) {
     throw LoadError(source + ": empty file, expected a YAML map");

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "phri/util/number_format.h"
+#include "phri/util/yaml_aliases.h"
 
 namespace phri::tuning {
 namespace {
@@ -336,6 +337,10 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
   } catch (const YAML::Exception& e) {
     throw SpecError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML (" + e.msg +
                     ")");
+  }
+  if (const int line = FirstYamlAliasLine(text); line > 0) {
+    throw SpecError(source + ":" + std::to_string(line) +
+                    ": YAML aliases (*name) are not accepted (each one repeats its anchor)");
   }
   if (root.IsNull()) return;  // an empty file changes nothing
   r.CheckKeys(root, "",
