@@ -20,18 +20,22 @@ namespace phri::fuzz {
   __builtin_trap();
 }
 
-/// A file that holds one fuzz input, for readers that only take a path. One per process (the
-/// name carries the pid, so parallel fuzzing jobs do not collide), rewritten for every input,
-/// removed at exit. The extension selects the reader where it matters (.csv, .mat).
+/// A file that holds one fuzz input, for readers that only take a path, rewritten for every
+/// input and removed at exit. The extension selects the reader where it matters (.csv, .mat).
+/// With PHRI_FUZZ_INPUT_DIR set (fuzz/run.sh ci) it is DIR/input.EXT: the same path in every
+/// run, so that messages and comparisons that see the path, and with them the run, repeat
+/// exactly. Otherwise it is $TMPDIR/phri_fuzz_PID.EXT, one per process, so that parallel
+/// fuzzing jobs do not collide.
 class InputFile {
  public:
   explicit InputFile(const char* extension) {
+    if (const char* fixed = std::getenv("PHRI_FUZZ_INPUT_DIR"); fixed && *fixed) {
+      path_ = std::string(fixed) + "/input" + extension;
+      return;
+    }
     const char* dir = std::getenv("TMPDIR");
-    // The pid padded to a fixed width: the path's length, and so every message that names it,
-    // is the same in every run, which keeps a run of fixed work reproducible (fuzz/run.sh).
-    char pid[16];
-    std::snprintf(pid, sizeof pid, "%010d", static_cast<int>(::getpid()));
-    path_ = std::string(dir && *dir ? dir : "/tmp") + "/phri_fuzz_" + pid + extension;
+    path_ = std::string(dir && *dir ? dir : "/tmp") + "/phri_fuzz_" + std::to_string(::getpid()) +
+            extension;
   }
   ~InputFile() { std::remove(path_.c_str()); }
   InputFile(const InputFile&) = delete;

@@ -3,8 +3,10 @@
 #   fuzz/run.sh ci [TARGET...]        fixed work (what CI runs): each target executes a fixed
 #                                     number of inputs (-runs, table below) with a fixed -seed,
 #                                     from an empty corpus over the committed seeds and every
-#                                     regression input. The same build gives the same executions,
-#                                     corpus and verdict on any machine, idle or loaded.
+#                                     regression input, in /tmp/phri-fuzz-ci/<target> with a
+#                                     minimal environment and no address-space randomisation.
+#                                     The same sources give the same executions, corpus and
+#                                     verdict in any checkout, idle or loaded.
 #   fuzz/run.sh SECONDS [TARGET...]   open-ended exploration: each target for SECONDS of wall
 #                                     clock, growing a corpus kept in <build>/corpus/<target>
 #                                     between runs. How far it gets depends on the machine; what
@@ -16,7 +18,8 @@
 #              that a loaded machine never reaches it).
 # Memory limits are explicit: -rss_limit_mb=2048 and -malloc_limit_mb=512 (a single allocation
 # over 512 MB fails the run; every reader's per-byte bound, docs/reliability.md, is far below).
-# Prints executions and a digest of the final corpus per target; exits non-zero when a target
+# Prints executions and a digest of the final corpus (its file names, the inputs' SHA-1) per
+# target; exits non-zero when a target
 # crashed (sanitizer report, trap, timeout or out-of-memory). Crashing inputs are kept in
 # fuzz/crashes/<target>-<kind>-<sha1>; turn each into a regression input
 # (tests/data/regression/<target prefix>_*.*) and fix the reader.
@@ -66,35 +69,59 @@ seed_files() {
 }
 
 mkdir -p "$here/fuzz/crashes"
-export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
-export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
+asan_options=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
+ubsan_options=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
+if [ "$mode" = ci ]; then
+  # Everything a run can see is the same in every checkout and on every machine: a fixed work
+  # directory (binary, seeds, corpus, input file and artifacts inside it, given by relative
+  # paths), a minimal environment, and no address-space randomisation (libFuzzer's comparison
+  # tracing records operand values, pointers and paths among them, and mutates with them).
+  ci_root=/tmp/phri-fuzz-ci
+  mkdir -p "$ci_root"
+  exec 9>"$ci_root.lock"
+  flock 9  # one fixed-work run at a time on a machine
+  norandom=(setarch "$(uname -m)" -R)
+  "${norandom[@]}" true 2>/dev/null || {
+    echo "fuzz: warning: cannot disable address-space randomisation here; runs may differ" >&2
+    norandom=()
+  }
+fi
 status=0
 summary=()
 for t in "${targets[@]}"; do
-  seeds="$build/seeds/$t" log="$build/fuzz/$t.log" scratch="$build/tmp/$t"
-  rm -rf "$seeds" "$scratch" && mkdir -p "$seeds" "$scratch"
+  seeds="$build/seeds/$t" log="$build/fuzz/$t.log"
+  rm -rf "$seeds" && mkdir -p "$seeds"
   seed_files "$t" | while read -r f; do [ -f "$f" ] && cp "$f" "$seeds/"; done
   max_len=16384
   [ "$t" = controller_fuzzer ] && max_len=8192
+  common=(-seed="${PHRI_FUZZ_SEED:-1}" -reload=0 -timeout="${PHRI_FUZZ_TIMEOUT:-60}"
+          -rss_limit_mb=2048 -malloc_limit_mb=512 -max_len="$max_len" -print_final_stats=1)
   if [ "$mode" = ci ]; then
-    # A fresh corpus each time: the run's result depends on the build and the seeds only.
-    corpus="$build/ci-corpus/$t"
-    rm -rf "$corpus" && mkdir -p "$corpus"
     runs=$((${ci_runs[$t]} * ${PHRI_FUZZ_RUNS_SCALE:-1}))
-    budget=(-runs="$runs")
     echo "fuzz: $t, $runs executions ($(ls "$seeds" | wc -l) seeds)"
+    work="$ci_root/$t"
+    rm -rf "$work" && mkdir -p "$work/corpus" "$work/input" "$work/crashes"
+    cp "$build/fuzz/$t" "$work/fuzzer"
+    mkdir "$work/seeds"  # filled in name order: libFuzzer's order of equal-sized seeds
+    ls "$seeds" | LC_ALL=C sort | while read -r f; do cp "$seeds/$f" "$work/seeds/"; done
+    (cd "$work" && env -i PATH=/usr/bin:/bin ASAN_OPTIONS="$asan_options" \
+       UBSAN_OPTIONS="$ubsan_options" PHRI_FUZZ_INPUT_DIR="$work/input" \
+       "${norandom[@]}" ./fuzzer "${common[@]}" -runs="$runs" -artifact_prefix=crashes/ \
+       corpus seeds) >"$log" 2>&1
+    rc=$?
+    corpus="$work/corpus"
+    for f in "$work"/crashes/*; do
+      [ -f "$f" ] && cp "$f" "$here/fuzz/crashes/$t-$(basename "$f")"
+    done
   else
-    corpus="$build/corpus/$t"
-    mkdir -p "$corpus"
-    budget=(-max_total_time="$mode")
+    corpus="$build/corpus/$t" scratch="$build/tmp/$t"
+    rm -rf "$scratch" && mkdir -p "$corpus" "$scratch"
     echo "fuzz: $t for ${mode}s ($(ls "$seeds" | wc -l) seeds, $(ls "$corpus" | wc -l) corpus)"
+    TMPDIR="$scratch" ASAN_OPTIONS="$asan_options" UBSAN_OPTIONS="$ubsan_options" \
+      "$build/fuzz/$t" "${common[@]}" -max_total_time="$mode" \
+      -artifact_prefix="$here/fuzz/crashes/$t-" "$corpus" "$seeds" >"$log" 2>&1
+    rc=$?
   fi
-  # -reload=0: the corpus on disk is this process's own; nothing is re-read on a timer.
-  TMPDIR="$scratch" "$build/fuzz/$t" -seed="${PHRI_FUZZ_SEED:-1}" "${budget[@]}" -reload=0 \
-    -timeout="${PHRI_FUZZ_TIMEOUT:-60}" -rss_limit_mb=2048 -malloc_limit_mb=512 \
-    -max_len="$max_len" -print_final_stats=1 -artifact_prefix="$here/fuzz/crashes/$t-" \
-    "$corpus" "$seeds" >"$log" 2>&1
-  rc=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
   digest=$(ls "$corpus" | LC_ALL=C sort | sha256sum | cut -c1-12)
