@@ -1,6 +1,5 @@
 #include "phri/config/config_io.h"
 
-#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -25,7 +24,7 @@
 
 #include "phri/util/atomic_file.h"
 #include "phri/util/number_format.h"
-#include "phri/util/yaml_aliases.h"
+#include "phri/util/yaml_scan.h"
 
 namespace phri {
 namespace {
@@ -244,48 +243,29 @@ bool CheckText(const std::string& text, Problems* problems) {
   return true;
 }
 
-// Records where each document starts. Used instead of YAML::LoadAll, which in yaml-cpp 0.7 never
-// returns on a stray ',' at the top level (the token is never consumed, every pass yields another
-// empty document and memory grows without bound; found by fuzz/config_yaml_fuzzer).
-class DocumentStarts : public YAML::EventHandler {
- public:
-  std::vector<YAML::Mark> starts;
-  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
-  void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
-                const std::string&) override {}
-  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
-                       YAML::EmitterStyle::value) override {}
-  void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
-                  YAML::EmitterStyle::value) override {}
-  void OnMapEnd() override {}
-};
-
 RawNode ParseYamlTree(const std::string& text, Problems* problems) {
   if (!CheckText(text, problems)) return {};
+  // Documents are counted by an event scan, not YAML::LoadAll (a stray ',' makes it loop).
+  const YamlScan scan = ScanYaml(text, /*all_documents=*/true);
+  if (!scan.syntax_error.empty()) {
+    problems->Add(scan.error_line, "not valid YAML: " + scan.syntax_error + " (column " +
+                                       std::to_string(scan.error_column) + ")");
+    return {};
+  }
+  if (scan.stray_comma_line > 0) {
+    problems->Add(scan.stray_comma_line, "not valid YAML: unexpected ',' (column " +
+                                             std::to_string(scan.stray_comma_column) + ")");
+    return {};
+  }
+  const std::size_t num_documents = static_cast<std::size_t>(scan.documents);
+  if (num_documents == 1 && scan.first_alias_line > 0) {
+    problems->Add(scan.first_alias_line,
+                  "YAML aliases (*name) are not accepted: ROS 2 rejects them, and each one "
+                  "repeats its anchor's values");
+    return {};
+  }
   YAML::Node document;
-  std::size_t num_documents = 0;
   try {
-    std::istringstream in(text);
-    YAML::Parser parser(in);
-    DocumentStarts handler;
-    while (parser.HandleNextDocument(handler)) {
-      const std::vector<YAML::Mark>& s = handler.starts;
-      if (s.size() >= 2 && s[s.size() - 1].pos == s[s.size() - 2].pos) {  // no progress
-        problems->Add(s.back().line + 1, "not valid YAML: unexpected ',' (column " +
-                                             std::to_string(s.back().column + 1) + ")");
-        return {};
-      }
-    }
-    num_documents = handler.starts.size();
-    if (const int line = FirstYamlAliasLine(text); num_documents == 1 && line > 0) {
-      problems->Add(line, "YAML aliases (*name) are not accepted: ROS 2 rejects them, and each "
-                          "one repeats its anchor's values");
-      return {};
-    }
     if (num_documents == 1) document = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     problems->Add(

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "phri/util/number_format.h"
-#include "phri/util/yaml_aliases.h"
+#include "phri/util/yaml_scan.h"
 
 namespace phri::sim {
 
@@ -60,7 +60,7 @@ YamlField YamlField::Parse(const std::string& text, const std::string& source) {
     throw LoadError(source + ":" + std::to_string(e.mark.line + 1) +
                     ": YAML syntax error: " + e.msg);
   }
-  if (const int line = FirstYamlAliasLine(text); line > 0) {
+  if (const int line = ScanYaml(text, /*all_documents=*/false).first_alias_line; line > 0) {
     throw LoadError(source + ":" + std::to_string(line) +
                     ": YAML aliases (*name) are not accepted (each one repeats its anchor)");
   }

@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "phri/util/number_format.h"
-#include "phri/util/yaml_aliases.h"
+#include "phri/util/yaml_scan.h"
 
 namespace phri::tuning {
 namespace {
@@ -338,7 +338,7 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
     throw SpecError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML (" + e.msg +
                     ")");
   }
-  if (const int line = FirstYamlAliasLine(text); line > 0) {
+  if (const int line = ScanYaml(text, /*all_documents=*/false).first_alias_line; line > 0) {
     throw SpecError(source + ":" + std::to_string(line) +
                     ": YAML aliases (*name) are not accepted (each one repeats its anchor)");
   }
