@@ -188,7 +188,9 @@ TEST(Admittance, ContinuousRateMatchesTheDiscreteForm) {
 // --- Obstacle field (eq. 2–8, Fig. 5, 16–17) -------------------------------------------------
 
 ObstacleForces StaticForces(const ObstacleParams& params, const std::vector<double>& scan) {
-  ObstacleField field(params, static_cast<int>(scan.size()), 0.1);
+  ControllerConfig::Laser laser;
+  laser.num_beams = static_cast<int>(scan.size());
+  ObstacleField field(params, laser, 0.1);
   ObstacleForces f;
   for (int k = 0; k < 3; ++k) f = field.Compute(scan);  // derivatives settle to zero
   return f;
@@ -273,7 +275,7 @@ TEST(ObstacleField, GaussianZoneMakesSideWallsMatterMuchLess) {
 TEST(ObstacleField, ClosingObstaclePushesHarderThanAStillOne) {
   // Eq. 8 on time: D_m ẋ̃ adds force while the obstacle approaches.
   const ObstacleParams params;
-  ObstacleField field(params, 181, 0.1);
+  ObstacleField field(params, ControllerConfig::Laser{}, 0.1);
   ObstacleForces closing;
   for (double d : {0.9, 0.8, 0.7, 0.6}) {
     auto scan = EmptyScan(181);
@@ -329,14 +331,37 @@ TEST(KinematicController, ErrorDynamicsAreTheSaturatedFeedback) {
   }
 }
 
-TEST(KinematicController, AntiWindupClampsRho) {
+TEST(KinematicController, ClampLimitsRho) {
   KinematicGains g;
   g.rho_limit = 0.5;
   KinematicController c(g, 0.1);
   double u_err = 0.0;
-  for (int k = 0; k < 100; ++k) c.Update({0.7, 0.0, 0.0, 0.0}, {0.0, 0.0}, 0.0, &u_err);
+  for (int k = 0; k < 100; ++k) c.Update({0.7, 0.0, 0.0, 0.0}, {0.0, 0.0}, 0.0, {}, &u_err);
   EXPECT_DOUBLE_EQ(u_err, 0.7);
   EXPECT_DOUBLE_EQ(c.rho_err(), 0.5);
+}
+
+TEST(KinematicController, ConditionalIntegrationStopsWindupInTheHeldDirection) {
+  // A blocked robot (u_R = 0) with a forward error: held forward, ρ̃ does not grow, but it still
+  // unwinds (ũ < 0 is integrated); without anti-windup it grows as eq. 11 says.
+  KinematicGains g;
+  KinematicController held(g, 0.1);
+  g.anti_windup = false;
+  KinematicController literal(g, 0.1);
+  for (int k = 0; k < 50; ++k) {
+    held.Update({0.7, 0.0, 0.0, 0.0}, {0.0, 0.0}, 0.0, {.forward = true}, nullptr);
+    literal.Update({0.7, 0.0, 0.0, 0.0}, {0.0, 0.0}, 0.0, {.forward = true}, nullptr);
+  }
+  EXPECT_EQ(held.rho_err(), 0.0);
+  EXPECT_NEAR(literal.rho_err(), 1.0, 1e-12);  // at the clamp
+  KinematicController unwinding(KinematicGains{}, 0.1);
+  unwinding.Update({0.7, 0.0, 0.0, 0.0}, {0.0, 0.0}, 0.0, {}, nullptr);  // ρ̃ = 0.07
+  unwinding.Update({0.0, 0.0, 0.0, 0.0}, {0.2, 0.0}, 0.0, {.forward = true}, nullptr);
+  EXPECT_NEAR(unwinding.rho_err(), 0.07 - 0.02, 1e-12);
+  // Nothing held: exactly eq. 11 (the Lyapunov argument of eq. 15–17 is unchanged).
+  KinematicController free_running(KinematicGains{}, 0.1);
+  free_running.Update({0.5, 0.0, 0.1, 0.0}, {0.1, 0.0}, 0.0, {}, nullptr);
+  EXPECT_NEAR(free_running.rho_err(), 0.1 * (0.5 - 0.1 - 0.1), 1e-15);
 }
 
 // --- Dynamic compensation (eq. 37–41) --------------------------------------------------------

@@ -41,7 +41,8 @@ double MeanWhere(const SimulationLog& log, const std::vector<double>& column,
   return n > 0 ? sum / n : std::nan("");
 }
 
-// One paper_corridor run with the paper preset and the healthy person, shared by the claims.
+// One paper_corridor run with the paper's literal settings (PaperLiteralPreset: no anti-windup,
+// brake-only u_obj ≤ u_VIFH, no collision monitor) and the healthy person, shared by the claims.
 class PaperCorridorTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -50,7 +51,7 @@ class PaperCorridorTest : public ::testing::Test {
     options.compare_gaussian_zone = true;  // f_N, f_T without the zone from the same scans
     log_ = new SimulationLog;
     summary_ = new SimulationSummary(
-        Simulate(PaperPreset(), *scenario_, LoadOperator("healthy"), options, log_));
+        Simulate(PaperLiteralPreset(), *scenario_, LoadOperator("healthy"), options, log_));
   }
   static void TearDownTestSuite() {
     delete scenario_;
@@ -361,7 +362,7 @@ TEST(SimulatorTest, CollisionEndsTheRun) {
   s.route = {Waypoint{{6.0, 0.0}}};
   s.goal.centre = {6.0, 0.0};
   s.map.AddSegment({3.0, -2.0}, {3.0, 2.0}, "wall");
-  ControllerConfig config = PaperPreset();
+  ControllerConfig config = PaperLiteralPreset();  // no collision monitor either
   config.obstacle.enabled = false;
   SimulationLog log;
   const SimulationSummary summary = Simulate(config, s, HealthyOperator(), {}, &log);
@@ -424,7 +425,7 @@ TEST(SimulationLogTest, CsvHasEveryColumnOnce) {
         "omega_obj", "f_n", "f_t", "f_h", "theta_err", "u_err", "clearance"}) {
     EXPECT_NE(log.Find(name), nullptr) << name;
   }
-  EXPECT_EQ(std::count(header.begin(), header.end(), ','), 27);
+  EXPECT_EQ(std::count(header.begin(), header.end(), ','), 28);
   EXPECT_NE(csv.find("\n1.5,1.5,"), std::string::npos);
 }
 

@@ -114,6 +114,12 @@ std::vector<ConfigProblem> FindConfigProblems(const ControllerConfig& config) {
            " must be below sensors.max_rate_reading = " +
            FormatShortest(config.sensors.max_rate_reading) +
            " (rad/s): a rate the robot may reach must not read as a sensor fault");
+  rule(config.laser.angle_min_deg < config.laser.angle_max_deg &&
+           config.laser.angle_max_deg - config.laser.angle_min_deg <= 360.0,
+       {"laser.angle_min_deg", "laser.angle_max_deg"},
+       "laser.angle_min_deg = " + FormatShortest(config.laser.angle_min_deg) +
+           " must be below laser.angle_max_deg = " + FormatShortest(config.laser.angle_max_deg) +
+           " and the scan at most 360 deg wide");
   const std::array<std::pair<const char*, const AbgGains*>, 2> filters = {
       {{"filters.force", &config.filters.force}, {"filters.bar_angle", &config.filters.bar_angle}}};
   for (const auto& [group, gains] : filters) {
@@ -137,6 +143,7 @@ std::vector<std::string> CrossFieldRuleDescriptions() {
       "`sample_time` < `sensors.stale_timeout`: otherwise every frame is stale.",
       "`limits.max_linear_speed` < `sensors.max_speed_reading` and `limits.max_angular_speed` < "
       "`sensors.max_rate_reading`: a speed the robot may reach must not read as a sensor fault.",
+      "`laser.angle_min_deg` < `laser.angle_max_deg`, at most 360° apart.",
       "Each α-β-γ filter (`filters.force`, `filters.bar_angle`) inside its stability region. With "
       "the residual r = z − x⁻ the update is x += α r, v += (β/T) r, a += (2γ/T²) r "
       "(`src/phri/model/abg_filter.h`); its error dynamics are stable (Jury test) iff "
@@ -186,6 +193,15 @@ ControllerConfig PaperPreset() {
   // Pioneer 3AT datasheet limits: 0.7 m/s, 140°/s.
   c.limits.max_linear_speed = 0.7;
   c.limits.max_angular_speed = 2.4435;
+  return c;
+}
+
+ControllerConfig PaperLiteralPreset() {
+  ControllerConfig c = PaperPreset();
+  c.kinematic.anti_windup = false;
+  c.obstacle.full_authority = false;
+  c.obstacle.f_t_max = 50.0;
+  c.monitor.enabled = false;
   return c;
 }
 

@@ -46,7 +46,11 @@ struct ControllerConfig {
     double q_rho = 0.4;      // [m/s] saturation of the ρ̃ correction
     double k_omega = 0.6;    // [1/s]
     double q_omega = 1.5;    // [rad/s] saturation of the θ̃ correction
-    double rho_limit = 1.0;  // [m] anti-windup clamp on ρ̃ = ∫ũ dt (not in the paper)
+    double rho_limit = 1.0;  // [m] clamp on ρ̃ = ∫ũ dt (not in the paper)
+    // Conditional integration of ρ̃ (not in the paper): ũ is not integrated in the direction
+    // that would grow |ρ̃| while the command is held back by a limit, the obstacle field or the
+    // collision monitor. false: ρ̃ = ∫ũ dt as in eq. 11 (the paper's literal behaviour).
+    bool anti_windup = true;
     bool operator==(const Kinematic&) const = default;
   } kinematic;
 
@@ -68,21 +72,42 @@ struct ControllerConfig {
     double d_m = 0.1;           // D_m [s]
     double k_m = 1.0;           // K_m [1]
     double f_n_max = 50.0;      // f_Nmax [m], normalisation of eq. 2
-    double f_t_max = 50.0;      // f_Tmax [m], normalisation of eq. 3
+    double f_t_max = 5.0;       // f_Tmax [m], normalisation of eq. 3 (steers; docs/model.md)
     double d_n = 0.5;           // D_N [1]: u_obj = f_N / D_N (eq. 4)
     double k_psi = 1.0;         // k_ψ [rad/s]: ω_obj = k_ψ tanh(f_T) (eq. 5)
-    bool brake_only = true;     // u_obj ≤ max(u_VIFH, 0): obstacles stop the robot, never reverse it
+    bool brake_only = true;     // u_obj ≤ the forward command: obstacles stop, never reverse
+    // With brake_only, u_obj may cancel the whole forward command of eq. 13 (u_VIFH plus the ρ̃
+    // term), not only u_VIFH. false: u_obj ≤ max(u_VIFH, 0).
+    bool full_authority = true;
     bool operator==(const Obstacle&) const = default;
   } obstacle;
 
   /// Laser scanner geometry and validity range.
   struct Laser {
-    int num_beams = 181;          // beams spread evenly over 0–180° (0° right, 90° ahead)
+    int num_beams = 181;          // beams spread evenly over angle_min…angle_max
+    double angle_min_deg = 0.0;   // [deg] first beam (0° right, 90° ahead, 180° left)
+    double angle_max_deg = 180.0;  // [deg] last beam
     double min_range = 0.02;      // [m] readings below are sensor faults
     double max_range = 8.0;       // [m] readings above (other than +inf, "no return") are faults
     double mount_offset = 0.25;   // [m] laser ahead of the robot's centre (front edge of a P3AT)
     bool operator==(const Laser&) const = default;
   } laser;
+
+  /// Collision monitor (not in the paper): the last stage before the command leaves. From the
+  /// scan and the footprint it scales (u_D, ω_D) down so that the robot can always stop before
+  /// its footprint, inflated by `margin`, reaches a scan point (docs/safety.md).
+  struct Monitor {
+    bool enabled = true;
+    double deceleration = 0.7;    // [m/s²] braking deceleration the robot can achieve
+    double latency = 0.0;         // [s] transport delay beyond the one sample a command is held
+    double margin = 0.03;         // [m] footprint inflation kept free of scan points
+    double reverse_speed = 0.15;  // [m/s] limit of backward motion (no laser behind)
+    double footprint_length = 0.5;  // [m] robot rectangle along the heading (P3AT)
+    double footprint_width = 0.5;   // [m]
+    double footprint_offset = 0.0;  // [m] rectangle centre ahead of the reference point
+    double memory_time = 2.0;  // [s] scan points kept (moved by odometry) for the blind sides
+    bool operator==(const Monitor&) const = default;
+  } monitor;
 
   /// Sensor validity.
   struct Sensors {
@@ -134,7 +159,8 @@ void VisitConfigFields(Config& c, Visitor&& visit) {
   visit("kinematic.q_rho", c.kinematic.q_rho, d.kinematic.q_rho, 1e-3, 5.0, "m/s", "q_ρ of eq. 13 (saturation of the ρ̃ term).");
   visit("kinematic.k_omega", c.kinematic.k_omega, d.kinematic.k_omega, 1e-3, 20.0, "1/s", "k_ω of eq. 14.");
   visit("kinematic.q_omega", c.kinematic.q_omega, d.kinematic.q_omega, 1e-3, 10.0, "rad/s", "q_ω of eq. 14 (saturation of the θ̃ term).");
-  visit("kinematic.rho_limit", c.kinematic.rho_limit, d.kinematic.rho_limit, 1e-3, 100.0, "m", "Anti-windup clamp on ρ̃ (not in the paper).");
+  visit("kinematic.rho_limit", c.kinematic.rho_limit, d.kinematic.rho_limit, 1e-3, 100.0, "m", "Clamp on ρ̃ (not in the paper).");
+  visit("kinematic.anti_windup", c.kinematic.anti_windup, d.kinematic.anti_windup, 0.0, 1.0, "-", "Conditional integration of ρ̃ (not in the paper): no integration that grows |ρ̃| while a limit, the obstacle field or the collision monitor holds the command back; false is eq. 11 literally.");
   visit("dynamic.enabled", c.dynamic.enabled, d.dynamic.enabled, 0.0, 1.0, "-", "Apply the dynamic compensation (eq. 37–38); false sends v_C directly.");
   visit("dynamic.q_d", c.dynamic.q_d, d.dynamic.q_d, 1e-3, 20.0, "1/s²", "Diagonal of Q_D (eq. 38), [u, ω].");
   visit("dynamic.k_d", c.dynamic.k_d, d.dynamic.k_d, 1e-3, 50.0, "1/s", "Diagonal of K_D (eq. 38), [u, ω].");
@@ -149,11 +175,23 @@ void VisitConfigFields(Config& c, Visitor&& visit) {
   visit("obstacle.f_t_max", c.obstacle.f_t_max, d.obstacle.f_t_max, 1e-3, 1e4, "m", "f_Tmax of eq. 3 (normalisation).");
   visit("obstacle.d_n", c.obstacle.d_n, d.obstacle.d_n, 1e-3, 100.0, "1", "D_N of eq. 4: u_obj = f_N / D_N.");
   visit("obstacle.k_psi", c.obstacle.k_psi, d.obstacle.k_psi, 0.0, 20.0, "rad/s", "k_ψ of eq. 5: ω_obj = k_ψ tanh(f_T).");
-  visit("obstacle.brake_only", c.obstacle.brake_only, d.obstacle.brake_only, 0.0, 1.0, "-", "Limit u_obj to max(u_VIFH, 0), so an obstacle brakes but never drives the robot back into the person.");
-  visit("laser.num_beams", c.laser.num_beams, d.laser.num_beams, 2, 4096, "-", "Beams evenly spread over 0–180° (0° right, 90° ahead).");
+  visit("obstacle.brake_only", c.obstacle.brake_only, d.obstacle.brake_only, 0.0, 1.0, "-", "Limit u_obj to the forward command, so an obstacle brakes but never drives the robot back into the person.");
+  visit("obstacle.full_authority", c.obstacle.full_authority, d.obstacle.full_authority, 0.0, 1.0, "-", "With brake_only: u_obj may cancel the whole forward command of eq. 13 (u_VIFH + the ρ̃ term); false limits it to max(u_VIFH, 0).");
+  visit("laser.num_beams", c.laser.num_beams, d.laser.num_beams, 2, 4096, "-", "Beams evenly spread from angle_min_deg to angle_max_deg.");
+  visit("laser.angle_min_deg", c.laser.angle_min_deg, d.laser.angle_min_deg, -180.0, 360.0, "deg", "Angle of the first beam (0° right, 90° ahead, 180° left; a ROS LaserScan angle + 90°).");
+  visit("laser.angle_max_deg", c.laser.angle_max_deg, d.laser.angle_max_deg, -180.0, 360.0, "deg", "Angle of the last beam; the increment is (max − min) / (num_beams − 1).");
   visit("laser.min_range", c.laser.min_range, d.laser.min_range, 0.0, 1.0, "m", "Readings below are sensor faults.");
   visit("laser.max_range", c.laser.max_range, d.laser.max_range, 0.1, 100.0, "m", "Readings above (except +inf, no return) are faults.");
   visit("laser.mount_offset", c.laser.mount_offset, d.laser.mount_offset, -2.0, 2.0, "m", "Laser position ahead of the robot's centre.");
+  visit("monitor.enabled", c.monitor.enabled, d.monitor.enabled, 0.0, 1.0, "-", "Collision monitor: scale the command so the robot can always stop before contact (not in the paper).");
+  visit("monitor.deceleration", c.monitor.deceleration, d.monitor.deceleration, 0.05, 10.0, "m/s²", "Braking deceleration the robot can achieve (of its fastest footprint point).");
+  visit("monitor.latency", c.monitor.latency, d.monitor.latency, 0.0, 2.0, "s", "Transport delay of a command beyond the one sample it is held; the reaction latency is sample_time + latency, and the robot's velocity lag φ1/φ4 (eq. 33) is added.");
+  visit("monitor.margin", c.monitor.margin, d.monitor.margin, 0.0, 0.5, "m", "Footprint inflation that no scan point may enter.");
+  visit("monitor.reverse_speed", c.monitor.reverse_speed, d.monitor.reverse_speed, 0.0, 1.0, "m/s", "Limit of backward motion: the laser does not see behind the robot.");
+  visit("monitor.footprint_length", c.monitor.footprint_length, d.monitor.footprint_length, 0.05, 5.0, "m", "Robot rectangle along the heading (P3AT 0.5).");
+  visit("monitor.footprint_width", c.monitor.footprint_width, d.monitor.footprint_width, 0.05, 5.0, "m", "Robot rectangle across the heading (P3AT 0.5).");
+  visit("monitor.footprint_offset", c.monitor.footprint_offset, d.monitor.footprint_offset, -2.0, 2.0, "m", "Rectangle centre ahead of the reference point.");
+  visit("monitor.memory_time", c.monitor.memory_time, d.monitor.memory_time, 0.0, 10.0, "s", "Scan points of this long ago are kept, moved by odometry, so obstacles beside the robot (out of the laser's view) still count; 0: the current scan only.");
   visit("sensors.force_range", c.sensors.force_range, d.sensors.force_range, 1.0, 1e4, "N", "Each force sensor reads 0…range; beyond is a fault.");
   visit("sensors.bar_angle_range", c.sensors.bar_angle_range, d.sensors.bar_angle_range, 0.01, 3.1416, "rad", "|bar angle| beyond this is a fault.");
   visit("sensors.stale_timeout", c.sensors.stale_timeout, d.sensors.stale_timeout, 1e-3, 10.0, "s", "A frame later than this after the previous one is stale.");
@@ -202,5 +240,18 @@ bool ValidateConfig(const ControllerConfig& config, std::string* errors);
 /// The paper's values (section 5), each set explicitly here so that changing a default above
 /// cannot silently change the preset; quantities the paper does not give take the defaults.
 ControllerConfig PaperPreset();
+
+/// The paper's equations only, for reproducing its figures (Fig. 12–17): PaperPreset() with the
+/// safety additions off (no anti-windup, u_obj ≤ u_VIFH, no collision monitor) and the earlier
+/// f_Tmax = f_Nmax = 50.
+ControllerConfig PaperLiteralPreset();
+
+/// Angle [rad] of beam i of the configured scan (0 right, π/2 ahead, π left).
+inline double LaserBeamAngle(const ControllerConfig::Laser& laser, int i) {
+  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  if (laser.num_beams < 2) return 0.5 * (laser.angle_min_deg + laser.angle_max_deg) * kDegToRad;
+  const double increment = (laser.angle_max_deg - laser.angle_min_deg) / (laser.num_beams - 1);
+  return (laser.angle_min_deg + increment * i) * kDegToRad;
+}
 
 }  // namespace phri

@@ -13,6 +13,7 @@ struct Preset {
 // Add a preset here: its name and the function that builds it.
 constexpr Preset kPresets[] = {
     {"paper", &PaperPreset},
+    {"paper_literal", &PaperLiteralPreset},
 };
 
 }  // namespace

@@ -51,9 +51,10 @@ Controller::Controller(const ControllerConfig& config)
       bar_angle_filter_(config_.filters.bar_angle, config_.sample_time),
       heading_filter_(config_.filters.bar_angle, config_.sample_time),
       admittance_(config_.human, config_.sample_time),
-      obstacle_field_(config_.obstacle, config_.laser.num_beams, config_.sample_time),
+      obstacle_field_(config_.obstacle, config_.laser, config_.sample_time),
       kinematic_(config_.kinematic, config_.sample_time),
-      dynamic_(config_.robot, config_.dynamic, config_.sample_time) {}
+      dynamic_(config_.robot, config_.dynamic, config_.sample_time),
+      monitor_(config_) {}
 
 void Controller::Reset() noexcept {
   force_filter_.Reset();
@@ -63,6 +64,9 @@ void Controller::Reset() noexcept {
   obstacle_field_.Reset();
   kinematic_.Reset();
   dynamic_.Reset();
+  hold_ = {};
+  odometry_ = {};
+  monitor_.Reset();
   has_previous_ = false;
   desired_heading_ = 0.0;
   previous_raw_heading_ = 0.0;
@@ -111,6 +115,16 @@ ControlOutput Controller::UpdateWithoutFrame(double /*now*/) noexcept {
 ControlOutput Controller::Update(const SensorFrame& frame, double now) noexcept {
   const ControllerStatus status = Validate(frame, now);
   if (status != ControllerStatus::kOk) return SafeStop(status);
+  if (has_previous_) {
+    // Dead reckoning over the last interval, trapezoidal (the monitor's memory of scan points).
+    const double dt = frame.stamp - previous_stamp_;
+    odometry_.x += 0.5 * dt * (previous_u_ * std::cos(odometry_.psi) +
+                               frame.u * std::cos(frame.heading));
+    odometry_.y += 0.5 * dt * (previous_u_ * std::sin(odometry_.psi) +
+                               frame.u * std::sin(frame.heading));
+  }
+  previous_u_ = frame.u;
+  odometry_.psi = frame.heading;
   previous_stamp_ = frame.stamp;
 
   ControlOutput out;
@@ -133,17 +147,26 @@ ControlOutput Controller::Update(const SensorFrame& frame, double now) noexcept 
 
   out.u_vifh = admittance_.Step(out.f_h, out.theta_err);  // eq. 1
 
+  IntegrationHold hold = hold_;
   if (config_.obstacle.enabled) {
     out.obstacle = obstacle_field_.Compute(frame.ranges);  // eq. 2–8
     if (config_.obstacle.brake_only) {
-      out.obstacle.u_obj = std::clamp(out.obstacle.u_obj, 0.0, std::max(out.u_vifh, 0.0));
+      // With full authority the field may cancel the whole forward command of eq. 13, the ρ̃
+      // term included; otherwise only u_VIFH.
+      const double forward = config_.obstacle.full_authority
+                                 ? kinematic_.CommandBeforeObstacle(out.u_vifh)
+                                 : out.u_vifh;
+      const double cap = std::max(forward, 0.0);
+      // The field holding the robot back entirely is a reason not to wind ρ̃ up.
+      if (out.obstacle.u_obj >= cap) hold.forward = true;
+      out.obstacle.u_obj = std::clamp(out.obstacle.u_obj, 0.0, cap);
     }
   }
 
   const Vector2 v(frame.u, frame.omega);
   const KinematicReferences refs{out.u_vifh, out.omega_b, out.obstacle.u_obj,
                                  out.obstacle.omega_obj};
-  Vector2 v_c = kinematic_.Update(refs, v, out.theta_err, &out.u_err);  // eq. 9–14
+  Vector2 v_c = kinematic_.Update(refs, v, out.theta_err, hold, &out.u_err);  // eq. 9–14
   out.rho_err = kinematic_.rho_err();
   const auto& lim = config_.limits;
   const Vector2 v_c_unsaturated = v_c;
@@ -157,6 +180,16 @@ ControlOutput Controller::Update(const SensorFrame& frame, double now) noexcept 
   out.omega_d = std::clamp(v_d[1], -lim.max_angular_speed, lim.max_angular_speed);
   out.saturated = out.u_d != v_d[0] || out.omega_d != v_d[1] || v_c != v_c_unsaturated;
   if (!Finite(out.u_d) || !Finite(out.omega_d)) return SafeStop(ControllerStatus::kNumericalFault);
+  if (config_.monitor.enabled) {
+    out.monitor =
+        monitor_.Limit(frame.ranges, odometry_, frame.u, frame.omega, &out.u_d, &out.omega_d);
+  }
+
+  // Anti-windup for the next sample: the directions in which the command was held back.
+  hold_.forward = v_c_unsaturated[0] > lim.max_linear_speed || v_d[0] > lim.max_linear_speed ||
+                  (out.monitor.limited && out.u_d >= 0.0);
+  hold_.backward = v_c_unsaturated[0] < -lim.max_linear_speed ||
+                   v_d[0] < -lim.max_linear_speed || out.monitor.reverse_limited;
   return out;
 }
 

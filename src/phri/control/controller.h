@@ -1,6 +1,7 @@
 // The runtime controller that runs on the robot (and, unchanged, inside the simulator):
 // sensor frame → α-β-γ filters → admittance (eq. 1) → obstacle field (eq. 2–8) → kinematic
-// controller (eq. 9–14) → dynamic compensation (eq. 37–38) → saturated command v_D.
+// controller (eq. 9–14) → dynamic compensation (eq. 37–38) → saturated command v_D → collision
+// monitor (not in the paper: scales v_D so the robot can always stop before contact).
 //
 // Real-time safe: the constructor allocates everything; Update() never allocates and never
 // throws. Invalid input commands a safe stop (v_D = 0), resets the internal states so that the
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "phri/config/controller_config.h"
+#include "phri/control/collision_monitor.h"
 #include "phri/model/abg_filter.h"
 #include "phri/model/admittance.h"
 #include "phri/model/dynamic_compensation.h"
@@ -50,10 +52,11 @@ const char* ToString(ControllerStatus status);
 
 /// The command and every intermediate signal, for logging and plots.
 struct ControlOutput {
-  double u_d = 0.0;      // [m/s] command to the robot (saturated)
+  double u_d = 0.0;      // [m/s] command to the robot (saturated, then limited by the monitor)
   double omega_d = 0.0;  // [rad/s]
   ControllerStatus status = ControllerStatus::kOk;
   bool saturated = false;   // v_C or v_D hit a limit
+  MonitorResult monitor;    // what the collision monitor did (limited, reverse_limited, scale)
   double f_h = 0.0;         // [N] filtered f_Ht − f_Hr
   double theta_err = 0.0;   // θ̃ [rad], filtered bar angle
   double omega_b = 0.0;     // ω_B [rad/s], rate of the desired heading
@@ -93,6 +96,10 @@ class Controller {
   ObstacleField obstacle_field_;
   KinematicController kinematic_;
   DynamicCompensator dynamic_;
+  CollisionMonitor monitor_;
+  IntegrationHold hold_;  // directions the last command was held back in (anti-windup)
+  Pose2 odometry_;        // dead-reckoned pose for the monitor's memory of scan points
+  double previous_u_ = 0.0;
   bool has_previous_ = false;
   double previous_stamp_ = 0.0;
   double desired_heading_ = 0.0;  // unwrapped ψ + θ̃

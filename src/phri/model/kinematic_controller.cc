@@ -17,11 +17,18 @@ Vector2 KinematicErrorRates(const KinematicReferences& r, const Vector2& v) {
 }
 
 Vector2 KinematicController::Update(const KinematicReferences& refs, const Vector2& velocity,
-                                    double theta_err, double* u_err) noexcept {
+                                    double theta_err, IntegrationHold hold,
+                                    double* u_err) noexcept {
   const double u_tilde = KinematicErrorRates(refs, velocity)[0];  // eq. 9
   if (u_err) *u_err = u_tilde;
-  rho_ = std::clamp(rho_ + dt_ * u_tilde, -gains_.rho_limit, gains_.rho_limit);
+  const bool held = gains_.anti_windup && ((u_tilde > 0.0 && hold.forward) ||
+                                           (u_tilde < 0.0 && hold.backward));
+  if (!held) rho_ = std::clamp(rho_ + dt_ * u_tilde, -gains_.rho_limit, gains_.rho_limit);
   return KinematicControlLaw(gains_, refs, rho_, theta_err);
+}
+
+double KinematicController::CommandBeforeObstacle(double u_vifh) const noexcept {
+  return u_vifh + gains_.q_rho * std::tanh(gains_.k_rho * rho_ / gains_.q_rho);  // eq. 13
 }
 
 }  // namespace phri

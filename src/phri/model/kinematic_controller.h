@@ -31,18 +31,29 @@ inline double KinematicLyapunov(double rho_err, double theta_err) {
   return 0.5 * (rho_err * rho_err + theta_err * theta_err);
 }
 
-/// Discrete-time form used by the runtime controller: ρ̃ integrated at the sample time with an
-/// anti-windup clamp |ρ̃| ≤ rho_limit (not in the paper: it keeps a long blocked push from
-/// winding up a lurch when the obstacle clears).
+/// Which directions of ρ̃'s growth are held back this sample (conditional integration).
+struct IntegrationHold {
+  bool forward = false;   // the forward command is held back: do not integrate ũ > 0
+  bool backward = false;  // the backward command is held back: do not integrate ũ < 0
+};
+
+/// Discrete-time form used by the runtime controller: ρ̃ integrated at the sample time (forward
+/// Euler), clamped to |ρ̃| ≤ rho_limit, and, with `anti_windup`, by conditional integration: ũ
+/// is not integrated in a direction the caller reports as held back (the command saturated, the
+/// collision monitor limiting, or the obstacle field cancelling the whole forward command). Not
+/// in the paper; when nothing is held back it is eq. 11 exactly, so eq. 15–17 hold unchanged.
 class KinematicController {
  public:
   KinematicController() = default;
   KinematicController(const KinematicGains& gains, double sample_time)
       : gains_(gains), dt_(sample_time) {}
 
-  /// Integrates ũ over one sample, then returns v_C.
+  /// Integrates ũ over one sample (conditionally, see above), then returns v_C.
   Vector2 Update(const KinematicReferences& refs, const Vector2& velocity, double theta_err,
-                 double* u_err) noexcept;
+                 IntegrationHold hold, double* u_err) noexcept;
+  /// The forward part of eq. 13 before the obstacle term, u_VIFH + q_ρ tanh(k_ρ ρ̃ / q_ρ), at the
+  /// current ρ̃.
+  double CommandBeforeObstacle(double u_vifh) const noexcept;
   void Reset() noexcept { rho_ = 0.0; }
   double rho_err() const { return rho_; }
 

@@ -9,23 +9,28 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 }
 
-ObstacleField::ObstacleField(const ObstacleParams& params, int num_beams, double sample_time)
+ObstacleField::ObstacleField(const ObstacleParams& params, const ControllerConfig::Laser& laser,
+                             double sample_time)
     : params_(params),
       dt_(sample_time),
-      angles_(num_beams),
-      weights_(num_beams),
-      sin_(num_beams),
-      cos_(num_beams),
-      previous_(num_beams, 0.0),
-      previous2_(num_beams, 0.0) {
+      angles_(laser.num_beams),
+      weights_(laser.num_beams),
+      sin_(laser.num_beams),
+      cos_(laser.num_beams),
+      previous_(laser.num_beams, 0.0),
+      previous2_(laser.num_beams, 0.0) {
+  const int n = laser.num_beams;
   const double sigma = params.sigma_deg * kPi / 180.0;
-  for (int i = 0; i < num_beams; ++i) {
-    const double a = num_beams > 1 ? kPi * i / (num_beams - 1) : kPi / 2;
+  // Angular width of a beam in degrees: the Riemann weight of the paper's 1°-spaced sums.
+  const double width_deg =
+      n > 1 ? (laser.angle_max_deg - laser.angle_min_deg) / (n - 1) : 1.0;
+  for (int i = 0; i < n; ++i) {
+    const double a = LaserBeamAngle(laser, i);
     angles_[i] = a;
-    sin_[i] = std::sin(a);
+    sin_[i] = std::max(std::sin(a), 0.0);
     cos_[i] = std::cos(a);
     const double z = (a - kPi / 2) / sigma;
-    weights_[i] = params.gaussian_zone ? std::exp(-z * z) : 1.0;  // eq. 7
+    weights_[i] = (params.gaussian_zone ? std::exp(-z * z) : 1.0) * width_deg;  // eq. 7
   }
 }
 

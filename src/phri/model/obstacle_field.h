@@ -1,12 +1,17 @@
 // Fictitious obstacle forces from a laser scan, eq. 2–8.
 //
-// Beam i of n covers the angle a_i = π i / (n − 1): 0 at the robot's right, π/2 straight ahead,
-// π at its left. Inside the repulsion zone (d_i < d_L) the penetration p_i = d_L − d_i > 0
-// (= −x̃_i of eq. 8) drives the impedance f_m = M_m p̈ + D_m ṗ + K_m p, clamped at ≥ 0 so a
-// receding obstacle never pulls. With the Gaussian zone y_g = exp(−((a_i − 90°)/σ)²) (eq. 7):
-//   f_N = Σ y_g f_m sin a_i / f_Nmax                    (eq. 2; ≥ 0, obstacles ahead)
-//   f_T = −Σ y_g f_m cos a_i / f_Tmax                   (eq. 3; < 0 for an obstacle on the right)
+// Beam i of n has the angle a_i = LaserBeamAngle(laser, i) (laser.angle_min_deg + i × increment):
+// 0 at the robot's right, π/2 straight ahead, π at its left. Inside the repulsion zone
+// (d_i < d_L) the penetration p_i = d_L − d_i > 0 (= −x̃_i of eq. 8) drives the impedance
+// f_m = M_m p̈ + D_m ṗ + K_m p, clamped at ≥ 0 so a receding obstacle never pulls. With the
+// Gaussian zone y_g = exp(−((a_i − 90°)/σ)²) (eq. 7) and the beam's angular width Δ in degrees:
+//   f_N = Σ y_g f_m max(sin a_i, 0) Δ / f_Nmax          (eq. 2; ≥ 0, obstacles ahead)
+//   f_T = −Σ y_g f_m cos a_i Δ / f_Tmax                 (eq. 3; < 0 for an obstacle on the right)
 //   u_obj = f_N / D_N,  ω_obj = k_ψ tanh(f_T)           (eq. 4–5)
+// The paper's sums over i = 0…180 at 1° are Riemann sums of angular integrals; weighting by Δ
+// (1 for 181 beams over 180°, so the paper's numbers are unchanged) makes the same scene give the
+// same forces at any resolution. Beams behind the lateral axis (sin a < 0, a scanner wider than
+// 180°) never push the robot forward.
 // Sign choices (docs/model.md): with u_RC = … − u_obj (eq. 13) an obstacle ahead slows the robot;
 // with ω_RC = … − ω_obj (eq. 14) an obstacle on the right (f_T < 0) turns it left, away from it.
 // The paper's x̃ = d − d_L < 0 and its unsigned cos would do the opposite, so f_m is written on
@@ -33,14 +38,16 @@ struct ObstacleForces {
 class ObstacleField {
  public:
   ObstacleField() = default;
-  /// Preallocates the per-beam state for `num_beams` beams.
-  ObstacleField(const ObstacleParams& params, int num_beams, double sample_time);
+  /// Preallocates the per-beam state for the beams of `laser`.
+  ObstacleField(const ObstacleParams& params, const ControllerConfig::Laser& laser,
+                double sample_time);
 
   /// One scan (ranges.size() must equal num_beams; +inf means no return). Never allocates.
   ObstacleForces Compute(std::span<const double> ranges) noexcept;
   void Reset() noexcept;
 
-  /// Beam angle a_i [rad] and Gaussian weight y_g(i) (1 when the zone is off).
+  /// Beam angle a_i [rad] and weight y_g(i) Δ (Δ the beam's width in degrees; y_g = 1 when the
+  /// zone is off).
   double beam_angle(int i) const { return angles_[i]; }
   double weight(int i) const { return weights_[i]; }
   int num_beams() const { return static_cast<int>(angles_.size()); }
@@ -48,7 +55,7 @@ class ObstacleField {
  private:
   ObstacleParams params_;
   double dt_ = 0.1;
-  std::vector<double> angles_, weights_, sin_, cos_;
+  std::vector<double> angles_, weights_, sin_, cos_;  // weights_: y_g Δ
   std::vector<double> previous_, previous2_;  // p_{k−1}, p_{k−2} per beam
   int history_ = 0;                           // scans seen since Reset (for the derivatives)
 };

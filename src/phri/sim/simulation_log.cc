@@ -11,9 +11,9 @@
 
 namespace phri::sim {
 
-const std::array<SimulationLog::ColumnInfo, 28>& SimulationLog::Columns() {
+const std::array<SimulationLog::ColumnInfo, 29>& SimulationLog::Columns() {
   using L = SimulationLog;
-  static const std::array<ColumnInfo, 28> kColumns = {{
+  static const std::array<ColumnInfo, 29> kColumns = {{
       {"t", &L::t},
       {"x", &L::x},
       {"y", &L::y},
@@ -42,6 +42,7 @@ const std::array<SimulationLog::ColumnInfo, 28>& SimulationLog::Columns() {
       {"f_n_alt", &L::f_n_alt},
       {"f_t_alt", &L::f_t_alt},
       {"status", &L::status},
+      {"monitor_scale", &L::monitor_scale},
   }};
   return kColumns;
 }

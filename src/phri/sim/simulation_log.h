@@ -32,6 +32,7 @@ struct SimulationLog {
   std::vector<double> f_n_alt, f_t_alt;  // f_N, f_T with the other Gaussian-zone setting, when
                                          // SimulationOptions::compare_gaussian_zone (else NaN)
   std::vector<double> status;            // ControllerStatus as a number (0 = ok)
+  std::vector<double> monitor_scale;     // collision monitor's factor on v_D (1 = not limited)
 
   using Column = std::vector<double> SimulationLog::*;
   struct ColumnInfo {
@@ -39,7 +40,7 @@ struct SimulationLog {
     Column column;
   };
   /// Every column in CSV order.
-  static const std::array<ColumnInfo, 28>& Columns();
+  static const std::array<ColumnInfo, 29>& Columns();
 
   std::size_t size() const { return t.size(); }
   void Clear();  // keeps the capacity

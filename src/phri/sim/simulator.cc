@@ -85,7 +85,7 @@ std::string SimulationSummary::BriefReport() const {
   out << ToString(termination) << " after " << duration_s << " s"
       << (reached_goal ? ", goal reached" : ", goal not reached") << ", " << collisions
       << " collision(s), min clearance " << min_clearance_m << " m, rms force " << rms_force_n
-      << " N, max speed " << max_speed << " m/s";
+      << " N, max speed " << max_speed << " m/s, monitor limited " << monitor_limited_s << " s";
   if (!message.empty()) out << " (" << message << ")";
   return out.str();
 }
@@ -116,6 +116,7 @@ std::string SummaryToJson(const SimulationSummary& s) {
   j["samples"] = s.samples;
   j["controller_faults"] = s.controller_faults;
   j["give_ups"] = s.give_ups;
+  j["monitor_limited_s"] = number(s.monitor_limited_s);
   j["integrator_steps"] = s.integrator_steps;
   return j.dump(2) + "\n";
 }
@@ -187,14 +188,17 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
   if (options.compare_gaussian_zone) {
     ControllerConfig::Obstacle other = config.obstacle;
     other.gaussian_zone = !other.gaussian_zone;
-    alternative_field.emplace(other, config.laser.num_beams, config.sample_time);
+    alternative_field.emplace(other, config.laser, config.sample_time);
   }
 
-  const world::LaserGeometry geometry{config.laser.num_beams, config.laser.max_range,
-                                      config.laser.mount_offset};
+  const world::LaserGeometry geometry{
+      config.laser.num_beams, config.laser.max_range, config.laser.mount_offset,
+      LaserBeamAngle(config.laser, 0), LaserBeamAngle(config.laser, config.laser.num_beams - 1)};
   if (scanner.geometry().num_beams != geometry.num_beams ||
       scanner.geometry().max_range != geometry.max_range ||
-      scanner.geometry().mount_offset != geometry.mount_offset) {
+      scanner.geometry().mount_offset != geometry.mount_offset ||
+      scanner.geometry().angle_min != geometry.angle_min ||
+      scanner.geometry().angle_max != geometry.angle_max) {
     scanner = world::LaserScanner(geometry);
   }
   ranges.resize(geometry.num_beams);
@@ -250,6 +254,7 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
   double u_prev1 = 0.0, u_prev2 = 0.0;
   double ise_u = 0.0, iae_u = 0.0, ise_theta = 0.0, iae_theta = 0.0, jerk = 0.0;
   double max_speed = 0.0;
+  double monitor_limited = 0.0;
   Termination termination = Termination::kTimeOut;
   std::string message;
   long steps = 0;
@@ -352,6 +357,7 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
       log->f_n_alt.push_back(alternative.f_n);
       log->f_t_alt.push_back(alternative.f_t);
       log->status.push_back(static_cast<double>(out.status));
+      log->monitor_scale.push_back(out.monitor.scale);
     }
 
     // Metrics over samples (the terminal sample's command is never applied).
@@ -363,6 +369,7 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
     u_prev2 = u_prev1;
     u_prev1 = u;
     if (stop) break;
+    if (out.monitor.limited || out.monitor.reverse_limited) monitor_limited += dt;
     ise_u += out.u_err * out.u_err * dt;
     iae_u += std::abs(out.u_err) * dt;
     ise_theta += out.theta_err * out.theta_err * dt;
@@ -397,6 +404,7 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
   summary.iae_theta = iae_theta;
   summary.max_speed = max_speed;
   summary.give_ups = person.num_give_ups();
+  summary.monitor_limited_s = monitor_limited;
   summary.integrator_steps = steps;
   return summary;
 }

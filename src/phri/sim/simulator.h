@@ -87,6 +87,9 @@ struct SimulationSummary {
   int samples = 0;             // controller samples run (log rows)
   int controller_faults = 0;   // samples where the controller reported a status other than ok
   int give_ups = 0;            // steer_into waypoints the person gave up (took the detour)
+  /// [s] time the collision monitor limited the command (applied samples × T); a controller that
+  /// leans on it all the time is a bad tuning.
+  double monitor_limited_s = 0.0;
   long integrator_steps = 0;   // CVODES internal steps over the run
 
   /// One line: termination, duration, goal, clearance, effort.

@@ -17,24 +17,26 @@ constexpr double kAngleMargin = kApproxAtan2Error + 1e-9;
 // Closer than this [m] the scanner counts as lying on a segment.
 constexpr double kOnSegment = 1e-9;
 
-// Angle of v relative to beam 0's direction `base` (in (−π, π]), wrapped to [−π/2, 3π/2): the
-// forward half plane [0, π] lies in the middle, the cut is straight behind the scanner.
-double RelativeAngle(Point v, double base) {
+// Angle of v relative to beam 0's direction `base` (in (−π, π]), wrapped to
+// [−(2π − span)/2, span + (2π − span)/2): the scanned arc [0, span] lies in the middle, the cut is
+// in the middle of the unscanned arc (straight behind a 180° scanner).
+double RelativeAngle(Point v, double base, double span) {
+  const double cut = -0.5 * (kTwoPi - span);
   double a = ApproxAtan2(v.y, v.x) - base;  // in (−2π, 2π)
-  if (a < -0.5 * kPi) a += kTwoPi;
-  if (a < -0.5 * kPi) a += kTwoPi;
-  if (a >= 1.5 * kPi) a -= kTwoPi;
+  if (a < cut) a += kTwoPi;
+  if (a < cut) a += kTwoPi;
+  if (a >= cut + kTwoPi) a -= kTwoPi;
   return a;
 }
 
-// Beams whose angle lies in [lo, hi] (shifted by a turn where that overlaps [0, π]), as an index
-// range per shift, each tested with `hit(direction)`.
+// Beams whose angle lies in [lo, hi] (shifted by a turn where that overlaps [0, span]), as an
+// index range per shift, each tested with `hit(direction)`.
 template <class HitFn>
-void CastRange(double lo, double hi, double step, int n, const Point* directions, double* ranges,
-               HitFn&& hit) {
+void CastRange(double lo, double hi, double span, double step, int n, const Point* directions,
+               double* ranges, HitFn&& hit) {
   for (int k = -1; k <= 1; ++k) {
     const double a = std::max(lo + k * kTwoPi, 0.0) - kAngleMargin;
-    const double b = std::min(hi + k * kTwoPi, kPi) + kAngleMargin;
+    const double b = std::min(hi + k * kTwoPi, span) + kAngleMargin;
     if (a > b) continue;
     const int first = std::max(0, static_cast<int>(std::ceil(a / step)));
     const int last = std::min(n - 1, static_cast<int>(std::floor(b / step)));
@@ -55,6 +57,10 @@ bool LaserGeometry::IsValid(std::string* error) const {
   if (num_beams < 2) return fail("laser num_beams must be >= 2, got " + std::to_string(num_beams));
   if (!(max_range > 0.0) || !std::isfinite(max_range)) return fail("laser max_range must be > 0");
   if (!std::isfinite(mount_offset)) return fail("laser mount_offset must be finite");
+  if (!(angle_max > angle_min) || !(angle_max - angle_min <= kTwoPi + 1e-12) ||
+      !std::isfinite(angle_min) || !std::isfinite(angle_max)) {
+    return fail("laser angles must satisfy angle_min < angle_max <= angle_min + 2 pi");
+  }
   return true;
 }
 
@@ -62,7 +68,7 @@ LaserScanner::LaserScanner(const LaserGeometry& geometry) : geometry_(geometry) 
   std::string error;
   if (!geometry.IsValid(&error)) throw std::invalid_argument(error);
   const int n = geometry.num_beams;
-  step_ = kPi / (n - 1);
+  step_ = (geometry.angle_max - geometry.angle_min) / (n - 1);
   cos_.resize(n);
   sin_.resize(n);
   directions_.resize(n);
@@ -78,8 +84,8 @@ Point LaserScanner::Origin(const Pose2& pose) const {
 }
 
 void LaserScanner::PrepareDirections(const Pose2& pose) {
-  // Beam 0 points to the robot's right: world angle ψ − π/2.
-  const double base = pose.psi - 0.5 * kPi;
+  // Beam angle 0 points to the robot's right: beam 0 has world angle ψ − π/2 + angle_min.
+  const double base = pose.psi - 0.5 * kPi + geometry_.angle_min;
   const double cb = std::cos(base), sb = std::sin(base);
   for (int i = 0; i < geometry_.num_beams; ++i) {
     directions_[i] = {cb * cos_[i] - sb * sin_[i], sb * cos_[i] + cb * sin_[i]};
@@ -91,7 +97,9 @@ void LaserScanner::Scan(const WorldMap& map, const Pose2& pose, std::span<double
   std::fill(ranges.begin(), ranges.begin() + n, kInf);
   PrepareDirections(pose);
   const Point origin = Origin(pose);
-  const double base = std::remainder(pose.psi - 0.5 * kPi, kTwoPi);  // in [−π, π]
+  const double base =
+      std::remainder(pose.psi - 0.5 * kPi + geometry_.angle_min, kTwoPi);  // in [−π, π]
+  const double span = geometry_.angle_max - geometry_.angle_min;
   const double max_range = geometry_.max_range;
   const Point* dirs = directions_.data();
   double* out = ranges.data();
@@ -102,16 +110,16 @@ void LaserScanner::Scan(const WorldMap& map, const Pose2& pose, std::span<double
     auto hit = [&](Point dir) { return RaySegment(origin, dir, edge.a, edge.b); };
     if (PointSegmentDistance(origin, edge.a, edge.b) <= kOnSegment) {
       // The scanner (numerically) on the segment: beams on either side may hit at t ≈ 0.
-      CastRange(0.0, kPi, step_, n, dirs, out, hit);
+      CastRange(0.0, span, span, step_, n, dirs, out, hit);
       continue;
     }
     // The segment subtends the arc from a to b counter-clockwise when a × b > 0 (exact sign), so
     // the approximate angles only place the arc, never choose it.
     const bool ccw = Cross(va, vb) > 0.0;
-    const double lo = RelativeAngle(ccw ? va : vb, base);
-    double hi = RelativeAngle(ccw ? vb : va, base);
+    const double lo = RelativeAngle(ccw ? va : vb, base, span);
+    double hi = RelativeAngle(ccw ? vb : va, base, span);
     if (hi < lo) hi += kTwoPi;
-    CastRange(lo, hi, step_, n, dirs, out, hit);
+    CastRange(lo, hi, span, step_, n, dirs, out, hit);
   }
   for (const Disc& disc : map.discs()) {
     const Point v = disc.centre - origin;
@@ -119,12 +127,12 @@ void LaserScanner::Scan(const WorldMap& map, const Pose2& pose, std::span<double
     if (d - disc.radius > max_range) continue;
     auto hit = [&](Point dir) { return RayCircle(origin, dir, disc.centre, disc.radius); };
     if (d <= disc.radius) {
-      CastRange(0.0, kPi, step_, n, dirs, out, hit);  // scanner inside the disc
+      CastRange(0.0, span, span, step_, n, dirs, out, hit);  // scanner inside the disc
       continue;
     }
-    const double centre = RelativeAngle(v, base);
+    const double centre = RelativeAngle(v, base, span);
     const double half = std::asin(disc.radius / d);
-    CastRange(centre - half, centre + half, step_, n, dirs, out, hit);
+    CastRange(centre - half, centre + half, span, step_, n, dirs, out, hit);
   }
   for (int i = 0; i < n; ++i) {
     if (ranges[i] > max_range) ranges[i] = kInf;

@@ -1,0 +1,213 @@
+#include "phri/control/collision_monitor.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace phri {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTiny = 1e-9;  // [m] rounding allowance when a point must not come closer
+}  // namespace
+
+CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
+    : params_(config.monitor),
+      reaction_time_(config.sample_time + config.monitor.latency +
+                     config.robot.phi[0] / config.robot.phi[3]),
+      mount_offset_(config.laser.mount_offset),
+      max_range_(config.laser.max_range),
+      half_length_(0.5 * config.monitor.footprint_length),
+      half_width_(0.5 * config.monitor.footprint_width),
+      sin_(config.laser.num_beams),
+      cos_(config.laser.num_beams),
+      num_beams_(config.laser.num_beams) {
+  memory_slots_ = static_cast<int>(std::ceil(config.monitor.memory_time / config.sample_time));
+  if (memory_slots_ > 0) memory_slots_ += 1;  // the current scan's slot
+  const std::size_t beams = config.laser.num_beams;
+  const std::size_t capacity = beams * (1 + memory_slots_);
+  px_.resize(capacity);
+  py_.resize(capacity);
+  threshold_.resize(capacity);
+  memory_x_.resize(beams * memory_slots_);
+  memory_y_.resize(beams * memory_slots_);
+  memory_count_.assign(memory_slots_, 0);
+  // Points farther than a stop from full speed can reach never matter.
+  const double body = std::abs(params_.footprint_offset) +
+                      std::hypot(half_length_ + params_.margin, half_width_ + params_.margin);
+  memory_reach_ = body + kStep +
+                  StoppingDistance(FastestCornerSpeed(config.limits.max_linear_speed,
+                                                      config.limits.max_angular_speed));
+  for (int i = 0; i < config.laser.num_beams; ++i) {
+    const double a = LaserBeamAngle(config.laser, i);
+    sin_[i] = std::sin(a);
+    cos_[i] = std::cos(a);
+  }
+}
+
+double CollisionMonitor::StoppingDistance(double v) const noexcept {
+  return v * reaction_time_ + v * v / (2.0 * params_.deceleration);
+}
+
+double CollisionMonitor::MaxSafeSpeed(double free_distance) const noexcept {
+  if (!(free_distance > 0.0)) return 0.0;
+  const double a = params_.deceleration, t = reaction_time_;
+  return a * (-t + std::sqrt(t * t + 2.0 * free_distance / a));
+}
+
+double CollisionMonitor::FastestCornerSpeed(double u, double omega) const noexcept {
+  const double hl = half_length_ + params_.margin, hw = half_width_ + params_.margin;
+  double fastest = 0.0;
+  for (double cx : {params_.footprint_offset - hl, params_.footprint_offset + hl}) {
+    for (double cy : {-hw, hw}) {
+      fastest = std::max(fastest, std::hypot(u - omega * cy, omega * cx));  // v + ω × r
+    }
+  }
+  return fastest;
+}
+
+void CollisionMonitor::Keep(double x, double y, double reach) noexcept {
+  if (kept_ >= static_cast<int>(px_.size()) || std::hypot(x, y) > reach) return;
+  const double dx = std::max(std::abs(x - params_.footprint_offset) - half_length_, 0.0);
+  const double dy = std::max(std::abs(y) - half_width_, 0.0);
+  const double d0 = std::hypot(dx, dy);
+  if (d0 <= 0.0) return;  // inside the footprint: contact already, no motion can help
+  px_[kept_] = x;
+  py_[kept_] = y;
+  const double limit = std::min(params_.margin, d0) - kTiny;
+  threshold_[kept_] = limit > 0.0 ? limit * limit : -1.0;
+  ++kept_;
+}
+
+double CollisionMonitor::Sweep(double u, double omega, double horizon) const noexcept {
+  const double speed = FastestCornerSpeed(u, omega);
+  if (!(speed > 0.0) || !(horizon > 0.0) || kept_ == 0) return kInf;
+  // Unit corner speed: after a corner path length s the robot has turned θ = ω' s and its
+  // reference point moved along the arc of curvature ω'/u'.
+  const double unit_u = u / speed, unit_omega = omega / speed;
+  const int steps = static_cast<int>(std::ceil(horizon / kStep));
+  for (int k = 1; k <= steps; ++k) {
+    const double s = k * kStep;
+    const double theta = unit_omega * s;
+    double x, y;
+    if (std::abs(theta) < 1e-9) {
+      x = unit_u * s;
+      y = 0.5 * unit_u * s * theta;
+    } else {
+      const double radius = unit_u / unit_omega;
+      x = radius * std::sin(theta);
+      y = radius * (1.0 - std::cos(theta));
+    }
+    const double c = std::cos(theta), sn = std::sin(theta);
+    for (int j = 0; j < kept_; ++j) {
+      // The point in the robot frame at the moved pose: R(−θ) (p − position).
+      const double wx = px_[j] - x, wy = py_[j] - y;
+      const double lx = c * wx + sn * wy - params_.footprint_offset;
+      const double ly = -sn * wx + c * wy;
+      const double dx = std::max(std::abs(lx) - half_length_, 0.0);
+      const double dy = std::max(std::abs(ly) - half_width_, 0.0);
+      if (dx * dx + dy * dy < threshold_[j] || (threshold_[j] < 0.0 && dx == 0.0 && dy == 0.0)) {
+        return (k - 1) * kStep;
+      }
+    }
+  }
+  return kInf;
+}
+
+double CollisionMonitor::FreeDistance(std::span<const double> ranges, double u, double omega,
+                                      double horizon) noexcept {
+  const double hl = half_length_ + params_.margin, hw = half_width_ + params_.margin;
+  const double reach = horizon + std::abs(params_.footprint_offset) + std::hypot(hl, hw);
+  kept_ = 0;
+  const int n = std::min<int>(static_cast<int>(ranges.size()), num_beams_);
+  for (int i = 0; i < n; ++i) {
+    if (!(ranges[i] <= max_range_)) continue;  // no return
+    Keep(mount_offset_ + ranges[i] * sin_[i], -ranges[i] * cos_[i], reach);
+  }
+  return Sweep(u, omega, horizon);
+}
+
+void CollisionMonitor::Reset() noexcept {
+  std::fill(memory_count_.begin(), memory_count_.end(), 0);
+  memory_next_ = 0;
+}
+
+MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose2& odometry,
+                                      double u_measured, double omega_measured, double* u,
+                                      double* omega) noexcept {
+  MonitorResult result;
+  if (*u < -params_.reverse_speed) {
+    // Backward: nothing is seen behind the robot, so only a slow, documented speed.
+    const double scale = params_.reverse_speed / -*u;
+    *u *= scale;
+    *omega *= scale;
+    result.scale = scale;
+    result.reverse_limited = true;
+  }
+  const double c = std::cos(odometry.psi), sn = std::sin(odometry.psi);
+  const double hl = half_length_ + params_.margin, hw = half_width_ + params_.margin;
+  const double body = std::abs(params_.footprint_offset) + std::hypot(hl, hw);
+  const double speed = FastestCornerSpeed(*u, *omega);
+  const double horizon = StoppingDistance(speed) + kStep;
+  const double reach =
+      std::max(horizon, StoppingDistance(FastestCornerSpeed(u_measured, omega_measured)) + kStep) +
+      body;
+
+  // This scan: tested, and remembered (odometry frame) within the reach of a full-speed stop.
+  const int n = std::min<int>(static_cast<int>(ranges.size()), num_beams_);
+  kept_ = 0;
+  const int slot = memory_next_;
+  int stored = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!(ranges[i] <= max_range_)) continue;
+    const double x = mount_offset_ + ranges[i] * sin_[i], y = -ranges[i] * cos_[i];
+    Keep(x, y, reach);
+    if (memory_slots_ > 0 && std::hypot(x, y) <= memory_reach_) {
+      memory_x_[slot * num_beams_ + stored] = odometry.x + c * x - sn * y;
+      memory_y_[slot * num_beams_ + stored] = odometry.y + sn * x + c * y;
+      ++stored;
+    }
+  }
+  // Remembered points now behind the scanner (out of its view), moved into the robot frame.
+  for (int m = 0; m < memory_slots_; ++m) {
+    if (m == slot) continue;
+    for (int j = 0; j < memory_count_[m]; ++j) {
+      const double wx = memory_x_[m * num_beams_ + j] - odometry.x;
+      const double wy = memory_y_[m * num_beams_ + j] - odometry.y;
+      const double x = c * wx + sn * wy, y = -sn * wx + c * wy;
+      if (x < mount_offset_) Keep(x, y, reach);
+    }
+  }
+  if (memory_slots_ > 0) {
+    memory_count_[slot] = stored;
+    memory_next_ = (slot + 1) % memory_slots_;
+  }
+
+  // The robot still moves along its measured arc while the plant lags the command: that arc
+  // must be stoppable too, else brake now.
+  const double measured = FastestCornerSpeed(u_measured, omega_measured);
+  if (measured > 0.0) {
+    const double measured_horizon = StoppingDistance(measured) + kStep;
+    const double free = Sweep(u_measured, omega_measured, measured_horizon);
+    if (free < measured_horizon - kStep && measured > MaxSafeSpeed(free)) {
+      result.free_distance = free;
+      result.scale = 0.0;
+      result.limited = true;
+      *u = 0.0;
+      *omega = 0.0;
+      return result;
+    }
+  }
+  if (!(speed > 0.0)) return result;
+  result.free_distance = Sweep(*u, *omega, horizon);
+  if (result.free_distance >= horizon - kStep) return result;
+  const double safe = MaxSafeSpeed(result.free_distance);
+  // Already faster than the safe speed: brake now rather than follow the lagging limit.
+  const double scale = measured > safe ? 0.0 : std::min(1.0, safe / speed);
+  *u *= scale;
+  *omega *= scale;
+  result.scale *= scale;
+  result.limited = true;
+  return result;
+}
+
+}  // namespace phri

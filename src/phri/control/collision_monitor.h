@@ -1,0 +1,90 @@
+// Collision monitor: the last stage of phri::Controller, independent of the paper's fictitious
+// forces (docs/safety.md). Like ROS 2 navigation's collision monitor in its "approach" mode, it
+// moves the robot's footprint along the arc of the command (u, ω) and finds how far it can go
+// before the footprint, inflated by `margin`, reaches a point of the current scan; it then scales
+// (u, ω) together (same arc, lower speed) so that the robot can still stop within that distance:
+//
+//   d_stop(v) = v (t_r + τ) + v² / (2 a),   τ = φ1 / φ4 (eq. 33: with u_D = 0 the speed decays
+//   with time constant φ1/φ4, covering v τ), t_r = sample_time + monitor.latency the reaction
+//   latency (the held sample plus any transport delay), a the
+//   braking deceleration; v and the path length are those of the footprint's fastest corner, so
+//   turning in place and the swept corners of an arc are covered by the same test.
+//   v_max(d) = a (−t + sqrt(t² + 2 d / a)),  t = t_r + τ   (the v with d_stop(v) = d).
+//
+// If the robot already moves faster than that safe speed (a new obstacle, a lagging plant), the
+// command is cut to zero so that braking starts now. A scan point already closer than `margin` to
+// the footprint may not come closer; points inside the footprint (contact already) are ignored.
+// The scanner sees only ahead of its mount: scan points of the last `memory_time` seconds are
+// kept in the odometry frame and, once behind the scanner, added to the test, so an obstacle
+// beside the body (a pole passed a moment ago) still counts when the robot turns. Backward
+// motion, where nothing is seen, is limited to `reverse_speed`. Preallocated: Limit() never
+// allocates or throws.
+#pragma once
+
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "phri/config/controller_config.h"
+#include "phri/model/robot_dynamics.h"
+
+namespace phri {
+
+struct MonitorResult {
+  bool limited = false;          // (u, ω) scaled down for the scan ahead
+  bool reverse_limited = false;  // backward speed cut to monitor.reverse_speed
+  double scale = 1.0;            // factor applied to (u, ω), ≤ 1
+  /// [m] path length of the fastest footprint corner before the inflated footprint meets a scan
+  /// point along the command's arc, searched up to the stopping distance (+inf: none within it).
+  double free_distance = std::numeric_limits<double>::infinity();
+};
+
+class CollisionMonitor {
+ public:
+  CollisionMonitor() = default;
+  /// Preallocates one slot per beam. `config` must be valid.
+  explicit CollisionMonitor(const ControllerConfig& config);
+
+  /// Scales the command (*u, *omega) [m/s, rad/s] in place so that the robot can stop before
+  /// contact with the scan `ranges` (laser.num_beams beams, +inf = no return) and the remembered
+  /// points; `odometry` is the robot's dead-reckoned pose, (u_measured, omega_measured) its
+  /// measured velocity. Never allocates or throws.
+  MonitorResult Limit(std::span<const double> ranges, const Pose2& odometry, double u_measured,
+                      double omega_measured, double* u, double* omega) noexcept;
+  /// Forgets the remembered points.
+  void Reset() noexcept;
+
+  /// d_stop(v) [m] for a corner speed v ≥ 0, and its inverse v_max(d).
+  double StoppingDistance(double v) const noexcept;
+  double MaxSafeSpeed(double free_distance) const noexcept;
+  /// Speed [m/s] of the footprint's fastest (inflated) corner for the command (u, ω).
+  double FastestCornerSpeed(double u, double omega) const noexcept;
+  /// Path length of the fastest corner, in steps of kStep, that the inflated footprint can move
+  /// along the arc of (u, ω) before a point of the scan `ranges` blocks it (no memory), searched
+  /// up to `horizon` (+inf if none blocks within it). Never allocates.
+  double FreeDistance(std::span<const double> ranges, double u, double omega,
+                      double horizon) noexcept;
+
+  static constexpr double kStep = 0.01;  // [m] sweep resolution (conservative: last free step)
+
+ private:
+  ControllerConfig::Monitor params_;
+  double reaction_time_ = 0.1;  // t_r + τ [s]
+  double mount_offset_ = 0.25;
+  double max_range_ = 8.0;
+  double half_length_ = 0.25, half_width_ = 0.25;  // raw footprint
+  // Adds (x, y) [robot frame] to the points tested this cycle if it is within `reach`.
+  void Keep(double x, double y, double reach) noexcept;
+  double Sweep(double u, double omega, double horizon) const noexcept;
+
+  std::vector<double> sin_, cos_;            // beam directions, robot frame
+  std::vector<double> px_, py_, threshold_;  // points tested this cycle
+  int kept_ = 0;
+  // Remembered scans, odometry frame: slot s holds memory_count_[s] points.
+  int memory_slots_ = 0, memory_next_ = 0, num_beams_ = 0;
+  double memory_reach_ = 0.0;  // [m] points kept within this distance
+  std::vector<double> memory_x_, memory_y_;
+  std::vector<int> memory_count_;
+};
+
+}  // namespace phri
