@@ -1,0 +1,131 @@
+// The collision monitor (phri/control/collision_monitor.h) against brute force: the free distance
+// along an arc agrees with a fine-stepped footprint (world::OrientedRect) test on the same scan
+// points, never larger; the stopping distance and its inverse; the reverse limit.
+#include "phri/control/collision_monitor.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "core/test_scans.h"
+#include "phri/world/geometry.h"
+
+namespace phri {
+namespace {
+
+// The first corner path length at which a scan point comes within min(margin, d0) of the
+// footprint, stepping by 1 mm: the reference the monitor's 1 cm sweep must not exceed.
+double BruteForceFreeDistance(const ControllerConfig& c, const std::vector<double>& scan, double u,
+                              double omega, double horizon, double corner_speed) {
+  std::vector<world::Point> points;
+  for (int i = 0; i < c.laser.num_beams; ++i) {
+    if (!std::isfinite(scan[i])) continue;
+    const double a = LaserBeamAngle(c.laser, i);
+    points.push_back({c.laser.mount_offset + scan[i] * std::sin(a), -scan[i] * std::cos(a)});
+  }
+  auto rect_at = [&](double s) {
+    const double t = s / corner_speed;
+    Pose2 pose{0.0, 0.0, 0.0};
+    const int sub = 200;  // integrate the unicycle independently of the monitor's closed form
+    for (int k = 0; k < sub; ++k) {
+      const double mid = pose.psi + 0.5 * omega * t / sub;
+      pose.x += u * std::cos(mid) * t / sub;
+      pose.y += u * std::sin(mid) * t / sub;
+      pose.psi += omega * t / sub;
+    }
+    world::OrientedRect r;
+    r.centre = {pose.x + c.monitor.footprint_offset * std::cos(pose.psi),
+                pose.y + c.monitor.footprint_offset * std::sin(pose.psi)};
+    r.heading = pose.psi;
+    r.half_length = 0.5 * c.monitor.footprint_length;
+    r.half_width = 0.5 * c.monitor.footprint_width;
+    return r;
+  };
+  const world::OrientedRect start = rect_at(0.0);
+  for (double s = 0.001; s <= horizon; s += 0.001) {
+    const world::OrientedRect r = rect_at(s);
+    for (const world::Point& p : points) {
+      const double d0 = world::RectPointDistance(start, p);
+      if (d0 <= 0.0) continue;
+      if (world::RectPointDistance(r, p) < std::min(c.monitor.margin, d0) - 1e-9) return s;
+    }
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+TEST(CollisionMonitor, FreeDistanceMatchesBruteForceOnRandomScenes) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  ControllerConfig config;
+  CollisionMonitor monitor(config);
+  int blocked = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    std::vector<double> scan = testing::EmptyScan(config.laser.num_beams);
+    testing::AddDisc(scan, 0.6 + 1.2 * uni(rng), -0.8 + 1.6 * uni(rng), 0.05 + 0.2 * uni(rng));
+    if (trial % 3 == 0) testing::AddWallAhead(scan, 0.4 + 1.5 * uni(rng));
+    const double u = trial % 5 == 0 ? 0.0 : 0.7 * uni(rng);
+    const double omega = -2.0 + 4.0 * uni(rng);
+    const double speed = monitor.FastestCornerSpeed(u, omega);
+    const double horizon = 1.5;
+    const double fast = monitor.FreeDistance(scan, u, omega, horizon);
+    const double brute = BruteForceFreeDistance(config, scan, u, omega, horizon, speed);
+    SCOPED_TRACE("trial " + std::to_string(trial) + " u " + std::to_string(u) + " omega " +
+                 std::to_string(omega));
+    if (std::isinf(brute)) {
+      EXPECT_TRUE(std::isinf(fast) || fast >= horizon - CollisionMonitor::kStep) << fast;
+      continue;
+    }
+    ++blocked;
+    EXPECT_LE(fast, brute + 1e-3);  // never optimistic (1 mm: the reference's own step)
+    EXPECT_GE(fast, brute - CollisionMonitor::kStep - 2e-3);  // at most one sweep step short
+  }
+  EXPECT_GE(blocked, 8);  // enough scenes do block (10 of 60 with this seed)
+}
+
+TEST(CollisionMonitor, StoppingDistanceAndSafeSpeedAreInverse) {
+  ControllerConfig config;
+  CollisionMonitor monitor(config);
+  const double t = config.sample_time + config.monitor.latency +
+                   config.robot.phi[0] / config.robot.phi[3];
+  for (double v : {0.05, 0.2, 0.5, 0.7, 1.3}) {
+    const double d = monitor.StoppingDistance(v);
+    EXPECT_NEAR(d, v * t + v * v / (2.0 * config.monitor.deceleration), 1e-12);
+    EXPECT_NEAR(monitor.MaxSafeSpeed(d), v, 1e-12);
+  }
+  EXPECT_EQ(monitor.MaxSafeSpeed(0.0), 0.0);
+}
+
+TEST(CollisionMonitor, LimitsTowardsAWallAndNotInTheOpen) {
+  ControllerConfig config;
+  CollisionMonitor monitor(config);
+  std::vector<double> open = testing::EmptyScan(config.laser.num_beams);
+  double u = 0.7, omega = 0.3;
+  MonitorResult r = monitor.Limit(open, Pose2{}, 0.7, 0.3, &u, &omega);
+  EXPECT_FALSE(r.limited);
+  EXPECT_EQ(u, 0.7);
+  EXPECT_EQ(omega, 0.3);
+  // A wall 0.3 m ahead of the laser: at 0.2 m/s the robot needs more than is free; the arc is
+  // kept (u and ω scaled together) and the allowed speed can stop in the free distance.
+  CollisionMonitor fresh(config);
+  std::vector<double> wall = testing::EmptyScan(config.laser.num_beams);
+  testing::AddWallAhead(wall, 0.3);
+  u = 0.5;
+  omega = 0.1;
+  r = fresh.Limit(wall, Pose2{}, 0.1, 0.02, &u, &omega);
+  EXPECT_TRUE(r.limited);
+  EXPECT_LT(u, 0.5);
+  EXPECT_NEAR(omega / u, 0.1 / 0.5, 1e-12);
+  EXPECT_LE(fresh.StoppingDistance(fresh.FastestCornerSpeed(u, omega)), r.free_distance + 1e-12);
+  // Backward: limited to the reverse speed whatever the scan.
+  u = -0.5;
+  omega = 0.5;
+  r = fresh.Limit(open, Pose2{}, 0.0, 0.0, &u, &omega);
+  EXPECT_TRUE(r.reverse_limited);
+  EXPECT_NEAR(u, -config.monitor.reverse_speed, 1e-12);
+  EXPECT_NEAR(omega, 0.5 * config.monitor.reverse_speed / 0.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace phri
