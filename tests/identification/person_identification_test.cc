@@ -56,7 +56,7 @@ SimRun Simulate(const std::string& scenario, const std::string& person, bool noi
   sim::SimulationOptions options;
   options.sensor_noise = noise;
   const sim::SimulationSummary summary =
-      sim::Simulate(PaperPreset(), run.scenario, run.person, options, &run.log);
+      sim::Simulate(PaperLiteralPreset(), run.scenario, run.person, options, &run.log);
   EXPECT_TRUE(summary.termination == sim::Termination::kGoalReached) << summary.BriefReport();
   return run;
 }
