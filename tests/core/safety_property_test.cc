@@ -179,9 +179,6 @@ TEST(SafetyUsefulness, ShippedScenariosReachTheirGoals) {
   for (const char* name : {"paper_corridor", "door", "l_turn", "cluttered"}) {
     Simulator simulator(Shipped(name));
     for (const char* person : {"healthy", "elderly"}) {
-      // Known not to hold yet: with the elderly operator the monitor holds the robot at the bin
-      // of paper_corridor after the detour starts (time-out, no collision; docs/safety.md).
-      if (std::string(name) == "paper_corridor" && std::string(person) == "elderly") continue;
       SCOPED_TRACE(std::string(name) + " / " + person);
       const SimulationSummary s = simulator.Run(PaperPreset(), ShippedOperator(person), {});
       EXPECT_EQ(s.termination, Termination::kGoalReached) << s.BriefReport();

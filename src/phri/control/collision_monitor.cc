@@ -84,9 +84,12 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon) const noe
   // Unit corner speed: after a corner path length s the robot has turned θ = ω' s and its
   // reference point moved along the arc of curvature ω'/u'.
   const double unit_u = u / speed, unit_omega = omega / speed;
+  // Steps of kStep, the last one ending exactly at the horizon: a short horizon (a robot that
+  // barely moves) tests only the poses it can reach, not a whole step ahead.
   const int steps = static_cast<int>(std::ceil(horizon / kStep));
+  double last_free = 0.0;
   for (int k = 1; k <= steps; ++k) {
-    const double s = k * kStep;
+    const double s = std::min(k * kStep, horizon);
     const double theta = unit_omega * s;
     double x, y;
     if (std::abs(theta) < 1e-9) {
@@ -106,9 +109,10 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon) const noe
       const double dx = std::max(std::abs(lx) - half_length_, 0.0);
       const double dy = std::max(std::abs(ly) - half_width_, 0.0);
       if (dx * dx + dy * dy < threshold_[j] || (threshold_[j] < 0.0 && dx == 0.0 && dy == 0.0)) {
-        return (k - 1) * kStep;
+        return last_free;
       }
     }
+    last_free = s;
   }
   return kInf;
 }
@@ -141,15 +145,16 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
     *u *= scale;
     *omega *= scale;
     result.scale = scale;
+    result.omega_scale = scale;
     result.reverse_limited = true;
   }
   const double c = std::cos(odometry.psi), sn = std::sin(odometry.psi);
   const double hl = half_length_ + params_.margin, hw = half_width_ + params_.margin;
   const double body = std::abs(params_.footprint_offset) + std::hypot(hl, hw);
   const double speed = FastestCornerSpeed(*u, *omega);
-  const double horizon = StoppingDistance(speed) + kStep;
+  const double horizon = StoppingDistance(speed);
   const double reach =
-      std::max(horizon, StoppingDistance(FastestCornerSpeed(u_measured, omega_measured)) + kStep) +
+      std::max(horizon, StoppingDistance(FastestCornerSpeed(u_measured, omega_measured))) + kStep +
       body;
 
   // This scan: tested, and remembered (odometry frame) within the reach of a full-speed stop.
@@ -167,14 +172,16 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
       ++stored;
     }
   }
-  // Remembered points now behind the scanner (out of its view), moved into the robot frame.
+  // Remembered points, moved into the robot frame: behind the scanner they are all it knows.
   for (int m = 0; m < memory_slots_; ++m) {
     if (m == slot) continue;
     for (int j = 0; j < memory_count_[m]; ++j) {
       const double wx = memory_x_[m * num_beams_ + j] - odometry.x;
       const double wy = memory_y_[m * num_beams_ + j] - odometry.y;
       const double x = c * wx + sn * wy, y = -sn * wx + c * wy;
-      if (x < mount_offset_) Keep(x, y, reach);
+      // Also in view: the scan samples the scene every beam and misses what lies between two
+      // beams, such as the edge of a door frame seen at a grazing angle.
+      Keep(x, y, reach);
     }
   }
   if (memory_slots_ > 0) {
@@ -186,11 +193,11 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
   // must be stoppable too, else brake now.
   const double measured = FastestCornerSpeed(u_measured, omega_measured);
   if (measured > 0.0) {
-    const double measured_horizon = StoppingDistance(measured) + kStep;
-    const double free = Sweep(u_measured, omega_measured, measured_horizon);
-    if (free < measured_horizon - kStep && measured > MaxSafeSpeed(free)) {
+    const double free = Sweep(u_measured, omega_measured, StoppingDistance(measured));
+    if (std::isfinite(free)) {  // blocked within the stopping distance: faster than safe
       result.free_distance = free;
       result.scale = 0.0;
+      result.omega_scale = 0.0;
       result.limited = true;
       *u = 0.0;
       *omega = 0.0;
@@ -198,16 +205,53 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
     }
   }
   if (!(speed > 0.0)) return result;
-  result.free_distance = Sweep(*u, *omega, horizon);
-  if (result.free_distance >= horizon - kStep) return result;
-  const double safe = MaxSafeSpeed(result.free_distance);
-  // Already faster than the safe speed: brake now rather than follow the lagging limit.
-  const double scale = measured > safe ? 0.0 : std::min(1.0, safe / speed);
-  *u *= scale;
-  *omega *= scale;
-  result.scale *= scale;
+  double free = 0.0;
+  const double scale = ArcScale(*u, *omega, measured, &free);
+  result.free_distance = free;
+  if (scale >= 1.0) return result;
   result.limited = true;
+  if (scale > 0.0 || !(*u > 0.0) || *omega == 0.0) {
+    *u *= scale;
+    *omega *= scale;
+    result.scale *= scale;
+    result.omega_scale *= scale;
+    return result;
+  }
+  // The arc is blocked where the robot stands (an obstacle at the margin, e.g. beside a front
+  // corner): keeping the arc would hold the robot for as long as the person steers this way. A
+  // tighter arc in the same turning direction (less forward speed, down to turning in place) is
+  // tried instead, so that a person steering away from the obstacle can turn away from it.
+  double best_progress = 0.0, best_forward = 0.0, best_turn = 0.0;
+  for (double forward : {0.5, 0.25, 0.0}) {
+    double candidate_free = 0.0;
+    const double s = ArcScale(forward * *u, *omega, measured, &candidate_free);
+    const double progress = s * (1.0 + forward);  // share of u plus share of ω kept
+    if (progress > best_progress) {
+      best_progress = progress;
+      best_forward = s * forward;
+      best_turn = s;
+      result.free_distance = candidate_free;
+    }
+  }
+  *u *= best_forward;
+  *omega *= best_turn;
+  result.scale *= best_forward;
+  result.omega_scale *= best_turn;
   return result;
+}
+
+double CollisionMonitor::ArcScale(double u, double omega, double measured_speed,
+                                  double* free_distance) const noexcept {
+  const double speed = FastestCornerSpeed(u, omega);
+  if (!(speed > 0.0)) {
+    *free_distance = kInf;
+    return 1.0;
+  }
+  *free_distance = Sweep(u, omega, StoppingDistance(speed));
+  if (std::isinf(*free_distance)) return 1.0;
+  const double safe = MaxSafeSpeed(*free_distance);
+  // Already faster than the safe speed: brake now rather than follow the lagging limit.
+  return measured_speed > safe ? 0.0 : std::min(1.0, safe / speed);
 }
 
 }  // namespace phri

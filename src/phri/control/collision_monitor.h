@@ -14,11 +14,16 @@
 // If the robot already moves faster than that safe speed (a new obstacle, a lagging plant), the
 // command is cut to zero so that braking starts now. A scan point already closer than `margin` to
 // the footprint may not come closer; points inside the footprint (contact already) are ignored.
-// The scanner sees only ahead of its mount: scan points of the last `memory_time` seconds are
-// kept in the odometry frame and, once behind the scanner, added to the test, so an obstacle
-// beside the body (a pole passed a moment ago) still counts when the robot turns. Backward
-// motion, where nothing is seen, is limited to `reverse_speed`. Preallocated: Limit() never
-// allocates or throws.
+// When the command's arc is blocked where the robot stands, a tighter arc in the same turning
+// direction (less forward speed, down to turning in place) is used if it is free, so that a
+// person steering away from an obstacle at the margin is not held there. The output is always
+// (s_u u, s_ω ω) with 0 ≤ s_u ≤ s_ω ≤ 1: never faster, never another turning direction.
+// The scanner sees only ahead of its mount and samples the scene once per beam: scan points of
+// the last `memory_time` seconds are kept in the odometry frame and added to the test, so an
+// obstacle beside the body (a pole passed a moment ago) still counts when the robot turns, and
+// an edge that fell between two beams of this scan (a door frame at a grazing angle) still
+// counts when an earlier scan hit it. Backward motion, where nothing is seen, is limited to
+// `reverse_speed`. Preallocated: Limit() never allocates or throws.
 #pragma once
 
 #include <limits>
@@ -33,7 +38,8 @@ namespace phri {
 struct MonitorResult {
   bool limited = false;          // (u, ω) scaled down for the scan ahead
   bool reverse_limited = false;  // backward speed cut to monitor.reverse_speed
-  double scale = 1.0;            // factor applied to (u, ω), ≤ 1
+  double scale = 1.0;            // factor applied to u, ≤ omega_scale
+  double omega_scale = 1.0;      // factor applied to ω, ≤ 1 (equal to scale: the same arc)
   /// [m] path length of the fastest footprint corner before the inflated footprint meets a scan
   /// point along the command's arc, searched up to the stopping distance (+inf: none within it).
   double free_distance = std::numeric_limits<double>::infinity();
@@ -76,6 +82,10 @@ class CollisionMonitor {
   // Adds (x, y) [robot frame] to the points tested this cycle if it is within `reach`.
   void Keep(double x, double y, double reach) noexcept;
   double Sweep(double u, double omega, double horizon) const noexcept;
+  // Factor in [0, 1] for (u, ω) along their arc, given the measured corner speed; sets the free
+  // distance along the arc.
+  double ArcScale(double u, double omega, double measured_speed,
+                  double* free_distance) const noexcept;
 
   std::vector<double> sin_, cos_;            // beam directions, robot frame
   std::vector<double> px_, py_, threshold_;  // points tested this cycle

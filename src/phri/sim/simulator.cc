@@ -357,7 +357,7 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
       log->f_n_alt.push_back(alternative.f_n);
       log->f_t_alt.push_back(alternative.f_t);
       log->status.push_back(static_cast<double>(out.status));
-      log->monitor_scale.push_back(out.monitor.scale);
+      log->monitor_scale.push_back(out.monitor.scale);  // of u; ω keeps omega_scale ≥ it
     }
 
     // Metrics over samples (the terminal sample's command is never applied).
