@@ -30,6 +30,7 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
   threshold_.resize(capacity);
   memory_x_.resize(beams * memory_slots_);
   memory_y_.resize(beams * memory_slots_);
+  memory_edge_.resize(beams * memory_slots_);
   memory_count_.assign(memory_slots_, 0);
   // Points farther than a stop from full speed can reach never matter.
   const double body = std::abs(params_.footprint_offset) +
@@ -37,6 +38,8 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
   memory_reach_ = body + kStep +
                   StoppingDistance(FastestCornerSpeed(config.limits.max_linear_speed,
                                                       config.limits.max_angular_speed));
+  first_angle_ = LaserBeamAngle(config.laser, 0);
+  if (num_beams_ > 1) angle_increment_ = LaserBeamAngle(config.laser, 1) - first_angle_;
   for (int i = 0; i < config.laser.num_beams; ++i) {
     const double a = LaserBeamAngle(config.laser, i);
     sin_[i] = std::sin(a);
@@ -130,9 +133,22 @@ double CollisionMonitor::FreeDistance(std::span<const double> ranges, double u, 
   return Sweep(u, omega, horizon);
 }
 
+int CollisionMonitor::NearestBeam(double x, double y, double* along,
+                                  double* across) const noexcept {
+  const double dx = x - mount_offset_, dy = y;  // from the scanner; beam i points (sin a, −cos a)
+  if (num_beams_ < 2 || !(std::hypot(dx, dy) > 0.0)) return -1;
+  const double angle = std::atan2(dx, -dy);
+  const int i = static_cast<int>(std::lround((angle - first_angle_) / angle_increment_));
+  if (i < 0 || i >= num_beams_) return -1;
+  *along = dx * sin_[i] - dy * cos_[i];
+  *across = std::abs(dx * cos_[i] + dy * sin_[i]);
+  return i;
+}
+
 void CollisionMonitor::Reset() noexcept {
   std::fill(memory_count_.begin(), memory_count_.end(), 0);
   memory_next_ = 0;
+  memory_last_slot_ = -1;
 }
 
 MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose2& odometry,
@@ -160,33 +176,58 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
   // This scan: tested, and remembered (odometry frame) within the reach of a full-speed stop.
   const int n = std::min<int>(static_cast<int>(ranges.size()), num_beams_);
   kept_ = 0;
-  const int slot = memory_next_;
+  // A new slot only once the robot has moved kStep or turned kMemoryTurn since the last one:
+  // standing still (held at an obstacle) does not forget what earlier poses saw, such as a door
+  // frame's edge that the current scan, from beside it, no longer hits.
+  const bool moved = memory_last_slot_ < 0 ||
+                     std::hypot(odometry.x - memory_pose_.x, odometry.y - memory_pose_.y) >= kStep ||
+                     std::abs(WrapAngle(odometry.psi - memory_pose_.psi)) >= kMemoryTurn;
+  const int slot = moved ? memory_next_ : memory_last_slot_;
   int stored = 0;
   for (int i = 0; i < n; ++i) {
     if (!(ranges[i] <= max_range_)) continue;
     const double x = mount_offset_ + ranges[i] * sin_[i], y = -ranges[i] * cos_[i];
     Keep(x, y, reach);
     if (memory_slots_ > 0 && std::hypot(x, y) <= memory_reach_) {
-      memory_x_[slot * num_beams_ + stored] = odometry.x + c * x - sn * y;
-      memory_y_[slot * num_beams_ + stored] = odometry.y + sn * x + c * y;
+      const int k = slot * num_beams_ + stored;
+      memory_x_[k] = odometry.x + c * x - sn * y;
+      memory_y_[k] = odometry.y + sn * x + c * y;
+      // An edge: a neighbouring beam returns from much farther or not at all, so the surface
+      // ends between the two beams (a door frame, a table's corner).
+      auto jump = [&](int j) {
+        return j >= 0 && j < n && !(ranges[j] <= ranges[i] + kEdgeJump);
+      };
+      memory_edge_[k] = jump(i - 1) || jump(i + 1);
       ++stored;
     }
   }
-  // Remembered points, moved into the robot frame: behind the scanner they are all it knows.
+  // Remembered points, moved into the robot frame: out of the scanner's view they are all it
+  // knows. In view the scan samples the scene once per beam and misses what lies between two,
+  // such as a door frame's edge at a grazing angle: remembered edge points count there too,
+  // unless a beam of this scan passes right through them (free space). Smooth surfaces in view
+  // are left to this scan, so that range noise does not pile up into phantom obstacles.
   for (int m = 0; m < memory_slots_; ++m) {
     if (m == slot) continue;
     for (int j = 0; j < memory_count_[m]; ++j) {
-      const double wx = memory_x_[m * num_beams_ + j] - odometry.x;
-      const double wy = memory_y_[m * num_beams_ + j] - odometry.y;
+      const int k = m * num_beams_ + j;
+      const double wx = memory_x_[k] - odometry.x, wy = memory_y_[k] - odometry.y;
       const double x = c * wx + sn * wy, y = -sn * wx + c * wy;
-      // Also in view: the scan samples the scene every beam and misses what lies between two
-      // beams, such as the edge of a door frame seen at a grazing angle.
+      double along = 0.0, across = 0.0;
+      const int beam = NearestBeam(x, y, &along, &across);
+      if (beam >= 0 && beam < n) {
+        if (!memory_edge_[k]) continue;
+        if (across <= kRefuteWidth && along > 0.0 && !(ranges[beam] <= along)) continue;
+      }
       Keep(x, y, reach);
     }
   }
   if (memory_slots_ > 0) {
     memory_count_[slot] = stored;
-    memory_next_ = (slot + 1) % memory_slots_;
+    if (moved) {
+      memory_last_slot_ = slot;
+      memory_pose_ = odometry;
+      memory_next_ = (slot + 1) % memory_slots_;
+    }
   }
 
   // The robot still moves along its measured arc while the plant lags the command: that arc

@@ -18,12 +18,16 @@
 // direction (less forward speed, down to turning in place) is used if it is free, so that a
 // person steering away from an obstacle at the margin is not held there. The output is always
 // (s_u u, s_ω ω) with 0 ≤ s_u ≤ s_ω ≤ 1: never faster, never another turning direction.
-// The scanner sees only ahead of its mount and samples the scene once per beam: scan points of
-// the last `memory_time` seconds are kept in the odometry frame and added to the test, so an
-// obstacle beside the body (a pole passed a moment ago) still counts when the robot turns, and
-// an edge that fell between two beams of this scan (a door frame at a grazing angle) still
-// counts when an earlier scan hit it. Backward motion, where nothing is seen, is limited to
-// `reverse_speed`. Preallocated: Limit() never allocates or throws.
+// The scanner sees only ahead of its mount and samples the scene once per beam, so the monitor
+// remembers scan points in the odometry frame: the last ⌈memory_time / sample_time⌉ scans, a new
+// one only once the robot has moved 1 cm or turned 1° (standing still forgets nothing). Out of
+// the scanner's view (beside and behind the body) every remembered point counts, so a pole passed
+// a moment ago still counts when the robot turns. In view, only remembered edge points (a
+// neighbouring beam returned from much farther or not at all) count, unless a beam of the current
+// scan passes right through them: an edge that fell between two beams of this scan (a door
+// frame at a grazing angle) is kept, while the range noise of smooth surfaces, which this scan
+// sees anyway, does not pile up into phantom obstacles. Backward motion, where nothing is seen,
+// is limited to `reverse_speed`. Preallocated: Limit() never allocates or throws.
 #pragma once
 
 #include <limits>
@@ -72,16 +76,23 @@ class CollisionMonitor {
                       double horizon) noexcept;
 
   static constexpr double kStep = 0.01;  // [m] sweep resolution (conservative: last free step)
+  static constexpr double kMemoryTurn = 0.0175;  // [rad] (1°) turn that starts a memory slot
+  static constexpr double kRefuteWidth = 1e-4;  // [m] a beam this close refutes a memory point
+  static constexpr double kEdgeJump = 0.2;  // [m] range step to a neighbour beam: an edge
 
  private:
   ControllerConfig::Monitor params_;
   double reaction_time_ = 0.1;  // t_r + τ [s]
   double mount_offset_ = 0.25;
   double max_range_ = 8.0;
+  double first_angle_ = 0.0, angle_increment_ = 0.0;  // [rad] beam geometry
   double half_length_ = 0.25, half_width_ = 0.25;  // raw footprint
   // Adds (x, y) [robot frame] to the points tested this cycle if it is within `reach`.
   void Keep(double x, double y, double reach) noexcept;
   double Sweep(double u, double omega, double horizon) const noexcept;
+  // Index of the beam nearest in direction to (x, y) [robot frame], or -1 out of the field of
+  // view; sets the point's distance along and across that beam's ray.
+  int NearestBeam(double x, double y, double* along, double* across) const noexcept;
   // Factor in [0, 1] for (u, ω) along their arc, given the measured corner speed; sets the free
   // distance along the arc.
   double ArcScale(double u, double omega, double measured_speed,
@@ -92,8 +103,11 @@ class CollisionMonitor {
   int kept_ = 0;
   // Remembered scans, odometry frame: slot s holds memory_count_[s] points.
   int memory_slots_ = 0, memory_next_ = 0, num_beams_ = 0;
+  int memory_last_slot_ = -1;  // slot of the last pose moved to (-1: none yet)
+  Pose2 memory_pose_;          // odometry pose when that slot was started
   double memory_reach_ = 0.0;  // [m] points kept within this distance
   std::vector<double> memory_x_, memory_y_;
+  std::vector<unsigned char> memory_edge_;  // 1: the point was at an edge of its scan
   std::vector<int> memory_count_;
 };
 
