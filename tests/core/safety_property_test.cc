@@ -233,3 +233,64 @@ TEST(SafetyUsefulness, CrashAttemptIsStoppedOnlyWithTheSafetyLayers) {
 
 }  // namespace
 }  // namespace phri::sim
+
+namespace phri::sim {
+namespace {
+
+// The tangential force (eq. 3, 5) steers round a pole: a healthy person walks towards a point
+// far ahead on the robot's axis, steering at it, past a 16 cm pole 1.5 m ahead of the robot's
+// front and 0.2 m left of its axis (the body's left side would hit it). Measured: the lateral
+// deflection (rightwards) of the robot's centre when it comes abreast of the pole, and whether it
+// passes.
+struct PoleDeflection {
+  double lateral_m = 0.0;  // rightward displacement of the centre abreast of the pole
+  bool passed = false;     // the centre got 1 m beyond the pole
+  SimulationSummary summary;
+};
+
+PoleDeflection PassPole(const ControllerConfig& config) {
+  Scenario s;
+  s.name = "pole_aside";
+  s.duration = 20.0;
+  s.person_start_time = 0.5;
+  const double pole_x = 0.25 + 1.5;
+  s.map.AddCircle({pole_x, 0.2}, 0.08, "pole");
+  s.route = {Waypoint{{pole_x + 6.0, 0.0}}};
+  s.goal.centre = {pole_x + 6.0, 0.0};
+  s.goal.radius = 0.1;
+  OperatorProfile person = HealthyOperator();
+  person.force_noise_std = 0.0;
+  person.bar_angle_noise_std = 0.0;
+  person.patience = 1e6;
+  SimulationLog log;
+  PoleDeflection d;
+  d.summary = Simulate(config, s, person, {}, &log);
+  for (std::size_t k = 0; k < log.t.size(); ++k) {
+    if (log.x[k] <= pole_x) d.lateral_m = -log.y[k];
+    if (log.x[k] >= pole_x + 1.0) d.passed = true;
+  }
+  return d;
+}
+
+TEST(SafetyUsefulness, TangentialForceSteersRoundAPole) {
+  const ControllerConfig defaults = PaperPreset();
+  ControllerConfig equal = defaults;  // f_Tmax = f_Nmax: the value the paper's text suggests
+  equal.obstacle.f_t_max = equal.obstacle.f_n_max;
+  const PoleDeflection steering = PassPole(defaults);
+  const PoleDeflection weak = PassPole(equal);
+  std::cout << "[ pole deflection ] f_Tmax " << defaults.obstacle.f_t_max << ": "
+            << steering.lateral_m << " m, passed " << steering.passed << " ("
+            << steering.summary.BriefReport() << ")\n[ pole deflection ] f_Tmax "
+            << equal.obstacle.f_t_max << ": " << weak.lateral_m << " m, passed " << weak.passed
+            << " (" << weak.summary.BriefReport() << ")\n";
+  EXPECT_EQ(steering.summary.collisions, 0);
+  EXPECT_EQ(weak.summary.collisions, 0);
+  // Measured 0.11 m with f_Tmax = 5 against 0.016 m with f_Tmax = f_Nmax. Clearing the pole would
+  // need 0.13 m plus the margin: the person, steering at a point behind the pole, pulls the robot
+  // back onto it and the monitor holds it there; f_T steers, the person has the last word.
+  EXPECT_GT(steering.lateral_m, 0.08);
+  EXPECT_GT(steering.lateral_m, 3.0 * weak.lateral_m);
+}
+
+}  // namespace
+}  // namespace phri::sim
