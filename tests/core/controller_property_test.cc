@@ -437,11 +437,9 @@ TEST(ControllerProperty, AllBeamsAtZeroRange) {
   }
 }
 
-// An object touching the laser on every beam, the person pushing at 60 N: with the paper's 181
-// beams the obstacle field holds the robot (u_D <= 0). With fewer beams it does not: f_N (eq. 2)
-// is a sum over beams normalised by a fixed f_Nmax, so 31 beams give a 6x weaker field and the
-// robot drives on at 0.32 m/s. Disabled until the lead decides (normalise by beam count, or
-// bound laser.num_beams); see the issue 7 report.
+// An object touching the laser on every beam, the person pushing at 60 N: the obstacle field
+// holds the robot (u_D <= 0) whatever the beam count, since eq. 2 weighs each beam by its angular
+// width (docs/model.md).
 void ExpectHeldAtZeroRange(int num_beams) {
   ControllerConfig c = PaperPreset();
   c.laser.min_range = 0.0;
@@ -461,7 +459,7 @@ void ExpectHeldAtZeroRange(int num_beams) {
 
 TEST(ControllerProperty, ObjectAtZeroRangeHoldsTheRobotWith181Beams) { ExpectHeldAtZeroRange(181); }
 
-TEST(ControllerProperty, DISABLED_ObjectAtZeroRangeHoldsTheRobotWithAnyBeamCount) {
+TEST(ControllerProperty, ObjectAtZeroRangeHoldsTheRobotWithAnyBeamCount) {
   for (int beams : {31, 91, 181, 361}) ExpectHeldAtZeroRange(beams);
 }
 

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "core/test_scans.h"
 #include "phri/model/abg_filter.h"
@@ -468,6 +470,50 @@ TEST(AbgFilter, ReducesWhiteNoise) {
     if (k > 100) sum_sq += (filter.position() - 10.0) * (filter.position() - 10.0), ++count;
   }
   EXPECT_LT(std::sqrt(sum_sq / count), 0.8);
+}
+
+// Eq. 2–3 weighted per degree of beam width (a Riemann sum of the angular integral): the same
+// scene gives nearly the same forces with 181, 361 and 721 beams over 180°, for scenes from a
+// 16 cm pole to a wall, ahead and aside, with and without the Gaussian zone.
+TEST(ObstacleField, ForcesDoNotDependOnTheBeamCount) {
+  struct Scene {
+    const char* name;
+    void (*add)(std::vector<double>&);
+  };
+  const Scene scenes[] = {
+      {"pole ahead", [](std::vector<double>& s) { testing::AddDisc(s, 0.7, 0.0, 0.08); }},
+      {"pole aside", [](std::vector<double>& s) { testing::AddDisc(s, 0.7, 0.2, 0.08); }},
+      {"bin left", [](std::vector<double>& s) { testing::AddDisc(s, 0.6, 0.5, 0.25); }},
+      {"wall", [](std::vector<double>& s) { testing::AddWallAhead(s, 0.6); }},
+      {"corridor", [](std::vector<double>& s) { testing::AddSideWalls(s, 0.5, 0.7); }},
+  };
+  for (bool gaussian : {true, false}) {
+    for (const Scene& scene : scenes) {
+      double f_n[3], f_t[3];
+      const int beam_counts[3] = {181, 361, 721};
+      for (int b = 0; b < 3; ++b) {
+        ControllerConfig::Laser laser;
+        laser.num_beams = beam_counts[b];
+        ObstacleParams params;
+        params.gaussian_zone = gaussian;
+        ObstacleField field(params, laser, 0.1);
+        std::vector<double> scan = testing::EmptyScan(laser.num_beams);
+        scene.add(scan);
+        const ObstacleForces forces = field.Compute(scan);
+        f_n[b] = forces.f_n;
+        f_t[b] = forces.f_t;
+      }
+      SCOPED_TRACE(std::string(scene.name) + (gaussian ? ", Gaussian zone" : ", no zone"));
+      EXPECT_GT(f_n[0], 0.0);  // the scene is inside d_L: there is a force to compare
+      // A 16 cm pole 0.7 m away spans 13 beams of 181: one beam more or less at its edges is
+      // about 4 %. Summing per beam (the literal eq. 2–3) would double and quadruple the forces.
+      const double scale = std::max(std::abs(f_n[0]), std::abs(f_t[0]));
+      for (int b = 1; b < 3; ++b) {
+        EXPECT_NEAR(f_n[b], f_n[0], 0.06 * scale) << beam_counts[b] << " beams";
+        EXPECT_NEAR(f_t[b], f_t[0], 0.06 * scale) << beam_counts[b] << " beams";
+      }
+    }
+  }
 }
 
 }  // namespace
