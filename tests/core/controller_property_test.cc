@@ -299,12 +299,37 @@ void ExpectBounded(const ControllerConfig& c, const ControlOutput& out) {
   ASSERT_LE(std::abs(out.omega_d), c.limits.max_angular_speed);
 }
 
+// The collision monitor only ever lowers the command: the output is (s_u u, s_ω ω) of its input
+// with 0 ≤ s_u ≤ s_ω ≤ 1 (the same arc, or a tighter one in the same turning direction), backward
+// motion is at most monitor.reverse_speed, and a limited command can stop within the free
+// distance the monitor found.
+void ExpectMonitorInvariants(const ControllerConfig& c, const CollisionMonitor& probe,
+                             const ControlOutput& out) {
+  if (!c.monitor.enabled || out.status != ControllerStatus::kOk) return;
+  const MonitorResult& m = out.monitor;
+  ASSERT_GE(m.scale, 0.0);
+  ASSERT_LE(m.scale, m.omega_scale);
+  ASSERT_LE(m.omega_scale, 1.0);
+  ASSERT_NEAR(out.u_d, m.u_in * m.scale, 1e-12);  // the reverse limit and the scan's, in turn
+  ASSERT_NEAR(out.omega_d, m.omega_in * m.omega_scale, 1e-12);
+  ASSERT_GE(out.u_d, -c.monitor.reverse_speed - 1e-12);
+  if (!m.limited && !m.reverse_limited) {
+    ASSERT_EQ(m.scale, 1.0);
+    ASSERT_EQ(m.omega_scale, 1.0);
+  }
+  if (m.limited && std::isfinite(m.free_distance)) {
+    ASSERT_LE(probe.StoppingDistance(probe.FastestCornerSpeed(out.u_d, out.omega_d)),
+              m.free_distance + 1e-9);
+  }
+}
+
 TEST(ControllerProperty, RandomAndAdversarialFramesGiveSafeCommands) {
   constexpr int kSeeds = 40;
   constexpr int kSteps = 400;
   for (const NamedConfig& named : Configs()) {
     const ControllerConfig& c = named.config;
-    long faults = 0, stops = 0, saturated = 0;
+    const CollisionMonitor probe(c);
+    long faults = 0, stops = 0, saturated = 0, limited = 0;
     for (std::uint32_t seed = 1; seed <= kSeeds; ++seed) {
       SCOPED_TRACE(std::string(named.name) + ", seed " + std::to_string(seed));
       Controller controller(c);
@@ -319,6 +344,8 @@ TEST(ControllerProperty, RandomAndAdversarialFramesGiveSafeCommands) {
         const SensorFrame f = source.Next(now, previous_stamp, has_previous, &fault);
         const ControlOutput out = controller.Update(f, now);
         ASSERT_NO_FATAL_FAILURE(ExpectBounded(c, out)) << "step " << k;
+        ASSERT_NO_FATAL_FAILURE(ExpectMonitorInvariants(c, probe, out)) << "step " << k;
+        limited += out.monitor.limited;
         const ControllerStatus expected = ExpectedStatus(fault, c);
         if (expected != ControllerStatus::kOk) {
           ++faults;
@@ -339,8 +366,10 @@ TEST(ControllerProperty, RandomAndAdversarialFramesGiveSafeCommands) {
         }
       }
     }
-    std::printf("[ figures  ] %-24s %d frames, %ld faults injected, %ld stops, %ld saturated\n",
-                named.name, kSeeds * kSteps, faults, stops, saturated);
+    std::printf(
+        "[ figures  ] %-24s %d frames, %ld faults injected, %ld stops, %ld saturated, %ld limited "
+        "by the monitor\n",
+        named.name, kSeeds * kSteps, faults, stops, saturated, limited);
     // The generator really exercised both sides (guards the test against a silent no-op).
     EXPECT_GT(faults, kSeeds * kSteps / 20) << named.name;
     EXPECT_GT(kSeeds * kSteps - stops, kSeeds * kSteps / 2) << named.name;
@@ -388,6 +417,7 @@ TEST(ControllerProperty, SpikesAndSaturatedSensorsStayBounded) {
     SCOPED_TRACE(named.name);
     const ControllerConfig& c = named.config;
     Controller controller(c);
+    const CollisionMonitor probe(c);
     const std::vector<double> scan(c.laser.num_beams, c.laser.min_range);
     for (int k = 0; k < 2000; ++k) {
       SensorFrame f;
@@ -401,6 +431,7 @@ TEST(ControllerProperty, SpikesAndSaturatedSensorsStayBounded) {
       f.ranges = scan;
       const ControlOutput out = controller.Update(f, f.stamp);
       ASSERT_NO_FATAL_FAILURE(ExpectBounded(c, out)) << "step " << k;
+      ASSERT_NO_FATAL_FAILURE(ExpectMonitorInvariants(c, probe, out)) << "step " << k;
       if (k % 100 == 99) {
         if (out.status != ControllerStatus::kOk) {
           EXPECT_EQ(out.status, ControllerStatus::kNumericalFault);

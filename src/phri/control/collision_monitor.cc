@@ -155,6 +155,8 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
                                       double u_measured, double omega_measured, double* u,
                                       double* omega) noexcept {
   MonitorResult result;
+  result.u_in = *u;
+  result.omega_in = *omega;
   if (*u < -params_.reverse_speed) {
     // Backward: nothing is seen behind the robot, so only a slow, documented speed.
     const double scale = params_.reverse_speed / -*u;

@@ -44,6 +44,7 @@ struct MonitorResult {
   bool reverse_limited = false;  // backward speed cut to monitor.reverse_speed
   double scale = 1.0;            // factor applied to u, ≤ omega_scale
   double omega_scale = 1.0;      // factor applied to ω, ≤ 1 (equal to scale: the same arc)
+  double u_in = 0.0, omega_in = 0.0;  // [m/s, rad/s] the command before the monitor
   /// [m] path length of the fastest footprint corner before the inflated footprint meets a scan
   /// point along the command's arc, searched up to the stopping distance (+inf: none within it).
   double free_distance = std::numeric_limits<double>::infinity();
