@@ -81,6 +81,8 @@ TEST(SimEvaluator, MetricsFromASimulation) {
   EXPECT_EQ(timeout.terms[static_cast<int>(Term::kTimeToGoal)], 60.0);
   EXPECT_EQ(timeout.terms[static_cast<int>(Term::kRmsForce)], 20.0);
   EXPECT_TRUE(std::isnan(timeout.tracking_error_u));
+  s.monitor_limited_s = 15.0;
+  EXPECT_EQ(MetricsFromSimulation(s, nullptr, 60.0, 1.0).monitor_limited_fraction, 0.25);
   s.termination = sim::Termination::kCollision;
   s.duration_s = 12.0;
   s.collisions = 1;
@@ -183,6 +185,26 @@ TEST(SimEvaluator, ShippedProfilesBuildTheirBanks) {
     EXPECT_GT(MakeSimulationBank(spec.bank, plants).runs.size(), 1u) << profile;
     EXPECT_GT(MakeSimulationBank(spec.held_out, plants).runs.size(), 1u) << profile;
   }
+}
+
+// Gains that lean on the collision monitor are infeasible: the constraint counts the worst run.
+TEST(SimEvaluator, MonitorLimitedTimeIsAConstraint) {
+  ConstraintOptions constraints;
+  constraints.max_monitor_fraction = 0.25;
+  const CostModel model(CostWeights{}, constraints, AggregationOptions{}, TermArray{});
+  std::vector<RunMetrics> runs(3);
+  for (RunMetrics& m : runs) m.terms.fill(1.0);
+  runs[1].monitor_limited_fraction = 0.2;
+  const CostBreakdown within = model.Evaluate(runs, PaperPreset());
+  EXPECT_TRUE(within.feasible) << within.message;
+  EXPECT_EQ(within.monitor_limited_fraction, 0.2);
+  runs[2].monitor_limited_fraction = 0.5;
+  const CostBreakdown leaning = model.Evaluate(runs, PaperPreset());
+  EXPECT_TRUE(leaning.ok);
+  EXPECT_FALSE(leaning.feasible);
+  EXPECT_EQ(leaning.monitor_limited_fraction, 0.5);
+  EXPECT_NE(leaning.message.find("collision monitor"), std::string::npos) << leaning.message;
+  EXPECT_GT(leaning.total, within.total);
 }
 
 TEST(SimEvaluator, DefaultFileRestatesTheBuiltInDefaults) {

@@ -98,6 +98,7 @@ json RecordToJson(const EvaluationRecord& r) {
               {"normalised", TermsToJson(c.normalised)},
               {"min_clearance_m", Number(c.min_clearance_m)},
               {"max_speed", Number(c.max_speed)},
+              {"monitor_limited_fraction", Number(c.monitor_limited_fraction)},
               {"tracking_error_u", Number(c.tracking_error_u)},
               {"design_margin", Number(c.design_margin)},
               {"num_runs", c.num_runs},
@@ -127,6 +128,9 @@ EvaluationRecord RecordFromJson(const json& j, const std::string& where) {
   c.normalised = TermsFromJson(Require(j, "normalised", where), where + ".normalised");
   c.min_clearance_m = NumberFrom(Require(j, "min_clearance_m", where), where);
   c.max_speed = NumberFrom(Require(j, "max_speed", where), where);
+  if (j.contains("monitor_limited_fraction")) {  // absent in checkpoints of earlier versions
+    c.monitor_limited_fraction = NumberFrom(j["monitor_limited_fraction"], where);
+  }
   c.tracking_error_u = NumberFrom(Require(j, "tracking_error_u", where), where);
   c.design_margin = NumberFrom(Require(j, "design_margin", where), where);
   c.num_runs = Require(j, "num_runs", where).get<int>();

@@ -206,6 +206,7 @@ CostBreakdown CostModel::Evaluate(std::span<const RunMetrics> runs,
     if (!m.reached_goal) ++b.goal_missed_runs;
     b.min_clearance_m = std::min(b.min_clearance_m, m.min_clearance_m);
     b.max_speed = std::max(b.max_speed, m.max_speed);
+    b.monitor_limited_fraction = std::max(b.monitor_limited_fraction, m.monitor_limited_fraction);
     if (std::isfinite(m.tracking_error_u)) {
       b.tracking_error_u = std::isnan(b.tracking_error_u)
                                ? m.tracking_error_u
@@ -268,6 +269,12 @@ CostBreakdown CostModel::Evaluate(std::span<const RunMetrics> runs,
   if (constraints_.max_speed > 0.0) {
     violate((b.max_speed - constraints_.max_speed) / constraints_.max_speed,
             "speed " + Num(b.max_speed) + " m/s > limit " + Num(constraints_.max_speed) + " m/s");
+  }
+  if (constraints_.max_monitor_fraction > 0.0) {
+    violate((b.monitor_limited_fraction - constraints_.max_monitor_fraction) /
+                constraints_.max_monitor_fraction,
+            "the collision monitor limited " + Num(100.0 * b.monitor_limited_fraction) +
+                " % of a run > " + Num(100.0 * constraints_.max_monitor_fraction) + " %");
   }
   if (constraints_.max_comfort_ratio > 0.0) {
     violate((b.comfort - constraints_.max_comfort_ratio) / constraints_.max_comfort_ratio,

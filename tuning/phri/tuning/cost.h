@@ -71,6 +71,8 @@ struct RunMetrics {
   int collisions = 0;
   double min_clearance_m = std::numeric_limits<double>::infinity();
   double max_speed = 0.0;  // [m/s] max |u_R|
+  /// Share of the run's duration during which the collision monitor limited the command.
+  double monitor_limited_fraction = 0.0;
   /// Observed velocity tracking error |δ_ρ| = |u_RC − u_R| [m/s] of eq. 18 (a high percentile
   /// over the run, see sim_evaluator.h); NaN when the evaluator does not measure it (then the
   /// design condition is not checked).
@@ -91,6 +93,9 @@ struct ConstraintOptions {
   bool goal_in_time = true;
   double min_clearance_m = 0.0;  // [m] ≤ 0: not checked
   double max_speed = 0.0;        // [m/s] ≤ 0: not checked
+  /// Largest share of any run's duration the collision monitor may limit the command (gains
+  /// must not lean on the backstop); ≤ 0: not checked.
+  double max_monitor_fraction = 0.0;
   /// ε-constraints on the normalised group costs (1 = the paper's gains); ≤ 0: not checked.
   /// E.g. max_error_ratio = 1.1: "no more than 10 % more control error than the paper".
   double max_comfort_ratio = 0.0;
@@ -134,6 +139,7 @@ struct CostBreakdown {
   int goal_missed_runs = 0;
   double min_clearance_m = 0.0;
   double max_speed = 0.0;
+  double monitor_limited_fraction = 0.0;  // worst run's share of time limited by the monitor
   double tracking_error_u = 0.0;  // worst |δ_ρ| (NaN if unmeasured)
   double design_margin = 0.0;     // q_ρ tanh(k_Nρ) − |δ_ρ| (NaN if unmeasured)
 };

@@ -98,6 +98,8 @@ RunMetrics MetricsFromSimulation(const sim::SimulationSummary& summary,
   m.collisions = summary.collisions;
   m.min_clearance_m = summary.min_clearance_m;
   m.max_speed = summary.max_speed;
+  m.monitor_limited_fraction =
+      summary.duration_s > 0.0 ? summary.monitor_limited_s / summary.duration_s : 0.0;
   m.tracking_error_u = std::numeric_limits<double>::quiet_NaN();
   if (log && log->size() > 0) {
     std::vector<double> deltas;

@@ -324,6 +324,9 @@ TuningSpec DefaultTuningSpec() {
   spec.bank.scenarios = {"paper_corridor"};
   spec.bank.operators = {"healthy"};
   spec.cost.constraints.min_clearance_m = 0.03;
+  // The shipped routes' deliberate push into an obstacle keeps the monitor busy for about a tenth
+  // of a run; gains that need it for more than a quarter lean on the backstop.
+  spec.cost.constraints.max_monitor_fraction = 0.25;
   spec.cost.constraints.max_speed = 0.7;
   return spec;
 }
@@ -383,8 +386,9 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
   if (const YAML::Node c = root["constraints"]) {
     r.CheckKeys(
         c, "constraints",
-        {"no_collision", "goal_in_time", "min_clearance_m", "max_speed", "max_comfort_ratio",
-         "max_error_ratio", "design_condition", "k_n_rho", "penalty", "failure_penalty"});
+        {"no_collision", "goal_in_time", "min_clearance_m", "max_speed", "max_monitor_fraction",
+         "max_comfort_ratio", "max_error_ratio", "design_condition", "k_n_rho", "penalty",
+         "failure_penalty"});
     ConstraintOptions& k = s.cost.constraints;
     if (c["no_collision"]) k.no_collision = r.Bool(c["no_collision"], "constraints.no_collision");
     if (c["goal_in_time"]) k.goal_in_time = r.Bool(c["goal_in_time"], "constraints.goal_in_time");
@@ -392,6 +396,10 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
       k.min_clearance_m = r.Number(c["min_clearance_m"], "constraints.min_clearance_m");
     }
     if (c["max_speed"]) k.max_speed = r.Number(c["max_speed"], "constraints.max_speed");
+    if (c["max_monitor_fraction"]) {
+      k.max_monitor_fraction =
+          r.Number(c["max_monitor_fraction"], "constraints.max_monitor_fraction");
+    }
     if (c["max_comfort_ratio"]) {
       k.max_comfort_ratio = r.Number(c["max_comfort_ratio"], "constraints.max_comfort_ratio");
     }
@@ -498,6 +506,7 @@ std::string TuningSpecToJson(const TuningSpec& spec) {
         {"goal_in_time", c.goal_in_time},
         {"min_clearance_m", c.min_clearance_m},
         {"max_speed", c.max_speed},
+        {"max_monitor_fraction", c.max_monitor_fraction},
         {"max_comfort_ratio", c.max_comfort_ratio},
         {"max_error_ratio", c.max_error_ratio},
         {"design_condition", c.design_condition},

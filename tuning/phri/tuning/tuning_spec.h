@@ -18,6 +18,7 @@
 //     aggregation: mean              # mean | mean_plus_kappa_std | worst_case
 //     kappa: 1.0
 //   constraints: {no_collision: true, goal_in_time: true, min_clearance_m: 0.03, max_speed: 0.7,
+//                 max_monitor_fraction: 0.25,   # share of a run the collision monitor may limit
 //                 max_comfort_ratio: 0, max_error_ratio: 0,   # ε-constraints, 0 = off
 //                 design_condition: true, k_n_rho: 1.0, penalty: 1000, failure_penalty: 1e6}
 //   bank:                            # the runs every candidate is scored on
