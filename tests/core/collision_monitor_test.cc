@@ -127,5 +127,27 @@ TEST(CollisionMonitor, LimitsTowardsAWallAndNotInTheOpen) {
   EXPECT_NEAR(omega, 0.5 * config.monitor.reverse_speed / 0.5, 1e-12);
 }
 
+// An obstacle at the margin in front of the front-left corner, the person steering right: the
+// commanded arc is blocked where the robot stands, and keeping it would hold the robot; the
+// monitor turns right on a tighter arc instead (never faster, never the other way).
+TEST(CollisionMonitor, TurnsAwayWhenTheArcIsBlockedAtTheMargin) {
+  ControllerConfig config;
+  CollisionMonitor monitor(config);
+  std::vector<double> scan = testing::EmptyScan(config.laser.num_beams);
+  // A bin 0.5 m across ahead and left, its surface 2.7 cm from the front-left corner (inside the
+  // 3 cm margin: those points may not come closer), which is at (0, 0.25) in the laser frame.
+  testing::AddDisc(scan, 0.12, 0.50, 0.25);
+  const double u_in = 0.3, omega_in = -0.15;  // a gentle right turn (radius 2 m)
+  double u = u_in, omega = omega_in;
+  const MonitorResult r = monitor.Limit(scan, Pose2{}, 0.0, 0.0, &u, &omega);
+  EXPECT_TRUE(r.limited);
+  EXPECT_LT(u, 0.5 * u_in);  // the arc is blocked: less forward motion...
+  EXPECT_LT(omega, -0.1);    // ...but it turns right, as the person steers
+  EXPECT_GE(omega, omega_in);
+  EXPECT_LE(r.scale, r.omega_scale);
+  EXPECT_NEAR(u, r.scale * u_in, 1e-12);
+  EXPECT_NEAR(omega, r.omega_scale * omega_in, 1e-12);
+}
+
 }  // namespace
 }  // namespace phri
