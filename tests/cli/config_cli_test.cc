@@ -68,7 +68,8 @@ TEST_F(ConfigCli, ShowPaperPresetAsJsonAndYaml) {
 TEST_F(ConfigCli, ShowUnknownPresetFailsListingTheNames) {
   const RunResult run = Phri("config show --preset papr");
   EXPECT_EQ(run.exit_code, 1);
-  EXPECT_TRUE(Contains(run.err, "phri: error: unknown preset 'papr' (known presets: paper, paper_literal)"))
+  EXPECT_TRUE(
+      Contains(run.err, "phri: error: unknown preset 'papr' (known presets: paper, paper_literal)"))
       << run.err;
   EXPECT_TRUE(run.out.empty()) << run.out;
 }

@@ -87,8 +87,8 @@ TEST(CollisionMonitor, FreeDistanceMatchesBruteForceOnRandomScenes) {
 TEST(CollisionMonitor, StoppingDistanceAndSafeSpeedAreInverse) {
   ControllerConfig config;
   CollisionMonitor monitor(config);
-  const double t = config.sample_time + config.monitor.latency +
-                   config.robot.phi[0] / config.robot.phi[3];
+  const double t =
+      config.sample_time + config.monitor.latency + config.robot.phi[0] / config.robot.phi[3];
   for (double v : {0.05, 0.2, 0.5, 0.7, 1.3}) {
     const double d = monitor.StoppingDistance(v);
     EXPECT_NEAR(d, v * t + v * v / (2.0 * config.monitor.deceleration), 1e-12);

@@ -227,8 +227,8 @@ TEST(SafetyUsefulness, CrashAttemptIsStoppedOnlyWithTheSafetyLayers) {
   const SimulationSummary safe = Simulate(PaperPreset(), scenario, person, {});
   EXPECT_EQ(safe.collisions, 0) << safe.BriefReport();
   EXPECT_GE(safe.min_clearance_m, PaperPreset().monitor.margin) << safe.BriefReport();
-  std::cout << "[ crash attempt ] literal: " << literal.BriefReport() << "\n[ crash attempt ] safe: "
-            << safe.BriefReport() << "\n";
+  std::cout << "[ crash attempt ] literal: " << literal.BriefReport()
+            << "\n[ crash attempt ] safe: " << safe.BriefReport() << "\n";
 }
 
 }  // namespace

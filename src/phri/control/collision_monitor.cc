@@ -181,9 +181,10 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
   // A new slot only once the robot has moved kStep or turned kMemoryTurn since the last one:
   // standing still (held at an obstacle) does not forget what earlier poses saw, such as a door
   // frame's edge that the current scan, from beside it, no longer hits.
-  const bool moved = memory_last_slot_ < 0 ||
-                     std::hypot(odometry.x - memory_pose_.x, odometry.y - memory_pose_.y) >= kStep ||
-                     std::abs(WrapAngle(odometry.psi - memory_pose_.psi)) >= kMemoryTurn;
+  const bool moved =
+      memory_last_slot_ < 0 ||
+      std::hypot(odometry.x - memory_pose_.x, odometry.y - memory_pose_.y) >= kStep ||
+      std::abs(WrapAngle(odometry.psi - memory_pose_.psi)) >= kMemoryTurn;
   const int slot = moved ? memory_next_ : memory_last_slot_;
   int stored = 0;
   for (int i = 0; i < n; ++i) {
@@ -196,9 +197,7 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
       memory_y_[k] = odometry.y + sn * x + c * y;
       // An edge: a neighbouring beam returns from much farther or not at all, so the surface
       // ends between the two beams (a door frame, a table's corner).
-      auto jump = [&](int j) {
-        return j >= 0 && j < n && !(ranges[j] <= ranges[i] + kEdgeJump);
-      };
+      auto jump = [&](int j) { return j >= 0 && j < n && !(ranges[j] <= ranges[i] + kEdgeJump); };
       memory_edge_[k] = jump(i - 1) || jump(i + 1);
       ++stored;
     }

@@ -40,10 +40,10 @@
 namespace phri {
 
 struct MonitorResult {
-  bool limited = false;          // (u, ω) scaled down for the scan ahead
-  bool reverse_limited = false;  // backward speed cut to monitor.reverse_speed
-  double scale = 1.0;            // factor applied to u, ≤ omega_scale
-  double omega_scale = 1.0;      // factor applied to ω, ≤ 1 (equal to scale: the same arc)
+  bool limited = false;               // (u, ω) scaled down for the scan ahead
+  bool reverse_limited = false;       // backward speed cut to monitor.reverse_speed
+  double scale = 1.0;                 // factor applied to u, ≤ omega_scale
+  double omega_scale = 1.0;           // factor applied to ω, ≤ 1 (equal to scale: the same arc)
   double u_in = 0.0, omega_in = 0.0;  // [m/s, rad/s] the command before the monitor
   /// [m] path length of the fastest footprint corner before the inflated footprint meets a scan
   /// point along the command's arc, searched up to the stopping distance (+inf: none within it).
@@ -78,8 +78,8 @@ class CollisionMonitor {
 
   static constexpr double kStep = 0.01;  // [m] sweep resolution (conservative: last free step)
   static constexpr double kMemoryTurn = 0.0175;  // [rad] (1°) turn that starts a memory slot
-  static constexpr double kRefuteWidth = 1e-4;  // [m] a beam this close refutes a memory point
-  static constexpr double kEdgeJump = 0.2;  // [m] range step to a neighbour beam: an edge
+  static constexpr double kRefuteWidth = 1e-4;   // [m] a beam this close refutes a memory point
+  static constexpr double kEdgeJump = 0.2;       // [m] range step to a neighbour beam: an edge
 
  private:
   ControllerConfig::Monitor params_;
@@ -87,7 +87,7 @@ class CollisionMonitor {
   double mount_offset_ = 0.25;
   double max_range_ = 8.0;
   double first_angle_ = 0.0, angle_increment_ = 0.0;  // [rad] beam geometry
-  double half_length_ = 0.25, half_width_ = 0.25;  // raw footprint
+  double half_length_ = 0.25, half_width_ = 0.25;     // raw footprint
   // Adds (x, y) [robot frame] to the points tested this cycle if it is within `reach`.
   void Keep(double x, double y, double reach) noexcept;
   double Sweep(double u, double omega, double horizon) const noexcept;

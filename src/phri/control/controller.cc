@@ -118,10 +118,10 @@ ControlOutput Controller::Update(const SensorFrame& frame, double now) noexcept 
   if (has_previous_) {
     // Dead reckoning over the last interval, trapezoidal (the monitor's memory of scan points).
     const double dt = frame.stamp - previous_stamp_;
-    odometry_.x += 0.5 * dt * (previous_u_ * std::cos(odometry_.psi) +
-                               frame.u * std::cos(frame.heading));
-    odometry_.y += 0.5 * dt * (previous_u_ * std::sin(odometry_.psi) +
-                               frame.u * std::sin(frame.heading));
+    odometry_.x +=
+        0.5 * dt * (previous_u_ * std::cos(odometry_.psi) + frame.u * std::cos(frame.heading));
+    odometry_.y +=
+        0.5 * dt * (previous_u_ * std::sin(odometry_.psi) + frame.u * std::sin(frame.heading));
   }
   previous_u_ = frame.u;
   odometry_.psi = frame.heading;
@@ -188,8 +188,8 @@ ControlOutput Controller::Update(const SensorFrame& frame, double now) noexcept 
   // Anti-windup for the next sample: the directions in which the command was held back.
   hold_.forward = v_c_unsaturated[0] > lim.max_linear_speed || v_d[0] > lim.max_linear_speed ||
                   (out.monitor.limited && out.u_d >= 0.0);
-  hold_.backward = v_c_unsaturated[0] < -lim.max_linear_speed ||
-                   v_d[0] < -lim.max_linear_speed || out.monitor.reverse_limited;
+  hold_.backward = v_c_unsaturated[0] < -lim.max_linear_speed || v_d[0] < -lim.max_linear_speed ||
+                   out.monitor.reverse_limited;
   return out;
 }
 

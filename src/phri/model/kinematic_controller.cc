@@ -21,8 +21,8 @@ Vector2 KinematicController::Update(const KinematicReferences& refs, const Vecto
                                     double* u_err) noexcept {
   const double u_tilde = KinematicErrorRates(refs, velocity)[0];  // eq. 9
   if (u_err) *u_err = u_tilde;
-  const bool held = gains_.anti_windup && ((u_tilde > 0.0 && hold.forward) ||
-                                           (u_tilde < 0.0 && hold.backward));
+  const bool held =
+      gains_.anti_windup && ((u_tilde > 0.0 && hold.forward) || (u_tilde < 0.0 && hold.backward));
   if (!held) rho_ = std::clamp(rho_ + dt_ * u_tilde, -gains_.rho_limit, gains_.rho_limit);
   return KinematicControlLaw(gains_, refs, rho_, theta_err);
 }

@@ -22,8 +22,7 @@ ObstacleField::ObstacleField(const ObstacleParams& params, const ControllerConfi
   const int n = laser.num_beams;
   const double sigma = params.sigma_deg * kPi / 180.0;
   // Angular width of a beam in degrees: the Riemann weight of the paper's 1°-spaced sums.
-  const double width_deg =
-      n > 1 ? (laser.angle_max_deg - laser.angle_min_deg) / (n - 1) : 1.0;
+  const double width_deg = n > 1 ? (laser.angle_max_deg - laser.angle_min_deg) / (n - 1) : 1.0;
   for (int i = 0; i < n; ++i) {
     const double a = LaserBeamAngle(laser, i);
     angles_[i] = a;

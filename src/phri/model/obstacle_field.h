@@ -56,8 +56,8 @@ class ObstacleField {
   ObstacleParams params_;
   double dt_ = 0.1;
   std::vector<double> angles_, weights_, sin_, cos_;  // weights_: y_g Δ
-  std::vector<double> previous_, previous2_;  // p_{k−1}, p_{k−2} per beam
-  int history_ = 0;                           // scans seen since Reset (for the derivatives)
+  std::vector<double> previous_, previous2_;          // p_{k−1}, p_{k−2} per beam
+  int history_ = 0;  // scans seen since Reset (for the derivatives)
 };
 
 }  // namespace phri

@@ -90,7 +90,7 @@ struct SimulationSummary {
   /// [s] time the collision monitor limited the command (applied samples × T); a controller that
   /// leans on it all the time is a bad tuning.
   double monitor_limited_s = 0.0;
-  long integrator_steps = 0;   // CVODES internal steps over the run
+  long integrator_steps = 0;  // CVODES internal steps over the run
 
   /// One line: termination, duration, goal, clearance, effort.
   std::string BriefReport() const;

@@ -1,8 +1,8 @@
 // Simulated 2D laser scanner with the convention of phri/model/obstacle_field.h: num_beams beams
 // evenly from angle_min to angle_max (default 0–180°), beam i at
 // a_i = angle_min + i (angle_max − angle_min) / (n − 1) measured from the robot's right (0°)
-// through straight ahead (90°) to its left (180°). The scanner sits `mount_offset` metres ahead of the
-// robot's reference point, on its heading.
+// through straight ahead (90°) to its left (180°). The scanner sits `mount_offset` metres ahead of
+// the robot's reference point, on its heading.
 //
 // Ray casting uses per-primitive angular-interval culling instead of testing every beam against
 // every primitive: for each edge (or disc) within max_range, the angular interval it subtends from
@@ -26,8 +26,8 @@ namespace phri::world {
 
 struct LaserGeometry {
   int num_beams = 181;
-  double max_range = 8.0;      // [m]
-  double mount_offset = 0.25;  // [m] ahead of the robot's reference point
+  double max_range = 8.0;                     // [m]
+  double mount_offset = 0.25;                 // [m] ahead of the robot's reference point
   double angle_min = 0.0;                     // [rad] first beam (0 = right)
   double angle_max = 3.14159265358979323846;  // [rad] last beam, at most 2π after the first
 

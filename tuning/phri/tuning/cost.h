@@ -140,8 +140,8 @@ struct CostBreakdown {
   double min_clearance_m = 0.0;
   double max_speed = 0.0;
   double monitor_limited_fraction = 0.0;  // worst run's share of time limited by the monitor
-  double tracking_error_u = 0.0;  // worst |δ_ρ| (NaN if unmeasured)
-  double design_margin = 0.0;     // q_ρ tanh(k_Nρ) − |δ_ρ| (NaN if unmeasured)
+  double tracking_error_u = 0.0;          // worst |δ_ρ| (NaN if unmeasured)
+  double design_margin = 0.0;             // q_ρ tanh(k_Nρ) − |δ_ρ| (NaN if unmeasured)
 };
 
 /// Terms aggregated over runs (in run order; identical inputs give bit-identical outputs).

@@ -92,13 +92,13 @@ std::vector<TargetCheck> CheckTargets(const ProfileReport& r) {
         best.collision_runs + (have_held_out ? r.held_out->candidate.collision_runs : 0);
     checks.push_back({"no collision (tuning and held-out banks)", best.ok && collisions == 0,
                       std::to_string(collisions) + " colliding runs"});
-    const double monitor = std::max(
-        best.monitor_limited_fraction,
-        have_held_out ? r.held_out->candidate.monitor_limited_fraction : 0.0);
-    checks.push_back({"the collision monitor limits under a quarter of every run (tuning and "
-                      "held-out banks): the gains do not lean on it",
-                      best.ok && monitor < 0.25,
-                      "worst run " + Fixed(100.0 * monitor, 1) + " %"});
+    const double monitor =
+        std::max(best.monitor_limited_fraction,
+                 have_held_out ? r.held_out->candidate.monitor_limited_fraction : 0.0);
+    checks.push_back(
+        {"the collision monitor limits under a quarter of every run (tuning and "
+         "held-out banks): the gains do not lean on it",
+         best.ok && monitor < 0.25, "worst run " + Fixed(100.0 * monitor, 1) + " %"});
     checks.push_back({"error cost at most 10 % worse (E ≤ 1.10) on the tuning bank",
                       best.ok && best.error <= 1.1,
                       "E = " + Fixed(best.error) + " (largest: " + WorstTerms(best, false) + ")"});

@@ -384,11 +384,10 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
     if (c["kappa"]) s.cost.aggregation.kappa = r.Number(c["kappa"], "cost.kappa");
   }
   if (const YAML::Node c = root["constraints"]) {
-    r.CheckKeys(
-        c, "constraints",
-        {"no_collision", "goal_in_time", "min_clearance_m", "max_speed", "max_monitor_fraction",
-         "max_comfort_ratio", "max_error_ratio", "design_condition", "k_n_rho", "penalty",
-         "failure_penalty"});
+    r.CheckKeys(c, "constraints",
+                {"no_collision", "goal_in_time", "min_clearance_m", "max_speed",
+                 "max_monitor_fraction", "max_comfort_ratio", "max_error_ratio", "design_condition",
+                 "k_n_rho", "penalty", "failure_penalty"});
     ConstraintOptions& k = s.cost.constraints;
     if (c["no_collision"]) k.no_collision = r.Bool(c["no_collision"], "constraints.no_collision");
     if (c["goal_in_time"]) k.goal_in_time = r.Bool(c["goal_in_time"], "constraints.goal_in_time");
