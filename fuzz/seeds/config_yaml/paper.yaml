@@ -18,6 +18,7 @@ phri_controller:
       k_omega: 0.6
       q_omega: 1.5
       rho_limit: 1.0
+      anti_windup: true
     dynamic:
       enabled: true
       q_d: [0.8, 0.8]
@@ -31,15 +32,28 @@ phri_controller:
       d_m: 0.1
       k_m: 1.0
       f_n_max: 50.0
-      f_t_max: 50.0
+      f_t_max: 5.0
       d_n: 0.5
       k_psi: 1.0
       brake_only: true
+      full_authority: true
     laser:
       num_beams: 181
+      angle_min_deg: 0.0
+      angle_max_deg: 180.0
       min_range: 0.02
       max_range: 8.0
       mount_offset: 0.25
+    monitor:
+      enabled: true
+      deceleration: 0.7
+      latency: 0.0
+      margin: 0.03
+      reverse_speed: 0.15
+      footprint_length: 0.5
+      footprint_width: 0.5
+      footprint_offset: 0.0
+      memory_time: 2.0
     sensors:
       force_range: 100.0
       bar_angle_range: 1.5708
