@@ -39,14 +39,26 @@ held_out: {operators: ["$out/operator.yaml"]}
 SPEC
 
 echo "== 2-3. Tune for the '$profile' profile and the identified person ($evals evaluations), export =="
+# The tuner exports only gains that are feasible (no collision, the clearance, the goals) and
+# better than the paper's; otherwise it writes nothing and exits non-zero, which the pipeline
+# reports and goes on without a tuned file.
+exported=1
 "$phri" tune --robot "$out/robot.yaml" --profile "$profile" --spec "$out/person.spec.yaml" \
   --max-evals "$evals" \
   --checkpoint "$out/tuning" --out "$out/controller.yaml" --manifest "$out/manifest.json" \
-  | sed -n '/^tuning bank/,$p'
+  > "$out/tune.log" 2>&1 || exported=0
+sed -n '/^tuning bank/,$p' "$out/tune.log" | grep -v '^phri: error' || true
+if [ "$exported" = 0 ]; then
+  grep -m1 '^phri: error' "$out/tune.log" || true
+  echo "NOT EXPORTED: no candidate of the $evals evaluations passed the profile's constraints" \
+       "(above); step 4 runs the paper's gains only (tuning log: $out/tune.log)"
+fi
 
 echo "== 4. paper_corridor with the exported controller (the identified person) =="
-"$phri" simulate --config "$out/controller.yaml" --scenario paper_corridor \
-  --operator "$out/operator.yaml" --seed 1 --summary "$out/paper_corridor_tuned.json"
+if [ "$exported" = 1 ]; then
+  "$phri" simulate --config "$out/controller.yaml" --scenario paper_corridor \
+    --operator "$out/operator.yaml" --seed 1 --summary "$out/paper_corridor_tuned.json"
+fi
 "$phri" simulate --config "$out/robot.yaml" --scenario paper_corridor --operator "$out/operator.yaml" \
   --seed 1 --summary "$out/paper_corridor_paper.json" | sed 's/^/paper gains: /'
 echo "outputs in $out"
