@@ -29,6 +29,7 @@
 #include "phri/io/dataset_loader.h"
 #include "phri/sim/operator_profile.h"
 #include "phri/sim/scenario.h"
+#include "phri/tuning/checkpoint.h"
 #include "phri/tuning/session.h"
 
 // --- malloc replacement -------------------------------------------------------------------
@@ -348,6 +349,17 @@ TEST(ReaderMemory, TuningSpecWithinBound) {
   Append(&c.inputs, Files(kBad / "tuning"));
   c.inputs.push_back(Inputs().yaml_flow);
   c.inputs.push_back(Inputs().yaml_block);
+  ExpectWithinBound(c);
+}
+
+// A tuning checkpoint (--resume) is JSON read with nlohmann-json.
+TEST(ReaderMemory, TuningCheckpointWithinBound) {
+  ReaderCase c{"tuning checkpoint", {1 << 20, 64.0},
+               [](const std::string& path) { tuning::LoadCheckpoint(path); }, {}};
+  Append(&c.inputs, Files(kSeeds / "config_json"));
+  Append(&c.inputs, Files(kBad / "config", "", ".json"));
+  Append(&c.inputs, Files(kRegression, "config_json_"));
+  c.inputs.push_back(Inputs().json_array);
   ExpectWithinBound(c);
 }
 
