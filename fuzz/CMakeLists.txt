@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 7): built only with -DPHRI_BUILD_FUZZERS=ON and clang, where the root
+# libFuzzer targets: built only with -DPHRI_BUILD_FUZZERS=ON and clang, where the root
 # CMakeLists.txt compiles everything with -fsanitize=fuzzer-no-link,address,undefined so that
 # phri_core is instrumented for coverage. fuzz/run.sh builds and runs them; docs/reliability.md.
 set(PHRI_FUZZERS

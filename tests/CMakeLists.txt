@@ -45,7 +45,7 @@ if(TARGET phri_core_tests)
   target_link_libraries(phri_core_tests PRIVATE PkgConfig::MATIO ZLIB::ZLIB)
 endif()
 
-# find_package(phri) works for a downstream robot program (issue: installable CMake package).
+# find_package(phri) works for a downstream robot program (an installable CMake package).
 if(TARGET phri)
   add_test(NAME InstallAndFindPackage
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR}

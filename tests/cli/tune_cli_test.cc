@@ -102,7 +102,7 @@ TEST_F(TuneCli, ProgressLinesCountEvaluationsAndTheBestJ) {
             0);
 }
 
-// Durability (issue 7 item 7): a tuning run killed with SIGKILL at any moment leaves each of its
+// Durability: a tuning run killed with SIGKILL at any moment leaves each of its
 // files absent or complete (written to a temporary file and renamed), never half-written, and a
 // killed run resumes from its checkpoint to the same result as an uninterrupted one.
 TEST_F(TuneCli, KilledAtAnyMomentLeavesOnlyCompleteFiles) {

@@ -1,4 +1,4 @@
-// Runtime safety properties of phri::Controller (issue 7 item 5), over many seeded random and
+// Runtime safety properties of phri::Controller, over many seeded random and
 // adversarial frame sequences and several configurations:
 //   P1  the command is always finite and within limits.max_linear_speed / max_angular_speed;
 //   P2  whenever the frame breaks a documented validity rule (controller.h), the status is not

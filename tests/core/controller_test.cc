@@ -1,4 +1,4 @@
-// Runtime controller (issue 2 item 4): no allocation in Update, safe stop on invalid data,
+// Runtime controller: no allocation in Update, safe stop on invalid data,
 // saturation, and the obstacle behaviour seen through the whole pipeline.
 #include "phri/control/controller.h"
 

@@ -1,4 +1,4 @@
-// Behaviour tests of the model equations (issue 2 item 6): the paper's claims, derivative
+// Behaviour tests of the model equations: the paper's claims, derivative
 // checks and golden values.
 #include <gtest/gtest.h>
 

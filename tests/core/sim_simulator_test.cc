@@ -378,7 +378,7 @@ TEST(SimulatorTest, CollisionEndsTheRun) {
   EXPECT_GT(avoided.min_clearance_m, 0.05);
 }
 
-// A divergent closed loop (issue 7 item 4): a plant with negative damping (φ4, φ6 < 0: each
+// A divergent closed loop: a plant with negative damping (φ4, φ6 < 0: each
 // velocity grows by itself, e^{t/0.4 s}) that the controller cannot hold with its saturated
 // commands. The run must end with a status naming the failure and finite metrics, not an abort.
 TEST(SimulatorTest, DivergentClosedLoopEndsWithAStatus) {

@@ -1,4 +1,4 @@
-// Robot identification (issue 4, item 7): recovery from synthetic logs with known answers,
+// Robot identification: recovery from synthetic logs with known answers,
 // delay estimation, rank deficiency, fixed parameters and bounds, and the real Wall3 log.
 #include "phri/identification/robot_identification.h"
 
@@ -99,7 +99,7 @@ TEST(RobotIdentificationTest, KnownDelayIsRecovered) {
   std::cout << s.BriefReport() << "\n";
 }
 
-// Determinism (issue 7 item 6): the same data and options give bit-identical estimates,
+// Determinism: the same data and options give bit-identical estimates,
 // uncertainty and statistics, also from a fresh process state (new simulators) and with the
 // delay search; identification runs on one thread, so there is no thread count to vary.
 TEST(RobotIdentificationTest, SameInputsGiveBitIdenticalResults) {

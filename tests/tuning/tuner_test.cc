@@ -327,7 +327,7 @@ TEST(Tuner, FailuresAreLargeFinitePenaltiesAndTheSearchGoesOn) {
   EXPECT_NEAR(r.best_config.human.damping, 0.6, 0.6 * 0.05);
 }
 
-// An NLopt failure inside a run (issue 7 item 4): CRS2 with a population of 1 (it needs more
+// An NLopt failure inside a run: CRS2 with a population of 1 (it needs more
 // than n + 1 points) is refused by NLopt when the stage starts; the stage reports it, the next
 // stage still runs, and the run ends with kStageFailed and a usable best point.
 TEST(Tuner, NloptFailureInAStageIsReportedAndLaterStagesRun) {

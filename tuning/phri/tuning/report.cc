@@ -277,10 +277,10 @@ std::string TuningReportMarkdown(const std::vector<ProfileReport>& reports,
 
     const auto checks = CheckTargets(r);
     if (checks.empty()) {
-      md << "Targets: the issue sets none for this profile; the numbers above are the "
+      md << "Targets: none are set for this profile; the numbers above are the "
             "evidence.\n\n";
     } else {
-      md << "Targets (issue 5, item 9):\n\n";
+      md << "Targets:\n\n";
       for (const TargetCheck& c : checks) {
         md << "- " << (c.met ? "**met**" : "**NOT met**") << " — " << c.text << ": " << c.detail
            << "\n";
