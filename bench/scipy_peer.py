@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""SciPy peer of phri's robot-model simulation and output-error identification (issue 6).
+"""SciPy peer of phri's robot-model simulation and output-error identification.
 
 What it does, as a competent SciPy user would write it:
   * Model: the paper's robot dynamics (eq. 33-36), the same as phri/model/robot_dynamics.cc:
