@@ -122,6 +122,8 @@ void Run(const TuneOptions& o) {
             << "\n";
   for (const std::string& note : problem.cost_model().notes())
     std::cout << "note: " << note << "\n";
+  for (const std::string& note : session.identification().notes)
+    std::cout << "note: " << note << "\n";
 
   // Checkpoint directory: --resume DIR, else --checkpoint DIR, else <out>.tuning/.
   std::string dir = !o.resume.empty() ? o.resume : o.checkpoint_dir;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -147,6 +148,55 @@ TEST(CollisionMonitor, TurnsAwayWhenTheArcIsBlockedAtTheMargin) {
   EXPECT_LE(r.scale, r.omega_scale);
   EXPECT_NEAR(u, r.scale * u_in, 1e-12);
   EXPECT_NEAR(omega, r.omega_scale * omega_in, 1e-12);
+}
+
+// A pole passed on the left, now beside the body (out of the laser's view, 7 cm from the side),
+// then a person wiggling the bar for many samples, each turning the robot by a few degrees: every
+// wiggle is a new remembered scan. The pole must still count when the robot is then told to turn
+// on the spot, which swings a corner through it (the corners' circle, 0.354 m, reaches past the
+// pole's surface, 0.32 m from the centre). A memory that drops the oldest scan first forgets it.
+TEST(CollisionMonitor, TurningOnTheSpotForgetsNoObstacleCloseBy) {
+  ControllerConfig config;
+  const double pole_x = 0.0, pole_y = 0.42, pole_r = 0.1;  // world frame, robot ends at origin
+  auto scan_at = [&](const Pose2& pose) {
+    std::vector<double> scan = testing::EmptyScan(config.laser.num_beams);
+    // The pole in the laser frame of this pose.
+    const double c = std::cos(pose.psi), s = std::sin(pose.psi);
+    const double wx = pole_x - pose.x, wy = pole_y - pose.y;
+    const double rx = c * wx + s * wy, ry = -s * wx + c * wy;
+    testing::AddDisc(scan, rx - config.laser.mount_offset, ry, pole_r);
+    return scan;
+  };
+  for (const bool seen : {true, false}) {
+    CollisionMonitor monitor(config);
+    double u = 0.0, omega = 0.0;
+    if (seen) {  // approach: the pole in view ahead-left, then beside the body
+      for (double x = -0.6; x < 0.0 + 1e-9; x += 0.05) {
+        u = 0.0, omega = 0.0;
+        monitor.Limit(scan_at({x, 0.0, 0.0}), {x, 0.0, 0.0}, 0.0, 0.0, &u, &omega);
+      }
+    }
+    for (int k = 0; k < 3 * config.monitor.memory_scans; ++k) {
+      const Pose2 pose{0.0, 0.0, (k % 2 == 0 ? 3.0 : -3.0) * testing::kPi / 180.0};
+      const std::vector<double> scan = scan_at(pose);
+      EXPECT_TRUE(std::all_of(scan.begin(), scan.end(), [](double r) { return std::isinf(r); }));
+      u = 0.0, omega = 0.0;
+      monitor.Limit(scan, pose, 0.0, 0.0, &u, &omega);
+    }
+    u = 0.0;
+    omega = -2.0;  // turn right on the spot, fast: the rear-left corner swings into the pole
+    const Pose2 pose{0.0, 0.0, 0.0};
+    const MonitorResult r = monitor.Limit(scan_at(pose), pose, 0.0, 0.0, &u, &omega);
+    if (seen) {
+      EXPECT_TRUE(r.limited);
+      EXPECT_TRUE(std::isfinite(r.free_distance));
+      EXPECT_LE(monitor.StoppingDistance(monitor.FastestCornerSpeed(u, omega)),
+                r.free_distance + 1e-12);
+    } else {
+      EXPECT_FALSE(r.limited);  // never seen: nothing to remember
+      EXPECT_EQ(omega, -2.0);
+    }
+  }
 }
 
 }  // namespace

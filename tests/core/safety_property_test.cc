@@ -154,6 +154,44 @@ TEST_P(SafetyGridTest, NoContactAndClearanceAtLeastTheMargin) {
   std::cout << "\n";
 }
 
+// A robot heavier than its φ says (a payload: φ1, φ2 × 2.5) coasts 2.5 times as long. With
+// monitor.payload_factor set to the load it carries, the margin holds for every push and angle;
+// left at 1 the stopping distance is too short and the robot comes closer than the margin.
+TEST(SafetyPayload, MarginHeldWhenThePayloadFactorCoversTheLoad) {
+  constexpr double kPayload = 2.5;
+  double worst[2] = {1e9, 1e9};  // payload_factor 1, kPayload
+  for (int covered = 0; covered < 2; ++covered) {
+    ControllerConfig config = PaperPreset();
+    config.monitor.payload_factor = covered ? kPayload : 1.0;
+    for (Obstacle obstacle : {Obstacle::kWall, Obstacle::kPoleOffAxis, Obstacle::kCorner}) {
+      for (double force : {60.0, 100.0}) {
+        for (double approach : {-30.0, 0.0, 30.0}) {
+          SCOPED_TRACE(std::string(Name(obstacle)) + ", " + std::to_string(force) +
+                       " N, approach " + std::to_string(approach) + " deg, payload_factor " +
+                       std::to_string(config.monitor.payload_factor));
+          Scenario scenario = MakeScenario(obstacle, approach, config.monitor.footprint_width);
+          RobotParams loaded = config.robot;
+          loaded.phi[0] *= kPayload;
+          loaded.phi[1] *= kPayload;
+          scenario.plant_params = loaded;
+          SimulationOptions options;
+          options.seed = 7;
+          const SimulationSummary s = Simulate(config, scenario, ConstantPusher(force), options);
+          ASSERT_NE(s.termination, Termination::kInvalidInput) << s.message;
+          if (covered) {
+            EXPECT_EQ(s.collisions, 0) << s.BriefReport();
+            EXPECT_GE(s.min_clearance_m, config.monitor.margin - 1e-3) << s.BriefReport();
+          }
+          worst[covered] = std::min(worst[covered], s.min_clearance_m);
+        }
+      }
+    }
+  }
+  std::cout << "[ safety payload x" << kPayload << " ] min clearance: payload_factor 1 "
+            << worst[0] << " m, payload_factor " << kPayload << " " << worst[1] << " m\n";
+  EXPECT_LT(worst[0], PaperPreset().monitor.margin - 1e-3);  // the factor is what keeps it
+}
+
 std::string GridName(const ::testing::TestParamInfo<GridParam>& info) {
   return std::string(Name(std::get<0>(info.param))) + "_" + std::to_string(std::get<1>(info.param));
 }

@@ -53,7 +53,8 @@ phri_controller:
       footprint_length: 0.5
       footprint_width: 0.5
       footprint_offset: 0.0
-      memory_time: 2.0
+      memory_scans: 20
+      payload_factor: 1.0
     sensors:
       force_range: 100.0
       bar_angle_range: 1.5708

@@ -105,7 +105,8 @@ struct ControllerConfig {
     double footprint_length = 0.5;  // [m] robot rectangle along the heading (P3AT)
     double footprint_width = 0.5;   // [m]
     double footprint_offset = 0.0;  // [m] rectangle centre ahead of the reference point
-    double memory_time = 2.0;  // [s] of motion: scans kept (moved by odometry) for the blind sides
+    int memory_scans = 20;  // past scans kept (moved by odometry) for the blind sides and edges
+    double payload_factor = 1.0;  // heaviest load carried, as its factor on φ1 (stopping lag)
     bool operator==(const Monitor&) const = default;
   } monitor;
 
@@ -191,7 +192,8 @@ void VisitConfigFields(Config& c, Visitor&& visit) {
   visit("monitor.footprint_length", c.monitor.footprint_length, d.monitor.footprint_length, 0.05, 5.0, "m", "Robot rectangle along the heading (P3AT 0.5).");
   visit("monitor.footprint_width", c.monitor.footprint_width, d.monitor.footprint_width, 0.05, 5.0, "m", "Robot rectangle across the heading (P3AT 0.5).");
   visit("monitor.footprint_offset", c.monitor.footprint_offset, d.monitor.footprint_offset, -2.0, 2.0, "m", "Rectangle centre ahead of the reference point.");
-  visit("monitor.memory_time", c.monitor.memory_time, d.monitor.memory_time, 0.0, 10.0, "s", "Scans of this many seconds of motion are kept (a new one per sample once the robot has moved 1 cm or turned 1°; standing still forgets nothing), moved by odometry, so obstacles beside the robot (out of the laser's view) and edges between two beams still count; 0: the current scan only.");
+  visit("monitor.memory_scans", c.monitor.memory_scans, d.monitor.memory_scans, 0, 200, "-", "Past scans kept, moved by odometry, so that obstacles beside and behind the robot (out of the laser's view) and edges between two beams still count: a new one once the robot has moved 1 cm or turned 1° (standing still forgets nothing); when all are in use the scan whose nearest point is farthest from the robot is replaced, so turning on the spot never forgets an obstacle close by. 0: the current scan only.");
+  visit("monitor.payload_factor", c.monitor.payload_factor, d.monitor.payload_factor, 1.0, 10.0, "1", "Heaviest load the robot carries, as the factor it puts on φ1 (and φ2): the stopping distance assumes the velocity lag payload_factor·φ1/φ4 (eq. 33). The tuner raises it to cover the heaviest plant of its bank.");
   visit("sensors.force_range", c.sensors.force_range, d.sensors.force_range, 1.0, 1e4, "N", "Each force sensor reads 0…range; beyond is a fault.");
   visit("sensors.bar_angle_range", c.sensors.bar_angle_range, d.sensors.bar_angle_range, 0.01, 3.1416, "rad", "|bar angle| beyond this is a fault.");
   visit("sensors.stale_timeout", c.sensors.stale_timeout, d.sensors.stale_timeout, 1e-3, 10.0, "s", "A frame later than this after the previous one is stale.");

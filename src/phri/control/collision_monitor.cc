@@ -13,7 +13,7 @@ constexpr double kTiny = 1e-9;  // [m] rounding allowance when a point must not 
 CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
     : params_(config.monitor),
       reaction_time_(config.sample_time + config.monitor.latency +
-                     config.robot.phi[0] / config.robot.phi[3]),
+                     config.monitor.payload_factor * config.robot.phi[0] / config.robot.phi[3]),
       mount_offset_(config.laser.mount_offset),
       max_range_(config.laser.max_range),
       half_length_(0.5 * config.monitor.footprint_length),
@@ -21,7 +21,7 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
       sin_(config.laser.num_beams),
       cos_(config.laser.num_beams),
       num_beams_(config.laser.num_beams) {
-  memory_slots_ = static_cast<int>(std::ceil(config.monitor.memory_time / config.sample_time));
+  memory_slots_ = config.monitor.memory_scans;
   if (memory_slots_ > 0) memory_slots_ += 1;  // the current scan's slot
   const std::size_t beams = config.laser.num_beams;
   const std::size_t capacity = beams * (1 + memory_slots_);
@@ -32,6 +32,8 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
   memory_y_.resize(beams * memory_slots_);
   memory_edge_.resize(beams * memory_slots_);
   memory_count_.assign(memory_slots_, 0);
+  memory_nearest_.assign(memory_slots_, kInf);
+  memory_stamp_.assign(memory_slots_, 0);
   // Points farther than a stop from full speed can reach never matter.
   const double body = std::abs(params_.footprint_offset) +
                       std::hypot(half_length_ + params_.margin, half_width_ + params_.margin);
@@ -147,7 +149,9 @@ int CollisionMonitor::NearestBeam(double x, double y, double* along,
 
 void CollisionMonitor::Reset() noexcept {
   std::fill(memory_count_.begin(), memory_count_.end(), 0);
-  memory_next_ = 0;
+  std::fill(memory_nearest_.begin(), memory_nearest_.end(), kInf);
+  std::fill(memory_stamp_.begin(), memory_stamp_.end(), 0);
+  memory_clock_ = 0;
   memory_last_slot_ = -1;
 }
 
@@ -185,8 +189,48 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
       memory_last_slot_ < 0 ||
       std::hypot(odometry.x - memory_pose_.x, odometry.y - memory_pose_.y) >= kStep ||
       std::abs(WrapAngle(odometry.psi - memory_pose_.psi)) >= kMemoryTurn;
-  const int slot = moved ? memory_next_ : memory_last_slot_;
+  // Remembered points, moved into the robot frame: out of the scanner's view they are all it
+  // knows. In view the scan samples the scene once per beam and misses what lies between two,
+  // such as a door frame's edge at a grazing angle: remembered edge points count there too,
+  // unless a beam of this scan passes right through them (free space). Smooth surfaces in view
+  // are left to this scan, so that range noise does not pile up into phantom obstacles. Each
+  // slot's nearest point is noted for the choice of the slot to replace.
+  for (int m = 0; m < memory_slots_; ++m) {
+    if (m == memory_last_slot_ && !moved) continue;  // this scan replaces it
+    double nearest = kInf;
+    for (int j = 0; j < memory_count_[m]; ++j) {
+      const int k = m * num_beams_ + j;
+      const double wx = memory_x_[k] - odometry.x, wy = memory_y_[k] - odometry.y;
+      const double x = c * wx + sn * wy, y = -sn * wx + c * wy;
+      nearest = std::min(nearest, std::hypot(x, y));
+      double along = 0.0, across = 0.0;
+      const int beam = NearestBeam(x, y, &along, &across);
+      if (beam >= 0 && beam < n) {
+        if (!memory_edge_[k]) continue;
+        if (across <= kRefuteWidth && along > 0.0 && !(ranges[beam] <= along)) continue;
+      }
+      Keep(x, y, reach);
+    }
+    memory_nearest_[m] = nearest;
+  }
+  // The slot this scan goes to: the last one while the robot stands still; else an empty slot,
+  // or the one whose nearest point is farthest from the robot (in bins of kEvictionBin, the
+  // oldest among equals). Not simply the oldest: a robot turning on the spot beside an obstacle
+  // that has left the scanner's view would forget it after memory_scans samples and swing its
+  // rear into it. The bins keep range noise from selecting the scans whose points it happened to
+  // bring closest (phantom obstacles beside the robot).
+  int slot = memory_last_slot_;
+  if (moved && memory_slots_ > 0) {
+    auto bin = [&](int m) { return std::floor(memory_nearest_[m] / kEvictionBin); };
+    slot = 0;
+    for (int m = 1; m < memory_slots_; ++m) {
+      const double bm = bin(m), bs = bin(slot);
+      if (bm > bs || (bm == bs && memory_stamp_[m] < memory_stamp_[slot])) slot = m;
+    }
+    memory_stamp_[slot] = ++memory_clock_;
+  }
   int stored = 0;
+  double nearest = kInf;
   for (int i = 0; i < n; ++i) {
     if (!(ranges[i] <= max_range_)) continue;
     const double x = mount_offset_ + ranges[i] * sin_[i], y = -ranges[i] * cos_[i];
@@ -199,35 +243,16 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
       // ends between the two beams (a door frame, a table's corner).
       auto jump = [&](int j) { return j >= 0 && j < n && !(ranges[j] <= ranges[i] + kEdgeJump); };
       memory_edge_[k] = jump(i - 1) || jump(i + 1);
+      nearest = std::min(nearest, std::hypot(x, y));
       ++stored;
-    }
-  }
-  // Remembered points, moved into the robot frame: out of the scanner's view they are all it
-  // knows. In view the scan samples the scene once per beam and misses what lies between two,
-  // such as a door frame's edge at a grazing angle: remembered edge points count there too,
-  // unless a beam of this scan passes right through them (free space). Smooth surfaces in view
-  // are left to this scan, so that range noise does not pile up into phantom obstacles.
-  for (int m = 0; m < memory_slots_; ++m) {
-    if (m == slot) continue;
-    for (int j = 0; j < memory_count_[m]; ++j) {
-      const int k = m * num_beams_ + j;
-      const double wx = memory_x_[k] - odometry.x, wy = memory_y_[k] - odometry.y;
-      const double x = c * wx + sn * wy, y = -sn * wx + c * wy;
-      double along = 0.0, across = 0.0;
-      const int beam = NearestBeam(x, y, &along, &across);
-      if (beam >= 0 && beam < n) {
-        if (!memory_edge_[k]) continue;
-        if (across <= kRefuteWidth && along > 0.0 && !(ranges[beam] <= along)) continue;
-      }
-      Keep(x, y, reach);
     }
   }
   if (memory_slots_ > 0) {
     memory_count_[slot] = stored;
+    memory_nearest_[slot] = nearest;
     if (moved) {
       memory_last_slot_ = slot;
       memory_pose_ = odometry;
-      memory_next_ = (slot + 1) % memory_slots_;
     }
   }
 

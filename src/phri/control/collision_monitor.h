@@ -4,8 +4,9 @@
 // before the footprint, inflated by `margin`, reaches a point of the current scan; it then scales
 // (u, ω) together (same arc, lower speed) so that the robot can still stop within that distance:
 //
-//   d_stop(v) = v (t_r + τ) + v² / (2 a),   τ = φ1 / φ4 (eq. 33: with u_D = 0 the speed decays
-//   with time constant φ1/φ4, covering v τ), t_r = sample_time + monitor.latency the reaction
+//   d_stop(v) = v (t_r + τ) + v² / (2 a),   τ = p φ1 / φ4 (eq. 33: with u_D = 0 the speed decays
+//   with time constant φ1/φ4, covering v τ; a payload p = monitor.payload_factor multiplies φ1,
+//   so the loaded robot coasts p times as long), t_r = sample_time + monitor.latency the reaction
 //   latency (the held sample plus any transport delay), a the
 //   braking deceleration; v and the path length are those of the footprint's fastest corner, so
 //   turning in place and the swept corners of an arc are covered by the same test.
@@ -19,8 +20,9 @@
 // person steering away from an obstacle at the margin is not held there. The output is always
 // (s_u u, s_ω ω) with 0 ≤ s_u ≤ s_ω ≤ 1: never faster, never another turning direction.
 // The scanner sees only ahead of its mount and samples the scene once per beam, so the monitor
-// remembers scan points in the odometry frame: the last ⌈memory_time / sample_time⌉ scans, a new
-// one only once the robot has moved 1 cm or turned 1° (standing still forgets nothing). Out of
+// remembers scan points in the odometry frame: monitor.memory_scans past scans, a new one only
+// once the robot has moved 1 cm or turned 1° (standing still forgets nothing), replacing the
+// scan whose nearest point is farthest from the robot (turning on the spot forgets nothing close). Out of
 // the scanner's view (beside and behind the body) every remembered point counts, so a pole passed
 // a moment ago still counts when the robot turns. In view, only remembered edge points (a
 // neighbouring beam returned from much farther or not at all) count, unless a beam of the current
@@ -30,6 +32,7 @@
 // is limited to `reverse_speed`. Preallocated: Limit() never allocates or throws.
 #pragma once
 
+#include <cstdint>
 #include <limits>
 #include <span>
 #include <vector>
@@ -80,6 +83,7 @@ class CollisionMonitor {
   static constexpr double kMemoryTurn = 0.0175;  // [rad] (1°) turn that starts a memory slot
   static constexpr double kRefuteWidth = 1e-4;   // [m] a beam this close refutes a memory point
   static constexpr double kEdgeJump = 0.2;       // [m] range step to a neighbour beam: an edge
+  static constexpr double kEvictionBin = 0.05;   // [m] nearness bins of the scan to replace
 
  private:
   ControllerConfig::Monitor params_;
@@ -103,13 +107,16 @@ class CollisionMonitor {
   std::vector<double> px_, py_, threshold_;  // points tested this cycle
   int kept_ = 0;
   // Remembered scans, odometry frame: slot s holds memory_count_[s] points.
-  int memory_slots_ = 0, memory_next_ = 0, num_beams_ = 0;
+  int memory_slots_ = 0, num_beams_ = 0;
   int memory_last_slot_ = -1;  // slot of the last pose moved to (-1: none yet)
   Pose2 memory_pose_;          // odometry pose when that slot was started
   double memory_reach_ = 0.0;  // [m] points kept within this distance
   std::vector<double> memory_x_, memory_y_;
   std::vector<unsigned char> memory_edge_;  // 1: the point was at an edge of its scan
   std::vector<int> memory_count_;
+  std::vector<double> memory_nearest_;      // [m] each slot's nearest point to the robot
+  std::vector<std::uint64_t> memory_stamp_;  // when each slot was written (0: never)
+  std::uint64_t memory_clock_ = 0;
 };
 
 }  // namespace phri

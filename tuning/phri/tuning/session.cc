@@ -1,11 +1,13 @@
 #include "phri/tuning/session.h"
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
 
 #include "phri/config/config_io.h"
+#include "phri/util/number_format.h"
 #include "phri/util/share_path.h"
 
 namespace phri::tuning {
@@ -85,6 +87,25 @@ TuningSession::TuningSession(const TuningSessionOptions& options) {
   }
   plants_ = MakePlantVariants(base_.robot, identification_.covariance, spec_.robustness);
   bank_ = std::make_shared<const SimulationBank>(MakeSimulationBank(spec_.bank, plants_));
+  if (has_held_out()) {
+    held_out_bank_ =
+        std::make_shared<const SimulationBank>(MakeSimulationBank(spec_.held_out, plants_));
+  }
+  // The collision monitor's stopping distance must hold for the heaviest robot the gains are
+  // tried on (and exported for): a payload or a slower φ sample coasts longer than φ says.
+  double lag_factor = HeaviestPlantLagFactor(base_.robot, *bank_);
+  if (held_out_bank_) {
+    lag_factor = std::max(lag_factor, HeaviestPlantLagFactor(base_.robot, *held_out_bank_));
+  }
+  if (base_.monitor.enabled && lag_factor > base_.monitor.payload_factor) {
+    const double raised = std::min(std::ceil(lag_factor * 100.0) / 100.0, 10.0);
+    identification_.notes.push_back(
+        "monitor.payload_factor raised from " + FormatShortest(base_.monitor.payload_factor) +
+        " to " + FormatShortest(raised) +
+        ": the banks' slowest plant coasts that much longer than the robot file's phi1/phi4");
+    base_.monitor.payload_factor = raised;
+    baseline_ = PaperBaseline(base_, spec_);
+  }
   auto evaluator =
       std::make_shared<BankEvaluator>(bank_->runs, SimulationEvaluatorFactory(bank_), threads_);
   problem_ = std::make_unique<TuningProblem>(DecisionSpace(spec_.variables, baseline_), base_,

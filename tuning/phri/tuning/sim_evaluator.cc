@@ -162,6 +162,19 @@ SimulationBank MakeSimulationBank(const BankSpec& spec, const std::vector<PlantV
   return bank;
 }
 
+double HeaviestPlantLagFactor(const RobotParams& controller_phi, const SimulationBank& bank) {
+  const double lag = controller_phi.phi[0] / controller_phi.phi[3];
+  double factor = 1.0;
+  for (const RunSpec& run : bank.runs) {
+    const sim::Scenario& scenario = bank.scenarios[static_cast<std::size_t>(run.scenario)];
+    const RobotParams& plant = run.plant_variant > 0
+                                   ? bank.plants[static_cast<std::size_t>(run.plant_variant)].phi
+                                   : scenario.plant_params.value_or(controller_phi);
+    factor = std::max(factor, plant.phi[0] / plant.phi[3] / lag);
+  }
+  return factor;
+}
+
 RunEvaluatorFactory SimulationEvaluatorFactory(std::shared_ptr<const SimulationBank> bank) {
   return [bank] { return std::make_unique<SimulationRunEvaluator>(bank); };
 }

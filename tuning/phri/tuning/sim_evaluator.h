@@ -55,6 +55,11 @@ struct SimulationBank {
 /// sim::LoadError naming the file, or std::invalid_argument for an invalid bank.
 SimulationBank MakeSimulationBank(const BankSpec& bank, const std::vector<PlantVariant>& plants);
 
+/// The factor by which the slowest plant of `bank`'s runs (a payload or φ variant, or a scenario's
+/// own plant) stretches the velocity lag φ1/φ4 (eq. 33) of `controller_phi`, at least 1: the
+/// collision monitor's monitor.payload_factor that covers every run.
+double HeaviestPlantLagFactor(const RobotParams& controller_phi, const SimulationBank& bank);
+
 /// The sampled person (sample 0 = `profile`).
 sim::OperatorProfile SampleOperator(const sim::OperatorProfile& profile, double spread,
                                     std::uint64_t seed, int operator_index, int sample);
