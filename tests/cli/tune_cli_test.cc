@@ -71,6 +71,42 @@ TEST_F(TuneCli, ExportsAControllerFileTheRuntimeLoadsAndAManifest) {
             "kinematic.k_rho");
 }
 
+// The collision monitor is a constraint of the search: gains that lean on it more than
+// constraints.max_monitor_fraction of a run are infeasible. In `cluttered` the paper's gains are
+// limited 5 % of the run; asked for at most 1 %, no candidate of this budget qualifies and nothing
+// is written; at the default (25 %) the same search exports.
+TEST_F(TuneCli, GainsThatLeanOnTheCollisionMonitorAreNotExported) {
+  std::string spec = kTinySpec;
+  spec.replace(spec.find("[door]"), 6, "[cluttered]");
+  Write("tiny.yaml", spec + "constraints: {max_monitor_fraction: 0.01}\n");
+  const auto strict = Phri(Args("--out " + P("c.yaml") + " --manifest " + P("m.json")));
+  EXPECT_NE(strict.exit_code, 0) << strict.out << strict.err;
+  EXPECT_NE(strict.out.find("paper gains on the bank: infeasible (the collision monitor limited"),
+            std::string::npos)
+      << strict.out;
+  EXPECT_NE(strict.err.find("nothing exported"), std::string::npos) << strict.err;
+  EXPECT_FALSE(fs::exists(dir_ / "c.yaml"));
+  EXPECT_FALSE(fs::exists(dir_ / "m.json"));
+  Write("tiny.yaml", spec);
+  const auto relaxed = Phri(Args("--out " + P("d.yaml") + " --manifest " + P("n.json")));
+  ASSERT_EQ(relaxed.exit_code, 0) << relaxed.out << relaxed.err;
+  EXPECT_TRUE(fs::exists(dir_ / "d.yaml"));
+}
+
+// A bank with a payload variant (φ1, φ2 × 2.5): the exported file's collision monitor assumes that
+// load (its stopping distance), the tuner says so, and the manifest notes it.
+TEST_F(TuneCli, PayloadVariantsRaiseTheMonitorsPayloadFactor) {
+  Write("tiny.yaml",
+        std::string(kTinySpec) + "robustness: {enabled: true, payload_factors: [2.5]}\n");
+  const auto run = Phri(Args("--out " + P("c.yaml") + " --manifest " + P("m.json")));
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  EXPECT_NE(run.out.find("note: monitor.payload_factor raised from 1 to 2.5"), std::string::npos)
+      << run.out;
+  EXPECT_EQ(LoadConfigFile((dir_ / "c.yaml").string()).monitor.payload_factor, 2.5);
+  const auto manifest = nlohmann::json::parse(testing::ReadFile(dir_ / "m.json"));
+  EXPECT_NE(manifest.dump().find("monitor.payload_factor raised"), std::string::npos);
+}
+
 // --progress into a file: one line per evaluation, counting up to the budget, each with the best
 // J so far (never increasing within a stage).
 TEST_F(TuneCli, ProgressLinesCountEvaluationsAndTheBestJ) {
