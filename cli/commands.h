@@ -41,4 +41,7 @@ void RegisterTuneReportCommand(CLI::App& app);
 /// `phri plot sim|admittance|fit|pareto` (cli/plot_command.cc): gnuplot figures.
 void RegisterPlotCommand(CLI::App& app);
 
+/// `phri bag info` (cli/bag_command.cc): what a ROS 2 bag holds.
+void RegisterBagCommand(CLI::App& app);
+
 }  // namespace phri::cli

@@ -11,6 +11,6 @@ target_include_directories(phri_core PUBLIC
 target_link_libraries(phri_core
   PUBLIC Eigen3::Eigen SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::MATIO ZLIB::ZLIB
-          Threads::Threads)
+          PkgConfig::SQLITE3 PkgConfig::ZSTD PkgConfig::LZ4 fastcdr Threads::Threads)
 target_compile_options(phri_core PRIVATE ${PHRI_WARNINGS})
 target_compile_definitions(phri_core PRIVATE PHRI_SHARE_DIR="${PHRI_SOURCE_DIR}/share")

@@ -41,8 +41,10 @@ endif()
 
 # The dataset tests write small .mat files with libmatio and zlib themselves (phri_core links
 # them privately).
+# The bag tests write MCAP (zstd, lz4) and SQLite bags with CDR payloads themselves.
 if(TARGET phri_core_tests)
-  target_link_libraries(phri_core_tests PRIVATE PkgConfig::MATIO ZLIB::ZLIB)
+  target_link_libraries(phri_core_tests PRIVATE PkgConfig::MATIO ZLIB::ZLIB PkgConfig::SQLITE3
+                        PkgConfig::ZSTD PkgConfig::LZ4 fastcdr)
 endif()
 
 # find_package(phri) works for a downstream robot program (an installable CMake package).

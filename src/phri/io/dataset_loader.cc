@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "phri/io/bag/bag_dataset.h"
 #include "phri/io/mat_layout.h"
 #include "phri/util/atomic_file.h"
 
@@ -83,6 +84,18 @@ struct SourceSpec {
 
 // Returns an empty string on success, else what is wrong with `source`.
 std::string SplitSource(const std::string& source, SourceSpec* spec) {
+  if (IsTopicSource(source)) {
+    // A bag topic: /topic or /topic:field.path (the field is checked against the topic's type
+    // when the bag is read).
+    const auto colon = source.find(':');
+    spec->variable = source;
+    spec->column = 0;
+    if (source.size() == 1 || colon == 1) return "no topic name after '/'";
+    if (colon != std::string::npos && colon + 1 == source.size()) {
+      return "no field after ':' (expected /topic:field, e.g. /odom:twist.twist.linear.x)";
+    }
+    return "";
+  }
   const auto colon = source.rfind(':');
   if (colon == std::string::npos) {
     spec->variable = source;
@@ -1061,6 +1074,43 @@ Dataset LoadMat(const std::string& path, const DatasetLoadOptions& options) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// ROS 2 bags (src/phri/io/bag/): topics → columns on one time base, then the same checks as
+// CSV and MAT.
+
+Dataset LoadBag(const std::string& path, const DatasetLoadOptions& options) {
+  bag::Bag bag = bag::Bag::Open(path);
+  const std::vector<bag::BagSignalSource> plan = bag::PlanBagSignals(bag, options);
+  std::set<std::string> have;
+  for (const auto& source : plan) have.insert(source.name);
+  if (const auto missing = MissingSignals(options.kind, have); !missing.empty()) {
+    std::string topics;
+    for (const auto& topic : bag.topics()) {
+      topics += (topics.empty() ? "" : ", ") + topic.name + " (" + topic.type + ")";
+    }
+    throw std::runtime_error(path + ": no topic for " + Join(missing) + " (the bag has " +
+                             (topics.empty() ? std::string("no topics") : topics) +
+                             "); map them with --map NAME=/topic:field, e.g. "
+                             "--map u=/odom:twist.twist.linear.x");
+  }
+  bag::BagTable table = bag::ReadBagSignals(bag, plan, options);
+  Dataset dataset;
+  dataset.source = path;
+  dataset.t = std::move(table.t);
+  for (auto& [name, values] : table.signals) {
+    const std::vector<double>& t = dataset.t;
+    CheckPlausible(options, name, values, [&](size_t k) {
+      return path + ": " + table.origin.at(name) + " (for '" + name + "') at t = " + Num(t[k]) +
+             " s";
+    });
+    dataset.signals[name] = std::move(values);
+  }
+  dataset.num_commands = dataset.t.size();
+  for (const auto& note : bag.notes()) dataset.notes.push_back(note);
+  for (auto& note : table.notes) dataset.notes.push_back(std::move(note));
+  return dataset;
+}
+
+// ---------------------------------------------------------------------------------------------
 // Shared post-processing
 
 void DeriveHumanForce(Dataset* dataset) {
@@ -1139,6 +1189,13 @@ bool DatasetLoadOptions::IsValid(std::string* error) const {
         "sample-time variable) or --sample-time S, not several");
   }
   if (time_variable.empty()) return fail("time_variable is empty");
+  if (bag_max_gap && !(std::isfinite(*bag_max_gap) && *bag_max_gap > 0)) {
+    return fail("the largest gap (--max-gap) must be a positive number of seconds, got " +
+                Num(*bag_max_gap));
+  }
+  if (!bag_time_base.empty() && !IsTopicSource(bag_time_base)) {
+    return fail("the time base (--time-base) is a topic, /name; got '" + bag_time_base + "'");
+  }
   for (const auto* bound : {&t_begin, &t_end}) {
     if (*bound && !std::isfinite(**bound)) return fail("segment bounds must be finite numbers");
   }
@@ -1234,6 +1291,15 @@ void DatasetLoadOptions::SetSegment(const std::string& spec) {
 Dataset LoadDataset(const std::string& path, const DatasetLoadOptions& options) {
   if (std::string error; !options.IsValid(&error)) {
     throw std::invalid_argument("loading " + path + ": " + error);
+  }
+  if (bag::LooksLikeBag(path)) {
+    Dataset dataset = LoadBag(path, options);
+    DeriveHumanForce(&dataset);
+    ApplySegment(options, &dataset);
+    if (std::string error; !dataset.IsValid(&error)) {
+      throw std::logic_error("LoadDataset produced an invalid dataset: " + error);
+    }
+    return dataset;
   }
   const std::string prefix = ReadPrefix(path, 512);
   const bool mat = LooksLikeMat(prefix) || HasMatExtension(path) ||

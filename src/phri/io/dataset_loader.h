@@ -69,6 +69,18 @@ struct DatasetLoadOptions {
   /// Refuse values beyond PlausibilityLimits (a unit mistake). Off only for synthetic tests.
   bool check_plausibility = true;
 
+  /// Bags (rosbag2): mapping sources are "/topic:field.path" (docs/datasets.md, "ROS 2 bags").
+  /// Which time a message has: its header.stamp when its type has a header (else its receive
+  /// time), or always the time the recorder received it.
+  enum class BagTime { kHeaderStamp, kReceiveTime };
+  BagTime bag_time = BagTime::kHeaderStamp;
+  /// The topic whose message times are the dataset's rows; empty: the topic of u_ref (else of
+  /// the first mapped signal). With sample_time, the rows are a uniform grid instead.
+  std::string bag_time_base;
+  /// Largest gap [s] between two messages of a measured topic that is interpolated across;
+  /// a larger one inside the kept segment is refused. Unset: 3 × the topic's median period.
+  std::optional<double> bag_max_gap;
+
   /// Mapping keys are identifiers, sources non-empty, COL ≥ 1, sample_time > 0, at most one
   /// explicit time source (mapping t, mapping ts, sample_time), t_begin < t_end.
   bool IsValid(std::string* error = nullptr) const;
@@ -89,8 +101,11 @@ struct DatasetLoadOptions {
   void SetSegment(const std::string& spec);
 };
 
+/// True when `source` names a bag topic ("/topic" or "/topic:field.path").
+inline bool IsTopicSource(std::string_view source) { return !source.empty() && source[0] == '/'; }
+
 /// Loads a CSV or MAT log (chosen by content: a "MATLAB" header or a .mat extension means MAT;
-/// anything else must be text CSV). Throws std::invalid_argument for invalid options and
+/// a bag directory, or an SQLite or MCAP file, is a ROS 2 bag; anything else must be text CSV). Throws std::invalid_argument for invalid options and
 /// std::runtime_error for unreadable or bad data, naming the file and line/variable.
 Dataset LoadDataset(const std::string& path, const DatasetLoadOptions& options = {});
 
