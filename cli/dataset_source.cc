@@ -1,5 +1,6 @@
 #include "dataset_source.h"
 
+#include <filesystem>
 #include <stdexcept>
 
 namespace phri::cli {
@@ -19,6 +20,20 @@ DatasetLoadOptions DatasetSource::Options(LogKind kind) const {
   if (max_gap != 0.0) options.bag_max_gap = max_gap;
   if (std::string error; !options.IsValid(&error)) throw std::invalid_argument(error);
   return options;
+}
+
+CLI::Validator ExistingLog() {
+  return CLI::Validator(
+      [](std::string& path) -> std::string {
+        std::error_code ec;
+        if (std::filesystem::is_directory(path, ec)) {
+          return std::filesystem::exists(std::filesystem::path(path) / "metadata.yaml", ec)
+                     ? std::string()
+                     : "Directory is not a ROS 2 bag (no metadata.yaml): " + path;
+        }
+        return CLI::ExistingFile(path);
+      },
+      "FILE|BAG");
 }
 
 void AddDatasetSourceOptions(CLI::App* command, DatasetSource* source) {

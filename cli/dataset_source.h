@@ -23,6 +23,9 @@ struct DatasetSource {
   DatasetLoadOptions Options(LogKind kind = LogKind::kRobot) const;
 };
 
+/// For --data / --validate: an existing file, or a ROS 2 bag directory (with metadata.yaml).
+CLI::Validator ExistingLog();
+
 /// Adds --map (repeatable), --sample-time, --segment (alias --trim) and, for ROS 2 bags,
 /// --bag-time, --time-base and --max-gap to `command`, storing
 /// into `source`, which must outlive the parse.

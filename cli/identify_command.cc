@@ -213,17 +213,19 @@ void RegisterIdentifyCommand(CLI::App& app) {
       "Examples:\n"
       "  phri identify --data run1.csv --data run2.csv --validate run3.csv --out robot.yaml\n"
       "  phri identify --data IDENTIFICACION_DATOS.mat \\\n"
-      "      --map u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts --delay auto --report r.json");
+      "      --map u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts --delay auto --report r.json\n"
+      "  phri identify --data my_bag/ --map u=/odom:twist.twist.linear.x --out robot.yaml");
   cmd->add_option("--data", o->data,
-                  "Estimation log (CSV with a header t,u_ref,omega_ref,u,omega, or a .mat with "
-                  "--map); repeat for several experiments, each with its own initial state")
+                  "Estimation log (CSV with a header t,u_ref,omega_ref,u,omega, a .mat with --map, "
+                  "or a ROS 2 bag: directory, .db3 or .mcap); repeat for several experiments, each "
+                  "with its own initial state")
       ->required()
-      ->check(CLI::ExistingFile)
+      ->check(ExistingLog())
       ->type_name("FILE");
   cmd->add_option("--validate", o->validate,
                   "Validation log: only simulated with the result, to report fit % on data the "
                   "fit has not seen (repeatable)")
-      ->check(CLI::ExistingFile)
+      ->check(ExistingLog())
       ->type_name("FILE");
   AddDatasetSourceOptions(cmd, &o->source);
   cmd->add_option("--fix", o->fix,

@@ -195,9 +195,11 @@ void RegisterIdentifyPersonCommand(CLI::App& app) {
       "Examples:\n"
       "  phri identify-person --data run.csv --scenario paper_corridor --out me.yaml\n"
       "  phri identify-person --data walk.mat --map f_h=F,bar_angle=beta,ts=ts --report r.json");
-  cmd->add_option("--data", o->data, "Interaction log (CSV with a header, or .mat with --map)")
+  cmd->add_option("--data", o->data,
+                  "Interaction log (CSV with a header, .mat with --map, or a ROS 2 bag with --map "
+                  "f_h=/topic:field,bar_angle=/topic:field)")
       ->required()
-      ->check(CLI::ExistingFile)
+      ->check(ExistingLog())
       ->type_name("FILE");
   AddDatasetSourceOptions(cmd, &o->source);
   cmd->add_option("--scenario", o->scenario,

@@ -7,7 +7,8 @@ set(PHRI_FUZZERS
   config_yaml_fuzzer
   config_json_fuzzer
   scenario_yaml_fuzzer
-  controller_fuzzer)
+  controller_fuzzer
+  bag_mcap_fuzzer)
 
 add_custom_target(phri_fuzzers)
 foreach(name ${PHRI_FUZZERS})

@@ -30,11 +30,12 @@ jobs=${PHRI_JOBS:-2}
 mode=${1:-ci}
 shift || true
 all_targets=(dataset_csv_fuzzer dataset_mat_fuzzer config_yaml_fuzzer config_json_fuzzer
-             scenario_yaml_fuzzer controller_fuzzer)
+             scenario_yaml_fuzzer controller_fuzzer bag_mcap_fuzzer)
 # Fixed work per target in ci mode: about 30 s each on an idle 2-core machine.
 declare -A ci_runs=([dataset_csv_fuzzer]=50000 [dataset_mat_fuzzer]=50000
                     [config_yaml_fuzzer]=16000 [config_json_fuzzer]=80000
-                    [scenario_yaml_fuzzer]=30000 [controller_fuzzer]=150000)
+                    [scenario_yaml_fuzzer]=30000 [controller_fuzzer]=150000
+                    [bag_mcap_fuzzer]=20000)
 if [ "$mode" != ci ] && ! [[ "$mode" =~ ^[0-9]+$ ]]; then
   echo "usage: $0 ci|SECONDS [TARGET...]" >&2
   exit 2
@@ -65,6 +66,8 @@ seed_files() {
                           ls "$here"/tests/data/bad/scenario/* "$here"/tests/data/bad/operator/*
                           ls "$regression"/scenario_yaml_* ;;
     controller_fuzzer) ls "$here"/fuzz/seeds/controller/* ;;
+    bag_mcap_fuzzer) ls "$here"/fuzz/seeds/bag_mcap/* "$here"/tests/data/bad/dataset/bag_*.mcap
+                     ls "$regression"/bag_mcap_* ;;
   esac 2>/dev/null | LC_ALL=C sort
 }
 

@@ -196,6 +196,12 @@ const BadFile kBadFiles[] = {
     {Kind::kDataset, "regression/dataset_mat_v5_behind_hdf5_signature.mat", "MAT"},
     {Kind::kDataset, "regression/dataset_mat_compressed_name_3GB.mat", "MAT"},
     {Kind::kDataset, "regression/dataset_csv_v4_probe_bomb.bin", "binary"},
+    {Kind::kDataset, "bad/dataset/bag_truncated.mcap", "no MCAP magic at the end"},
+    {Kind::kDataset, "bad/dataset/bag_chunk_crc.mcap", "Chunk record (opcode 0x06) at offset 39"},
+    {Kind::kDataset, "bad/dataset/bag_record_length_2e62.mcap", "claims 4611686018427393145"},
+    {Kind::kDataset, "bad/dataset/bag_wrong_type.mcap", "topic /odom (nav_msgs/msg/Odometry)"},
+    {Kind::kDataset, "bad/dataset/bag_unknown_type.mcap", "which phri cannot decode"},
+    {Kind::kDataset, "bad/dataset/bag_truncated.db3", "malformed"},
     // Scenarios.
     {Kind::kScenario, "regression/scenario_yaml_alias_billion_laughs.yaml", "aliases"},
     {Kind::kScenario, "bad/scenario/binary_garbage.yaml", "YAML"},

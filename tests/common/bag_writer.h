@@ -23,17 +23,34 @@ namespace phri::test {
 
 class CdrWriter {
  public:
-  CdrWriter() : buffer_(storage_, sizeof storage_), cdr_(buffer_, eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS,
-                                                          eprosima::fastcdr::Cdr::DDS_CDR) {
+  CdrWriter()
+      : buffer_(storage_, sizeof storage_),
+        cdr_(buffer_, eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS, eprosima::fastcdr::Cdr::DDS_CDR) {
     cdr_.serialize_encapsulation();
   }
-  CdrWriter& F64(double v) { cdr_ << v; return *this; }
-  CdrWriter& F32(float v) { cdr_ << v; return *this; }
-  CdrWriter& I32(int32_t v) { cdr_ << v; return *this; }
-  CdrWriter& U32(uint32_t v) { cdr_ << v; return *this; }
-  CdrWriter& Str(const std::string& s) { cdr_ << s; return *this; }
+  CdrWriter& F64(double v) {
+    cdr_ << v;
+    return *this;
+  }
+  CdrWriter& F32(float v) {
+    cdr_ << v;
+    return *this;
+  }
+  CdrWriter& I32(int32_t v) {
+    cdr_ << v;
+    return *this;
+  }
+  CdrWriter& U32(uint32_t v) {
+    cdr_ << v;
+    return *this;
+  }
+  CdrWriter& Str(const std::string& s) {
+    cdr_ << s;
+    return *this;
+  }
   CdrWriter& Stamp(int64_t ns) {
-    return I32(static_cast<int32_t>(ns / 1'000'000'000)).U32(static_cast<uint32_t>(ns % 1'000'000'000));
+    return I32(static_cast<int32_t>(ns / 1'000'000'000))
+        .U32(static_cast<uint32_t>(ns % 1'000'000'000));
   }
   std::string Bytes() const { return std::string(storage_, cdr_.getSerializedDataLength()); }
 
@@ -90,8 +107,8 @@ inline std::string Record(uint8_t op, const std::string& content) {
   return r + content;
 }
 inline uint32_t Crc(const std::string& s) {
-  return static_cast<uint32_t>(::crc32(0, reinterpret_cast<const Bytef*>(s.data()),
-                                       static_cast<uInt>(s.size())));
+  return static_cast<uint32_t>(
+      ::crc32(0, reinterpret_cast<const Bytef*>(s.data()), static_cast<uInt>(s.size())));
 }
 }  // namespace detail
 
@@ -145,8 +162,8 @@ inline std::string WriteMcap(const std::map<std::string, std::string>& types,
     std::string compressed = records;
     if (o.compression == "zstd") {
       compressed.resize(ZSTD_compressBound(records.size()));
-      compressed.resize(ZSTD_compress(compressed.data(), compressed.size(), records.data(),
-                                      records.size(), 3));
+      compressed.resize(
+          ZSTD_compress(compressed.data(), compressed.size(), records.data(), records.size(), 3));
     } else if (o.compression == "lz4") {
       compressed.resize(LZ4F_compressFrameBound(records.size(), nullptr));
       compressed.resize(LZ4F_compressFrame(compressed.data(), compressed.size(), records.data(),
@@ -231,17 +248,18 @@ inline void WriteSqliteBag(const std::string& path, const std::map<std::string, 
       throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db));
     }
   };
-  exec("CREATE TABLE schema(schema_version INTEGER PRIMARY KEY, ros_distro TEXT NOT NULL);"
-       "INSERT INTO schema VALUES(3, 'humble');"
-       "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
-       "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL);"
-       "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, "
-       "timestamp INTEGER NOT NULL, data BLOB NOT NULL);");
+  exec(
+      "CREATE TABLE schema(schema_version INTEGER PRIMARY KEY, ros_distro TEXT NOT NULL);"
+      "INSERT INTO schema VALUES(3, 'humble');"
+      "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
+      "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL);"
+      "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, "
+      "timestamp INTEGER NOT NULL, data BLOB NOT NULL);");
   std::map<std::string, int> ids;
   for (const auto& [topic, type] : types) {
     ids[topic] = static_cast<int>(ids.size()) + 1;
-    exec("INSERT INTO topics VALUES(" + std::to_string(ids[topic]) + ", '" + topic + "', '" +
-         type + "', 'cdr', '')");
+    exec("INSERT INTO topics VALUES(" + std::to_string(ids[topic]) + ", '" + topic + "', '" + type +
+         "', 'cdr', '')");
   }
   sqlite3_stmt* insert = nullptr;
   sqlite3_prepare_v2(db, "INSERT INTO messages(topic_id, timestamp, data) VALUES(?, ?, ?)", -1,

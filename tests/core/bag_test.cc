@@ -74,8 +74,8 @@ RobotBag MakeRobotBag(int n, int odom_every = 1, int64_t odom_delay = 20'000'000
     const int64_t t = kT0 + k * kStep;
     bag.messages.push_back({"/cmd_vel", t, test::CdrTwist(URef(k), WRef(k))});
     if (k % odom_every == 0) {
-      bag.messages.push_back(
-          {"/odom", t + odom_delay, test::CdrOdometry(t, 0.01 * k, -0.02 * k, 0.001 * k, U(k), W(k))});
+      bag.messages.push_back({"/odom", t + odom_delay,
+                              test::CdrOdometry(t, 0.01 * k, -0.02 * k, 0.001 * k, U(k), W(k))});
     }
   }
   return bag;
@@ -181,7 +181,8 @@ TEST_P(McapVariants, RecoversTheRobotLog) {
 
 INSTANTIATE_TEST_SUITE_P(
     Layouts, McapVariants,
-    testing::Values(test::McapOptions{true, "", true, true}, test::McapOptions{true, "zstd", true, true},
+    testing::Values(test::McapOptions{true, "", true, true},
+                    test::McapOptions{true, "zstd", true, true},
                     test::McapOptions{true, "lz4", true, true},
                     test::McapOptions{true, "zstd", false, true},  // no summary: linear scan
                     test::McapOptions{false, "", true, true},      // unchunked, with summary
@@ -239,7 +240,8 @@ TEST(BagImport, SlowerMeasurementsAreInterpolatedCommandsHeld) {
   const Dataset d = LoadDataset(path, Plain());
   ExpectRobotValues(d, 41);  // U, W linear in time: interpolation recovers them
   bool noted = false;
-  for (const auto& note : d.notes) noted |= note.find("interpolated linearly at 20 of 41") != std::string::npos;
+  for (const auto& note : d.notes)
+    noted |= note.find("interpolated linearly at 20 of 41") != std::string::npos;
   EXPECT_TRUE(noted);
   // On a uniform 0.2 s grid instead: 21 rows, commands held from the message at each row.
   DatasetLoadOptions grid = Plain();
@@ -261,7 +263,8 @@ TEST(BagImport, GapsAreRefusedNotFilled) {
     LoadDataset(path, Plain());
     FAIL() << "a 1.1 s gap in /odom was filled";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("/odom has a gap of 1.1 s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/odom has a gap of 1.1 s"), std::string::npos)
+        << e.what();
   }
   DatasetLoadOptions before = Plain();
   before.SetSegment(":1.4");  // the part before the gap
@@ -339,8 +342,8 @@ std::string LoadError(const std::string& path) {
 TEST(BagBadInput, TruncatedMcapNamesFileAndOffset) {
   TempDir dir("trunc");
   const RobotBag robot = MakeRobotBag(12);
-  for (const auto& options : {test::McapOptions{true, "zstd", true, true},
-                              test::McapOptions{false, "", false, true}}) {
+  for (const auto& options :
+       {test::McapOptions{true, "zstd", true, true}, test::McapOptions{false, "", false, true}}) {
     const std::string full = test::WriteMcap(robot.types, robot.messages, options);
     const std::string path = dir / "cut.mcap";
     for (size_t cut = 0; cut < full.size(); cut += 7) {
@@ -409,7 +412,7 @@ TEST(BagBadInput, WrongTypeAndCorruptSqlite) {
 
 fs::path Rosbag2Dir() { return test::SharedDataDir() / "datasets/rosbag2"; }
 
-#define SKIP_WITHOUT(path)                                                                   \
+#define SKIP_WITHOUT(path) \
   if (!fs::exists(path)) GTEST_SKIP() << "shared data missing: " << (path).string()
 
 TEST(RealBags, TalkerBagsHoldTenHelloWorlds) {
@@ -458,8 +461,8 @@ TEST(RealBags, RobotBagsGiveTheCsvTheyWereMadeFrom) {
   const fs::path csv = Rosbag2Dir() / "robot/robot.csv";
   SKIP_WITHOUT(csv);
   const Dataset reference = LoadDataset(csv.string());
-  for (const char* name : {"robot_mcap", "robot_sqlite3", "robot_humble_sqlite3",
-                           "robot_humble_mcap"}) {
+  for (const char* name :
+       {"robot_mcap", "robot_sqlite3", "robot_humble_sqlite3", "robot_humble_mcap"}) {
     const fs::path dir = Rosbag2Dir() / "robot" / name;
     SKIP_WITHOUT(dir);
     const Dataset d = LoadDataset(dir.string());
@@ -471,8 +474,8 @@ TEST(RealBags, RobotBagsGiveTheCsvTheyWereMadeFrom) {
       EXPECT_EQ(d.Get("omega_ref")[k], reference.Get("omega_ref")[k]) << name << " row " << k;
       if (every_second && k % 2 == 1) continue;
       for (const char* signal : {"u", "omega", "x", "y", "psi"}) {
-        EXPECT_NEAR(d.Get(signal)[k], reference.Get(signal)[k], 1e-6) << name << " " << signal
-                                                                         << " row " << k;
+        EXPECT_NEAR(d.Get(signal)[k], reference.Get(signal)[k], 1e-6)
+            << name << " " << signal << " row " << k;
       }
     }
   }

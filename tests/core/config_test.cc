@@ -607,3 +607,52 @@ TEST(ConfigDocs, EveryKeyIsDocumented) {
 
 }  // namespace
 }  // namespace phri
+
+namespace phri {
+namespace {
+
+// Valid UTF-8 with only the characters YAML allows in a comment (what libyaml, and so ROS 2's
+// parameter parser, accepts); no carriage return, no YAML line break inside a line.
+bool IsCleanYamlText(const std::string& text) {
+  for (size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x80) {
+      if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7f) return false;
+      ++i;
+      continue;
+    }
+    const size_t n = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC2 ? 2 : 0;
+    if (n == 0 || i + n > text.size()) return false;
+    for (size_t k = 1; k < n; ++k) {
+      if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) return false;
+    }
+    if (n == 2 && c == 0xC2 && static_cast<unsigned char>(text[i + 1]) < 0xA0) return false;
+    if (text.compare(i, 3, "\xE2\x80\xA8") == 0 || text.compare(i, 3, "\xE2\x80\xA9") == 0 ||
+        text.compare(i, 3, "\xEF\xBB\xBF") == 0) {
+      return false;
+    }
+    i += n;
+  }
+  return true;
+}
+
+TEST(ConfigHeaderComment, AnyPathGivesValidUtf8AndOneCommentLine) {
+  const std::string header =
+      "data: caf\xe9/run.csv\n"                // Latin-1 folder name
+      "manifest: a\rb\\c \xc3\xa9t\xc3\xa9\n"  // CR, backslash, valid UTF-8
+      "odd: \xc2\x85 \xe2\x80\xa8 \xef\xbb\xbf \x01 \xed\xa0\x80 \xc0\xaf";  // breaks, BOM, ...
+  const std::string yaml = ConfigToYaml(PaperPreset(), header);
+  EXPECT_TRUE(IsCleanYamlText(yaml));
+  EXPECT_NE(yaml.find("# data: caf\\xe9/run.csv\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("# manifest: a\\x0db\\\\c \xc3\xa9t\xc3\xa9\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("\\u{0085} \\u{2028} \\u{FEFF} \\x01 \\xed\\xa0\\x80 \\xc0\\xaf"),
+            std::string::npos)
+      << yaml;
+  // Three header lines, then the node: nothing broke out of a comment.
+  EXPECT_EQ(yaml.rfind("# ", yaml.find("phri_controller:")), yaml.find("# odd"));
+  const ControllerConfig back = ParseConfigYaml(yaml, "header.yaml");
+  EXPECT_EQ(ConfigToYaml(back), ConfigToYaml(PaperPreset()));
+}
+
+}  // namespace
+}  // namespace phri

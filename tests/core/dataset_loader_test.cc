@@ -336,6 +336,19 @@ TEST(DatasetBadInput, EveryBadFileIsRefusedWithAPreciseMessage) {
       {"garbage.mat", "garbage.mat: not a readable MAT file"},
       {"header_only.mat", "header_only.mat: not a readable MAT file"},
       {"truncated.mat", "truncated.mat: corrupt or truncated MAT file"},
+      {"bag_truncated.mcap", "bag_truncated.mcap: no MCAP magic at the end of the file"},
+      {"bag_chunk_crc.mcap",
+       "bag_chunk_crc.mcap: Chunk record (opcode 0x06) at offset 39: the decompressed records "
+       "have CRC"},
+      {"bag_record_length_2e62.mcap",
+       "bag_record_length_2e62.mcap: Chunk record (opcode 0x06) at offset 39 claims "
+       "4611686018427393145 bytes"},
+      {"bag_wrong_type.mcap",
+       "of the records in the Chunk at offset 39: topic /odom (nav_msgs/msg/Odometry): CDR data "
+       "end inside field"},
+      {"bag_unknown_type.mcap",
+       "/odom (nav_msgs/msg/OdometryWithExtras, which phri cannot decode)"},
+      {"bag_truncated.db3", "bag_truncated.db3: cannot read the topics table"},
   };
   std::set<std::string> seen;
   for (const auto& entry : fs::directory_iterator(kBadDir)) {

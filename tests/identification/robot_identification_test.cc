@@ -243,3 +243,36 @@ TEST(RobotIdentificationTest, BadInputIsRefusedWithAMessage) {
 
 }  // namespace
 }  // namespace phri
+
+namespace phri {
+namespace {
+
+// The robot bags (../shared/datasets/rosbag2/robot): the same recording as the CSV beside
+// them, written as MCAP and SQLite by third-party libraries. Identification on a bag gives the
+// CSV's phi when the bag holds every sample (header stamps align /odom with /cmd_vel); with
+// /odom at half the rate (robot_humble_mcap), the interpolated rows move phi by a few 1e-3.
+TEST(RobotIdentificationTest, BagsGiveTheCsvPhi) {
+  const std::filesystem::path dir =
+      std::filesystem::path(PHRI_SHARED_DIR) / "datasets/rosbag2/robot";
+  if (!std::filesystem::exists(dir / "robot.csv")) {
+    GTEST_SKIP() << "shared data missing: " << (dir / "robot.csv").string();
+  }
+  const std::vector<RobotExperiment> csv_data = {
+      ExperimentFromDataset(LoadDataset((dir / "robot.csv").string()))};
+  const RobotIdentificationSummary csv = IdentifyRobot(csv_data, {});
+  ASSERT_TRUE(csv.success) << csv.message;
+  for (const char* name :
+       {"robot_mcap", "robot_sqlite3", "robot_humble_sqlite3", "robot_humble_mcap"}) {
+    const std::vector<RobotExperiment> bag_data = {
+        ExperimentFromDataset(LoadDataset((dir / name).string()))};
+    const RobotIdentificationSummary bag = IdentifyRobot(bag_data, {});
+    ASSERT_TRUE(bag.success) << name << ": " << bag.message;
+    const double tolerance = std::string(name) == "robot_humble_mcap" ? 0.015 : 1e-9;
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_NEAR(bag.phi.phi[i], csv.phi.phi[i], tolerance) << name << " phi" << i + 1;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace phri

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -754,12 +755,76 @@ void ApplyConfigOverlay(ControllerConfig& base, const std::string& path,
   ParseInto(text, path, FormatOf(path, &text), /*complete=*/false, base, keys);
 }
 
+namespace {
+
+// One line of a header comment as text every YAML reader accepts: ROS 2's parser (libyaml)
+// rejects the whole file when a comment is not valid UTF-8 or holds a character YAML does not
+// allow (control characters, U+FEFF, U+FFFE/U+FFFF), and a carriage return or a YAML line
+// break (U+0085, U+2028, U+2029) would end the comment early. Each such byte or character is
+// written as \xNN / \u{NNNN} instead, and a backslash as \\, so the original text can be read
+// back from the comment (a Latin-1 "caf\xe9" stays recognisable).
+std::string CommentLine(std::string_view line) {
+  std::string out;
+  auto escape_byte = [&](unsigned char c) {
+    char buffer[8];
+    std::snprintf(buffer, sizeof buffer, "\\x%02x", c);
+    out += buffer;
+  };
+  for (size_t i = 0; i < line.size();) {
+    const auto c = static_cast<unsigned char>(line[i]);
+    if (c == '\\') {
+      out += "\\\\";
+      ++i;
+      continue;
+    }
+    if (c < 0x80) {
+      if ((c < 0x20 && c != '\t') || c == 0x7f) {
+        escape_byte(c);
+      } else {
+        out += static_cast<char>(c);
+      }
+      ++i;
+      continue;
+    }
+    // A UTF-8 sequence: its length from the lead byte, then continuation bytes, no overlong
+    // form, no surrogate, at most U+10FFFF.
+    const size_t n = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC0 ? 2 : 0;
+    uint32_t cp = n == 4 ? c & 0x07u : n == 3 ? c & 0x0Fu : c & 0x1Fu;
+    bool valid = n >= 2 && c <= 0xF4 && i + n <= line.size();
+    for (size_t k = 1; valid && k < n; ++k) {
+      const auto cc = static_cast<unsigned char>(line[i + k]);
+      valid = (cc & 0xC0) == 0x80;
+      cp = (cp << 6) | (cc & 0x3Fu);
+    }
+    const uint32_t min = n == 2 ? 0x80 : n == 3 ? 0x800 : 0x10000;
+    valid = valid && cp >= min && cp <= 0x10FFFF && !(cp >= 0xD800 && cp <= 0xDFFF);
+    if (!valid) {
+      escape_byte(c);
+      ++i;
+      continue;
+    }
+    const bool allowed = !(cp >= 0x80 && cp <= 0x9F) && cp != 0x2028 && cp != 0x2029 &&
+                         cp != 0xFEFF && cp != 0xFFFE && cp != 0xFFFF;
+    if (allowed) {
+      out.append(line.substr(i, n));
+    } else {
+      char buffer[16];
+      std::snprintf(buffer, sizeof buffer, "\\u{%04X}", static_cast<unsigned>(cp));
+      out += buffer;
+    }
+    i += n;
+  }
+  return out;
+}
+
+}  // namespace
+
 std::string ConfigToYaml(const ControllerConfig& config, const std::string& header_comment) {
   std::string out;
   if (!header_comment.empty()) {
     std::istringstream lines(header_comment);
     for (std::string line; std::getline(lines, line);) {
-      out += line.empty() ? "#\n" : "# " + line + "\n";
+      out += line.empty() ? "#\n" : "# " + CommentLine(line) + "\n";
     }
   }
   out += std::string(kConfigNodeName) + ":\n  ros__parameters:\n";

@@ -20,6 +20,7 @@
 #include <system_error>
 
 #include "phri/io/bag/bag_dataset.h"
+#include "phri/io/bag/ros_message.h"
 #include "phri/io/mat_layout.h"
 #include "phri/util/atomic_file.h"
 
@@ -1085,7 +1086,10 @@ Dataset LoadBag(const std::string& path, const DatasetLoadOptions& options) {
   if (const auto missing = MissingSignals(options.kind, have); !missing.empty()) {
     std::string topics;
     for (const auto& topic : bag.topics()) {
-      topics += (topics.empty() ? "" : ", ") + topic.name + " (" + topic.type + ")";
+      topics +=
+          (topics.empty() ? "" : ", ") + topic.name + " (" + topic.type +
+          (bag::FindRosMessageType(topic.type) == nullptr ? ", which phri cannot decode" : "") +
+          ")";
     }
     throw std::runtime_error(path + ": no topic for " + Join(missing) + " (the bag has " +
                              (topics.empty() ? std::string("no topics") : topics) +
@@ -1096,7 +1100,9 @@ Dataset LoadBag(const std::string& path, const DatasetLoadOptions& options) {
   Dataset dataset;
   dataset.source = path;
   dataset.t = std::move(table.t);
-  for (auto& [name, values] : table.signals) {
+  for (auto& entry : table.signals) {
+    const std::string& name = entry.first;  // named, not bound: the lambda captures it
+    std::vector<double>& values = entry.second;
     const std::vector<double>& t = dataset.t;
     CheckPlausible(options, name, values, [&](size_t k) {
       return path + ": " + table.origin.at(name) + " (for '" + name + "') at t = " + Num(t[k]) +

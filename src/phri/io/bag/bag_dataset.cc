@@ -93,7 +93,8 @@ std::vector<BagSignalSource> PlanBagSignals(const Bag& bag, const DatasetLoadOpt
     if (!IsTopicSource(source)) {
       throw std::runtime_error(bag.path() + ": --map " + name + "=" + source +
                                ": in a bag, a source is /topic:field (e.g. "
-                               "u=/odom:twist.twist.linear.x); the bag has " + TopicList(bag));
+                               "u=/odom:twist.twist.linear.x); the bag has " +
+                               TopicList(bag));
     }
     const auto colon = source.find(':');
     BagSignalSource s{name, source.substr(0, colon),
@@ -137,16 +138,19 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
     topic.fields.emplace_back(s.name, topic.type->Resolve(s.field));
     topic.yaw.push_back(s.field.size() > 4 && s.field.ends_with(".yaw"));
     (IsCommandSignal(s.name) ? topic.command : topic.measurement) = true;
-    topic.header_time = topic.type->has_header() &&
-                        options.bag_time == DatasetLoadOptions::BagTime::kHeaderStamp;
+    topic.header_time =
+        topic.type->has_header() && options.bag_time == DatasetLoadOptions::BagTime::kHeaderStamp;
   }
   if (topics.empty()) {
-    throw std::runtime_error(bag.path() + ": no signal to read (map them with --map "
-                             "NAME=/topic:field); the bag has " + TopicList(bag));
+    throw std::runtime_error(bag.path() +
+                             ": no signal to read (map them with --map "
+                             "NAME=/topic:field); the bag has " +
+                             TopicList(bag));
   }
   for (const auto& [name, topic] : topics) {
     if (topic.command && topic.measurement) {
-      throw std::runtime_error(bag.path() + ": topic " + name + " gives both commands and "
+      throw std::runtime_error(bag.path() + ": topic " + name +
+                               " gives both commands and "
                                "measurements; they are held and interpolated differently");
     }
   }
@@ -162,8 +166,8 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
     try {
       topic.type->Decode(m.data, &message);
     } catch (const std::runtime_error& e) {
-      throw std::runtime_error(m.where() + ": topic " + m.topic->name + " (" +
-                               topic.type->name() + "): " + e.what());
+      throw std::runtime_error(m.where() + ": topic " + m.topic->name + " (" + topic.type->name() +
+                               "): " + e.what());
     }
     topic.times.push_back(topic.header_time ? *message.stamp_ns : m.receive_time_ns);
     for (size_t f = 0; f < topic.fields.size(); ++f) {
@@ -179,7 +183,9 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
   });
 
   BagTable table;
-  for (auto& [name, topic] : topics) {
+  for (auto& entry : topics) {
+    const std::string& name = entry.first;  // (named, not bound: lambdas below capture it)
+    Topic& topic = entry.second;
     if (topic.times.size() < 2) {
       throw std::runtime_error(bag.path() + ": topic " + name + " has " +
                                std::to_string(topic.times.size()) +
@@ -194,12 +200,12 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
     for (size_t i = 0; i < order.size(); ++i) reordered |= order[i] != i;
     for (size_t i = 1; i < order.size(); ++i) {
       if (topic.times[order[i]] == topic.times[order[i - 1]]) {
-        throw std::runtime_error(
-            bag.path() + ": topic " + name + ": messages " + std::to_string(order[i - 1] + 1) +
-            " and " + std::to_string(order[i] + 1) + " (in bag order) have the same " +
-            (topic.header_time ? "header stamp " : "receive time ") +
-            std::to_string(topic.times[order[i]]) + " ns" +
-            (topic.header_time ? "; try --bag-time receive" : ""));
+        throw std::runtime_error(bag.path() + ": topic " + name + ": messages " +
+                                 std::to_string(order[i - 1] + 1) + " and " +
+                                 std::to_string(order[i] + 1) + " (in bag order) have the same " +
+                                 (topic.header_time ? "header stamp " : "receive time ") +
+                                 std::to_string(topic.times[order[i]]) + " ns" +
+                                 (topic.header_time ? "; try --bag-time receive" : ""));
       }
     }
     if (reordered) {
@@ -209,7 +215,8 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
       };
       permute(&topic.times);
       for (auto& v : topic.values) permute(&v);
-      table.notes.push_back("topic " + name + ": messages sorted by header stamp (they were "
+      table.notes.push_back("topic " + name +
+                            ": messages sorted by header stamp (they were "
                             "recorded out of order)");
     }
     // A yaw from a quaternion is in (-pi, pi]; psi is continuous: unwrap it along time.
@@ -268,8 +275,8 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
     }
   }
   if (base.size() < 2) {
-    throw std::runtime_error(bag.path() + ": the topics overlap in " +
-                             std::to_string(base.size()) + " row(s), a log needs at least 2");
+    throw std::runtime_error(bag.path() + ": the topics overlap in " + std::to_string(base.size()) +
+                             " row(s), a log needs at least 2");
   }
   const int64_t t0 = base.front();
   table.t.resize(base.size());
@@ -299,14 +306,13 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
                        " messages, " + Num(Hz(median)) + " Hz, " +
                        (topic.header_time ? "header stamps" : "receive times") + ")";
     if (2 * shortest < median || 2 * longest > 3 * median) {
-      note += "; rate changes: periods from " + Num(static_cast<double>(shortest) * 1e-9) +
-              " to " + Num(static_cast<double>(longest) * 1e-9) + " s";
+      note += "; rate changes: periods from " + Num(static_cast<double>(shortest) * 1e-9) + " to " +
+              Num(static_cast<double>(longest) * 1e-9) + " s";
     }
     size_t exact = 0;
     int64_t held_longest = 0;
     double held_at = 0;
-    std::vector<std::vector<double>> columns(topic.fields.size(),
-                                             std::vector<double>(base.size()));
+    std::vector<std::vector<double>> columns(topic.fields.size(), std::vector<double>(base.size()));
     size_t j = 0;  // last sample with time <= base[k]
     for (size_t k = 0; k < base.size(); ++k) {
       while (j + 1 < topic.times.size() && topic.times[j + 1] <= base[k]) ++j;
@@ -329,8 +335,8 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
       if (gap > max_gap && in_segment(table.t[k])) {
         throw std::runtime_error(
             bag.path() + ": topic " + name + " has a gap of " +
-            Num(static_cast<double>(gap) * 1e-9) + " s (no message between t = " +
-            Num(static_cast<double>(tj - t0) * 1e-9) + " and " +
+            Num(static_cast<double>(gap) * 1e-9) +
+            " s (no message between t = " + Num(static_cast<double>(tj - t0) * 1e-9) + " and " +
             Num(static_cast<double>(topic.times[j + 1] - t0) * 1e-9) + " s), more than the " +
             Num(static_cast<double>(max_gap) * 1e-9) + " s " +
             (options.bag_max_gap ? "--max-gap" : "(3 median periods)") +
@@ -345,8 +351,8 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
     if (topic.command) {
       note += "; held";
       if (held_longest > 3 * median && median > 0) {
-        note += " (up to " + Num(static_cast<double>(held_longest) * 1e-9) + " s at t = " +
-                Num(held_at) + " s without a new command)";
+        note += " (up to " + Num(static_cast<double>(held_longest) * 1e-9) +
+                " s at t = " + Num(held_at) + " s without a new command)";
       }
     } else if (exact == base.size()) {
       note += "; on the rows' own times";

@@ -88,9 +88,7 @@ std::unique_ptr<ByteSource> MemorySource(std::string name, std::string bytes) {
   return std::make_unique<BufferSource>(std::move(name), std::move(bytes));
 }
 
-void Cursor::Fail(const std::string& what) const {
-  throw std::runtime_error(where_ + ": " + what);
-}
+void Cursor::Fail(const std::string& what) const { throw std::runtime_error(where_ + ": " + what); }
 
 std::string_view Cursor::Take(uint64_t n, const char* field) {
   if (n > data_.size() - pos_) {

@@ -12,8 +12,7 @@ namespace phri::bag {
 bool LooksLikeZstd(std::string_view data) {
   return data.size() >= 4 && static_cast<unsigned char>(data[0]) == 0x28 &&
          static_cast<unsigned char>(data[1]) == 0xB5 &&
-         static_cast<unsigned char>(data[2]) == 0x2F &&
-         static_cast<unsigned char>(data[3]) == 0xFD;
+         static_cast<unsigned char>(data[2]) == 0x2F && static_cast<unsigned char>(data[3]) == 0xFD;
 }
 
 std::string ZstdDecompress(std::string_view data, std::optional<uint64_t> exact_size,
@@ -40,8 +39,8 @@ std::string ZstdDecompress(std::string_view data, std::optional<uint64_t> exact_
     // At the limit, decode into a one-byte probe: any byte there means "longer than allowed".
     char probe;
     const bool at_limit = produced == out.size();
-    ZSTD_outBuffer output = at_limit ? ZSTD_outBuffer{&probe, 1, 0}
-                                     : ZSTD_outBuffer{out.data(), out.size(), produced};
+    ZSTD_outBuffer output =
+        at_limit ? ZSTD_outBuffer{&probe, 1, 0} : ZSTD_outBuffer{out.data(), out.size(), produced};
     const size_t consumed_before = in.pos;
     const size_t result = ZSTD_decompressStream(context.get(), &output, &in);
     if (ZSTD_isError(result)) {

@@ -3,6 +3,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <stdexcept>
 
 #include "phri/io/bag/decompress.h"
@@ -30,22 +31,38 @@ enum Opcode : uint8_t {
 
 const char* OpcodeName(uint8_t opcode) {
   switch (opcode) {
-    case 0x01: return "Header";
-    case 0x02: return "Footer";
-    case 0x03: return "Schema";
-    case 0x04: return "Channel";
-    case 0x05: return "Message";
-    case 0x06: return "Chunk";
-    case 0x07: return "Message Index";
-    case 0x08: return "Chunk Index";
-    case 0x09: return "Attachment";
-    case 0x0A: return "Attachment Index";
-    case 0x0B: return "Statistics";
-    case 0x0C: return "Metadata";
-    case 0x0D: return "Metadata Index";
-    case 0x0E: return "Summary Offset";
-    case 0x0F: return "Data End";
-    default: return "unknown";
+    case 0x01:
+      return "Header";
+    case 0x02:
+      return "Footer";
+    case 0x03:
+      return "Schema";
+    case 0x04:
+      return "Channel";
+    case 0x05:
+      return "Message";
+    case 0x06:
+      return "Chunk";
+    case 0x07:
+      return "Message Index";
+    case 0x08:
+      return "Chunk Index";
+    case 0x09:
+      return "Attachment";
+    case 0x0A:
+      return "Attachment Index";
+    case 0x0B:
+      return "Statistics";
+    case 0x0C:
+      return "Metadata";
+    case 0x0D:
+      return "Metadata Index";
+    case 0x0E:
+      return "Summary Offset";
+    case 0x0F:
+      return "Data End";
+    default:
+      return "unknown";
   }
 }
 
@@ -53,8 +70,7 @@ uint32_t Crc32(uint32_t crc, std::string_view bytes) {
   // zlib's crc32 is the CRC-32 (ISO-HDLC) that MCAP specifies.
   while (!bytes.empty()) {
     const auto n = static_cast<uInt>(std::min<size_t>(bytes.size(), 1u << 30));
-    crc = static_cast<uint32_t>(
-        ::crc32(crc, reinterpret_cast<const Bytef*>(bytes.data()), n));
+    crc = static_cast<uint32_t>(::crc32(crc, reinterpret_cast<const Bytef*>(bytes.data()), n));
     bytes.remove_prefix(n);
   }
   return crc;
@@ -63,6 +79,12 @@ uint32_t Crc32(uint32_t crc, std::string_view bytes) {
 std::string Hex(uint32_t value) {
   char buffer[16];
   std::snprintf(buffer, sizeof buffer, "0x%08x", value);
+  return buffer;
+}
+
+std::string HexByte(uint8_t value) {
+  char buffer[8];
+  std::snprintf(buffer, sizeof buffer, "0x%02x", value);
   return buffer;
 }
 
@@ -77,7 +99,7 @@ std::string McapMessage::Where() const {
 }
 
 std::string McapReader::At(uint8_t opcode, uint64_t offset) const {
-  return source_->name() + ": " + OpcodeName(opcode) + " record (opcode " + Hex(opcode) +
+  return source_->name() + ": " + OpcodeName(opcode) + " record (opcode " + HexByte(opcode) +
          ") at offset " + std::to_string(offset);
 }
 
@@ -103,9 +125,8 @@ McapReader::McapReader(std::unique_ptr<ByteSource> source) : source_(std::move(s
   }
   const uint64_t header_length = head.U64("record length");
   if (header_length > size - kMagicSize - kRecordHeader) {
-    throw std::runtime_error(At(kHeader, kMagicSize) + " claims " +
-                             std::to_string(header_length) + " bytes, the file has " +
-                             std::to_string(size) + " (truncated?)");
+    throw std::runtime_error(At(kHeader, kMagicSize) + " claims " + std::to_string(header_length) +
+                             " bytes, the file has " + std::to_string(size) + " (truncated?)");
   }
   source_->Read(kMagicSize + kRecordHeader, header_length, &bytes, "Header record");
   Cursor header(bytes, kMagicSize + kRecordHeader, At(kHeader, kMagicSize));
@@ -115,8 +136,10 @@ McapReader::McapReader(std::unique_ptr<ByteSource> source) : source_(std::move(s
 
   // Footer and trailing magic.
   if (size < data_start_ + kFooterRecord + kMagicSize) {
-    throw std::runtime_error(file + ": no room for the Footer record and the closing magic after "
-                             "the Header (the file ends at " + std::to_string(size) +
+    throw std::runtime_error(file +
+                             ": no room for the Footer record and the closing magic after "
+                             "the Header (the file ends at " +
+                             std::to_string(size) +
                              "; truncated? a recording that did not close its bag)");
   }
   source_->Read(size - kMagicSize, kMagicSize, &bytes, "closing magic");
@@ -130,7 +153,7 @@ McapReader::McapReader(std::unique_ptr<ByteSource> source) : source_(std::move(s
   source_->Read(footer_offset, kFooterRecord, &footer_bytes, "Footer record");
   Cursor footer(footer_bytes, footer_offset, At(kFooter, footer_offset));
   if (const uint8_t op = footer.U8("opcode"); op != kFooter) {
-    footer.Fail("opcode " + Hex(op) + ", expected the Footer record (0x02)");
+    footer.Fail("opcode " + HexByte(op) + ", expected the Footer record (0x02)");
   }
   if (const uint64_t length = footer.U64("record length"); length != 20) {
     footer.Fail("length " + std::to_string(length) + ", expected 20");
@@ -141,9 +164,10 @@ McapReader::McapReader(std::unique_ptr<ByteSource> source) : source_(std::move(s
   data_end_ = footer_offset;
   if (summary_start == 0) return;
   if (summary_start < data_start_ || summary_start > footer_offset) {
-    footer.Fail("summary_start " + std::to_string(summary_start) + " is outside the file's "
-                "records [" + std::to_string(data_start_) + ", " +
-                std::to_string(footer_offset) + "]");
+    footer.Fail("summary_start " + std::to_string(summary_start) +
+                " is outside the file's "
+                "records [" +
+                std::to_string(data_start_) + ", " + std::to_string(footer_offset) + "]");
   }
   if (footer_offset - summary_start > BagLimits::kMaxChunkBytes) {
     footer.Fail("the summary section would be " + std::to_string(footer_offset - summary_start) +
@@ -170,17 +194,16 @@ void McapReader::AddSchema(McapSchema schema, const std::string& where) {
   const auto [it, inserted] = schemas_.emplace(schema.id, schema);
   if (!inserted && (it->second.name != schema.name || it->second.data != schema.data ||
                     it->second.encoding != schema.encoding)) {
-    throw std::runtime_error(where + ": schema " + std::to_string(schema.id) + " ('" +
-                             schema.name + "') redefined differently (it was '" +
-                             it->second.name + "')");
+    throw std::runtime_error(where + ": schema " + std::to_string(schema.id) + " ('" + schema.name +
+                             "') redefined differently (it was '" + it->second.name + "')");
   }
 }
 
 void McapReader::AddChannel(McapChannel channel, const std::string& where) {
   const auto [it, inserted] = channels_.emplace(channel.id, channel);
-  if (!inserted && (it->second.topic != channel.topic ||
-                    it->second.schema_id != channel.schema_id ||
-                    it->second.message_encoding != channel.message_encoding)) {
+  if (!inserted &&
+      (it->second.topic != channel.topic || it->second.schema_id != channel.schema_id ||
+       it->second.message_encoding != channel.message_encoding)) {
     throw std::runtime_error(where + ": channel " + std::to_string(channel.id) + " ('" +
                              channel.topic + "') redefined differently (it was '" +
                              it->second.topic + "')");
@@ -192,17 +215,16 @@ void McapReader::ParseRecords(std::string_view data, uint64_t base,
                               const std::function<bool(const McapChannel&)>* want,
                               const Visitor* visit, std::map<uint16_t, uint64_t>* counts,
                               bool summary) {
-  const std::string context =
-      chunk_offset ? source_->name() + ": records of the Chunk at offset " +
-                         std::to_string(*chunk_offset)
-                   : source_->name();
+  const std::string context = chunk_offset ? source_->name() + ": records of the Chunk at offset " +
+                                                 std::to_string(*chunk_offset)
+                                           : source_->name();
   uint64_t pos = 0;
   while (pos < data.size()) {
     const uint64_t at = base + pos;
     auto where = [&](uint8_t op) {
-      return chunk_offset ? context + ": " + OpcodeName(op) + " record at offset " +
-                                std::to_string(pos)
-                          : At(op, at);
+      return chunk_offset
+                 ? context + ": " + OpcodeName(op) + " record at offset " + std::to_string(pos)
+                 : At(op, at);
     };
     if (data.size() - pos < kRecordHeader) {
       throw std::runtime_error(context + ": " + std::to_string(data.size() - pos) +
@@ -214,15 +236,15 @@ void McapReader::ParseRecords(std::string_view data, uint64_t base,
     const uint64_t length = framing.U64("record length");
     if (length > data.size() - pos - kRecordHeader) {
       throw std::runtime_error(where(opcode) + " claims " + std::to_string(length) +
-                               " bytes, only " +
-                               std::to_string(data.size() - pos - kRecordHeader) +
+                               " bytes, only " + std::to_string(data.size() - pos - kRecordHeader) +
                                " remain (truncated or corrupt)");
     }
     const std::string_view content = data.substr(pos + kRecordHeader, length);
     const uint64_t content_at = at + kRecordHeader;
     pos += kRecordHeader + length;
     if (chunk_offset && opcode != kSchema && opcode != kChannel && opcode != kMessage) {
-      throw std::runtime_error(where(opcode) + ": a Chunk holds only Schema, Channel and "
+      throw std::runtime_error(where(opcode) +
+                               ": a Chunk holds only Schema, Channel and "
                                "Message records");
     }
     switch (opcode) {
@@ -356,7 +378,8 @@ void McapReader::ReadChunk(std::string_view content, uint64_t offset,
     inflated = Lz4FrameDecompress(records, uncompressed_size, where);
     plain = inflated;
   } else {
-    c.Fail("compression '" + compression + "' is not one MCAP defines (expected '', 'zstd' or "
+    c.Fail("compression '" + compression +
+           "' is not one MCAP defines (expected '', 'zstd' or "
            "'lz4')");
   }
   if (uncompressed_crc != 0) {
@@ -369,8 +392,8 @@ void McapReader::ReadChunk(std::string_view content, uint64_t offset,
   ParseRecords(plain, 0, offset, want, visit, counts, false);
 }
 
-void McapReader::ScanData(const std::function<bool(const McapChannel&)>* want,
-                          const Visitor* visit, std::map<uint16_t, uint64_t>* counts) {
+void McapReader::ScanData(const std::function<bool(const McapChannel&)>* want, const Visitor* visit,
+                          std::map<uint16_t, uint64_t>* counts) {
   // Record by record, so that no more than one record is in memory at a time. The CRC of the
   // data section (everything before the Data End record) is accumulated on the way.
   std::string record;
@@ -405,8 +428,8 @@ void McapReader::ScanData(const std::function<bool(const McapChannel&)>* want,
     }
     const bool needed = opcode == kSchema || opcode == kChannel || opcode == kMessage ||
                         opcode == kChunk || opcode == kHeader || opcode == kFooter;
-    const uint64_t limit = opcode == kMessage ? BagLimits::kMaxMessageBytes + 22
-                                              : BagLimits::kMaxChunkBytes + 64;
+    const uint64_t limit =
+        opcode == kMessage ? BagLimits::kMaxMessageBytes + 22 : BagLimits::kMaxChunkBytes + 64;
     if (needed && length > limit) {
       throw std::runtime_error(At(opcode, pos) + " is " + std::to_string(length) +
                                " bytes, over the limit of " + std::to_string(limit));

@@ -32,7 +32,9 @@ const std::map<std::string, std::vector<FieldSpec>, std::less<>>& Definitions() 
       {"geometry_msgs/msg/Point",
        {{"x", Kind::kFloat64}, {"y", Kind::kFloat64}, {"z", Kind::kFloat64}}},
       {"geometry_msgs/msg/Quaternion",
-       {{"x", Kind::kFloat64}, {"y", Kind::kFloat64}, {"z", Kind::kFloat64},
+       {{"x", Kind::kFloat64},
+        {"y", Kind::kFloat64},
+        {"z", Kind::kFloat64},
         {"w", Kind::kFloat64}}},
       {"geometry_msgs/msg/Pose",
        {{"position", Kind::kStruct, "geometry_msgs/msg/Point"},
@@ -79,11 +81,14 @@ const std::map<std::string, std::vector<FieldSpec>, std::less<>>& Definitions() 
 }
 
 // The message types a bag topic may have (the structs above are their parts).
-constexpr const char* kMessageTypes[] = {
-    "geometry_msgs/msg/Twist",     "geometry_msgs/msg/TwistStamped",
-    "geometry_msgs/msg/WrenchStamped", "nav_msgs/msg/Odometry",
-    "sensor_msgs/msg/LaserScan",   "std_msgs/msg/Float64",
-    "std_msgs/msg/Float32",        "std_msgs/msg/String"};
+constexpr const char* kMessageTypes[] = {"geometry_msgs/msg/Twist",
+                                         "geometry_msgs/msg/TwistStamped",
+                                         "geometry_msgs/msg/WrenchStamped",
+                                         "nav_msgs/msg/Odometry",
+                                         "sensor_msgs/msg/LaserScan",
+                                         "std_msgs/msg/Float64",
+                                         "std_msgs/msg/Float32",
+                                         "std_msgs/msg/String"};
 
 }  // namespace
 
@@ -169,8 +174,8 @@ FieldRef RosMessageType::Resolve(const std::string& path) const {
   }
   std::string list;
   for (const auto& p : NumberPaths()) list += (list.empty() ? "" : ", ") + p;
-  throw std::invalid_argument("'" + path + "' is not a numeric field of " + name_ + " (its fields: " +
-                              list + ")");
+  throw std::invalid_argument("'" + path + "' is not a numeric field of " + name_ +
+                              " (its fields: " + list + ")");
 }
 
 std::optional<double> RosMessageType::Number(const RosMessage& message, const FieldRef& ref) {

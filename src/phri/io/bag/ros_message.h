@@ -51,8 +51,16 @@ class RosMessageType {
   /// beyond the sequence's length).
   static std::optional<double> Number(const RosMessage& message, const FieldRef& ref);
 
-  enum class Wire { kFloat64, kFloat32, kInt32, kUint32, kString, kStruct, kFloat64Array,
-                    kFloat32Sequence };
+  enum class Wire {
+    kFloat64,
+    kFloat32,
+    kInt32,
+    kUint32,
+    kString,
+    kStruct,
+    kFloat64Array,
+    kFloat32Sequence
+  };
 
  private:
   friend const RosMessageType* FindRosMessageType(std::string_view name);

@@ -216,8 +216,10 @@ class McapStorage : public StorageReader {
       if (!seen.insert(topic.name).second) {
         for (const auto& other : out) {
           if (other.name == topic.name && other.type != topic.type) {
-            throw std::runtime_error(name() + ": topic " + topic.name + " has two channels of "
-                                     "different types (" + other.type + ", " + topic.type + ")");
+            throw std::runtime_error(name() + ": topic " + topic.name +
+                                     " has two channels of "
+                                     "different types (" +
+                                     other.type + ", " + topic.type + ")");
           }
         }
         continue;
@@ -277,7 +279,8 @@ std::unique_ptr<StorageReader> OpenStorage(const std::string& path, std::string*
   if (fs::is_directory(path, ec)) {
     throw std::runtime_error(path + ": a directory without metadata.yaml is not a bag");
   }
-  throw std::runtime_error(path + ": neither an SQLite (.db3) nor an MCAP (.mcap) bag: its first "
+  throw std::runtime_error(path +
+                           ": neither an SQLite (.db3) nor an MCAP (.mcap) bag: its first "
                            "bytes are neither \"SQLite format 3\" nor the MCAP magic" +
                            std::string(first.size() < 8 ? " (the file is too short)" : ""));
 }
@@ -314,7 +317,8 @@ Bag Bag::Open(const std::string& path) {
   if (fs::is_directory(dir, ec)) {
     const fs::path metadata_path = dir / "metadata.yaml";
     if (!fs::exists(metadata_path, ec)) {
-      throw std::runtime_error(path + ": a directory without metadata.yaml is not a bag (give "
+      throw std::runtime_error(path +
+                               ": a directory without metadata.yaml is not a bag (give "
                                "the bag directory, or one .db3 / .mcap file)");
     }
     std::ifstream in(metadata_path, std::ios::binary);
@@ -326,8 +330,8 @@ Bag Bag::Open(const std::string& path) {
     const std::string where = metadata_path.string();
     const YamlScan scan = ScanYaml(text.str(), false);
     if (!scan.syntax_error.empty()) {
-      throw std::runtime_error(where + ":" + std::to_string(scan.error_line) + ": not valid YAML (" +
-                               scan.syntax_error + ")");
+      throw std::runtime_error(where + ":" + std::to_string(scan.error_line) +
+                               ": not valid YAML (" + scan.syntax_error + ")");
     }
     if (scan.first_alias_line > 0) {
       throw std::runtime_error(where + ":" + std::to_string(scan.first_alias_line) +
@@ -444,7 +448,8 @@ void Bag::ReadMessages(const std::set<std::string>& topics,
                                   where() + " (rosbag2 message compression)");
         message.data = inflated;
       } else if (message_compression_) {
-        throw std::runtime_error(where() + ": metadata.yaml says every message is zstd "
+        throw std::runtime_error(where() +
+                                 ": metadata.yaml says every message is zstd "
                                  "compressed, this one is not a zstd frame");
       } else {
         message.data = data;
@@ -513,9 +518,10 @@ std::string DescribeBag(Bag& bag) {
                        s.topic.type + "  count " + std::to_string(s.count);
     if (s.count >= 2) {
       const double span = static_cast<double>(s.last_ns - s.first_ns) * 1e-9;
-      line += "  rate " + (span > 0 ? Num(static_cast<double>(s.count - 1) / span, 4) + " Hz"
-                                    : std::string("-")) +
-              "  span " + Num(span) + " s";
+      line +=
+          "  rate " +
+          (span > 0 ? Num(static_cast<double>(s.count - 1) / span, 4) + " Hz" : std::string("-")) +
+          "  span " + Num(span) + " s";
     }
     out << line << "\n";
   }

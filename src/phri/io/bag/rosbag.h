@@ -18,8 +18,8 @@
 namespace phri::bag {
 
 struct TopicInfo {
-  std::string name;  // "/cmd_vel"
-  std::string type;  // "geometry_msgs/msg/Twist"
+  std::string name;                  // "/cmd_vel"
+  std::string type;                  // "geometry_msgs/msg/Twist"
   std::string serialization_format;  // "cdr"
 };
 
