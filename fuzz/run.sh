@@ -35,7 +35,7 @@ all_targets=(dataset_csv_fuzzer dataset_mat_fuzzer config_yaml_fuzzer config_jso
 declare -A ci_runs=([dataset_csv_fuzzer]=50000 [dataset_mat_fuzzer]=50000
                     [config_yaml_fuzzer]=16000 [config_json_fuzzer]=80000
                     [scenario_yaml_fuzzer]=30000 [controller_fuzzer]=150000
-                    [bag_mcap_fuzzer]=20000)
+                    [bag_mcap_fuzzer]=100000)
 if [ "$mode" != ci ] && ! [[ "$mode" =~ ^[0-9]+$ ]]; then
   echo "usage: $0 ci|SECONDS [TARGET...]" >&2
   exit 2
