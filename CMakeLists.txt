@@ -44,7 +44,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 # Dependencies (see docs/dependencies.md for why each one) -----------------------------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(SUNDIALS 6 REQUIRED)
+include(PhriSundials)  # PHRI_SUNDIALS=bundled|system: target phri_sundials
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -87,7 +87,7 @@ endif()
 # phri::tuning. ----------------------------------------------------------------------------
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-set(PHRI_INSTALL_TARGETS phri_core)
+set(PHRI_INSTALL_TARGETS phri_core phri_sundials)
 foreach(t phri_identification phri_tuning)
   if(TARGET ${t})
     list(APPEND PHRI_INSTALL_TARGETS ${t})
@@ -107,6 +107,12 @@ endforeach()
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/phri/version.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/phri)
 install(DIRECTORY share/ DESTINATION ${CMAKE_INSTALL_DATADIR}/phri OPTIONAL)
+# The bundled SUNDIALS (static, with its headers and CMake package) goes with phri, so that a
+# find_package(phri) user compiles against the same headers and links the same library.
+if(PHRI_SUNDIALS_USED STREQUAL "bundled")
+  install(DIRECTORY ${PHRI_SUNDIALS_BUNDLED_PREFIX}/
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/phri/sundials USE_SOURCE_PERMISSIONS)
+endif()
 install(EXPORT phriTargets NAMESPACE phri:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/phri)
 configure_package_config_file(cmake/phriConfig.cmake.in
                               ${CMAKE_CURRENT_BINARY_DIR}/phriConfig.cmake

@@ -9,7 +9,7 @@ target_include_directories(phri_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(phri_core
-  PUBLIC Eigen3::Eigen SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared
+  PUBLIC Eigen3::Eigen phri_sundials
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::MATIO ZLIB::ZLIB
           Threads::Threads)
 target_compile_options(phri_core PRIVATE ${PHRI_WARNINGS})
