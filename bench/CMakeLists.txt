@@ -10,7 +10,8 @@ endforeach()
 add_executable(phri_bench ${PHRI_BENCH_SOURCES})
 target_link_libraries(phri_bench PRIVATE ${PHRI_BENCH_LIBS} benchmark::benchmark
                       benchmark::benchmark_main)
-target_include_directories(phri_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# tests/common/data_dir.h: where the data folder (../shared or $PHRI_DATA_DIR) is.
+target_include_directories(phri_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PHRI_SOURCE_DIR}/tests)
 target_compile_options(phri_bench PRIVATE ${PHRI_WARNINGS})
 target_compile_definitions(phri_bench PRIVATE PHRI_SOURCE_DIR="${PHRI_SOURCE_DIR}"
                            PHRI_SHARED_DIR="${PHRI_SOURCE_DIR}/../shared")

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "bench_util.h"
+#include "common/data_dir.h"
 #include "phri/identification/robot_experiment.h"
 #include "phri/identification/robot_identification.h"
 #include "phri/io/dataset_loader.h"
@@ -18,8 +19,6 @@
 
 namespace phri {
 namespace {
-
-const std::string kWall3 = PHRI_SHARED_DIR "/datasets/wall3/IDENTIFICACION_DATOS.mat";
 
 void ReportIdentification(benchmark::State& state, const RobotIdentificationSummary& summary,
                           size_t samples) {
@@ -34,13 +33,14 @@ void ReportIdentification(benchmark::State& state, const RobotIdentificationSumm
 
 void BM_IdentifyWall3(benchmark::State& state) {
   bench::ResetPeakMemory();
-  if (!std::filesystem::exists(kWall3)) {
-    state.SkipWithError(("missing " + kWall3).c_str());
+  const std::string wall3 = testing::DataFile(testing::kWall3Log).string();
+  if (!std::filesystem::exists(wall3)) {
+    state.SkipWithError(testing::MissingDataMessage(testing::kWall3Log).c_str());
     return;
   }
   DatasetLoadOptions load;
   load.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
-  const std::vector<RobotExperiment> data = {ExperimentFromDataset(LoadDataset(kWall3, load))};
+  const std::vector<RobotExperiment> data = {ExperimentFromDataset(LoadDataset(wall3, load))};
   const RobotIdentificationOptions options;
   RobotIdentificationSummary summary;
   for (auto _ : state) {
@@ -86,6 +86,7 @@ BENCHMARK(BM_IdentifySynthetic100Hz)
     ->Args({600, 0})
     ->Args({3600, 0})
     ->Args({60, 1})
+    ->Args({3600, 1})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -2,6 +2,23 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Tests that read the data folder (../shared beside the checkout, or $PHRI_DATA_DIR: see
+# tests/common/test_data.h) skip on a clone without it. Where the folder is here at configure
+# time, ctest runs them with PHRI_REQUIRE_DATA=1, so that a missing file fails instead of
+# skipping.
+if(EXISTS ${PHRI_SOURCE_DIR}/../shared/datasets/wall3/IDENTIFICACION_DATOS.mat)
+  set(_phri_require_data_default ON)
+else()
+  set(_phri_require_data_default OFF)
+endif()
+option(PHRI_TESTS_REQUIRE_DATA "A missing data file fails a test instead of skipping it"
+       ${_phri_require_data_default})
+if(PHRI_TESTS_REQUIRE_DATA)
+  set(PHRI_TEST_ENVIRONMENT PHRI_REQUIRE_DATA=1)
+else()
+  set(PHRI_TEST_ENVIRONMENT PHRI_REQUIRE_DATA=0)
+endif()
+
 function(phri_add_test_suite name dir)
   foreach(lib ${ARGN})
     if(NOT TARGET ${lib})
@@ -21,7 +38,8 @@ function(phri_add_test_suite name dir)
     PHRI_SOURCE_DIR="${PHRI_SOURCE_DIR}"
     PHRI_SHARED_DIR="${PHRI_SOURCE_DIR}/../shared"
     PHRI_BINARY="${CMAKE_BINARY_DIR}/bin/phri")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 ENVIRONMENT ${PHRI_TEST_ENVIRONMENT})
 endfunction()
 
 phri_add_test_suite(phri_core_tests core phri_core)
@@ -45,10 +63,31 @@ if(TARGET phri_core_tests)
   target_link_libraries(phri_core_tests PRIVATE PkgConfig::MATIO ZLIB::ZLIB)
 endif()
 
+# Without the data folder, the tests that read it skip with a message (they do not fail).
+if(TARGET phri_core_tests)
+  add_test(NAME DataTestsSkipWithoutDataFolder.Core
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/data_skip_test.sh $<TARGET_FILE:phri_core_tests>
+                   "DatasetMat.*Wall3*:DatasetMatLayout.RealWall3LogPasses"
+                   IDENTIFICACION_DATOS.mat)
+endif()
+if(TARGET phri_identification_tests)
+  add_test(NAME DataTestsSkipWithoutDataFolder.Identification
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/data_skip_test.sh
+                   $<TARGET_FILE:phri_identification_tests>
+                   "RobotIdentificationTest.Wall3BeatsPublishedParameters"
+                   IDENTIFICACION_DATOS.mat)
+endif()
+if(TARGET phri_memory_tests)
+  add_test(NAME DataTestsSkipWithoutDataFolder.Memory
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/data_skip_test.sh $<TARGET_FILE:phri_memory_tests>
+                   "ReaderMemory.MatDatasetsOfTheDataFolderWithinBound"
+                   IDENTIFICACION_DATOS.mat)
+endif()
+
 # find_package(phri) works for a downstream robot program (an installable CMake package).
 if(TARGET phri)
   add_test(NAME InstallAndFindPackage
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR}
-                   ${PHRI_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin/phri)
+                   ${PHRI_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin/phri ${PHRI_SUNDIALS_USED})
   set_tests_properties(InstallAndFindPackage PROPERTIES TIMEOUT 300)
 endif()

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "common/test_data.h"
 #include "phri/io/mat_layout.h"
 
 namespace phri {
@@ -27,7 +28,6 @@ namespace {
 namespace fs = std::filesystem;
 
 const fs::path kBadDir = fs::path(PHRI_SOURCE_DIR) / "tests/data/bad/dataset";
-const fs::path kWall3 = fs::path(PHRI_SHARED_DIR) / "datasets/wall3/IDENTIFICACION_DATOS.mat";
 
 // A fresh directory per test, removed at the end.
 class TempDir {
@@ -373,6 +373,11 @@ void PatchWord(const std::string& path, std::streamoff offset, std::uint32_t lit
   for (int b = 0; b < 4; ++b) file.put(static_cast<char>((little_endian >> (8 * b)) & 0xff));
 }
 
+TEST(DatasetMatLayout, RealWall3LogPasses) {
+  PHRI_DATA_FILE_OR_SKIP(wall3, testing::kWall3Log);
+  EXPECT_EQ(FindMatLayoutProblem(wall3.string()), "");
+}
+
 TEST(DatasetMatLayout, FilesMatioWritesPassAndForgedSizesAreRefused) {
   TempDir dir("mat_layout");
   const std::vector<MatVar> vars = {Row("t", {0, 0.1, 0.2}), Row("u", {1, 2, 3})};
@@ -381,7 +386,6 @@ TEST(DatasetMatLayout, FilesMatioWritesPassAndForgedSizesAreRefused) {
     WriteMat(path, vars, version);
     EXPECT_EQ(FindMatLayoutProblem(path), "") << path;
   }
-  EXPECT_EQ(FindMatLayoutProblem(kWall3.string()), "");
 
   // v4: the second header (after "t": 20 + 2 name bytes + 3 doubles) claims a 1.7 GB name.
   const std::string v4 = dir / "v4.mat";
@@ -626,10 +630,10 @@ TEST(DatasetOptions, IsValid) {
 // MAT
 
 TEST(DatasetMat, RealWall3LogWithMappingAndSampleTime) {
-  ASSERT_TRUE(fs::exists(kWall3)) << kWall3;
+  PHRI_DATA_FILE_OR_SKIP(wall3, testing::kWall3Log);
   DatasetLoadOptions options;
   options.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
-  const Dataset d = LoadDataset(kWall3.string(), options);
+  const Dataset d = LoadDataset(wall3.string(), options);
   // uref_c, wref_c are 1x501; u, w are 1x502: 502 rows, 501 recorded commands.
   ASSERT_EQ(d.size(), 502u);
   EXPECT_EQ(d.CommandCount(), 501u);
@@ -655,29 +659,30 @@ TEST(DatasetMat, RealWall3LogWithMappingAndSampleTime) {
   WriteDatasetCsv(dir / "wall3.csv", d);
   ExpectSameData(d, LoadDataset(dir / "wall3.csv"));
   options.SetSegment("10:40");
-  const Dataset s = LoadDataset(kWall3.string(), options);
+  const Dataset s = LoadDataset(wall3.string(), options);
   EXPECT_EQ(s.size(), 301u);
   EXPECT_DOUBLE_EQ(s.t.front(), 10.0);
   EXPECT_FALSE(s.LastCommandPadded());
 }
 
 TEST(DatasetMat, Wall3ErrorsExplainWhatToMap) {
+  PHRI_DATA_FILE_OR_SKIP(wall3, testing::kWall3Log);
   // No mapping: the canonical u exists, the rest does not; available variables are listed.
-  std::string error = LoadError(kWall3.string());
-  EXPECT_NE(error.find(kWall3.string()), std::string::npos) << error;
+  std::string error = LoadError(wall3.string());
+  EXPECT_NE(error.find(wall3.string()), std::string::npos) << error;
   EXPECT_NE(error.find("no variable for u_ref, omega_ref, omega"), std::string::npos) << error;
   EXPECT_NE(error.find("uref_c (1x501 double)"), std::string::npos) << error;
 
   // Mapping but no time: suggests --map ts=ts.
   DatasetLoadOptions options;
   options.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w");
-  error = LoadError(kWall3.string(), options);
+  error = LoadError(wall3.string(), options);
   EXPECT_NE(error.find("no time variable 't'"), std::string::npos) << error;
   EXPECT_NE(error.find("--map ts=ts"), std::string::npos) << error;
 
   // ts is a scalar, not a time vector.
   options.mapping["t"] = "ts";
-  error = LoadError(kWall3.string(), options);
+  error = LoadError(wall3.string(), options);
   EXPECT_NE(error.find("'ts' is a scalar, not a time vector; if it is the sample time, use "
                        "--map ts=ts"),
             std::string::npos)
@@ -686,14 +691,14 @@ TEST(DatasetMat, Wall3ErrorsExplainWhatToMap) {
 
   // The sample time must be positive (to = 0, stored as uint8).
   options.mapping["ts"] = "to";
-  error = LoadError(kWall3.string(), options);
+  error = LoadError(wall3.string(), options);
   EXPECT_NE(error.find("variable 'to' (the sample time ts) is 0, expected a positive number"),
             std::string::npos)
       << error;
 
   // Mismatched lengths name the variables: commands of 501 and 502 samples.
   options.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=w,u=u,omega=wref_c,ts=ts");
-  error = LoadError(kWall3.string(), options);
+  error = LoadError(wall3.string(), options);
   EXPECT_NE(error.find("arrays of different lengths"), std::string::npos) << error;
   EXPECT_NE(error.find("u_ref (uref_c): 501"), std::string::npos) << error;
   EXPECT_NE(error.find("omega_ref (w): 502"), std::string::npos) << error;
@@ -701,12 +706,13 @@ TEST(DatasetMat, Wall3ErrorsExplainWhatToMap) {
   // The sample time as a number works too.
   options.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w");
   options.sample_time = 0.1;
-  EXPECT_EQ(LoadDataset(kWall3.string(), options).size(), 502u);
+  EXPECT_EQ(LoadDataset(wall3.string(), options).size(), 502u);
 }
 
 TEST(DatasetMat, TruncatedCopiesOfWall3AreRefused) {
+  PHRI_DATA_FILE_OR_SKIP(wall3, testing::kWall3Log);
   TempDir dir("wall3_cut");
-  std::ifstream in(kWall3, std::ios::binary);
+  std::ifstream in(wall3, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_GT(bytes.size(), 8000u);
   DatasetLoadOptions options;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/test_data.h"
 #include "phri/identification/equation_error.h"
 #include "phri/io/dataset_loader.h"
 #include "phri/model/robot_log_generator.h"
@@ -194,13 +195,13 @@ TEST(RobotIdentificationTest, SeveralExperimentsWithEstimatedInitialStates) {
   }
 }
 
-// The real Wall3 log (../shared/datasets/wall3): phri's output-error fit reproduces the measured
-// velocities at least as well as the recording author's parameters and the plain least-squares
-// parameters quoted in the dataset's README, all simulated by phri on the same data.
+// The real Wall3 log (datasets/wall3 of the data folder, tests/common/data_dir.h): phri's
+// output-error fit reproduces the measured velocities at least as well as the recording author's
+// parameters and the plain least-squares parameters quoted in the dataset's README, all simulated
+// by phri on the same data.
 TEST(RobotIdentificationTest, Wall3BeatsPublishedParameters) {
-  const std::string path =
-      std::string(PHRI_SHARED_DIR) + "/datasets/wall3/IDENTIFICACION_DATOS.mat";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  PHRI_DATA_FILE_OR_SKIP(wall3, testing::kWall3Log);
+  const std::string path = wall3.string();
   DatasetLoadOptions load;
   load.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
   const std::vector<RobotExperiment> data = {ExperimentFromDataset(LoadDataset(path, load))};

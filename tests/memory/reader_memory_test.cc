@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "common/test_data.h"
 #include "phri/config/config_io.h"
 #include "phri/io/dataset_loader.h"
 #include "phri/sim/operator_profile.h"
@@ -108,7 +109,6 @@ namespace {
 namespace fs = std::filesystem;
 
 const fs::path kSource = PHRI_SOURCE_DIR;
-const fs::path kShared = PHRI_SHARED_DIR;
 
 /// The most heap a reader may take above what was held before: base + per_byte × file size.
 struct MemoryBound {
@@ -291,8 +291,6 @@ TEST(ReaderMemory, MatDatasetWithinBound) {
   Append(&c.inputs, Files(kSeeds / "dataset_mat"));
   Append(&c.inputs, Files(kBad / "dataset", "", ".mat"));
   Append(&c.inputs, Files(kRegression, "dataset_mat_"));
-  Append(&c.inputs, Files(kShared / "reliability", "", ".mat"));
-  Append(&c.inputs, Files(kShared / "datasets" / "wall3", "", ".mat"));
   c.inputs.push_back(Inputs().mat_plain);
   ExpectWithinBound(c);
 
@@ -301,6 +299,17 @@ TEST(ReaderMemory, MatDatasetWithinBound) {
   compressed.inputs.push_back(Inputs().mat_zeros);
   Append(&compressed.inputs, Files(kSeeds / "dataset_mat", "", ".mat"));
   ExpectWithinBound(compressed);
+}
+
+// The MAT files of the data folder beside the checkout (tests/common/test_data.h): the real
+// Wall3 log and the 472-byte file on which libmatio once asked for 3 GB.
+TEST(ReaderMemory, MatDatasetsOfTheDataFolderWithinBound) {
+  PHRI_DATA_FILE_OR_SKIP(wall3, testing::kWall3Log);
+  PHRI_DATA_FILE_OR_SKIP(oom, testing::kMatOom3GB);
+  ReaderCase c{"MAT dataset, data folder", {1 << 20, 4.0}, ReadDatasetAllKinds, {}};
+  Append(&c.inputs, Files(oom.parent_path(), "", ".mat"));
+  Append(&c.inputs, Files(wall3.parent_path(), "", ".mat"));
+  ExpectWithinBound(c);
 }
 
 TEST(ReaderMemory, ControllerConfigWithinBound) {
