@@ -108,7 +108,7 @@ row "identify Wall3, process wall clock" "${wall[system]}" "${wall[bundled]}" s 
 row "identify Wall3, process CPU" "${cpu[system]}" "${cpu[bundled]}" s "$peer_id_cpu_s"
 row "identify Wall3, report's solver.time_s" "${solver[system]}" "${solver[bundled]}" s "$peer_id_s"
 row "BM_IdentifyWall3 (in process, CPU)" "$(to_ms system BM_IdentifyWall3)" \
-  "$(to_ms bundled BM_IdentifyWall3)" ms "$(echo "$peer_id_s * 1000" | bc -l)"
+  "$(to_ms bundled BM_IdentifyWall3)" ms "$(echo "$peer_id_cpu_s * 1000" | bc -l)"
 row "open loop 501 samples, peer tol., CPU" "$(to_ms system BM_RobotOpenLoopSettings)" \
   "$(to_ms bundled BM_RobotOpenLoopSettings)" ms "$(get peer_open_loop_501_cpu_ms)"
 row "closed loop paper_corridor, CPU" "$(to_ms system BM_ClosedLoopPaperCorridor)" \
@@ -125,7 +125,7 @@ printf '%-44s %5.2f / %5.2f %5.2f / %5.2f %12s\n' "fit u / omega % (Wall3; SciPy
   "${fit_u[system]}" "${fit_w[system]}" "${fit_u[bundled]}" "${fit_w[bundled]}" \
   "$(get peer_fit_u_pct) / $(get peer_fit_w_pct)"
 echo "SciPy peer: identify Wall3 $peer_id_s s wall clock, $peer_id_cpu_s s CPU" \
-     "(ratios: wall to wall, CPU to CPU)"
+     "(ratios: wall clock to wall clock, CPU to CPU)"
 same=$(echo "define abs(x) { if (x < 0) return -x; return x; };
   abs(${fit_u[system]} - ${fit_u[bundled]}) < 0.01 && abs(${fit_w[system]} - ${fit_w[bundled]}) < 0.01" | bc -l)
 [[ "$same" == 1 ]] || fail "the two builds' Wall3 fits differ"
