@@ -33,9 +33,9 @@ void ReportIdentification(benchmark::State& state, const RobotIdentificationSumm
 
 void BM_IdentifyWall3(benchmark::State& state) {
   bench::ResetPeakMemory();
-  const std::string wall3 = testing::DataFile(testing::kWall3Log).string();
+  const std::string wall3 = test::DataFile(test::kWall3Log).string();
   if (!std::filesystem::exists(wall3)) {
-    state.SkipWithError(testing::MissingDataMessage(testing::kWall3Log).c_str());
+    state.SkipWithError(test::MissingDataMessage(test::kWall3Log).c_str());
     return;
   }
   DatasetLoadOptions load;

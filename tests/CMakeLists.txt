@@ -59,15 +59,17 @@ endif()
 
 # The dataset tests write small .mat files with libmatio and zlib themselves (phri_core links
 # them privately).
+# The bag tests write MCAP (zstd, lz4) and SQLite bags with CDR payloads themselves.
 if(TARGET phri_core_tests)
-  target_link_libraries(phri_core_tests PRIVATE PkgConfig::MATIO ZLIB::ZLIB)
+  target_link_libraries(phri_core_tests PRIVATE PkgConfig::MATIO ZLIB::ZLIB PkgConfig::SQLITE3
+                        PkgConfig::ZSTD PkgConfig::LZ4 fastcdr)
 endif()
 
 # Without the data folder, the tests that read it skip with a message (they do not fail).
 if(TARGET phri_core_tests)
   add_test(NAME DataTestsSkipWithoutDataFolder.Core
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/data_skip_test.sh $<TARGET_FILE:phri_core_tests>
-                   "DatasetMat.*Wall3*:DatasetMatLayout.RealWall3LogPasses"
+                   "DatasetMat.*Wall3*:DatasetMatLayout.RealWall3LogPasses:RealBags.*"
                    IDENTIFICACION_DATOS.mat)
 endif()
 if(TARGET phri_identification_tests)

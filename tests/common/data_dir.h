@@ -10,7 +10,7 @@
 #include <string>
 #include <string_view>
 
-namespace phri::testing {
+namespace phri::test {
 
 /// The real Wall3 identification log, relative to the data folder.
 inline constexpr std::string_view kWall3Log = "datasets/wall3/IDENTIFICACION_DATOS.mat";
@@ -31,6 +31,11 @@ inline std::filesystem::path DataFile(std::string_view relative) {
 
 /// Where a data file comes from, for the message of a test that cannot find it.
 inline std::string HowToGet(std::string_view relative) {
+  if (relative.starts_with("datasets/rosbag2/upstream/")) {
+    return "rosbag2's own test bags, copied unchanged from the ros2/rosbag2 repository (Apache "
+           "License 2.0, commit 25304dd36e51): rosbag2_py/test/resources/{sqlite3,mcap}/talker "
+           "and rosbag2_tests/resources/{sqlite3,mcap}/cdr_test";
+  }
   if (relative == kWall3Log) {
     return "it is public: GitHub repository lfrecalde1/TESIS_REPOSITORIO, file "
            "CONTROLADORES/TESIS_ALGORITMOS_CONTROL/Estimacion_Dinamica/IDENTIFICACION_DATOS.mat "
@@ -47,4 +52,14 @@ inline std::string MissingDataMessage(std::string_view relative) {
          " under ../shared beside the checkout, or set PHRI_DATA_DIR to a folder that has it";
 }
 
-}  // namespace phri::testing
+/// The same for a path given in full: relative to the data folder when it is inside it.
+inline std::string MissingDataMessage(const std::filesystem::path& path) {
+  const std::filesystem::path relative = path.lexically_relative(DataDir());
+  if (relative.empty() || *relative.begin() == "..") {
+    return "missing data file " + path.string() + " (not under the data folder " +
+           DataDir().string() + ")";
+  }
+  return MissingDataMessage(std::string_view(relative.string()));
+}
+
+}  // namespace phri::test

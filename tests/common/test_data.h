@@ -14,7 +14,7 @@
 
 #include "common/data_dir.h"
 
-namespace phri::testing {
+namespace phri::test {
 
 /// True if a missing data file must fail the test (PHRI_REQUIRE_DATA=1) rather than skip it.
 inline bool DataRequired() {
@@ -22,16 +22,22 @@ inline bool DataRequired() {
   return env != nullptr && std::string_view(env) == "1";
 }
 
-}  // namespace phri::testing
+}  // namespace phri::test
 
-/// Declares `const std::filesystem::path var` for the data file `relative`; if it is missing,
-/// skips the test (or fails it under PHRI_REQUIRE_DATA=1) with MissingDataMessage.
-#define PHRI_DATA_FILE_OR_SKIP(var, relative)                                   \
-  const std::filesystem::path var = ::phri::testing::DataFile(relative);        \
-  if (!std::filesystem::is_regular_file(var)) {                                 \
-    if (::phri::testing::DataRequired()) {                                      \
-      FAIL() << ::phri::testing::MissingDataMessage(relative)                   \
+/// Skips the test if the data file `file` (a full path inside the data folder) is missing, or
+/// fails it under PHRI_REQUIRE_DATA=1, with MissingDataMessage.
+#define PHRI_SKIP_WITHOUT_DATA(file)                                            \
+  if (const std::filesystem::path phri_data_file_ = (file);                     \
+      !std::filesystem::exists(phri_data_file_)) {                              \
+    if (::phri::test::DataRequired()) {                                         \
+      FAIL() << ::phri::test::MissingDataMessage(phri_data_file_)               \
              << " [PHRI_REQUIRE_DATA=1: this checkout is expected to have it]"; \
     }                                                                           \
-    GTEST_SKIP() << ::phri::testing::MissingDataMessage(relative);              \
+    GTEST_SKIP() << ::phri::test::MissingDataMessage(phri_data_file_);          \
   }
+
+/// Declares `const std::filesystem::path var` for the data file `relative` (relative to the data
+/// folder); if it is missing, skips the test (or fails it under PHRI_REQUIRE_DATA=1).
+#define PHRI_DATA_FILE_OR_SKIP(var, relative)                         \
+  const std::filesystem::path var = ::phri::test::DataFile(relative); \
+  PHRI_SKIP_WITHOUT_DATA(var)

@@ -336,6 +336,19 @@ TEST(DatasetBadInput, EveryBadFileIsRefusedWithAPreciseMessage) {
       {"garbage.mat", "garbage.mat: not a readable MAT file"},
       {"header_only.mat", "header_only.mat: not a readable MAT file"},
       {"truncated.mat", "truncated.mat: corrupt or truncated MAT file"},
+      {"bag_truncated.mcap", "bag_truncated.mcap: no MCAP magic at the end of the file"},
+      {"bag_chunk_crc.mcap",
+       "bag_chunk_crc.mcap: Chunk record (opcode 0x06) at offset 39: the decompressed records "
+       "have CRC"},
+      {"bag_record_length_2e62.mcap",
+       "bag_record_length_2e62.mcap: Chunk record (opcode 0x06) at offset 39 claims "
+       "4611686018427393145 bytes"},
+      {"bag_wrong_type.mcap",
+       "of the records in the Chunk at offset 39: topic /odom (nav_msgs/msg/Odometry): CDR data "
+       "end inside field"},
+      {"bag_unknown_type.mcap",
+       "/odom (nav_msgs/msg/OdometryWithExtras, which phri cannot decode)"},
+      {"bag_truncated.db3", "bag_truncated.db3: cannot read the topics table"},
   };
   std::set<std::string> seen;
   for (const auto& entry : fs::directory_iterator(kBadDir)) {
@@ -374,7 +387,7 @@ void PatchWord(const std::string& path, std::streamoff offset, std::uint32_t lit
 }
 
 TEST(DatasetMatLayout, RealWall3LogPasses) {
-  PHRI_DATA_FILE_OR_SKIP(wall3, testing::kWall3Log);
+  PHRI_DATA_FILE_OR_SKIP(wall3, test::kWall3Log);
   EXPECT_EQ(FindMatLayoutProblem(wall3.string()), "");
 }
 
@@ -630,7 +643,7 @@ TEST(DatasetOptions, IsValid) {
 // MAT
 
 TEST(DatasetMat, RealWall3LogWithMappingAndSampleTime) {
-  PHRI_DATA_FILE_OR_SKIP(wall3, testing::kWall3Log);
+  PHRI_DATA_FILE_OR_SKIP(wall3, test::kWall3Log);
   DatasetLoadOptions options;
   options.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
   const Dataset d = LoadDataset(wall3.string(), options);
@@ -666,7 +679,7 @@ TEST(DatasetMat, RealWall3LogWithMappingAndSampleTime) {
 }
 
 TEST(DatasetMat, Wall3ErrorsExplainWhatToMap) {
-  PHRI_DATA_FILE_OR_SKIP(wall3, testing::kWall3Log);
+  PHRI_DATA_FILE_OR_SKIP(wall3, test::kWall3Log);
   // No mapping: the canonical u exists, the rest does not; available variables are listed.
   std::string error = LoadError(wall3.string());
   EXPECT_NE(error.find(wall3.string()), std::string::npos) << error;
@@ -710,7 +723,7 @@ TEST(DatasetMat, Wall3ErrorsExplainWhatToMap) {
 }
 
 TEST(DatasetMat, TruncatedCopiesOfWall3AreRefused) {
-  PHRI_DATA_FILE_OR_SKIP(wall3, testing::kWall3Log);
+  PHRI_DATA_FILE_OR_SKIP(wall3, test::kWall3Log);
   TempDir dir("wall3_cut");
   std::ifstream in(wall3, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -200,7 +200,7 @@ TEST(RobotIdentificationTest, SeveralExperimentsWithEstimatedInitialStates) {
 // parameters and the plain least-squares parameters quoted in the dataset's README, all simulated
 // by phri on the same data.
 TEST(RobotIdentificationTest, Wall3BeatsPublishedParameters) {
-  PHRI_DATA_FILE_OR_SKIP(wall3, testing::kWall3Log);
+  PHRI_DATA_FILE_OR_SKIP(wall3, test::kWall3Log);
   const std::string path = wall3.string();
   DatasetLoadOptions load;
   load.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
@@ -240,6 +240,39 @@ TEST(RobotIdentificationTest, BadInputIsRefusedWithAMessage) {
   std::string error;
   EXPECT_FALSE(bad.IsValid(&error));
   EXPECT_NE(error.find("phi2"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace phri
+
+namespace phri {
+namespace {
+
+// The robot bags (../shared/datasets/rosbag2/robot): the same recording as the CSV beside
+// them, written as MCAP and SQLite by third-party libraries. Identification on a bag gives the
+// CSV's phi when the bag holds every sample (header stamps align /odom with /cmd_vel); with
+// /odom at half the rate (robot_humble_mcap), the interpolated rows move phi by a few 1e-3.
+TEST(RobotIdentificationTest, BagsGiveTheCsvPhi) {
+  const std::filesystem::path dir =
+      std::filesystem::path(PHRI_SHARED_DIR) / "datasets/rosbag2/robot";
+  if (!std::filesystem::exists(dir / "robot.csv")) {
+    GTEST_SKIP() << "shared data missing: " << (dir / "robot.csv").string();
+  }
+  const std::vector<RobotExperiment> csv_data = {
+      ExperimentFromDataset(LoadDataset((dir / "robot.csv").string()))};
+  const RobotIdentificationSummary csv = IdentifyRobot(csv_data, {});
+  ASSERT_TRUE(csv.success) << csv.message;
+  for (const char* name :
+       {"robot_mcap", "robot_sqlite3", "robot_humble_sqlite3", "robot_humble_mcap"}) {
+    const std::vector<RobotExperiment> bag_data = {
+        ExperimentFromDataset(LoadDataset((dir / name).string()))};
+    const RobotIdentificationSummary bag = IdentifyRobot(bag_data, {});
+    ASSERT_TRUE(bag.success) << name << ": " << bag.message;
+    const double tolerance = std::string(name) == "robot_humble_mcap" ? 0.015 : 1e-9;
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_NEAR(bag.phi.phi[i], csv.phi.phi[i], tolerance) << name << " phi" << i + 1;
+    }
+  }
 }
 
 }  // namespace

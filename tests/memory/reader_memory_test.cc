@@ -304,8 +304,8 @@ TEST(ReaderMemory, MatDatasetWithinBound) {
 // The MAT files of the data folder beside the checkout (tests/common/test_data.h): the real
 // Wall3 log and the 472-byte file on which libmatio once asked for 3 GB.
 TEST(ReaderMemory, MatDatasetsOfTheDataFolderWithinBound) {
-  PHRI_DATA_FILE_OR_SKIP(wall3, testing::kWall3Log);
-  PHRI_DATA_FILE_OR_SKIP(oom, testing::kMatOom3GB);
+  PHRI_DATA_FILE_OR_SKIP(wall3, test::kWall3Log);
+  PHRI_DATA_FILE_OR_SKIP(oom, test::kMatOom3GB);
   ReaderCase c{"MAT dataset, data folder", {1 << 20, 4.0}, ReadDatasetAllKinds, {}};
   Append(&c.inputs, Files(oom.parent_path(), "", ".mat"));
   Append(&c.inputs, Files(wall3.parent_path(), "", ".mat"));
