@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "common/bag_writer.h"
-#include "common/shared_data.h"
+#include "common/test_data.h"
 #include "phri/io/bag/mcap_reader.h"
 #include "phri/io/bag/ros_message.h"
 #include "phri/io/bag/rosbag.h"
@@ -410,15 +410,12 @@ TEST(BagBadInput, WrongTypeAndCorruptSqlite) {
 // ---------------------------------------------------------------------------------------------
 // The real bags (shared data): rosbag2's own test bags and the robot bags.
 
-fs::path Rosbag2Dir() { return test::SharedDataDir() / "datasets/rosbag2"; }
-
-#define SKIP_WITHOUT(path) \
-  if (!fs::exists(path)) GTEST_SKIP() << "shared data missing: " << (path).string()
+fs::path Rosbag2Dir() { return test::DataFile("datasets/rosbag2"); }
 
 TEST(RealBags, TalkerBagsHoldTenHelloWorlds) {
   for (const char* name : {"talker_sqlite3", "talker_mcap"}) {
     const fs::path dir = Rosbag2Dir() / "upstream" / name;
-    SKIP_WITHOUT(dir / "metadata.yaml");
+    PHRI_SKIP_WITHOUT_DATA(dir / "metadata.yaml");
     bag::Bag bag = bag::Bag::Open(dir.string());
     ASSERT_NE(bag.FindTopic("/topic"), nullptr) << name;
     EXPECT_EQ(bag.FindTopic("/topic")->type, "std_msgs/msg/String");
@@ -446,7 +443,7 @@ TEST(RealBags, TalkerBagsHoldTenHelloWorlds) {
 TEST(RealBags, CdrTestBagsTopicsAndCounts) {
   for (const char* name : {"cdr_test_sqlite3", "cdr_test_mcap"}) {
     const fs::path dir = Rosbag2Dir() / "upstream" / name;
-    SKIP_WITHOUT(dir / "metadata.yaml");
+    PHRI_SKIP_WITHOUT_DATA(dir / "metadata.yaml");
     bag::Bag bag = bag::Bag::Open(dir.string());
     std::map<std::string, uint64_t> counts;
     for (const auto& s : bag.Summary()) counts[s.topic.name] = s.count;
@@ -459,12 +456,12 @@ TEST(RealBags, CdrTestBagsTopicsAndCounts) {
 
 TEST(RealBags, RobotBagsGiveTheCsvTheyWereMadeFrom) {
   const fs::path csv = Rosbag2Dir() / "robot/robot.csv";
-  SKIP_WITHOUT(csv);
+  PHRI_SKIP_WITHOUT_DATA(csv);
   const Dataset reference = LoadDataset(csv.string());
   for (const char* name :
        {"robot_mcap", "robot_sqlite3", "robot_humble_sqlite3", "robot_humble_mcap"}) {
     const fs::path dir = Rosbag2Dir() / "robot" / name;
-    SKIP_WITHOUT(dir);
+    PHRI_SKIP_WITHOUT_DATA(dir);
     const Dataset d = LoadDataset(dir.string());
     ASSERT_EQ(d.size(), reference.size()) << name;
     const bool every_second = std::string(name) == "robot_humble_mcap";  // /odom at 5 Hz
