@@ -22,7 +22,9 @@ struct ConfigOptions {
 
 void Show(const ConfigOptions& options) {
   const ControllerConfig config = options.source.Resolve();
-  std::cout << (options.format == "json" ? ConfigToJson(config) : ConfigToYaml(config));
+  const std::string& node = options.source.node;
+  std::cout << (options.format == "json" ? ConfigToJson(config, node)
+                                         : ConfigToYaml(config, "", node));
 }
 
 void Validate(const ConfigOptions& options) {
@@ -31,9 +33,9 @@ void Validate(const ConfigOptions& options) {
     try {
       if (options.partial) {
         ControllerConfig config = options.source.Resolve();
-        ApplyConfigOverlay(config, file);
+        ApplyConfigOverlay(config, file, nullptr, options.source.node);
       } else {
-        LoadConfigFile(file);
+        LoadConfigFile(file, options.source.node);
       }
       std::cout << file << ": valid\n";
     } catch (const ConfigError& e) {
@@ -66,7 +68,9 @@ void RegisterConfigCommand(CLI::App& app) {
   config->require_subcommand(1);
 
   CLI::App* show = config->add_subcommand(
-      "show", "Print a configuration (a preset, or a file normalised) as a ROS 2 parameter file");
+      "show",
+      "Print a configuration (a preset, or a file normalised) as a ROS 2 parameter file for the "
+      "node --node");
   AddConfigSourceOptions(show, &options->source);
   show->add_option("--format", options->format, "Output format")
       ->check(CLI::IsMember({"yaml", "json"}))
@@ -81,6 +85,7 @@ void RegisterConfigCommand(CLI::App& app) {
                      "Check the files as overlays over --preset (default paper): missing keys "
                      "are allowed");
   validate->add_option("--preset", options->source.preset, "Base preset for --partial");
+  AddNodeOption(validate, &options->source.node, "the files are read for");
   validate->callback([options] { Validate(*options); });
 
   CLI::App* docs =

@@ -7,8 +7,8 @@ namespace phri::cli {
 
 ControllerConfig ConfigSource::Resolve() const {
   ControllerConfig config =
-      file.empty() ? PresetByName(preset.empty() ? "paper" : preset) : LoadConfigFile(file);
-  for (const std::string& overlay : overlays) ApplyConfigOverlay(config, overlay);
+      file.empty() ? PresetByName(preset.empty() ? "paper" : preset) : LoadConfigFile(file, node);
+  for (const std::string& overlay : overlays) ApplyConfigOverlay(config, overlay, nullptr, node);
   return config;
 }
 
@@ -28,6 +28,24 @@ void AddConfigSourceOptions(CLI::App* command, ConfigSource* source) {
       ->check(CLI::ExistingFile)
       ->allow_extra_args(false)  // one file per --overlay, so positionals stay positionals
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  AddNodeOption(command, &source->node, "--config and --overlay files are read for");
+}
+
+CLI::Option* AddNodeOption(CLI::App* command, std::string* node, const std::string& what) {
+  return command
+      ->add_option("--node", *node,
+                   "ROS 2 node that " + what +
+                       ": a name such as /robot1/phri_controller (written as that key), or a "
+                       "wildcard key such as /**. A file read takes the keys ROS 2 applies to "
+                       "this node")
+      ->check(
+          [](const std::string& name) {
+            const std::string problem = NodeNameProblem(name);
+            return problem.empty() ? std::string() : "node name \"" + name + "\": " + problem;
+          },
+          "NAME")
+      ->type_name("NAME")
+      ->capture_default_str();
 }
 
 }  // namespace phri::cli

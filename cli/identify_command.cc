@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "config_source.h"
 #include "dataset_source.h"
 #include "output_paths.h"
 #include "phri/config/config_io.h"
@@ -39,6 +40,7 @@ struct IdentifyOptions {
   double atol = RobotIdentificationOptions{}.absolute_tolerance;
   int max_iterations = RobotIdentificationOptions{}.max_num_iterations;
   std::string out, into, report, simulated;
+  std::string node = kConfigNodeName;
   bool quiet = false;
 };
 
@@ -163,7 +165,7 @@ void Run(const IdentifyOptions& o) {
   CheckOutputPaths(
       {{"--out", o.out}, {"--into", o.into}, {"--report", o.report}, {"--simulated", o.simulated}});
   std::optional<ControllerConfig> into;
-  if (!o.into.empty()) into = LoadConfigFile(o.into);
+  if (!o.into.empty()) into = LoadConfigFile(o.into, o.node);
 
   const std::vector<RobotExperiment> data = LoadExperiments(o.data, load);
   const std::vector<RobotExperiment> validation = LoadExperiments(o.validate, load);
@@ -182,11 +184,11 @@ void Run(const IdentifyOptions& o) {
     if (!o.out.empty()) {
       ControllerConfig config = PresetByName("paper");
       config.robot = s.phi;
-      files.push_back({o.out, ConfigFileText(o.out, config, header)});
+      files.push_back({o.out, ConfigFileText(o.out, config, header, o.node)});
     }
     if (into) {
       into->robot = s.phi;
-      files.push_back({o.into, ConfigFileText(o.into, *into, header)});
+      files.push_back({o.into, ConfigFileText(o.into, *into, header, o.node)});
     }
   }
   WriteFilesAtomically(files);
@@ -283,6 +285,7 @@ void RegisterIdentifyCommand(CLI::App& app) {
                   "every other value")
       ->check(CLI::ExistingFile)
       ->type_name("FILE");
+  AddNodeOption(cmd, &o->node, "--out is written for and --into is read and written for");
   cmd->add_option("--report", o->report,
                   "Write the JSON report (phi, phi_std, ci95, correlation, fit_percent, "
                   "validation_fit_percent, delay_s, termination, baselines, ...)")

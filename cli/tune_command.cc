@@ -12,6 +12,7 @@
 #include <string>
 
 #include "commands.h"
+#include "config_source.h"
 #include "output_paths.h"
 #include "phri/tuning/checkpoint.h"
 #include "phri/tuning/export.h"
@@ -61,6 +62,7 @@ struct TuneOptions {
   std::optional<int> pick;
   std::string pareto;
   std::string out;
+  std::string node = kConfigNodeName;
   std::string manifest;
   bool no_progress = false;
   bool progress = false;
@@ -111,6 +113,7 @@ void Run(const TuneOptions& o) {
   so.seed = o.seed;
   so.max_evaluations = o.max_evals;
   so.threads = o.threads;
+  so.node = o.node;
   tuning::TuningSession session(so);
   const tuning::TuningProblem& problem = session.problem();
   std::cout << "profile " << session.profile() << ": " << session.bank().runs.size()
@@ -168,6 +171,7 @@ void Run(const TuneOptions& o) {
 
   tuning::ExportInput in;
   in.profile = session.profile();
+  in.node = o.node;
   in.spec = &session.spec();
   in.problem = &problem;
   in.summary = &summary;
@@ -203,7 +207,7 @@ void RegisterTuneCommand(CLI::App& app) {
       "tune",
       "Tune M_h, D_h and the controller gains for a user profile: NLopt over closed-loop "
       "simulations of a bank of scenarios and simulated people, costs normalised by the paper's "
-      "gains. Exports a ROS 2 parameter file for phri_controller and a JSON manifest.");
+      "gains. Exports a ROS 2 parameter file for the node --node and a JSON manifest.");
   cmd->add_option("--robot", o->robot,
                   "Robot configuration (e.g. from `phri identify --out robot.yaml`): its φ and "
                   "limits are kept; a sidecar <stem>.report.json gives fit % and the covariance. "
@@ -236,6 +240,7 @@ void RegisterTuneCommand(CLI::App& app) {
   cmd->add_option("--out", o->out, "Controller parameter file to write (ROS 2 YAML, or .json)")
       ->required();
   cmd->add_option("--manifest", o->manifest, "Manifest JSON to write")->required();
+  AddNodeOption(cmd, &o->node, "--robot is read for and --out is written for");
   cmd->add_flag("--no-progress", o->no_progress, "No progress line on stderr");
   cmd->add_flag("--progress", o->progress,
                 "Progress on stderr even when it is not a terminal (one line per evaluation)")

@@ -8,12 +8,14 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -36,6 +38,17 @@ using DoublePair = std::array<double, 2>;
 // ---------------------------------------------------------------------------------------------
 // A parsed file as a format-neutral tree, so YAML and JSON share every check below.
 
+// Forms of a scalar that ROS 2 types differently from what a reader of the file would expect
+// (or that ROS 2 handles differently between releases): each is refused, whatever the field.
+enum class Caveat {
+  kNone,
+  kLeadingZero,  // 010 (ROS 2: octal, the integer 8), 0181 and 08 (not octal: a double)
+  kBoolWord,     // yes/no/on/off/y/n...: a bool to ROS 2, a string to YAML 1.2
+  kIntOverflow,  // an integer literal beyond int64: a double to ROS 2
+  kOutOfRange,   // a number beyond a double's range: strtod reports ERANGE, ROS 2 a string
+  kTag,          // !!float 1 etc.: ROS 2 ignores tags (Jazzy honours !!str, Humble not even it)
+};
+
 struct RawNode {
   // Defined out of line: clang (with libstdc++) rejects the implicit constructor of a struct that
   // holds std::pair<std::string, RawNode> (the pair's explicit() check sees RawNode incomplete).
@@ -44,10 +57,13 @@ struct RawNode {
   Kind kind = Kind::kNull;
   std::string text;  // scalar text as written (kBool, kInt, kDouble, kString)
   double number = 0.0;
+  std::int64_t integer = 0;  // kInt
   bool boolean = false;
   std::vector<std::pair<std::string, RawNode>> map;  // in file order (duplicates kept)
   std::vector<RawNode> seq;
   int line = 0;  // 1-based; 0 when unknown (JSON)
+  Caveat caveat = Caveat::kNone;
+  std::string tag;  // an explicit tag on a scalar (`!!float`), as written
 };
 RawNode::RawNode() = default;
 
@@ -61,9 +77,14 @@ std::string Describe(const RawNode& node) {
     case RawNode::Kind::kNull:
       return "an empty value";
     case RawNode::Kind::kBool:
-      return "the bool " + node.text;
+      return "the bool " + node.text +
+             (node.text == "true" || node.text == "false"
+                  ? std::string()
+                  : std::string(" (") + (node.boolean ? "true" : "false") + " to ROS 2)");
     case RawNode::Kind::kInt:
-      return "the integer " + node.text;
+      return "the integer " + node.text +
+             (node.text == std::to_string(node.integer) ? std::string()
+                                                        : " (" + std::to_string(node.integer) + ")");
     case RawNode::Kind::kDouble:
       return "the double " + node.text;
     case RawNode::Kind::kString:
@@ -75,6 +96,40 @@ std::string Describe(const RawNode& node) {
              (node.seq.size() == 1 ? "" : "s");
   }
   return "?";
+}
+
+// The length of the UTF-8 sequence at text[i] and its code point, or 0 when it is not valid
+// UTF-8 (a bad lead or continuation byte, an overlong form, a surrogate, beyond U+10FFFF).
+std::size_t DecodeUtf8(std::string_view text, std::size_t i, std::uint32_t* cp) {
+  const auto c = static_cast<unsigned char>(text[i]);
+  if (c < 0x80) {
+    *cp = c;
+    return 1;
+  }
+  const std::size_t n = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC0 ? 2 : 0;
+  std::uint32_t value = n == 4 ? c & 0x07u : n == 3 ? c & 0x0Fu : c & 0x1Fu;
+  bool valid = n >= 2 && c <= 0xF4 && i + n <= text.size();
+  for (std::size_t k = 1; valid && k < n; ++k) {
+    const auto cc = static_cast<unsigned char>(text[i + k]);
+    valid = (cc & 0xC0) == 0x80;
+    value = (value << 6) | (cc & 0x3Fu);
+  }
+  const std::uint32_t min = n == 2 ? 0x80 : n == 3 ? 0x800 : 0x10000;
+  valid = valid && value >= min && value <= 0x10FFFF && !(value >= 0xD800 && value <= 0xDFFF);
+  if (!valid) return 0;
+  *cp = value;
+  return n;
+}
+
+// Whether YAML (and so libyaml, under ROS 2's parser) allows the character in a stream: tab,
+// line breaks, printable ASCII, NEL, and the rest of Unicode but C1 controls, surrogates and
+// U+FFFE/U+FFFF (U+FEFF only as the byte order mark at the start).
+bool YamlAllows(std::uint32_t cp, bool at_start) {
+  if (cp < 0x80) return cp == '\t' || cp == '\n' || cp == '\r' || (cp >= 0x20 && cp != 0x7F);
+  if (cp == 0x85) return true;
+  if (cp < 0xA0) return false;
+  if (cp == 0xFEFF) return at_start;
+  return cp != 0xFFFE && cp != 0xFFFF;
 }
 
 // Collects "source:line: message" lines.
@@ -95,78 +150,180 @@ class Problems {
   std::vector<std::string> lines_;
 };
 
-// Classifies a plain (unquoted) YAML scalar the way rclcpp's parameter parser types it: bools
-// true/false, integers (digits only), doubles (anything else strtod reads whole, plus YAML's
-// .inf/.nan), else a string.
-void ClassifyPlainScalar(const std::string& text, RawNode* node) {
+// The integer value strtoll(text, &end, 0) gives when it consumes the whole text without
+// overflow (optional sign, then 0x/0X hexadecimal, a leading 0 octal, else decimal).
+std::optional<std::int64_t> StrtollWhole(std::string_view text) {
+  bool negative = false;
+  if (!text.empty() && (text[0] == '+' || text[0] == '-')) {
+    negative = text[0] == '-';
+    text.remove_prefix(1);
+  }
+  int base = 10;
+  if (text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X')) {
+    base = 16;
+    text.remove_prefix(2);
+  } else if (text.size() > 1 && text[0] == '0') {
+    base = 8;
+  }
+  if (text.empty() || text[0] == '+' || text[0] == '-') return std::nullopt;
+  std::uint64_t magnitude = 0;
+  const char* end = text.data() + text.size();
+  const auto result = std::from_chars(text.data(), end, magnitude, base);
+  if (result.ec != std::errc() || result.ptr != end) return std::nullopt;
+  constexpr std::uint64_t kMaxPositive = std::numeric_limits<std::int64_t>::max();
+  if (magnitude > kMaxPositive + (negative ? 1u : 0u)) return std::nullopt;
+  if (negative) return magnitude == kMaxPositive + 1 ? std::numeric_limits<std::int64_t>::min()
+                                                     : -static_cast<std::int64_t>(magnitude);
+  return static_cast<std::int64_t>(magnitude);
+}
+
+// What strtod(text, &end) gives when it consumes the whole text (decimal or 0x hexadecimal,
+// inf, infinity, nan in any case), written with from_chars so the C locale does not matter.
+// `out_of_range` is set when strtod would report ERANGE.
+std::optional<double> StrtodWhole(std::string_view text, bool* out_of_range) {
+  *out_of_range = false;
+  bool negative = false;
+  if (!text.empty() && (text[0] == '+' || text[0] == '-')) {
+    negative = text[0] == '-';
+    text.remove_prefix(1);
+  }
+  auto format = std::chars_format::general;
+  if (text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X')) {
+    format = std::chars_format::hex;
+    text.remove_prefix(2);
+  }
+  if (text.empty() || text[0] == '+' || text[0] == '-') return std::nullopt;
+  double value = 0.0;
+  const char* end = text.data() + text.size();
+  const auto result = std::from_chars(text.data(), end, value, format);
+  if (result.ptr != end) return std::nullopt;
+  if (result.ec == std::errc::result_out_of_range) {
+    *out_of_range = true;
+    return std::nullopt;
+  }
+  if (result.ec != std::errc()) return std::nullopt;
+  return negative ? -value : value;
+}
+
+// Types a plain (unquoted, untagged) YAML scalar exactly as ROS 2's parameter parser does
+// (rcl_yaml_param_parser, get_value), in its order: bool words, then an integer when strtoll
+// with base 0 reads the whole text, then a double when strtod does (or YAML's .inf/.nan forms),
+// else a string. This is the one place phri types a parameter file's scalars; `caveat` marks
+// the forms the reader refuses although ROS 2 reads them.
+void TypeRosScalar(const std::string& text, RawNode* node) {
   node->text = text;
-  if (text == "true" || text == "false") {
+  static constexpr std::array<std::string_view, 11> kTrue = {
+      "true", "True", "TRUE", "yes", "Yes", "YES", "y", "Y", "on", "On", "ON"};
+  static constexpr std::array<std::string_view, 11> kFalse = {
+      "false", "False", "FALSE", "no", "No", "NO", "n", "N", "off", "Off", "OFF"};
+  const bool is_true = std::find(kTrue.begin(), kTrue.end(), text) != kTrue.end();
+  if (is_true || std::find(kFalse.begin(), kFalse.end(), text) != kFalse.end()) {
     node->kind = RawNode::Kind::kBool;
-    node->boolean = text == "true";
+    node->boolean = is_true;
+    // true/false in YAML 1.2's three spellings mean the same to every reader.
+    static constexpr std::array<std::string_view, 6> kCore = {"true",  "True",  "TRUE",
+                                                              "false", "False", "FALSE"};
+    const bool core = std::find(kCore.begin(), kCore.end(), text) != kCore.end();
+    if (!core) node->caveat = Caveat::kBoolWord;
     return;
   }
   std::string_view digits(text);
   if (!digits.empty() && (digits[0] == '+' || digits[0] == '-')) digits.remove_prefix(1);
-  if (!digits.empty() && std::all_of(digits.begin(), digits.end(), [](char ch) {
-        return std::isdigit(static_cast<unsigned char>(ch));
-      })) {
+  const bool all_digits = !digits.empty() && std::all_of(digits.begin(), digits.end(), [](char c) {
+    return std::isdigit(static_cast<unsigned char>(c));
+  });
+  if (all_digits && digits.size() > 1 && digits[0] == '0') node->caveat = Caveat::kLeadingZero;
+  if (const auto integer = StrtollWhole(text)) {
     node->kind = RawNode::Kind::kInt;
-    node->number = std::strtod(text.c_str(), nullptr);
+    node->integer = *integer;
+    node->number = static_cast<double>(*integer);
     return;
   }
-  std::string_view number(text);
-  const bool negative = !number.empty() && number[0] == '-';
-  if (!number.empty() && (number[0] == '+' || number[0] == '-')) number.remove_prefix(1);
-  static constexpr std::array<std::string_view, 3> kYamlInf = {".inf", ".Inf", ".INF"};
+  if (all_digits && node->caveat == Caveat::kNone) node->caveat = Caveat::kIntOverflow;
+  static constexpr std::array<std::string_view, 9> kYamlInf = {
+      ".inf", ".Inf", ".INF", "+.inf", "+.Inf", "+.INF", "-.inf", "-.Inf", "-.INF"};
   static constexpr std::array<std::string_view, 3> kYamlNan = {".nan", ".NaN", ".NAN"};
-  if (std::find(kYamlInf.begin(), kYamlInf.end(), number) != kYamlInf.end()) {
+  if (std::find(kYamlInf.begin(), kYamlInf.end(), text) != kYamlInf.end()) {
     node->kind = RawNode::Kind::kDouble;
-    node->number = negative ? -std::numeric_limits<double>::infinity()
-                            : std::numeric_limits<double>::infinity();
+    node->number = text[0] == '-' ? -std::numeric_limits<double>::infinity()
+                                  : std::numeric_limits<double>::infinity();
     return;
   }
-  if (std::find(kYamlNan.begin(), kYamlNan.end(), number) != kYamlNan.end()) {
+  if (std::find(kYamlNan.begin(), kYamlNan.end(), text) != kYamlNan.end()) {
     node->kind = RawNode::Kind::kDouble;
     node->number = std::numeric_limits<double>::quiet_NaN();
     return;
   }
-  double value = 0.0;
-  const char* end = number.data() + number.size();
-  const auto result = std::from_chars(number.data(), end, value);
-  if (!number.empty() && result.ec == std::errc() && result.ptr == end) {
+  bool out_of_range = false;
+  if (const auto value = StrtodWhole(text, &out_of_range)) {
     node->kind = RawNode::Kind::kDouble;
-    node->number = negative ? -value : value;
-    return;
-  }
-  if (!number.empty() && result.ec == std::errc::result_out_of_range && result.ptr == end) {
-    node->kind = RawNode::Kind::kDouble;  // e.g. 1e999: keep it a double, bounds reject it
-    node->number = std::strtod(text.c_str(), nullptr);
+    node->number = *value;
     return;
   }
   node->kind = RawNode::Kind::kString;
+  if (out_of_range) node->caveat = Caveat::kOutOfRange;
 }
 
-RawNode FromYaml(const YAML::Node& yaml, int line, Problems* problems) {
+// yaml-cpp reads `~` and `null` as null, which ROS 2 reads as strings (only an empty value is
+// "no value" to it): the text at the node's mark tells them apart.
+bool IsWrittenNull(const std::string& text, const YAML::Mark& mark, int key_line) {
+  if (mark.pos < 0 || static_cast<std::size_t>(mark.pos) >= text.size()) return false;
+  if (key_line > 0 && mark.line + 1 != key_line) return false;  // an empty value: the next key
+  const std::string_view rest = std::string_view(text).substr(static_cast<std::size_t>(mark.pos));
+  for (const std::string_view word : {"~", "null", "Null", "NULL"}) {
+    if (rest.substr(0, word.size()) != word) continue;
+    if (rest.size() == word.size() ||
+        std::string_view(" \t\r\n,]}").find(rest[word.size()]) != std::string_view::npos) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// The tag written on a scalar ("" when none): yaml-cpp gives "?" for a plain scalar and "!" for
+// a quoted one or the non-specific tag `!`, else the resolved tag.
+std::string WrittenTag(const YAML::Node& yaml, const std::string& text) {
+  const std::string& tag = yaml.Tag();
+  if (tag == "?") return "";
+  if (tag == "!") {
+    const auto pos = static_cast<std::size_t>(std::max(0, yaml.Mark().pos));
+    return pos < text.size() && text[pos] == '!' ? "!" : "";
+  }
+  static const std::string kCore = "tag:yaml.org,2002:";
+  return tag.rfind(kCore, 0) == 0 ? "!!" + tag.substr(kCore.size()) : tag;
+}
+
+RawNode FromYaml(const YAML::Node& yaml, int line, const std::string& text, Problems* problems) {
   RawNode node;
   node.line = yaml.Mark().line >= 0 ? yaml.Mark().line + 1 : line;
   switch (yaml.Type()) {
     case YAML::NodeType::Undefined:
     case YAML::NodeType::Null:
+      if (IsWrittenNull(text, yaml.Mark(), line)) {
+        node.kind = RawNode::Kind::kString;
+        const auto pos = static_cast<std::size_t>(yaml.Mark().pos);
+        node.text = text[pos] == '~' ? "~" : text.substr(pos, 4);
+        break;
+      }
       node.kind = RawNode::Kind::kNull;
       node.line = line;
       break;
     case YAML::NodeType::Scalar:
-      if (yaml.Tag() == "?") {
-        ClassifyPlainScalar(yaml.Scalar(), &node);
-      } else {  // quoted ("!") or explicitly tagged: a string, as rclcpp reads it
+      node.tag = WrittenTag(yaml, text);
+      if (yaml.Tag() == "?" || !node.tag.empty()) {
+        TypeRosScalar(yaml.Scalar(), &node);  // ROS 2 ignores tags: typed as if plain
+        if (!node.tag.empty()) node.caveat = Caveat::kTag;
+      } else {  // quoted: always a string to ROS 2
         node.kind = RawNode::Kind::kString;
         node.text = yaml.Scalar();
       }
       break;
     case YAML::NodeType::Sequence:
       node.kind = RawNode::Kind::kSeq;
-      for (const YAML::Node& element : yaml)
-        node.seq.push_back(FromYaml(element, node.line, problems));
+      for (const YAML::Node& element : yaml) {
+        node.seq.push_back(FromYaml(element, 0, text, problems));
+        if (node.seq.back().line == 0) node.seq.back().line = node.line;
+      }
       break;
     case YAML::NodeType::Map:
       node.kind = RawNode::Kind::kMap;
@@ -176,7 +333,7 @@ RawNode FromYaml(const YAML::Node& yaml, int line, Problems* problems) {
           problems->Add(key_line, "map keys must be plain strings");
           continue;
         }
-        RawNode value = FromYaml(entry.second, key_line, problems);
+        RawNode value = FromYaml(entry.second, key_line, text, problems);
         value.line = key_line;  // report a value on the line of its key
         node.map.emplace_back(entry.first.Scalar(), std::move(value));
       }
@@ -201,6 +358,13 @@ RawNode FromJson(const Json& json) {
     case Json::value_t::number_unsigned:
       node.kind = RawNode::Kind::kInt;
       node.number = json.get<double>();
+      if (json.is_number_unsigned()) {
+        const auto value = json.get<std::uint64_t>();
+        constexpr auto kMax = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
+        node.integer = static_cast<std::int64_t>(std::min(value, kMax));
+      } else {
+        node.integer = json.get<std::int64_t>();
+      }
       node.text = json.dump();
       break;
     case Json::value_t::number_float:
@@ -228,8 +392,10 @@ RawNode FromJson(const Json& json) {
   return node;
 }
 
-// Empty and binary files get a clear message rather than a parser's.
-bool CheckText(const std::string& text, Problems* problems) {
+// Empty and binary files get a clear message rather than a parser's, and so does text that ROS
+// 2's parser (libyaml) refuses as a whole: bytes that are not UTF-8, or characters YAML does not
+// allow (control characters), even inside a comment.
+bool CheckText(const std::string& text, const std::string& node, Problems* problems) {
   const auto nul = text.find('\0');
   if (nul != std::string::npos) {
     problems->Add(0, "not a text file (NUL byte at offset " + std::to_string(nul) +
@@ -238,14 +404,35 @@ bool CheckText(const std::string& text, Problems* problems) {
   }
   if (std::all_of(text.begin(), text.end(),
                   [](char ch) { return std::isspace(static_cast<unsigned char>(ch)); })) {
-    problems->Add(0, "the file is empty; expected the node " + std::string(kConfigNodeName));
+    problems->Add(0, "the file is empty; expected the node " + node);
     return false;
+  }
+  int line = 1;
+  for (std::size_t i = 0; i < text.size();) {
+    std::uint32_t cp = 0;
+    const std::size_t n = DecodeUtf8(text, i, &cp);
+    if (n == 0 || !YamlAllows(cp, i == 0)) {
+      char shown[16];
+      if (n == 0) {
+        std::snprintf(shown, sizeof shown, "byte 0x%02X",
+                      static_cast<unsigned>(static_cast<unsigned char>(text[i])));
+      } else {
+        std::snprintf(shown, sizeof shown, "U+%04X", static_cast<unsigned>(cp));
+      }
+      problems->Add(line, std::string(shown) +
+                              (n == 0 ? " is not valid UTF-8" : " is a character YAML does not allow") +
+                              ": ROS 2's parameter parser rejects the whole file for it (also "
+                              "inside a comment)");
+      return false;
+    }
+    if (text[i] == '\n') ++line;
+    i += n;
   }
   return true;
 }
 
-RawNode ParseYamlTree(const std::string& text, Problems* problems) {
-  if (!CheckText(text, problems)) return {};
+RawNode ParseYamlTree(const std::string& text, const std::string& node, Problems* problems) {
+  if (!CheckText(text, node, problems)) return {};
   // Documents are counted by an event scan, not YAML::LoadAll (a stray ',' makes it loop).
   const YamlScan scan = ScanYaml(text, /*all_documents=*/true);
   if (!scan.syntax_error.empty()) {
@@ -263,6 +450,12 @@ RawNode ParseYamlTree(const std::string& text, Problems* problems) {
     problems->Add(scan.first_alias_line,
                   "YAML aliases (*name) are not accepted: ROS 2 rejects them, and each one "
                   "repeats its anchor's values");
+    return {};
+  }
+  if (num_documents == 1 && scan.first_anchor_line > 0) {
+    problems->Add(scan.first_anchor_line,
+                  "YAML anchors (&name) are not accepted: ROS 2's parameter parser rejects the "
+                  "file");
     return {};
   }
   YAML::Node document;
@@ -283,11 +476,11 @@ RawNode ParseYamlTree(const std::string& text, Problems* problems) {
         0, "the file holds " + std::to_string(num_documents) + " YAML documents; expected one");
     return {};
   }
-  return FromYaml(document, 1, problems);
+  return FromYaml(document, 1, text, problems);
 }
 
-RawNode ParseJsonTree(const std::string& text, Problems* problems) {
-  if (!CheckText(text, problems)) return {};
+RawNode ParseJsonTree(const std::string& text, const std::string& node, Problems* problems) {
+  if (!CheckText(text, node, problems)) return {};
   // nlohmann keeps only the last of duplicate keys: detect them while parsing.
   struct Scope {
     std::set<std::string> keys;
@@ -405,6 +598,49 @@ std::size_t EditDistance(const std::string& a, const std::string& b) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Node names and the keys ROS 2 applies to a node.
+
+std::vector<std::string> NameTokens(std::string_view name) {
+  if (!name.empty() && name[0] == '/') name.remove_prefix(1);
+  std::vector<std::string> tokens;
+  std::size_t start = 0;
+  for (auto slash = name.find('/'); slash != std::string_view::npos;
+       slash = name.find('/', start)) {
+    tokens.emplace_back(name.substr(start, slash - start));
+    start = slash + 1;
+  }
+  tokens.emplace_back(name.substr(start));
+  return tokens;
+}
+
+bool HasWildcard(const std::string& name) { return name.find('*') != std::string::npos; }
+
+std::string FullNodeName(const std::string& node) {
+  return !node.empty() && node[0] == '/' ? node : "/" + node;
+}
+
+// rclcpp's match of a key against a node's full name: `*` is one name token, `**` any number.
+bool TokensMatch(const std::vector<std::string>& key, std::size_t k,
+                 const std::vector<std::string>& name, std::size_t n) {
+  if (k == key.size()) return n == name.size();
+  if (key[k] == "**") {
+    for (std::size_t skip = n; skip <= name.size(); ++skip) {
+      if (TokensMatch(key, k + 1, name, skip)) return true;
+    }
+    return false;
+  }
+  if (n == name.size()) return false;
+  return (key[k] == "*" || key[k] == name[n]) && TokensMatch(key, k + 1, name, n + 1);
+}
+
+// Whether ROS 2 gives the node `node` the parameters under `key`. A requested name with a
+// wildcard selects the key written that way (so a /** file reads back with --node /**).
+bool NodeKeyApplies(const std::string& key, const std::string& node) {
+  if (HasWildcard(node)) return FullNodeName(key) == FullNodeName(node);
+  return TokensMatch(NameTokens(key), 0, NameTokens(node), 0);
+}
+
+// ---------------------------------------------------------------------------------------------
 // The tree → config step, shared by complete files and overlays.
 
 class TreeReader {
@@ -418,54 +654,53 @@ class TreeReader {
     }
   }
 
-  // Checks the node structure and collects the parameter leaves; returns false when the
-  // structure is too broken to look for parameters.
-  bool ReadRoot(const RawNode& root) {
+  // Finds the node keys of the file (namespaces may nest as maps), takes the parameters of
+  // every key that applies to `node` and collects their leaves; returns false when there is
+  // nothing to read parameters from.
+  bool ReadRoot(const RawNode& root, const std::string& node) {
     if (root.kind != RawNode::Kind::kMap) {
-      problems_->Add(root.line, "expected a map with the node " + std::string(kConfigNodeName) +
-                                    " at the top, found " + Describe(root));
+      problems_->Add(root.line, "expected a map with the node " + node + " at the top, found " +
+                                    Describe(root));
       return false;
     }
-    const RawNode* node = nullptr;
-    for (const auto& [key, value] : root.map) {
-      if (key == kConfigNodeName) {
-        if (node) problems_->Add(value.line, "duplicate node " + key);
-        node = &value;
-      } else {
-        problems_->Add(value.line, "unknown node " + key + ": the file may only hold the node " +
-                                       kConfigNodeName);
+    std::vector<NodeEntry>& entries = entries_;
+    CollectNodes(root, "", &entries);
+    if (entries.empty()) {
+      problems_->Add(0, "no node key with ros__parameters: expected " + node +
+                            ": then ros__parameters: then the parameters");
+      return false;
+    }
+    std::vector<const NodeEntry*> applying;
+    for (const NodeEntry& entry : entries) {
+      if (NodeKeyApplies(entry.key, node)) applying.push_back(&entry);
+    }
+    if (applying.empty()) {
+      std::string found;
+      for (const NodeEntry& entry : entries) {
+        found += (found.empty() ? "" : ", ") + entry.key + " (line " +
+                 std::to_string(entry.line) + ")";
       }
-    }
-    if (!node) {
-      problems_->Add(0, "missing the node " + std::string(kConfigNodeName));
+      problems_->Add(0, "no node key applies to the node " + FullNodeName(node) +
+                            " (ROS 2 would give it none of these values); the file holds " +
+                            found + " (read it for one of those nodes: --node on the command line)");
       return false;
     }
-    if (node->kind != RawNode::Kind::kMap) {
-      problems_->Add(node->line, std::string(kConfigNodeName) +
-                                     ": expected a map holding ros__parameters, found " +
-                                     Describe(*node));
-      return false;
-    }
-    const RawNode* params = nullptr;
-    for (const auto& [key, value] : node->map) {
-      if (key == "ros__parameters") {
-        if (params) problems_->Add(value.line, "duplicate key ros__parameters");
-        params = &value;
-      } else {
-        problems_->Add(value.line, std::string(kConfigNodeName) + "." + key +
-                                       ": only ros__parameters may appear under the node");
+    for (const NodeEntry* entry : applying) {
+      if (entry->params->kind != RawNode::Kind::kMap) {
+        problems_->Add(entry->params->line, entry->key +
+                                                ": ros__parameters: expected a map of "
+                                                "parameters, found " +
+                                                Describe(*entry->params));
+        continue;
       }
+      if (entry->params->map.empty()) {
+        problems_->Add(entry->params->line,
+                       entry->key + ": ros__parameters is an empty map: ROS 2's parameter "
+                                    "parser rejects the file");
+        continue;
+      }
+      ReadGroup(*entry->params, "", *entry);
     }
-    if (!params) {
-      problems_->Add(node->line, std::string(kConfigNodeName) + ": missing ros__parameters");
-      return false;
-    }
-    if (params->kind != RawNode::Kind::kMap) {
-      problems_->Add(params->line,
-                     "ros__parameters: expected a map of parameters, found " + Describe(*params));
-      return false;
-    }
-    ReadGroup(*params, "");
     return true;
   }
 
@@ -483,14 +718,14 @@ class TreeReader {
         }
         return;
       }
-      const RawNode& node = *it->second;
+      const RawNode& node = *it->second.node;
       if (!Convert(key, node, &field)) failed_.insert(key);
     });
   }
 
   int LineOf(const std::string& key) const {
     const auto it = leaves_.find(key);
-    return it == leaves_.end() ? 0 : it->second->line;
+    return it == leaves_.end() ? 0 : it->second.node->line;
   }
   bool Failed(const std::string& key) const { return failed_.count(key) > 0; }
   std::vector<std::string> Keys() const {
@@ -509,16 +744,68 @@ class TreeReader {
     return text;
   }
 
-  void ReadGroup(const RawNode& map, const std::string& prefix) {
+  struct NodeEntry {
+    std::string key;  // as written, nested namespaces joined by '/'
+    int line = 0;     // of the node key
+    const RawNode* params = nullptr;
+  };
+
+  // The node keys under `map` (a map at node level: every key is ros__parameters, a node name
+  // or a namespace); values outside ros__parameters are reported, as ROS 2 rejects them.
+  void CollectNodes(const RawNode& map, const std::string& prefix,
+                    std::vector<NodeEntry>* entries) {
+    for (const auto& [name, value] : map.map) {
+      if (name == "ros__parameters") {
+        if (prefix.empty()) {
+          problems_->Add(value.line,
+                         "ros__parameters at the top: it must sit under a node key, e.g. " +
+                             std::string(kConfigNodeName) + ":");
+        } else {
+          entries->push_back({prefix, map.line, &value});
+        }
+        continue;
+      }
+      std::string inner = name;
+      if (!prefix.empty()) {
+        while (!inner.empty() && inner[0] == '/') inner.erase(0, 1);
+        inner = prefix + "/" + inner;
+      }
+      if (value.kind != RawNode::Kind::kMap) {
+        problems_->Add(value.line, inner + ": expected a map holding ros__parameters, found " +
+                                       Describe(value) +
+                                       " (ROS 2's parameter parser rejects a value that is not "
+                                       "under ros__parameters)");
+      } else if (value.map.empty()) {
+        problems_->Add(value.line, inner + ": an empty map: ROS 2's parameter parser rejects "
+                                           "the file");
+      } else {
+        CollectNodes(value, inner, entries);
+      }
+    }
+  }
+
+  void ReadGroup(const RawNode& map, const std::string& prefix, const NodeEntry& entry) {
     for (const auto& [name, value] : map.map) {
       const std::string key = prefix.empty() ? name : prefix + "." + name;
       const bool is_field = field_keys_.count(key) > 0;
       const bool is_group = groups_.count(key) > 0;
-      if (value.kind == RawNode::Kind::kMap && is_group) {
-        ReadGroup(value, key);
+      if (value.kind == RawNode::Kind::kMap && value.map.empty()) {
+        problems_->Add(value.line,
+                       key + ": an empty map: ROS 2's parameter parser rejects the file");
+      } else if (value.kind == RawNode::Kind::kMap && is_group) {
+        ReadGroup(value, key, entry);
       } else if (is_field) {
-        if (!leaves_.emplace(key, &value).second) {
+        const auto [it, inserted] = leaves_.emplace(key, Leaf{&value, &entry});
+        if (inserted) continue;
+        if (it->second.entry == &entry) {
           problems_->Add(value.line, "duplicate key " + key);
+        } else {
+          problems_->Add(value.line, key + " is set under both " + it->second.entry->key +
+                                         " (line " + std::to_string(it->second.entry->line) +
+                                         ") and " + entry.key + " (line " +
+                                         std::to_string(entry.line) +
+                                         "), which both apply to the node: ROS 2 takes one of "
+                                         "them in no fixed order");
         }
       } else if (is_group) {
         problems_->Add(value.line, key + ": expected a group (a map of " + Members(key) +
@@ -556,7 +843,83 @@ class TreeReader {
     return false;
   }
 
+  // The value as ROS 2 reads it ("the double 181.0").
+  static std::string RosReading(const RawNode& node) {
+    switch (node.kind) {
+      case RawNode::Kind::kInt:
+        return "the integer " + std::to_string(node.integer);
+      case RawNode::Kind::kDouble:
+        return "the double " + FormatDoubleWithPoint(node.number);
+      case RawNode::Kind::kBool:
+        return std::string("the bool ") + (node.boolean ? "true" : "false");
+      default:
+        return Describe(node);
+    }
+  }
+
+  // A value of `type` as it should be written.
+  static std::string Written(double value, FieldType type) {
+    return type == FieldType::kInt ? std::to_string(static_cast<long long>(value))
+                                   : FormatDoubleWithPoint(value);
+  }
+
+  // Refuses a scalar written in a form that ROS 2 types differently from what a reader of the
+  // file would expect, naming the rule; false when the form is not one of them.
+  bool Refused(const std::string& key, const RawNode& node, FieldType type) {
+    if (node.caveat == Caveat::kNone) return false;
+    if (node.caveat == Caveat::kBoolWord && type != FieldType::kBool) return false;
+    const char* article = type == FieldType::kInt ? "an " : "a ";
+    const std::string head = key + ": " + article + TypeName(type) + " field written " +
+                             (node.tag.empty() ? "" : node.tag + " ") + node.text + ": ";
+    std::string rule;
+    switch (node.caveat) {
+      case Caveat::kNone:
+        return false;
+      case Caveat::kLeadingZero: {
+        std::string_view digits(node.text);
+        const bool negative = digits[0] == '-';
+        if (digits[0] == '+' || digits[0] == '-') digits.remove_prefix(1);
+        while (digits.size() > 1 && digits[0] == '0') digits.remove_prefix(1);
+        double decimal = 0.0;
+        std::from_chars(digits.data(), digits.data() + digits.size(), decimal);
+        if (negative) decimal = -decimal;
+        if (node.kind == RawNode::Kind::kInt) {
+          rule = "ROS 2 reads a leading 0 as octal, the integer " + std::to_string(node.integer) +
+                 "; write " + Written(decimal, type) + ", or " + Written(node.number, type) +
+                 " if octal was meant";
+        } else {
+          rule = "ROS 2 reads this as " + RosReading(node) +
+                 " (a leading 0 starts an octal integer, and this is not one); write " +
+                 Written(decimal, type);
+        }
+        break;
+      }
+      case Caveat::kBoolWord:
+        rule = "ROS 2 reads this as " + RosReading(node) + ", YAML 1.2 readers as the string " +
+               Quote(node.text) + "; write " + (node.boolean ? "true" : "false");
+        break;
+      case Caveat::kIntOverflow:
+        rule = "ROS 2 reads this as " + RosReading(node) +
+               " (an integer beyond the 64-bit range is not an integer to it); write a value "
+               "within the bounds";
+        break;
+      case Caveat::kOutOfRange:
+        rule = "beyond the range of a double, so ROS 2 reads it as a string; write a value "
+               "within the bounds";
+        break;
+      case Caveat::kTag:
+        rule = node.tag == "!!str"
+                   ? "ROS 2 Jazzy reads a !!str value as a string, Humble ignores the tag and "
+                     "reads " + RosReading(node) + "; remove the tag"
+                   : "ROS 2 ignores the tag and reads " + RosReading(node) + "; remove the tag";
+        break;
+    }
+    problems_->Add(node.line, head + rule);
+    return true;
+  }
+
   bool Convert(const std::string& key, const RawNode& node, double* out) {
+    if (Refused(key, node, FieldType::kDouble)) return false;
     if (node.kind != RawNode::Kind::kDouble) {
       return TypeError(key, node, "a double written with a decimal point, e.g. 1.0");
     }
@@ -564,16 +927,18 @@ class TreeReader {
     return true;
   }
   bool Convert(const std::string& key, const RawNode& node, int* out) {
+    if (Refused(key, node, FieldType::kInt)) return false;
     if (node.kind != RawNode::Kind::kInt) return TypeError(key, node, "an integer, e.g. 181");
-    if (!(node.number >= std::numeric_limits<int>::min() &&
-          node.number <= std::numeric_limits<int>::max())) {
+    if (node.integer < std::numeric_limits<int>::min() ||
+        node.integer > std::numeric_limits<int>::max()) {
       problems_->Add(node.line, key + " = " + node.text + " does not fit an int");
       return false;
     }
-    *out = static_cast<int>(node.number);
+    *out = static_cast<int>(node.integer);
     return true;
   }
   bool Convert(const std::string& key, const RawNode& node, bool* out) {
+    if (Refused(key, node, FieldType::kBool)) return false;
     if (node.kind != RawNode::Kind::kBool) return TypeError(key, node, "true or false");
     *out = node.boolean;
     return true;
@@ -596,16 +961,21 @@ class TreeReader {
   std::vector<FieldInfo> fields_;
   std::set<std::string> field_keys_;
   std::set<std::string> groups_;
-  std::map<std::string, const RawNode*> leaves_;
+  std::vector<NodeEntry> entries_;
+  struct Leaf {
+    const RawNode* node;
+    const NodeEntry* entry;
+  };
+  std::map<std::string, Leaf> leaves_;
   std::set<std::string> failed_;
 };
 
 // Reads `root` over `config` (complete: every key required), then validates the result.
-void ReadConfigTree(const RawNode& root, bool complete, ControllerConfig& config,
-                    Problems* problems, std::vector<std::string>* keys) {
+void ReadConfigTree(const RawNode& root, const std::string& node, bool complete,
+                    ControllerConfig& config, Problems* problems, std::vector<std::string>* keys) {
   if (!problems->empty()) return;  // the text did not parse
   TreeReader reader(problems);
-  if (!reader.ReadRoot(root)) {
+  if (!reader.ReadRoot(root, node)) {
     problems->ThrowIfAny();
     throw std::logic_error("ReadRoot failed without a message");
   }
@@ -650,13 +1020,20 @@ std::string ReadFileText(const std::string& path) {
   return buffer.str();
 }
 
-void ParseInto(const std::string& text, const std::string& source, Format format, bool complete,
-               ControllerConfig& config, std::vector<std::string>* keys = nullptr) {
+void CheckNodeName(const std::string& node) {
+  const std::string problem = NodeNameProblem(node);
+  if (!problem.empty()) throw std::invalid_argument("node name \"" + node + "\": " + problem);
+}
+
+void ParseInto(const std::string& text, const std::string& source, const std::string& node,
+               Format format, bool complete, ControllerConfig& config,
+               std::vector<std::string>* keys = nullptr) {
+  CheckNodeName(node);
   Problems problems(source);
-  const RawNode root =
-      format == Format::kJson ? ParseJsonTree(text, &problems) : ParseYamlTree(text, &problems);
+  const RawNode root = format == Format::kJson ? ParseJsonTree(text, node, &problems)
+                                               : ParseYamlTree(text, node, &problems);
   problems.ThrowIfAny();
-  ReadConfigTree(root, complete, config, &problems, keys);
+  ReadConfigTree(root, node, complete, config, &problems, keys);
 }
 
 std::string JoinLines(const std::vector<std::string>& lines) {
@@ -720,39 +1097,63 @@ std::string EscapeMarkdown(const std::string& text) {
 ConfigError::ConfigError(std::vector<std::string> problems)
     : std::runtime_error(JoinLines(problems)), problems_(std::move(problems)) {}
 
-ControllerConfig ParseConfigYaml(const std::string& text, const std::string& source) {
+std::string NodeNameProblem(const std::string& node) {
+  if (node.empty()) return "empty";
+  if (node == "/") return "names no node";
+  for (const std::string& token : NameTokens(node)) {
+    if (token.empty()) return "an empty name token (\"//\" or a trailing \"/\")";
+    if (token == "*" || token == "**") continue;
+    const bool valid =
+        (std::isalpha(static_cast<unsigned char>(token[0])) || token[0] == '_') &&
+        std::all_of(token.begin(), token.end(), [](char c) {
+          return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+        });
+    if (!valid) {
+      return "\"" + token +
+             "\" is not a name token (letters, digits and _, not starting with a digit), * or **";
+    }
+  }
+  if (node[0] == '*') return "a key that starts with * must start with / (/" + node + ")";
+  return "";
+}
+
+ControllerConfig ParseConfigYaml(const std::string& text, const std::string& source,
+                                 const std::string& node) {
   ControllerConfig config;
-  ParseInto(text, source, Format::kYaml, /*complete=*/true, config);
+  ParseInto(text, source, node, Format::kYaml, /*complete=*/true, config);
   return config;
 }
 
-ControllerConfig ParseConfigJson(const std::string& text, const std::string& source) {
+ControllerConfig ParseConfigJson(const std::string& text, const std::string& source,
+                                 const std::string& node) {
   ControllerConfig config;
-  ParseInto(text, source, Format::kJson, /*complete=*/true, config);
+  ParseInto(text, source, node, Format::kJson, /*complete=*/true, config);
   return config;
 }
 
-ControllerConfig LoadConfigFile(const std::string& path) {
+ControllerConfig LoadConfigFile(const std::string& path, const std::string& node) {
+  CheckNodeName(node);
   const std::string text = ReadFileText(path);
   ControllerConfig config;
-  ParseInto(text, path, FormatOf(path, &text), /*complete=*/true, config);
+  ParseInto(text, path, node, FormatOf(path, &text), /*complete=*/true, config);
   return config;
 }
 
 void ApplyConfigOverlayYaml(ControllerConfig& base, const std::string& text,
-                            const std::string& source) {
-  ParseInto(text, source, Format::kYaml, /*complete=*/false, base);
+                            const std::string& source, const std::string& node) {
+  ParseInto(text, source, node, Format::kYaml, /*complete=*/false, base);
 }
 
 void ApplyConfigOverlayJson(ControllerConfig& base, const std::string& text,
-                            const std::string& source) {
-  ParseInto(text, source, Format::kJson, /*complete=*/false, base);
+                            const std::string& source, const std::string& node) {
+  ParseInto(text, source, node, Format::kJson, /*complete=*/false, base);
 }
 
 void ApplyConfigOverlay(ControllerConfig& base, const std::string& path,
-                        std::vector<std::string>* keys) {
+                        std::vector<std::string>* keys, const std::string& node) {
+  CheckNodeName(node);
   const std::string text = ReadFileText(path);
-  ParseInto(text, path, FormatOf(path, &text), /*complete=*/false, base, keys);
+  ParseInto(text, path, node, FormatOf(path, &text), /*complete=*/false, base, keys);
 }
 
 namespace {
@@ -786,19 +1187,9 @@ std::string CommentLine(std::string_view line) {
       ++i;
       continue;
     }
-    // A UTF-8 sequence: its length from the lead byte, then continuation bytes, no overlong
-    // form, no surrogate, at most U+10FFFF.
-    const size_t n = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC0 ? 2 : 0;
-    uint32_t cp = n == 4 ? c & 0x07u : n == 3 ? c & 0x0Fu : c & 0x1Fu;
-    bool valid = n >= 2 && c <= 0xF4 && i + n <= line.size();
-    for (size_t k = 1; valid && k < n; ++k) {
-      const auto cc = static_cast<unsigned char>(line[i + k]);
-      valid = (cc & 0xC0) == 0x80;
-      cp = (cp << 6) | (cc & 0x3Fu);
-    }
-    const uint32_t min = n == 2 ? 0x80 : n == 3 ? 0x800 : 0x10000;
-    valid = valid && cp >= min && cp <= 0x10FFFF && !(cp >= 0xD800 && cp <= 0xDFFF);
-    if (!valid) {
+    uint32_t cp = 0;
+    const size_t n = DecodeUtf8(line, i, &cp);
+    if (n == 0) {
       escape_byte(c);
       ++i;
       continue;
@@ -819,7 +1210,9 @@ std::string CommentLine(std::string_view line) {
 
 }  // namespace
 
-std::string ConfigToYaml(const ControllerConfig& config, const std::string& header_comment) {
+std::string ConfigToYaml(const ControllerConfig& config, const std::string& header_comment,
+                         const std::string& node) {
+  CheckNodeName(node);
   std::string out;
   if (!header_comment.empty()) {
     std::istringstream lines(header_comment);
@@ -827,7 +1220,7 @@ std::string ConfigToYaml(const ControllerConfig& config, const std::string& head
       out += line.empty() ? "#\n" : "# " + CommentLine(line) + "\n";
     }
   }
-  out += std::string(kConfigNodeName) + ":\n  ros__parameters:\n";
+  out += node + ":\n  ros__parameters:\n";
   std::vector<std::string> open;  // groups currently open, outermost first
   std::set<std::string> closed;
   VisitConfigFields(config, [&](const char* key, const auto& field, const auto&, auto, auto,
@@ -860,7 +1253,8 @@ std::string ConfigToYaml(const ControllerConfig& config, const std::string& head
   return out;
 }
 
-std::string ConfigToJson(const ControllerConfig& config) {
+std::string ConfigToJson(const ControllerConfig& config, const std::string& node) {
+  CheckNodeName(node);
   Json params = Json::object();
   VisitConfigFields(config, [&](const char* key, const auto& field, const auto&, auto, auto,
                                 const char*, const char*) {
@@ -870,24 +1264,25 @@ std::string ConfigToJson(const ControllerConfig& config) {
     (*group)[parts.back()] = JsonValue(field);
   });
   Json root;
-  root[kConfigNodeName]["ros__parameters"] = std::move(params);
+  root[node]["ros__parameters"] = std::move(params);
   return root.dump(2) + "\n";
 }
 
 std::string ConfigFileText(const std::string& path, const ControllerConfig& config,
-                           const std::string& header_comment) {
+                           const std::string& header_comment, const std::string& node) {
+  CheckNodeName(node);
   std::vector<std::string> lines;
   for (const ConfigProblem& p : FindConfigProblems(config)) {
     lines.push_back(path + ": refusing to write an invalid configuration: " + p.message);
   }
   if (!lines.empty()) throw ConfigError(lines);
-  return FormatOf(path, nullptr) == Format::kJson ? ConfigToJson(config)
-                                                  : ConfigToYaml(config, header_comment);
+  return FormatOf(path, nullptr) == Format::kJson ? ConfigToJson(config, node)
+                                                  : ConfigToYaml(config, header_comment, node);
 }
 
 void SaveConfigFile(const std::string& path, const ControllerConfig& config,
-                    const std::string& header_comment) {
-  WriteFileAtomically(path, ConfigFileText(path, config, header_comment));
+                    const std::string& header_comment, const std::string& node) {
+  WriteFileAtomically(path, ConfigFileText(path, config, header_comment, node));
 }
 
 std::string ConfigDocsMarkdown() {

@@ -13,20 +13,32 @@ class Recorder : public YAML::EventHandler {
  public:
   std::vector<YAML::Mark> starts;  // where each document starts
   int first_alias_line = 0;
+  int first_anchor_line = 0;
   void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
   void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { Anchor(mark, anchor); }
   void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override {
     if (first_alias_line == 0) first_alias_line = mark.line + 1;
   }
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
-                const std::string&) override {}
-  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
-                       YAML::EmitterStyle::value) override {}
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                const std::string&) override {
+    Anchor(mark, anchor);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    Anchor(mark, anchor);
+  }
   void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
-                  YAML::EmitterStyle::value) override {}
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    Anchor(mark, anchor);
+  }
   void OnMapEnd() override {}
+
+ private:
+  void Anchor(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    if (anchor != YAML::NullAnchor && first_anchor_line == 0) first_anchor_line = mark.line + 1;
+  }
 };
 
 }  // namespace
@@ -54,6 +66,7 @@ YamlScan ScanYaml(const std::string& text, bool all_documents) {
   }
   scan.documents = static_cast<int>(recorder.starts.size());
   scan.first_alias_line = recorder.first_alias_line;
+  scan.first_anchor_line = recorder.first_anchor_line;
   return scan;
 }
 

@@ -302,7 +302,7 @@ void ExportTuningResult(const ExportInput& input, const std::string& controller_
     for (const std::string& p : problems) all += "\n  " + p;
     throw std::runtime_error(all);
   }
-  SaveConfigFile(controller_file, config, ConfigHeader(input, chosen, manifest_file));
+  SaveConfigFile(controller_file, config, ConfigHeader(input, chosen, manifest_file), input.node);
   const std::string manifest =
       BuildManifestJson(input, controller_file, Sha256File(controller_file));
   WriteFileAtomically(manifest_file, manifest);

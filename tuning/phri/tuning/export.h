@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "phri/config/config_io.h"
 #include "phri/config/controller_config.h"
 #include "phri/tuning/cost.h"
 #include "phri/tuning/robustness.h"
@@ -56,6 +57,7 @@ struct ExportInput {
   std::optional<BankComparison> held_out;
   std::vector<std::string> held_out_labels;
   std::string created_utc;  // "" = now
+  std::string node = kConfigNodeName;  // the ROS 2 node key the controller file is written for
 };
 
 /// The chosen record's configuration and cost. Throws std::invalid_argument for an unknown id.

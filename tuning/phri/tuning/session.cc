@@ -27,16 +27,16 @@ TuningSpec LoadTuningSpec(const std::string& profile, const std::string& spec_fi
   return spec;
 }
 
-ControllerConfig LoadRobotConfig(const std::string& path) {
+ControllerConfig LoadRobotConfig(const std::string& path, const std::string& node) {
   if (path.empty()) return PaperPreset();
   try {
-    return LoadConfigFile(path);
+    return LoadConfigFile(path, node);
   } catch (const ConfigError& complete_error) {
     // Not a complete file: perhaps a partial one (only the robot section).
     ControllerConfig config = PaperPreset();
     std::vector<std::string> keys;
     try {
-      ApplyConfigOverlay(config, path, &keys);
+      ApplyConfigOverlay(config, path, &keys, node);
     } catch (const ConfigError&) {
       throw complete_error;  // the complete-file message is the more helpful one
     }
@@ -77,7 +77,7 @@ TuningSession::TuningSession(const TuningSessionOptions& options) {
                  ? spec_.threads
                  : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
-  base_ = LoadRobotConfig(options.robot_file);
+  base_ = LoadRobotConfig(options.robot_file, options.node);
   baseline_ = PaperBaseline(base_, spec_);
   if (!options.robot_file.empty()) {
     identification_ = ReadIdentification(options.robot_file, options.report_file);

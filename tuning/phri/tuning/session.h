@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "phri/config/config_io.h"
 #include "phri/config/controller_config.h"
 #include "phri/tuning/bank_evaluator.h"
 #include "phri/tuning/export.h"
@@ -25,8 +26,10 @@ std::vector<std::string> ProfileNames();
 TuningSpec LoadTuningSpec(const std::string& profile, const std::string& spec_file);
 
 /// The robot file: a complete configuration, or a partial one over the paper preset that sets
-/// at least robot.phi1..phi6 (e.g. only `robot:`). "" gives the paper preset. Throws ConfigError.
-ControllerConfig LoadRobotConfig(const std::string& path);
+/// at least robot.phi1..phi6 (e.g. only `robot:`), read for the ROS 2 node `node`. "" gives the
+/// paper preset. Throws ConfigError.
+ControllerConfig LoadRobotConfig(const std::string& path,
+                                 const std::string& node = kConfigNodeName);
 
 /// `base` with every decision variable (free or fixed) at the paper's value: the candidate the
 /// costs are normalised by.
@@ -37,6 +40,7 @@ struct TuningSessionOptions {
   std::string spec_file;               // "" = none
   std::string robot_file;              // "" = the paper preset's robot
   std::string report_file;             // identification report; "" = look next to the robot file
+  std::string node = kConfigNodeName;  // the ROS 2 node the robot file is read for
   std::optional<std::uint64_t> seed;   // overrides the spec's optimiser seed
   std::optional<int> max_evaluations;  // total budget, split over the stages (SetTotalBudget)
   std::optional<int> threads;          // overrides the spec
