@@ -120,8 +120,8 @@ TEST_F(ConfigCli, ValidateReportsEachKindOfBadFile) {
       {"unknown_key.yaml", "unknown key human.masss"},
       {"int_for_double.yaml", "human.damping: expected a double written with a decimal point"},
       {"wrong_array_length.yaml", "dynamic.k_d: expected a sequence of 2 doubles"},
-      {"missing_node.yaml", "missing the node phri_controller"},
-      {"extra_key_under_node.yaml", "only ros__parameters may appear under the node"},
+      {"missing_node.yaml", "no node key applies to the node /phri_controller"},
+      {"extra_key_under_node.yaml", "expected a map holding ros__parameters"},
       {"empty.yaml", "the file is empty"},
       {"binary_garbage.yaml", "not a text file"},
       {"not_json.json", "not valid JSON"},
@@ -145,6 +145,65 @@ TEST_F(ConfigCli, ValidateReportsEachKindOfBadFile) {
   run = Phri("config validate '" + (dir_ / "absent.yaml").string() + "'");
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_TRUE(Contains(run.err, "absent.yaml: cannot read the file")) << run.err;
+}
+
+// --node: a file written for a namespaced node, read back for it; a file with two nodes; a /**
+// file; and a file whose keys do not apply to the node asked for.
+TEST_F(ConfigCli, NodeOptionWritesAndReadsTheKeyRos2Applies) {
+  RunResult run = Phri("config show --preset paper --node /robot1/phri_controller");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out.rfind("/robot1/phri_controller:\n  ros__parameters:\n", 0), 0u) << run.out;
+  const fs::path robot1 = Write("robot1.yaml", run.out);
+  EXPECT_EQ(ParseConfigYaml(run.out, "stdout", "/robot1/phri_controller"), PaperPreset());
+
+  run = Phri("config validate --node /robot1/phri_controller '" + robot1.string() + "'");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_TRUE(Contains(run.out, robot1.string() + ": valid")) << run.out;
+
+  // Read for the default node, which ROS 2 would give none of these values: refused, naming the
+  // file and every key it holds.
+  run = Phri("config validate '" + robot1.string() + "'");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_TRUE(Contains(run.err, robot1.string() +
+                                    ": no node key applies to the node /phri_controller (ROS 2 "
+                                    "would give it none of these values); the file holds "
+                                    "/robot1/phri_controller (line 1)"))
+      << run.err;
+
+  // Two nodes in one file: each reads its own values.
+  ControllerConfig slow = PaperPreset();
+  slow.sample_time = 0.05;
+  const fs::path two = Write("two.yaml", ConfigToYaml(PaperPreset(), "", "/robot1/phri_controller") +
+                                             ConfigToYaml(slow, "", "/robot2/phri_controller"));
+  run = Phri("config show --config '" + two.string() + "' --node /robot2/phri_controller");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(ParseConfigYaml(run.out, "stdout", "/robot2/phri_controller"), slow);
+  run = Phri("config show --config '" + two.string() + "' --node /robot1/phri_controller");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(ParseConfigYaml(run.out, "stdout", "/robot1/phri_controller"), PaperPreset());
+  run = Phri("config validate --node /robot3/phri_controller '" + two.string() + "'");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_TRUE(Contains(run.err, "the file holds /robot1/phri_controller (line 1), "
+                                "/robot2/phri_controller (line "))
+      << run.err;
+
+  // A /** file applies to every node; read for /** it is the key written that way.
+  run = Phri("config show --preset paper --format json --node '/**'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_TRUE(Contains(run.out, "\"/**\": {")) << run.out;
+  run = Phri("config show --preset paper --node '/**'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const fs::path all = Write("all.yaml", run.out);
+  for (const char* node : {"phri_controller", "/robot1/phri_controller", "/**"}) {
+    run = Phri("config validate --node '" + std::string(node) + "' '" + all.string() + "'");
+    EXPECT_EQ(run.exit_code, 0) << node << ": " << run.err;
+  }
+
+  // An invalid name is refused before anything runs.
+  run = Phri("config show --preset paper --node 'robot 1'");
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_TRUE(Contains(run.err, "--node: node name \"robot 1\"")) << run.err;
+  EXPECT_TRUE(run.out.empty()) << run.out;
 }
 
 TEST_F(ConfigCli, DocsPrintsTheGeneratedMarkdown) {

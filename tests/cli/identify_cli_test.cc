@@ -66,14 +66,17 @@ TEST_F(IdentifyCli, IdentifyWritesReportAndConfigs) {
       "0.35 --noise-u 0.005 --noise-omega 0.01 --seed 5 --out " +
       Path("val.csv"));
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  // An existing controller file with a non-default gain: --into must keep it.
+  // An existing controller file with a non-default gain, for a namespaced node: --into must
+  // keep the gain, and both files are written for the node --node names.
   ControllerConfig existing = PresetByName("paper");
   existing.kinematic.k_rho = 0.77;
-  SaveConfigFile(Path("controller.yaml"), existing);
+  const std::string node = "/robot1/phri_controller";
+  SaveConfigFile(Path("controller.yaml"), existing, "", node);
 
   run = Phri("identify --data " + Path("est.csv") + " --validate " + Path("val.csv") +
              " --fix phi3,phi5 --report " + Path("report.json") + " --out " + Path("robot.yaml") +
-             " --into " + Path("controller.yaml") + " --simulated " + Path("sim.csv"));
+             " --into " + Path("controller.yaml") + " --simulated " + Path("sim.csv") +
+             " --node " + node);
   ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
   EXPECT_NE(run.out.find("validation"), std::string::npos) << run.out;
 
@@ -89,10 +92,14 @@ TEST_F(IdentifyCli, IdentifyWritesReportAndConfigs) {
   // Without --start a fixed parameter keeps the Pioneer 3AT preset value.
   EXPECT_DOUBLE_EQ(report["phi"][2].get<double>(), -0.0287);
 
-  const ControllerConfig robot = LoadConfigFile(Path("robot.yaml"));
+  for (const char* file : {"robot.yaml", "controller.yaml"}) {
+    EXPECT_NE(ReadAll(Path(file)).find("\n" + node + ":\n  ros__parameters:\n"), std::string::npos)
+        << file;
+  }
+  const ControllerConfig robot = LoadConfigFile(Path("robot.yaml"), node);
   for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(robot.robot.phi[i], report["phi"][i].get<double>());
   EXPECT_EQ(robot.kinematic.k_rho, PresetByName("paper").kinematic.k_rho);
-  const ControllerConfig updated = LoadConfigFile(Path("controller.yaml"));
+  const ControllerConfig updated = LoadConfigFile(Path("controller.yaml"), node);
   EXPECT_EQ(updated.kinematic.k_rho, 0.77);
   EXPECT_EQ(updated.robot, robot.robot);
   EXPECT_TRUE(fs::exists(Path("sim.csv")));
@@ -107,6 +114,22 @@ TEST_F(IdentifyCli, BadArgumentsAreRefusedWithTheReason) {
   run = Phri("identify --data " + Path("log.csv") + " --delay soon");
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_NE(run.err.find("--delay"), std::string::npos) << run.err;
+  // An --into file whose keys do not apply to the node: refused before fitting, nothing written.
+  SaveConfigFile(Path("other.yaml"), PresetByName("paper"), "", "/robot2/phri_controller");
+  const std::string before = ReadAll(Path("other.yaml"));
+  run = Phri("identify --data " + Path("log.csv") + " --into " + Path("other.yaml") +
+             " --node /robot1/phri_controller");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find(Path("other.yaml") +
+                         ": no node key applies to the node /robot1/phri_controller"),
+            std::string::npos)
+      << run.err;
+  EXPECT_NE(run.err.find("the file holds /robot2/phri_controller (line 1)"), std::string::npos)
+      << run.err;
+  EXPECT_EQ(ReadAll(Path("other.yaml")), before);
+  run = Phri("identify --data " + Path("log.csv") + " --node 'a b'");
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.err.find("--node"), std::string::npos) << run.err;
   run = Phri("identify --data " + Path("missing.csv"));
   EXPECT_NE(run.exit_code, 0);
   run = Phri("identify --help");

@@ -377,18 +377,33 @@ std::vector<BadCase> BadCases() {
       {"out_of_bounds.json", {"human.damping = -1.5 is out of bounds [0.01, 100] (1)"}, 1},
       {"map_for_scalar.yaml", {"human.mass: expected a double", "found a map"}, 1},
       {"group_as_scalar.yaml", {"human: expected a group", "mass, damping, force_scale"}, 1},
-      {"bool_not_true_false.yaml", {"dynamic.enabled: expected true or false", "\"yes\""}, 1},
+      {"bool_not_true_false.yaml",
+       {":5: dynamic.enabled: a bool field written yes: ROS 2 reads this as the bool true, YAML "
+        "1.2 readers as the string \"yes\"; write true"},
+       1},
       {"double_for_int.yaml", {"laser.num_beams: expected an integer", "181.0"}, 1},
       {"wrong_array_length.yaml",
        {"dynamic.k_d: expected a sequence of 2 doubles", "a sequence of 3 elements"},
        1},
       {"array_element_type.yaml", {"dynamic.q_d[1]: expected a double", "the integer 1"}, 1},
-      {"missing_node.yaml", {"missing the node phri_controller", "unknown node controller"}, 2},
-      {"extra_node.yaml", {":6: unknown node other_node"}, 1},
-      {"extra_key_under_node.yaml",
-       {":6: phri_controller.parameters: only ros__parameters may appear under the node"},
+      {"missing_node.yaml",
+       {"missing_node.yaml: no node key applies to the node /phri_controller (ROS 2 would give "
+        "it none of these values); the file holds controller (line 2), /robot1/phri_controller "
+        "(line 6)"},
        1},
-      {"missing_ros_parameters.yaml", {"phri_controller: missing ros__parameters"}, 2},
+      {"two_keys_same_parameter.yaml",
+       {":9: human.mass is set under both /** (line 2) and phri_controller (line 6), which both "
+        "apply to the node: ROS 2 takes one of them in no fixed order"},
+       1},
+      {"extra_key_under_node.yaml",
+       {":8: phri_controller/parameters/human/mass: expected a map holding ros__parameters, "
+        "found the double 0.1 (ROS 2's parameter parser rejects a value that is not under "
+        "ros__parameters)"},
+       1},
+      {"missing_ros_parameters.yaml",
+       {":4: phri_controller/human/mass: expected a map holding ros__parameters",
+        "no node key with ros__parameters"},
+       2},
       {"duplicate_key.yaml", {":6: duplicate key human.mass"}, 1},
       {"duplicate_key.json", {"duplicate key phri_controller.ros__parameters.human.mass"}, 1},
       {"cross_field_stale.yaml",
@@ -408,7 +423,10 @@ std::vector<BadCase> BadCases() {
       {"binary_garbage.yaml", {"not a text file (NUL byte at offset 17)"}, 1},
       // Complete controller files with one bad value (also used by tests/cli/bad_input_test).
       {"num_beams_negative.yaml", {":40: laser.num_beams = -181 is out of bounds [2, 4096]"}, 1},
-      {"num_beams_overflow.yaml", {":40: laser.num_beams = 99999999999999999999 does not fit"}, 1},
+      {"num_beams_overflow.yaml",
+       {":40: laser.num_beams: an int field written 99999999999999999999: ROS 2 reads this as "
+        "the double 1.0e+20 (an integer beyond the 64-bit range is not an integer to it)"},
+       1},
       {"inf_value.yaml", {":29: obstacle.d_l = inf is not a finite number"}, 1},
       {"nan_value.yaml", {":4: sample_time = nan is not a finite number"}, 1},
       {"human_mass_negative.yaml", {":13: human.mass = -0.1 is out of bounds [0.001, 10]"}, 1},
@@ -422,6 +440,30 @@ std::vector<BadCase> BadCases() {
        1},
       {"truncated.json", {"not valid JSON", "line 20, column 11"}, 1},
       {"truncated.yaml", {":39: laser: expected a group", "\"num_b\""}, 1},
+      // Forms ROS 2's parameter parser reads otherwise than they seem to say, or rejects.
+      {"leading_zero_int.yaml",
+       {":5: laser.num_beams: an int field written 0181: ROS 2 reads this as the double 181.0 "
+        "(a leading 0 starts an octal integer, and this is not one); write 181"},
+       1},
+      {"octal_int.yaml",
+       {":5: laser.num_beams: an int field written 010: ROS 2 reads a leading 0 as octal, the "
+        "integer 8; write 10, or 8 if octal was meant"},
+       1},
+      {"tagged_value.yaml",
+       {":5: human.mass: a double field written !!float 1: ROS 2 ignores the tag and reads the "
+        "integer 1; remove the tag"},
+       1},
+      {"anchor.yaml", {":5: YAML anchors (&name) are not accepted"}, 1},
+      {"empty_map.yaml",
+       {":4: human: an empty map: ROS 2's parameter parser rejects the file"},
+       1},
+      {"non_utf8_comment.yaml",
+       {":1: byte 0xE9 is not valid UTF-8: ROS 2's parameter parser rejects the whole file"},
+       1},
+      {"tilde_value.yaml",
+       {":5: human.mass: expected a double written with a decimal point, e.g. 1.0, found the "
+        "string \"~\""},
+       1},
   };
 }
 

@@ -885,8 +885,10 @@ class TreeReader {
         if (negative) decimal = -decimal;
         if (node.kind == RawNode::Kind::kInt) {
           rule = "ROS 2 reads a leading 0 as octal, the integer " + std::to_string(node.integer) +
-                 "; write " + Written(decimal, type) + ", or " + Written(node.number, type) +
-                 " if octal was meant";
+                 "; write " + Written(decimal, type) +
+                 (decimal == node.number ? ""
+                                         : ", or " + Written(node.number, type) +
+                                               " if octal was meant");
         } else {
           rule = "ROS 2 reads this as " + RosReading(node) +
                  " (a leading 0 starts an octal integer, and this is not one); write " +
