@@ -12,9 +12,9 @@
 namespace phri::cli {
 
 struct ConfigSource {
-  std::string preset;                 // empty: not given
-  std::string file;                   // empty: not given
-  std::vector<std::string> overlays;  // partial files applied in order
+  std::string preset;                  // empty: not given
+  std::string file;                    // empty: not given
+  std::vector<std::string> overlays;   // partial files applied in order
   std::string node = kConfigNodeName;  // the ROS 2 node the files are read (and written) for
 
   /// The configuration: the preset or the file (the preset `paper` when neither is given),

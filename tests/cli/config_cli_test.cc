@@ -173,8 +173,9 @@ TEST_F(ConfigCli, NodeOptionWritesAndReadsTheKeyRos2Applies) {
   // Two nodes in one file: each reads its own values.
   ControllerConfig slow = PaperPreset();
   slow.sample_time = 0.05;
-  const fs::path two = Write("two.yaml", ConfigToYaml(PaperPreset(), "", "/robot1/phri_controller") +
-                                             ConfigToYaml(slow, "", "/robot2/phri_controller"));
+  const fs::path two =
+      Write("two.yaml", ConfigToYaml(PaperPreset(), "", "/robot1/phri_controller") +
+                            ConfigToYaml(slow, "", "/robot2/phri_controller"));
   run = Phri("config show --config '" + two.string() + "' --node /robot2/phri_controller");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(ParseConfigYaml(run.out, "stdout", "/robot2/phri_controller"), slow);
@@ -183,8 +184,9 @@ TEST_F(ConfigCli, NodeOptionWritesAndReadsTheKeyRos2Applies) {
   EXPECT_EQ(ParseConfigYaml(run.out, "stdout", "/robot1/phri_controller"), PaperPreset());
   run = Phri("config validate --node /robot3/phri_controller '" + two.string() + "'");
   EXPECT_EQ(run.exit_code, 1);
-  EXPECT_TRUE(Contains(run.err, "the file holds /robot1/phri_controller (line 1), "
-                                "/robot2/phri_controller (line "))
+  EXPECT_TRUE(Contains(run.err,
+                       "the file holds /robot1/phri_controller (line 1), "
+                       "/robot2/phri_controller (line "))
       << run.err;
 
   // A /** file applies to every node; read for /** it is the key written that way.

@@ -75,8 +75,8 @@ TEST_F(IdentifyCli, IdentifyWritesReportAndConfigs) {
 
   run = Phri("identify --data " + Path("est.csv") + " --validate " + Path("val.csv") +
              " --fix phi3,phi5 --report " + Path("report.json") + " --out " + Path("robot.yaml") +
-             " --into " + Path("controller.yaml") + " --simulated " + Path("sim.csv") +
-             " --node " + node);
+             " --into " + Path("controller.yaml") + " --simulated " + Path("sim.csv") + " --node " +
+             node);
   ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
   EXPECT_NE(run.out.find("validation"), std::string::npos) << run.out;
 

@@ -20,10 +20,10 @@ bool Contains(const std::string& text, const std::string& part) {
 }
 
 // The fields the forms are written into, one of each type (bounds wide enough for the values).
-constexpr const char* kDouble = "robot.phi3";     // double in [-10, 10]
-constexpr const char* kInt = "laser.num_beams";   // int in [2, 4096]
+constexpr const char* kDouble = "robot.phi3";    // double in [-10, 10]
+constexpr const char* kInt = "laser.num_beams";  // int in [2, 4096]
 constexpr const char* kBool = "obstacle.brake_only";
-constexpr const char* kPair = "dynamic.k_d";      // two doubles in [0.001, 50]
+constexpr const char* kPair = "dynamic.k_d";  // two doubles in [0.001, 50]
 
 double ValueOf(const ControllerConfig& c, const std::string& key) {
   if (key == kDouble) return c.robot.phi[2];
@@ -41,10 +41,10 @@ std::string Overlay(const std::string& key, const std::string& value) {
 }
 
 struct Form {
-  const char* written;                  // the scalar as written in the file
-  const char* key;                      // the field it is written into
-  std::optional<double> value;          // accepted: the value phri reads (as ROS 2 does)
-  const char* refusal = "";             // refused: the message holds this, after "mem.yaml:5: "
+  const char* written;          // the scalar as written in the file
+  const char* key;              // the field it is written into
+  std::optional<double> value;  // accepted: the value phri reads (as ROS 2 does)
+  const char* refusal = "";     // refused: the message holds this, after "mem.yaml:5: "
 };
 
 void PrintTo(const Form& form, std::ostream* os) { *os << form.key << ": " << form.written; }
@@ -88,7 +88,9 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         Form{"true", kBool, 1.0}, Form{"True", kBool, 1.0}, Form{"TRUE", kBool, 1.0},
         Form{"false", kBool, 0.0}, Form{"False", kBool, 0.0}, Form{"FALSE", kBool, 0.0},
-        Form{"yes", kBool, {},
+        Form{"yes",
+             kBool,
+             {},
              "obstacle.brake_only: a bool field written yes: ROS 2 reads this as the bool "
              "true, YAML 1.2 readers as the string \"yes\"; write true"},
         Form{"Yes", kBool, {}, "a bool field written Yes: ROS 2 reads this as the bool true"},
@@ -102,17 +104,26 @@ INSTANTIATE_TEST_SUITE_P(
         Form{"No", kBool, {}, "a bool field written No: ROS 2 reads this as the bool false"},
         Form{"NO", kBool, {}, "a bool field written NO: ROS 2 reads this as the bool false"},
         Form{"n", kBool, {}, "a bool field written n: ROS 2 reads this as the bool false"},
-        Form{"N", kBool, {}, "a bool field written N: ROS 2 reads this as the bool false, YAML "
-                             "1.2 readers as the string \"N\"; write false"},
+        Form{"N",
+             kBool,
+             {},
+             "a bool field written N: ROS 2 reads this as the bool false, YAML "
+             "1.2 readers as the string \"N\"; write false"},
         Form{"off", kBool, {}, "a bool field written off: ROS 2 reads this as the bool false"},
         Form{"Off", kBool, {}, "a bool field written Off: ROS 2 reads this as the bool false"},
         Form{"OFF", kBool, {}, "a bool field written OFF: ROS 2 reads this as the bool false"},
         // Not a bool word: a string to ROS 2.
-        Form{"tRUE", kBool, {}, "obstacle.brake_only: expected true or false, found the string "
-                                "\"tRUE\""},
+        Form{"tRUE",
+             kBool,
+             {},
+             "obstacle.brake_only: expected true or false, found the string "
+             "\"tRUE\""},
         // A bool word in a field of another type: the bool ROS 2 sees is named.
-        Form{"on", kDouble, {}, "robot.phi3: expected a double written with a decimal point, "
-                                "e.g. 1.0, found the bool on (true to ROS 2)"},
+        Form{"on",
+             kDouble,
+             {},
+             "robot.phi3: expected a double written with a decimal point, "
+             "e.g. 1.0, found the bool on (true to ROS 2)"},
         Form{"1", kBool, {}, "obstacle.brake_only: expected true or false, found the integer 1"}));
 
 // Rule 2 (int64): strtoll with base 0 over the whole text, without overflow.
@@ -121,104 +132,171 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         Form{"181", kInt, 181.0}, Form{"+3", kInt, 3.0},
         Form{"-2", kInt, {}, "laser.num_beams = -2 is out of bounds [2, 4096]"},
-        Form{"0x10", kInt, 16.0}, Form{"0X1f", kInt, 31.0}, Form{"-0x10", kInt, {}, "laser.num_beams = -16 is out of bounds"},
-        Form{"010", kInt, {},
+        Form{"0x10", kInt, 16.0}, Form{"0X1f", kInt, 31.0},
+        Form{"-0x10", kInt, {}, "laser.num_beams = -16 is out of bounds"},
+        Form{"010",
+             kInt,
+             {},
              "laser.num_beams: an int field written 010: ROS 2 reads a leading 0 as octal, the "
              "integer 8; write 10, or 8 if octal was meant"},
-        Form{"0181", kInt, {},
+        Form{"0181",
+             kInt,
+             {},
              "laser.num_beams: an int field written 0181: ROS 2 reads this as the double 181.0 "
              "(a leading 0 starts an octal integer, and this is not one); write 181"},
         Form{"08", kInt, {}, "an int field written 08: ROS 2 reads this as the double 8.0"},
-        Form{"-010", kInt, {}, "an int field written -010: ROS 2 reads a leading 0 as octal, "
-                               "the integer -8; write -10"},
-        Form{"00", kInt, {}, "an int field written 00: ROS 2 reads a leading 0 as octal, the "
-                             "integer 0; write 0"},
-        Form{"9223372036854775807", kInt, {}, "laser.num_beams = 9223372036854775807 does not "
-                                              "fit an int"},
-        Form{"9223372036854775808", kInt, {},
+        Form{"-010",
+             kInt,
+             {},
+             "an int field written -010: ROS 2 reads a leading 0 as octal, "
+             "the integer -8; write -10"},
+        Form{"00",
+             kInt,
+             {},
+             "an int field written 00: ROS 2 reads a leading 0 as octal, the "
+             "integer 0; write 0"},
+        Form{"9223372036854775807",
+             kInt,
+             {},
+             "laser.num_beams = 9223372036854775807 does not "
+             "fit an int"},
+        Form{"9223372036854775808",
+             kInt,
+             {},
              "laser.num_beams: an int field written 9223372036854775808: ROS 2 reads this as "
              "the double 9.223372036854776e+18 (an integer beyond the 64-bit range"},
         Form{"-9223372036854775808", kInt, {}, "= -9223372036854775808 does not fit an int"},
         // An integer in a double field: rclcpp rejects it for a double parameter.
-        Form{"1", kDouble, {}, "robot.phi3: expected a double written with a decimal point, "
-                               "e.g. 1.0, found the integer 1"},
+        Form{"1",
+             kDouble,
+             {},
+             "robot.phi3: expected a double written with a decimal point, "
+             "e.g. 1.0, found the integer 1"},
         Form{"0x10", kDouble, {}, "found the integer 0x10 (16)"},
-        Form{"010", kDouble, {},
+        Form{"010",
+             kDouble,
+             {},
              "robot.phi3: a double field written 010: ROS 2 reads a leading 0 as octal, the "
              "integer 8; write 10.0, or 8.0 if octal was meant"},
-        Form{"0181", kDouble, {}, "robot.phi3: a double field written 0181: ROS 2 reads this as "
-                                  "the double 181.0 (a leading 0 starts an octal integer"}));
+        Form{"0181",
+             kDouble,
+             {},
+             "robot.phi3: a double field written 0181: ROS 2 reads this as "
+             "the double 181.0 (a leading 0 starts an octal integer"}));
 
 // Rule 3 (double): strtod over the whole text, and YAML's .inf/.nan forms.
 INSTANTIATE_TEST_SUITE_P(
     Double, RosScalarTyping,
-    ::testing::Values(
-        Form{"1.0", kDouble, 1.0}, Form{"1.", kDouble, 1.0}, Form{".5", kDouble, 0.5},
-        Form{"-.5", kDouble, -0.5}, Form{"+2.5", kDouble, 2.5}, Form{"1e-3", kDouble, 1e-3},
-        Form{"1.0e-3", kDouble, 1e-3}, Form{"1E-3", kDouble, 1e-3},
-        Form{"-0.0", kDouble, -0.0}, Form{"0x1p3", kDouble, 8.0}, Form{"0x1.8p1", kDouble, 3.0},
-        Form{"01.5", kDouble, 1.5},
-        Form{"1e3", kDouble, {}, "robot.phi3 = 1000 is out of bounds [-10, 10]"},
-        Form{"inf", kDouble, {}, "robot.phi3 = inf is not a finite number"},
-        Form{"Infinity", kDouble, {}, "robot.phi3 = inf is not a finite number"},
-        Form{"-inf", kDouble, {}, "robot.phi3 = -inf is not a finite number"},
-        Form{"nan", kDouble, {}, "robot.phi3 = nan is not a finite number"},
-        Form{".inf", kDouble, {}, "robot.phi3 = inf is not a finite number"},
-        Form{"+.inf", kDouble, {}, "robot.phi3 = inf is not a finite number"},
-        Form{"-.inf", kDouble, {}, "robot.phi3 = -inf is not a finite number"},
-        Form{".Inf", kDouble, {}, "robot.phi3 = inf is not a finite number"},
-        Form{".INF", kDouble, {}, "robot.phi3 = inf is not a finite number"},
-        Form{".nan", kDouble, {}, "robot.phi3 = nan is not a finite number"},
-        Form{".NaN", kDouble, {}, "robot.phi3 = nan is not a finite number"},
-        Form{".NAN", kDouble, {}, "robot.phi3 = nan is not a finite number"},
-        Form{"-.nan", kDouble, {}, "robot.phi3: expected a double written with a decimal point, "
-                                   "e.g. 1.0, found the string \"-.nan\""},
-        Form{"1e999", kDouble, {}, "robot.phi3: a double field written 1e999: beyond the range "
-                                   "of a double, so ROS 2 reads it as a string"},
-        // A double in an int field: rclcpp rejects it for an integer parameter.
-        Form{"181.0", kInt, {}, "laser.num_beams: expected an integer, e.g. 181, found the "
-                                "double 181.0"},
-        Form{"1e3", kInt, {}, "laser.num_beams: expected an integer, e.g. 181, found the "
-                              "double 1e3"}));
+    ::testing::Values(Form{"1.0", kDouble, 1.0}, Form{"1.", kDouble, 1.0}, Form{".5", kDouble, 0.5},
+                      Form{"-.5", kDouble, -0.5}, Form{"+2.5", kDouble, 2.5},
+                      Form{"1e-3", kDouble, 1e-3}, Form{"1.0e-3", kDouble, 1e-3},
+                      Form{"1E-3", kDouble, 1e-3}, Form{"-0.0", kDouble, -0.0},
+                      Form{"0x1p3", kDouble, 8.0}, Form{"0x1.8p1", kDouble, 3.0},
+                      Form{"01.5", kDouble, 1.5},
+                      Form{"1e3", kDouble, {}, "robot.phi3 = 1000 is out of bounds [-10, 10]"},
+                      Form{"inf", kDouble, {}, "robot.phi3 = inf is not a finite number"},
+                      Form{"Infinity", kDouble, {}, "robot.phi3 = inf is not a finite number"},
+                      Form{"-inf", kDouble, {}, "robot.phi3 = -inf is not a finite number"},
+                      Form{"nan", kDouble, {}, "robot.phi3 = nan is not a finite number"},
+                      Form{".inf", kDouble, {}, "robot.phi3 = inf is not a finite number"},
+                      Form{"+.inf", kDouble, {}, "robot.phi3 = inf is not a finite number"},
+                      Form{"-.inf", kDouble, {}, "robot.phi3 = -inf is not a finite number"},
+                      Form{".Inf", kDouble, {}, "robot.phi3 = inf is not a finite number"},
+                      Form{".INF", kDouble, {}, "robot.phi3 = inf is not a finite number"},
+                      Form{".nan", kDouble, {}, "robot.phi3 = nan is not a finite number"},
+                      Form{".NaN", kDouble, {}, "robot.phi3 = nan is not a finite number"},
+                      Form{".NAN", kDouble, {}, "robot.phi3 = nan is not a finite number"},
+                      Form{"-.nan",
+                           kDouble,
+                           {},
+                           "robot.phi3: expected a double written with a decimal point, "
+                           "e.g. 1.0, found the string \"-.nan\""},
+                      Form{"1e999",
+                           kDouble,
+                           {},
+                           "robot.phi3: a double field written 1e999: beyond the range "
+                           "of a double, so ROS 2 reads it as a string"},
+                      // A double in an int field: rclcpp rejects it for an integer parameter.
+                      Form{"181.0",
+                           kInt,
+                           {},
+                           "laser.num_beams: expected an integer, e.g. 181, found the "
+                           "double 181.0"},
+                      Form{"1e3",
+                           kInt,
+                           {},
+                           "laser.num_beams: expected an integer, e.g. 181, found the "
+                           "double 1e3"}));
 
 // Rule 4 (string), quoted scalars and tags.
 INSTANTIATE_TEST_SUITE_P(
     String, RosScalarTyping,
-    ::testing::Values(
-        Form{"1_000", kInt, {}, "laser.num_beams: expected an integer, e.g. 181, found the "
-                                "string \"1_000\""},
-        Form{"null", kDouble, {}, "robot.phi3: expected a double written with a decimal point, "
-                                  "e.g. 1.0, found the string \"null\""},
-        Form{"~", kDouble, {}, "found the string \"~\""},
-        Form{"0b101", kInt, {}, "found the string \"0b101\""},
-        Form{"\"1.0\"", kDouble, {}, "found the string \"1.0\""},
-        Form{"'181'", kInt, {}, "found the string \"181\""},
-        Form{"\"true\"", kBool, {}, "found the string \"true\""},
-        Form{"!!float 1", kDouble, {}, "robot.phi3: a double field written !!float 1: ROS 2 "
-                                       "ignores the tag and reads the integer 1; remove the tag"},
-        Form{"!!str 1", kInt, {}, "laser.num_beams: an int field written !!str 1: ROS 2 Jazzy "
-                                  "reads a !!str value as a string, Humble ignores the tag and "
-                                  "reads the integer 1; remove the tag"},
-        Form{"!!int 0.5", kDouble, {}, "ignores the tag and reads the double 0.5"}));
+    ::testing::Values(Form{"1_000",
+                           kInt,
+                           {},
+                           "laser.num_beams: expected an integer, e.g. 181, found the "
+                           "string \"1_000\""},
+                      Form{"null",
+                           kDouble,
+                           {},
+                           "robot.phi3: expected a double written with a decimal point, "
+                           "e.g. 1.0, found the string \"null\""},
+                      Form{"~", kDouble, {}, "found the string \"~\""},
+                      Form{"0b101", kInt, {}, "found the string \"0b101\""},
+                      Form{"\"1.0\"", kDouble, {}, "found the string \"1.0\""},
+                      Form{"'181'", kInt, {}, "found the string \"181\""},
+                      Form{"\"true\"", kBool, {}, "found the string \"true\""},
+                      Form{"!!float 1",
+                           kDouble,
+                           {},
+                           "robot.phi3: a double field written !!float 1: ROS 2 "
+                           "ignores the tag and reads the integer 1; remove the tag"},
+                      Form{"!!str 1",
+                           kInt,
+                           {},
+                           "laser.num_beams: an int field written !!str 1: ROS 2 Jazzy "
+                           "reads a !!str value as a string, Humble ignores the tag and "
+                           "reads the integer 1; remove the tag"},
+                      Form{"!!int 0.5", kDouble, {}, "ignores the tag and reads the double 0.5"}));
 
 // Layout rules: values that are not scalars, and constructs ROS 2 rejects.
 INSTANTIATE_TEST_SUITE_P(
     Layout, RosScalarTyping,
-    ::testing::Values(
-        Form{"", kDouble, {}, "robot.phi3: expected a double written with a decimal point, "
-                              "e.g. 1.0, found an empty value"},
-        Form{"[]", kPair, {}, "dynamic.k_d: expected a sequence of 2 doubles, e.g. [2.8, 1.8], "
-                              "found a sequence of 0 elements"},
-        Form{"[1, 2.5]", kPair, {}, "dynamic.k_d[0]: expected a double written with a decimal "
-                                    "point, e.g. 1.0, found the integer 1"},
-        Form{"[[1.0], 2.5]", kPair, {}, "dynamic.k_d[0]: expected a double written with a "
-                                        "decimal point, e.g. 1.0, found a sequence of 1"},
-        Form{"[{a: 1.0}, 2.5]", kPair, {}, "dynamic.k_d[0]: expected a double written with a "
-                                           "decimal point, e.g. 1.0, found a map"},
-        Form{"{}", kDouble, {}, "robot.phi3: an empty map: ROS 2's parameter parser rejects "
-                                "the file"},
-        Form{"&a 1.0", kDouble, {}, "YAML anchors (&name) are not accepted: ROS 2's parameter "
-                                    "parser rejects the file"}));
+    ::testing::Values(Form{"",
+                           kDouble,
+                           {},
+                           "robot.phi3: expected a double written with a decimal point, "
+                           "e.g. 1.0, found an empty value"},
+                      Form{"[]",
+                           kPair,
+                           {},
+                           "dynamic.k_d: expected a sequence of 2 doubles, e.g. [2.8, 1.8], "
+                           "found a sequence of 0 elements"},
+                      Form{"[1, 2.5]",
+                           kPair,
+                           {},
+                           "dynamic.k_d[0]: expected a double written with a decimal "
+                           "point, e.g. 1.0, found the integer 1"},
+                      Form{"[[1.0], 2.5]",
+                           kPair,
+                           {},
+                           "dynamic.k_d[0]: expected a double written with a "
+                           "decimal point, e.g. 1.0, found a sequence of 1"},
+                      Form{"[{a: 1.0}, 2.5]",
+                           kPair,
+                           {},
+                           "dynamic.k_d[0]: expected a double written with a "
+                           "decimal point, e.g. 1.0, found a map"},
+                      Form{"{}",
+                           kDouble,
+                           {},
+                           "robot.phi3: an empty map: ROS 2's parameter parser rejects "
+                           "the file"},
+                      Form{"&a 1.0",
+                           kDouble,
+                           {},
+                           "YAML anchors (&name) are not accepted: ROS 2's parameter "
+                           "parser rejects the file"}));
 
 // Whole files for the layout rules that a single value cannot show.
 struct FileCase {
@@ -324,8 +402,7 @@ INSTANTIATE_TEST_SUITE_P(
                       NodeCase{"phri_controller", "/robot1/phri_controller", false},
                       NodeCase{"/robot2/phri_controller", "/robot1/phri_controller", false},
                       // A requested name with a wildcard selects the key written that way.
-                      NodeCase{"/**", "/**", true},
-                      NodeCase{"phri_controller", "/**", false}));
+                      NodeCase{"/**", "/**", true}, NodeCase{"phri_controller", "/**", false}));
 
 TEST(NodeKeys, NestedNamespaceMapsAreTheNamespacedKey) {
   const std::string text =
@@ -359,8 +436,8 @@ TEST(NodeKeys, WrittenUnderTheKeyGivenAndReadBack) {
 }
 
 TEST(NodeKeys, InvalidNamesAreRefusedBeforeAnythingIsWritten) {
-  for (const char* node : {"", "/", "robot 1/phri", "/robot1//phri", "/robot1/", "1robot",
-                           "**", "/a-b", "/robot*"}) {
+  for (const char* node :
+       {"", "/", "robot 1/phri", "/robot1//phri", "/robot1/", "1robot", "**", "/a-b", "/robot*"}) {
     EXPECT_FALSE(NodeNameProblem(node).empty()) << node;
     EXPECT_THROW(ConfigToYaml(PaperPreset(), "", node), std::invalid_argument) << node;
     EXPECT_THROW(ParseConfigYaml("x: 1", "mem.yaml", node), std::invalid_argument) << node;

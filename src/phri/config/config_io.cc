@@ -83,8 +83,9 @@ std::string Describe(const RawNode& node) {
                   : std::string(" (") + (node.boolean ? "true" : "false") + " to ROS 2)");
     case RawNode::Kind::kInt:
       return "the integer " + node.text +
-             (node.text == std::to_string(node.integer) ? std::string()
-                                                        : " (" + std::to_string(node.integer) + ")");
+             (node.text == std::to_string(node.integer)
+                  ? std::string()
+                  : " (" + std::to_string(node.integer) + ")");
     case RawNode::Kind::kDouble:
       return "the double " + node.text;
     case RawNode::Kind::kString:
@@ -172,8 +173,9 @@ std::optional<std::int64_t> StrtollWhole(std::string_view text) {
   if (result.ec != std::errc() || result.ptr != end) return std::nullopt;
   constexpr std::uint64_t kMaxPositive = std::numeric_limits<std::int64_t>::max();
   if (magnitude > kMaxPositive + (negative ? 1u : 0u)) return std::nullopt;
-  if (negative) return magnitude == kMaxPositive + 1 ? std::numeric_limits<std::int64_t>::min()
-                                                     : -static_cast<std::int64_t>(magnitude);
+  if (negative)
+    return magnitude == kMaxPositive + 1 ? std::numeric_limits<std::int64_t>::min()
+                                         : -static_cast<std::int64_t>(magnitude);
   return static_cast<std::int64_t>(magnitude);
 }
 
@@ -419,10 +421,11 @@ bool CheckText(const std::string& text, const std::string& node, Problems* probl
       } else {
         std::snprintf(shown, sizeof shown, "U+%04X", static_cast<unsigned>(cp));
       }
-      problems->Add(line, std::string(shown) +
-                              (n == 0 ? " is not valid UTF-8" : " is a character YAML does not allow") +
-                              ": ROS 2's parameter parser rejects the whole file for it (also "
-                              "inside a comment)");
+      problems->Add(line,
+                    std::string(shown) +
+                        (n == 0 ? " is not valid UTF-8" : " is a character YAML does not allow") +
+                        ": ROS 2's parameter parser rejects the whole file for it (also "
+                        "inside a comment)");
       return false;
     }
     if (text[i] == '\n') ++line;
@@ -677,12 +680,12 @@ class TreeReader {
     if (applying.empty()) {
       std::string found;
       for (const NodeEntry& entry : entries) {
-        found += (found.empty() ? "" : ", ") + entry.key + " (line " +
-                 std::to_string(entry.line) + ")";
+        found +=
+            (found.empty() ? "" : ", ") + entry.key + " (line " + std::to_string(entry.line) + ")";
       }
       problems_->Add(0, "no node key applies to the node " + FullNodeName(node) +
-                            " (ROS 2 would give it none of these values); the file holds " +
-                            found + " (read it for one of those nodes: --node on the command line)");
+                            " (ROS 2 would give it none of these values); the file holds " + found +
+                            " (read it for one of those nodes: --node on the command line)");
       return false;
     }
     for (const NodeEntry* entry : applying) {
@@ -695,8 +698,9 @@ class TreeReader {
       }
       if (entry->params->map.empty()) {
         problems_->Add(entry->params->line,
-                       entry->key + ": ros__parameters is an empty map: ROS 2's parameter "
-                                    "parser rejects the file");
+                       entry->key +
+                           ": ros__parameters is an empty map: ROS 2's parameter "
+                           "parser rejects the file");
         continue;
       }
       ReadGroup(*entry->params, "", *entry);
@@ -776,8 +780,9 @@ class TreeReader {
                                        " (ROS 2's parameter parser rejects a value that is not "
                                        "under ros__parameters)");
       } else if (value.map.empty()) {
-        problems_->Add(value.line, inner + ": an empty map: ROS 2's parameter parser rejects "
-                                           "the file");
+        problems_->Add(value.line, inner +
+                                       ": an empty map: ROS 2's parameter parser rejects "
+                                       "the file");
       } else {
         CollectNodes(value, inner, entries);
       }
@@ -886,9 +891,9 @@ class TreeReader {
         if (node.kind == RawNode::Kind::kInt) {
           rule = "ROS 2 reads a leading 0 as octal, the integer " + std::to_string(node.integer) +
                  "; write " + Written(decimal, type) +
-                 (decimal == node.number ? ""
-                                         : ", or " + Written(node.number, type) +
-                                               " if octal was meant");
+                 (decimal == node.number
+                      ? ""
+                      : ", or " + Written(node.number, type) + " if octal was meant");
         } else {
           rule = "ROS 2 reads this as " + RosReading(node) +
                  " (a leading 0 starts an octal integer, and this is not one); write " +
@@ -906,13 +911,15 @@ class TreeReader {
                "within the bounds";
         break;
       case Caveat::kOutOfRange:
-        rule = "beyond the range of a double, so ROS 2 reads it as a string; write a value "
-               "within the bounds";
+        rule =
+            "beyond the range of a double, so ROS 2 reads it as a string; write a value "
+            "within the bounds";
         break;
       case Caveat::kTag:
         rule = node.tag == "!!str"
                    ? "ROS 2 Jazzy reads a !!str value as a string, Humble ignores the tag and "
-                     "reads " + RosReading(node) + "; remove the tag"
+                     "reads " +
+                         RosReading(node) + "; remove the tag"
                    : "ROS 2 ignores the tag and reads " + RosReading(node) + "; remove the tag";
         break;
     }
@@ -1105,11 +1112,10 @@ std::string NodeNameProblem(const std::string& node) {
   for (const std::string& token : NameTokens(node)) {
     if (token.empty()) return "an empty name token (\"//\" or a trailing \"/\")";
     if (token == "*" || token == "**") continue;
-    const bool valid =
-        (std::isalpha(static_cast<unsigned char>(token[0])) || token[0] == '_') &&
-        std::all_of(token.begin(), token.end(), [](char c) {
-          return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
-        });
+    const bool valid = (std::isalpha(static_cast<unsigned char>(token[0])) || token[0] == '_') &&
+                       std::all_of(token.begin(), token.end(), [](char c) {
+                         return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+                       });
     if (!valid) {
       return "\"" + token +
              "\" is not a name token (letters, digits and _, not starting with a digit), * or **";
@@ -1302,8 +1308,9 @@ std::string ConfigDocsMarkdown() {
       "description; that declaration drives loading, validation, saving and this page.\n\n";
   md += "## File format\n\n";
   md +=
-      "A configuration file is a ROS 2 parameter file for the node `phri_controller`, so a "
-      "robot program can pass it to its node as is. Groups nest by the dotted key below "
+      "A configuration file is a ROS 2 parameter file for the node `phri_controller` (or the "
+      "node `--node NAME` names), so a robot program can pass it to its node as is. Groups nest "
+      "by the dotted key below "
       "(`human.damping` is `damping` inside `human`). The same tree is accepted as JSON: "
       "`{\"phri_controller\": {\"ros__parameters\": {...}}}`; the format follows the "
       "extension (`.yaml`/`.yml`, `.json`).\n\n";
@@ -1323,12 +1330,38 @@ std::string ConfigDocsMarkdown() {
       "Loading is strict and reports every problem at once, one line each naming the file, "
       "the line, the key and the bound, e.g. `gains.yaml:6: human.damping = -1.5 is out of "
       "bounds [0.01, 100] (1)`:\n\n";
-  md += "- only `ros__parameters` may sit under the node, and only the node at the top;\n";
+  md +=
+      "- node keys are read as ROS 2 applies them to a node: its name (`phri_controller`, "
+      "`/robot1/phri_controller`; the leading `/` optional), wildcards (`/*` one name token, "
+      "`/**` any number: `/**`, `/*/phri_controller`, `/robot1/*`) and namespaces nested as "
+      "maps (`robot1:` then `phri_controller:`). Every key that applies to the node is read "
+      "(a parameter set under two of them is refused: ROS 2 takes one of them in no fixed "
+      "order); keys for other nodes are skipped; a file where no key applies is refused with "
+      "the list of its keys. `--node` selects the node (default `phri_controller`); a name "
+      "with a wildcard, e.g. `--node '/**'`, selects the key written that way;\n";
+  md +=
+      "- under a node key only `ros__parameters` or further namespaces may appear: a value "
+      "outside `ros__parameters`, an empty map `{}`, anchors and aliases, text that is not "
+      "valid UTF-8 or holds control characters (even in a comment) are refused, as ROS 2's "
+      "parser rejects the whole file for them;\n";
   md += "- unknown keys are rejected (with a suggestion for a near miss);\n";
   md +=
-      "- doubles must be written with a decimal point (`1.0`, not `1`: rclcpp types `1` as an "
-      "integer and rejects it for a double parameter; the JSON form follows the same rule), "
-      "bools are `true`/`false`, arrays are sequences of exactly two doubles;\n";
+      "- plain scalars are typed as ROS 2's parser (`rcl_yaml_param_parser`) types them: a "
+      "bool word, else an integer when `strtoll` (base 0) reads the whole text, else a double "
+      "when `strtod` does (or `.inf`, `.nan`), else a string; quoted scalars are strings. "
+      "Doubles must then be written with a decimal point or an exponent (`1.0`, not `1`: "
+      "rclcpp rejects an integer for a double parameter; the JSON form follows the same rule), "
+      "integers as integers (`0x10` is 16), bools as `true`/`false` (`True`, `TRUE` too), "
+      "arrays as sequences of exactly two doubles;\n";
+  md +=
+      "- forms that ROS 2 reads otherwise than they seem to say are refused with the rule: a "
+      "leading 0 (`010` is octal 8 to ROS 2, `0181` and `08` doubles), the other bool words "
+      "(`yes`, `on`, `y`, `off`...: bools to ROS 2, strings to YAML 1.2), tags (`!!float 1` "
+      "is an integer to ROS 2, which ignores tags; Jazzy honours `!!str`, Humble does not), "
+      "an integer beyond 64 bits (a double to ROS 2), a number beyond a double's range (a "
+      "string to ROS 2); `~` and `null` are the strings ROS 2 reads. For example "
+      "`gains.yaml:40: laser.num_beams: an int field written 0181: ROS 2 reads this as the "
+      "double 181.0 (a leading 0 starts an octal integer, and this is not one); write 181`;\n";
   md +=
       "- a controller file must be complete: every missing key is named. A partial file (an "
       "*overlay*, e.g. only a `robot` section) is applied over a preset or another file with "
@@ -1337,12 +1370,16 @@ std::string ConfigDocsMarkdown() {
       "- values must lie within the bounds below (inclusive) and satisfy the cross-field "
       "rules.\n\n";
   md +=
-      "Files are written with round-trip precision, doubles always with a decimal point, "
+      "Files are written for one node key (`--node`, default `phri_controller`; a namespaced "
+      "node as its fully qualified name, `/robot1/phri_controller:`, the form `ros2 param dump` "
+      "writes), with round-trip precision, doubles always with a decimal point, ints in "
+      "decimal, bools `true`/`false`, header comments valid UTF-8, "
       "atomically (a temporary file in the same directory, then a rename); an invalid "
       "configuration is never written.\n\n";
   md +=
-      "Commands: `phri config show --preset paper [--format yaml|json]` prints a "
-      "configuration, `phri config validate FILE...` checks files (exit 0 and `FILE: valid`, "
+      "Commands: `phri config show --preset paper [--format yaml|json] [--node NAME]` prints a "
+      "configuration, `phri config validate [--node NAME] FILE...` checks files (exit 0 and `FILE: "
+      "valid`, "
       "else the reasons and a non-zero exit), `phri config docs` prints this page.\n\n";
   md += "## Units of the human admittance\n\n";
   md +=

@@ -69,8 +69,7 @@ class ConfigError : public std::runtime_error {
 /// Throws ConfigError (also when the file cannot be read).
 /// `node` is the node the file is read for (see the node keys above); an invalid name throws
 /// std::invalid_argument.
-ControllerConfig LoadConfigFile(const std::string& path,
-                                const std::string& node = kConfigNodeName);
+ControllerConfig LoadConfigFile(const std::string& path, const std::string& node = kConfigNodeName);
 
 /// Parses complete configurations from text; `source` names the text in messages.
 ControllerConfig ParseConfigYaml(const std::string& text, const std::string& source,
@@ -95,8 +94,7 @@ void ApplyConfigOverlayJson(ControllerConfig& base, const std::string& text,
 /// validates the configuration: SaveConfigFile does.
 std::string ConfigToYaml(const ControllerConfig& config, const std::string& header_comment = "",
                          const std::string& node = kConfigNodeName);
-std::string ConfigToJson(const ControllerConfig& config,
-                         const std::string& node = kConfigNodeName);
+std::string ConfigToJson(const ControllerConfig& config, const std::string& node = kConfigNodeName);
 
 /// The text SaveConfigFile writes to `path`: validates `config` (throwing ConfigError naming
 /// `path` when invalid) and formats it for the extension (.json, else YAML). For commands that

@@ -17,10 +17,10 @@ struct YamlScan {
   int documents = 0;         // documents read (up to the first one that makes no progress)
   int stray_comma_line = 0;  // > 0: 1-based line and column of a ',' that yields no document
   int stray_comma_column = 0;
-  int first_alias_line = 0;  // > 0: 1-based line of the first alias
+  int first_alias_line = 0;   // > 0: 1-based line of the first alias
   int first_anchor_line = 0;  // > 0: 1-based line of the first anchor (`&name`)
-  std::string syntax_error;  // yaml-cpp's message when the text is not valid YAML, else ""
-  int error_line = 0;        // 1-based line and column of the syntax error (0: unknown)
+  std::string syntax_error;   // yaml-cpp's message when the text is not valid YAML, else ""
+  int error_line = 0;         // 1-based line and column of the syntax error (0: unknown)
   int error_column = 0;
 };
 

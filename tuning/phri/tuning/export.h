@@ -56,7 +56,7 @@ struct ExportInput {
   IdentificationInfo identification;
   std::optional<BankComparison> held_out;
   std::vector<std::string> held_out_labels;
-  std::string created_utc;  // "" = now
+  std::string created_utc;             // "" = now
   std::string node = kConfigNodeName;  // the ROS 2 node key the controller file is written for
 };
 
