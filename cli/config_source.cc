@@ -38,12 +38,12 @@ CLI::Option* AddNodeOption(CLI::App* command, std::string* node, const std::stri
                        ": a name such as /robot1/phri_controller (written as that key), or a "
                        "wildcard key such as /**. A file read takes the keys ROS 2 applies to "
                        "this node")
-      ->check(
+      ->check(CLI::Validator(
           [](const std::string& name) {
             const std::string problem = NodeNameProblem(name);
             return problem.empty() ? std::string() : "node name \"" + name + "\": " + problem;
           },
-          "NAME")
+          ""))
       ->type_name("NAME")
       ->capture_default_str();
 }
