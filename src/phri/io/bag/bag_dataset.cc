@@ -194,8 +194,11 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
     // Header stamps may come out of receive order: sort by time; equal times are ambiguous.
     std::vector<size_t> order(topic.times.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](size_t a, size_t b) { return topic.times[a] < topic.times[b]; });
+    // Stable by the index as the tie-break (std::sort, not std::stable_sort: libstdc++ 12's
+    // temporary buffer trips AddressSanitizer's alloc-dealloc check).
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return topic.times[a] < topic.times[b] || (topic.times[a] == topic.times[b] && a < b);
+    });
     bool reordered = false;
     for (size_t i = 0; i < order.size(); ++i) reordered |= order[i] != i;
     for (size_t i = 1; i < order.size(); ++i) {
