@@ -14,8 +14,10 @@
 
 namespace phri::fuzz {
 
-using ParseFn = ControllerConfig (*)(const std::string&, const std::string&);
-using OverlayFn = void (*)(ControllerConfig&, const std::string&, const std::string&);
+// The node key is part of the readers' signatures; the fuzz targets read for the default node.
+using ParseFn = ControllerConfig (*)(const std::string&, const std::string&, const std::string&);
+using OverlayFn = void (*)(ControllerConfig&, const std::string&, const std::string&,
+                           const std::string&);
 
 inline void CheckAccepted(const ControllerConfig& config) {
   std::string errors;
@@ -40,7 +42,7 @@ inline void CheckAccepted(const ControllerConfig& config) {
 inline void FuzzConfigText(const std::string& text, const char* source, ParseFn parse,
                            OverlayFn overlay) {
   try {
-    CheckAccepted(parse(text, source));
+    CheckAccepted(parse(text, source, kConfigNodeName));
   } catch (const ConfigError&) {
   } catch (const std::exception& e) {
     Fail("parse threw something other than ConfigError:", e.what());
@@ -48,7 +50,7 @@ inline void FuzzConfigText(const std::string& text, const char* source, ParseFn 
   ControllerConfig base = PaperPreset();
   const ControllerConfig before = base;
   try {
-    overlay(base, text, source);
+    overlay(base, text, source, kConfigNodeName);
     CheckAccepted(base);
   } catch (const ConfigError&) {
     if (!(base == before)) Fail("a failed overlay changed its base");
