@@ -16,6 +16,8 @@ option(PHRI_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(PHRI_WERROR "Treat warnings as errors" OFF)
 option(PHRI_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(PHRI_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; see fuzz/run.sh)" OFF)
+option(PHRI_WITH_PYTHON
+       "Build the Python module phri when pybind11, Python 3 and NumPy are found (python/)" ON)
 
 set(PHRI_WARNINGS -Wall -Wextra -Wpedantic -Wshadow)
 # GCC 12's -Wrestrict fires on std::string concatenation inside libstdc++ (GCC bug 105329).
@@ -78,6 +80,9 @@ if(PHRI_BUILD_TESTS)
 endif()
 if(PHRI_BUILD_FUZZERS)
   add_subdirectory(fuzz)
+endif()
+if(PHRI_WITH_PYTHON)
+  add_subdirectory(python)
 endif()
 if(PHRI_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
