@@ -38,17 +38,26 @@ if(PHRI_NUMPY_MISSING)
 endif()
 
 # Where `cmake --install` puts the package, relative to the prefix: the tail of the
-# interpreter's platform site directory (Debian: lib/python3.11/dist-packages, which Debian's
-# python3 searches under /usr/local, the default prefix).
+# interpreter's default platform site directory (sysconfig; Debian's python3:
+# /usr/local/lib/python3.11/dist-packages, so lib/python3.11/dist-packages under the default
+# prefix /usr/local, which Debian's python3 searches; Python3_SITEARCH is Debian's
+# /usr/lib/python3/dist-packages, for Debian's own packages).
+execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib'))"
+                OUTPUT_VARIABLE PHRI_PYTHON_PLATLIB OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT PHRI_PYTHON_PLATLIB)
+  set(PHRI_PYTHON_PLATLIB "${Python3_SITEARCH}")
+endif()
 string(REGEX MATCH "lib(64)?/python[^/]*/(site|dist)-packages$" PHRI_PYTHON_SITE_TAIL
-       "${Python3_SITEARCH}")
+       "${PHRI_PYTHON_PLATLIB}")
 if(NOT PHRI_PYTHON_SITE_TAIL)
-  set(PHRI_PYTHON_SITE_TAIL "${Python3_SITEARCH}")
+  set(PHRI_PYTHON_SITE_TAIL "${PHRI_PYTHON_PLATLIB}")
 endif()
 set(PHRI_PYTHON_INSTALL_DIR "${PHRI_PYTHON_SITE_TAIL}" CACHE STRING
     "Install directory of the Python package phri (relative: under CMAKE_INSTALL_PREFIX)")
 
-pybind11_add_module(phri_python MODULE
+# NO_EXTRAS: no link-time optimisation (minutes of serial LTO on a small machine for no
+# measurable gain: the work is in the static libraries, which are not LTO-compiled).
+pybind11_add_module(phri_python MODULE NO_EXTRAS
   module.cc config_bindings.cc sim_bindings.cc identification_bindings.cc tuning_bindings.cc
   controller_bindings.cc)
 target_link_libraries(phri_python PRIVATE phri_core phri_identification phri_tuning)

@@ -234,8 +234,8 @@ Config() holds the defaults; ``phri.preset("paper")`` the paper's values.)doc");
       [](const std::string& path, bool partial, const std::string& base) {
         try {
           if (partial) {
-            ControllerConfig config = PresetByName(base);
-            ApplyConfigOverlay(config, path);
+            ControllerConfig overlaid = PresetByName(base);
+            ApplyConfigOverlay(overlaid, path);
           } else {
             LoadConfigFile(path);
           }

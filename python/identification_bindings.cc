@@ -109,8 +109,12 @@ std::vector<RobotExperiment> ToExperiments(const py::handle& items, const Datase
   if (items.is_none()) return experiments;
   const bool single = IsPath(items) || py::isinstance<Dataset>(items) ||
                       py::isinstance<py::dict>(items);
-  const py::list list = single ? py::list() : py::list(items);
-  if (single) list.append(items);
+  py::list list;
+  if (single) {
+    list.append(items);
+  } else {
+    for (const py::handle item : py::iter(items)) list.append(item);
+  }
   for (const py::handle item : list) {
     const Dataset dataset = ToDataset(item, load, notes);
     experiments.push_back(InputBoundary([&] { return ExperimentFromDataset(dataset); }));

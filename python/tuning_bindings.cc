@@ -169,7 +169,7 @@ every evaluation, and export() for the ROS 2 parameter file and manifest of phri
             in.summary = &r.summary;
             in.chosen_id = pick ? *pick : r.summary.best_id;
             in.identification = r.session->identification();
-            const tuning::EvaluationRecord& record = InputBoundary([&] -> decltype(auto) {
+            const tuning::EvaluationRecord& record = InputBoundary([&]() -> decltype(auto) {
               return tuning::ChosenRecord(in);
             });
             if (!record.cost.ok || !record.cost.feasible) {
