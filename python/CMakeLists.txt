@@ -42,7 +42,8 @@ endif()
 # /usr/local/lib/python3.11/dist-packages, so lib/python3.11/dist-packages under the default
 # prefix /usr/local, which Debian's python3 searches; Python3_SITEARCH is Debian's
 # /usr/lib/python3/dist-packages, for Debian's own packages).
-execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib'))"
+execute_process(COMMAND ${Python3_EXECUTABLE} -c
+                        "import sysconfig; print(sysconfig.get_path('platlib'))"
                 OUTPUT_VARIABLE PHRI_PYTHON_PLATLIB OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT PHRI_PYTHON_PLATLIB)
   set(PHRI_PYTHON_PLATLIB "${Python3_SITEARCH}")

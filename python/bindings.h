@@ -52,8 +52,8 @@ auto InputBoundary(F&& f) -> decltype(f()) {
 
 /// A 1-D float64 array viewing `data` without a copy; `owner` keeps the memory alive.
 inline py::array_t<double> View(const std::vector<double>& data, const py::handle& owner) {
-  return py::array_t<double>({static_cast<py::ssize_t>(data.size())}, {sizeof(double)},
-                             data.data(), owner);
+  return py::array_t<double>({static_cast<py::ssize_t>(data.size())}, {sizeof(double)}, data.data(),
+                             owner);
 }
 
 /// Moves `value` to the heap and returns a capsule that owns it, for arrays that view its

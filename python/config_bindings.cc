@@ -225,8 +225,8 @@ Config() holds the defaults; ``phri.preset("paper")`` the paper's values.)doc");
   m.def("preset", &PresetByName, py::arg("name") = "paper",
         "A shipped configuration, e.g. 'paper' (ValueError listing the names otherwise).");
   m.def(
-      "load_config", [](const std::string& path) { return LoadConfigFile(path); },
-      py::arg("path"), "Loads a complete configuration file (.yaml/.yml/.json), strictly.");
+      "load_config", [](const std::string& path) { return LoadConfigFile(path); }, py::arg("path"),
+      "Loads a complete configuration file (.yaml/.yml/.json), strictly.");
   m.def("parse_config", &ParseText, py::arg("text"), py::arg("format") = "yaml",
         py::arg("source") = "<string>");
   m.def(

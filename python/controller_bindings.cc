@@ -43,8 +43,8 @@ void RegisterController(py::module_& m) {
       .def_readonly("omega_d", &ControlOutput::omega_d)
       .def_property_readonly("status",
                              [](const ControlOutput& o) { return std::string(ToString(o.status)); })
-      .def_property_readonly("ok",
-                             [](const ControlOutput& o) { return o.status == ControllerStatus::kOk; })
+      .def_property_readonly(
+          "ok", [](const ControlOutput& o) { return o.status == ControllerStatus::kOk; })
       .def_readonly("saturated", &ControlOutput::saturated)
       .def_readonly("f_h", &ControlOutput::f_h)
       .def_readonly("theta_err", &ControlOutput::theta_err)
@@ -61,7 +61,8 @@ void RegisterController(py::module_& m) {
       .def_readonly("omega_rc", &ControlOutput::omega_rc)
       .def_property_readonly("monitor_limited",
                              [](const ControlOutput& o) { return o.monitor.limited; })
-      .def_property_readonly("monitor_scale", [](const ControlOutput& o) { return o.monitor.scale; })
+      .def_property_readonly("monitor_scale",
+                             [](const ControlOutput& o) { return o.monitor.scale; })
       .def("__repr__", [](const ControlOutput& o) {
         return "<phri.ControlOutput u_d=" + std::to_string(o.u_d) +
                " omega_d=" + std::to_string(o.omega_d) + " status=" + ToString(o.status) + ">";

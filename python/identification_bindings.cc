@@ -107,8 +107,8 @@ std::vector<RobotExperiment> ToExperiments(const py::handle& items, const Datase
                                            std::vector<std::string>* notes) {
   std::vector<RobotExperiment> experiments;
   if (items.is_none()) return experiments;
-  const bool single = IsPath(items) || py::isinstance<Dataset>(items) ||
-                      py::isinstance<py::dict>(items);
+  const bool single =
+      IsPath(items) || py::isinstance<Dataset>(items) || py::isinstance<py::dict>(items);
   py::list list;
   if (single) {
     list.append(items);
@@ -137,7 +137,8 @@ RobotParams ToPhi(const py::handle& values, const std::string& what) {
 std::string JoinNames(const py::handle& names) {
   if (py::isinstance<py::str>(names)) return names.cast<std::string>();
   std::string joined;
-  for (const py::handle name : names) joined += (joined.empty() ? "" : ",") + py::cast<std::string>(name);
+  for (const py::handle name : names)
+    joined += (joined.empty() ? "" : ",") + py::cast<std::string>(name);
   return joined;
 }
 
@@ -161,18 +162,16 @@ py::dict Statistics(const FitStatistics& s) {
   d["fit_percent"] = Pair(s.fit_percent);
   d["mse"] = Pair(s.mse);
   d["aic"] = s.aic;
-  d["autocorrelation_u"] = py::array_t<double>(s.autocorrelation_u.size(),
-                                               s.autocorrelation_u.data());
-  d["autocorrelation_omega"] = py::array_t<double>(s.autocorrelation_omega.size(),
-                                                   s.autocorrelation_omega.data());
+  d["autocorrelation_u"] =
+      py::array_t<double>(s.autocorrelation_u.size(), s.autocorrelation_u.data());
+  d["autocorrelation_omega"] =
+      py::array_t<double>(s.autocorrelation_omega.size(), s.autocorrelation_omega.data());
   d["autocorrelation_band"] = s.autocorrelation_band;
   d["lags_outside_band"] = py::make_tuple(s.lags_outside_band[0], s.lags_outside_band[1]);
   return d;
 }
 
-py::object Json(const std::string& text) {
-  return py::module_::import("json").attr("loads")(text);
-}
+py::object Json(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
 
 ApparentAdmittanceOptions DefaultAdmittance() { return {}; }
 
@@ -257,9 +256,9 @@ ValueError naming the file and line or variable for bad data.)doc");
   m.def(
       "generate_robot_log",
       [](const std::string& excitation, double duration, double rate_hz, const py::object& phi,
-         double delay, double noise_u, double noise_omega, std::uint64_t seed,
-         double time_jitter, double u_mean, double u_amplitude, double omega_mean,
-         double omega_amplitude, const py::object& initial_velocity) {
+         double delay, double noise_u, double noise_omega, std::uint64_t seed, double time_jitter,
+         double u_mean, double u_amplitude, double omega_mean, double omega_amplitude,
+         const py::object& initial_velocity) {
         RobotLogOptions options;
         if (!ParseExcitationType(excitation, &options.excitation.type)) {
           throw py::value_error("excitation: expected steps, multisine or chirp, got '" +
@@ -306,9 +305,8 @@ void RegisterRobotIdentification(py::module_& m) {
                              [](const ExperimentFit& e) {
                                return py::make_tuple(e.initial_velocity[0], e.initial_velocity[1]);
                              })
-      .def_property_readonly("statistics", [](const ExperimentFit& e) {
-        return Statistics(e.statistics);
-      })
+      .def_property_readonly("statistics",
+                             [](const ExperimentFit& e) { return Statistics(e.statistics); })
       .def_property_readonly(
           "simulated", [](const ExperimentFit& e) -> const auto& { return e.simulated; },
           py::return_value_policy::reference_internal,
@@ -322,8 +320,9 @@ The result of phri.identify(): the fields of the `phri identify --report` JSON
       .def_readonly("termination", &S::termination)
       .def_readonly("message", &S::message)
       .def_property_readonly("phi", [](const S& s) { return Array(s.phi.phi); })
-      .def_property_readonly("sigma", [](const S& s) { return Array(s.uncertainty.stddev); },
-                             "Standard deviations of phi; NaN for fixed or not identifiable.")
+      .def_property_readonly(
+          "sigma", [](const S& s) { return Array(s.uncertainty.stddev); },
+          "Standard deviations of phi; NaN for fixed or not identifiable.")
       .def_property_readonly(
           "ci95",
           [](const S& s) {
@@ -336,8 +335,8 @@ The result of phri.identify(): the fields of the `phri identify --report` JSON
             return ci;
           },
           "6 x 2 [lower, upper] 95 % intervals (Student t).")
-      .def_property_readonly("correlation",
-                             [](const S& s) -> Eigen::MatrixXd { return s.uncertainty.correlation; })
+      .def_property_readonly(
+          "correlation", [](const S& s) -> Eigen::MatrixXd { return s.uncertainty.correlation; })
       .def_property_readonly("covariance",
                              [](const S& s) -> Eigen::MatrixXd { return s.uncertainty.covariance; })
       .def_property_readonly("fixed", [](const S& s) { return s.fixed; })
@@ -354,8 +353,8 @@ The result of phri.identify(): the fields of the `phri identify --report` JSON
       .def_property_readonly(
           "delay_scan",
           [](const S& s) {
-            py::array_t<double> scan({static_cast<py::ssize_t>(s.delay_scan.size()),
-                                      py::ssize_t{2}});
+            py::array_t<double> scan(
+                {static_cast<py::ssize_t>(s.delay_scan.size()), py::ssize_t{2}});
             auto r = scan.mutable_unchecked<2>();
             for (size_t i = 0; i < s.delay_scan.size(); ++i) {
               r(i, 0) = s.delay_scan[i].delay;
@@ -364,10 +363,9 @@ The result of phri.identify(): the fields of the `phri identify --report` JSON
             return scan;
           },
           "N x 2 [delay_s, cost] of every delay the search evaluated.")
-      .def_property_readonly("output_sigma",
-                             [](const S& s) {
-                               return py::make_tuple(s.output_sigma[0], s.output_sigma[1]);
-                             })
+      .def_property_readonly(
+          "output_sigma",
+          [](const S& s) { return py::make_tuple(s.output_sigma[0], s.output_sigma[1]); })
       .def_property_readonly("fit_percent",
                              [](const S& s) { return Pair(s.estimation.fit_percent); })
       .def_property_readonly("validation_fit_percent",
@@ -433,15 +431,16 @@ The result of phri.identify(): the fields of the `phri identify --report` JSON
           py::arg("base") = py::none(),
           "A configuration with the identified phi: `base` (default: the paper preset, as "
           "phri identify --out) with robot.phi1..phi6 replaced (as --into).")
-      .def("__repr__", [](const S& s) { return "<phri.IdentificationResult " + s.BriefReport() + ">"; });
+      .def("__repr__",
+           [](const S& s) { return "<phri.IdentificationResult " + s.BriefReport() + ">"; });
 
   m.def(
       "identify",
       [](const py::object& data, const py::object& validate, const py::object& delay,
-         double delay_max, const py::object& fix, const py::object& start,
-         const py::object& sigma, const std::string& initial_state, const py::object& baselines,
-         const std::string& method, double rtol, double atol, int max_iterations,
-         const py::object& map, const py::object& sample_time, const py::object& segment) {
+         double delay_max, const py::object& fix, const py::object& start, const py::object& sigma,
+         const std::string& initial_state, const py::object& baselines, const std::string& method,
+         double rtol, double atol, int max_iterations, const py::object& map,
+         const py::object& sample_time, const py::object& segment) {
         RobotIdentificationOptions options;
         std::string error;
         if (!fix.is_none() &&
@@ -501,17 +500,17 @@ The result of phri.identify(): the fields of the `phri identify --report` JSON
           *summary = IdentifyRobot(experiments, options, validation);
         }
         if (!summary->success) {
-          const std::string what = "identification failed (" + summary->termination +
-                                   "): " + summary->message;
+          const std::string what =
+              "identification failed (" + summary->termination + "): " + summary->message;
           if (summary->termination == "INVALID_INPUT") throw py::value_error(what);
           throw std::runtime_error(what);
         }
         summary->notes.insert(summary->notes.begin(), notes.begin(), notes.end());
         return summary;
       },
-      py::arg("data"), py::arg("validate") = py::none(), py::kw_only(),
-      py::arg("delay") = 0.0, py::arg("delay_max") = RobotIdentificationOptions{}.delay_max,
-      py::arg("fix") = py::none(), py::arg("start") = py::none(), py::arg("sigma") = py::none(),
+      py::arg("data"), py::arg("validate") = py::none(), py::kw_only(), py::arg("delay") = 0.0,
+      py::arg("delay_max") = RobotIdentificationOptions{}.delay_max, py::arg("fix") = py::none(),
+      py::arg("start") = py::none(), py::arg("sigma") = py::none(),
       py::arg("initial_state") = "measured", py::arg("baselines") = py::none(),
       py::arg("method") = "adams",
       py::arg("rtol") = RobotIdentificationOptions{}.relative_tolerance,
@@ -622,8 +621,8 @@ standard deviation, the apparent admittance and the fit of the force (docs/ident
         return summary;
       },
       py::arg("data"), py::kw_only(), py::arg("scenario") = py::none(),
-      py::arg("operator") = "healthy", py::arg("fix") = py::none(),
-      py::arg("force_column") = "", py::arg("force_scale") = DefaultAdmittance().force_scale,
+      py::arg("operator") = "healthy", py::arg("fix") = py::none(), py::arg("force_column") = "",
+      py::arg("force_scale") = DefaultAdmittance().force_scale,
       py::arg("max_iterations") = PersonIdentificationOptions{}.max_num_iterations,
       py::arg("name") = "identified", py::arg("map") = py::none(),
       py::arg("sample_time") = py::none(), py::arg("segment") = py::none(),

@@ -37,7 +37,8 @@ sim::Scenario ToScenario(const py::handle& value) {
     const std::string text = DictToYaml(value);
     return InputBoundary([&] { return sim::ParseScenarioYaml(text, "<dict>"); });
   }
-  if (!IsPath(value)) throw py::type_error("scenario: expected a name, a path, a dict or a Scenario");
+  if (!IsPath(value))
+    throw py::type_error("scenario: expected a name, a path, a dict or a Scenario");
   const std::string name = PathText(value);
   return InputBoundary([&] {
     return sim::LoadScenario(ResolveShareFile(name, "scenarios", ".yaml", ShareExecutableHint()));
@@ -88,10 +89,9 @@ void RegisterSimulation(py::module_& m) {
       .def_readwrite("duration", &sim::Scenario::duration)
       .def_readwrite("person_start_time", &sim::Scenario::person_start_time)
       .def_readwrite("laser_noise_std", &sim::Scenario::laser_noise_std)
-      .def_property_readonly("start",
-                             [](const sim::Scenario& s) {
-                               return py::make_tuple(s.start.x, s.start.y, s.start.psi);
-                             })
+      .def_property_readonly(
+          "start",
+          [](const sim::Scenario& s) { return py::make_tuple(s.start.x, s.start.y, s.start.psi); })
       .def_property_readonly("route",
                              [](const sim::Scenario& s) {
                                py::list route;
@@ -100,11 +100,11 @@ void RegisterSimulation(py::module_& m) {
                                }
                                return route;
                              })
-      .def_property_readonly(
-          "goal",
-          [](const sim::Scenario& s) {
-            return py::make_tuple(s.goal.centre.x, s.goal.centre.y, s.goal.radius);
-          })
+      .def_property_readonly("goal",
+                             [](const sim::Scenario& s) {
+                               return py::make_tuple(s.goal.centre.x, s.goal.centre.y,
+                                                     s.goal.radius);
+                             })
       .def("__repr__", [](const sim::Scenario& s) { return "<phri.Scenario " + s.name + ">"; });
 
   py::class_<sim::OperatorProfile> op(
@@ -165,12 +165,10 @@ void RegisterSimulation(py::module_& m) {
            [](const sim::OperatorProfile& p) { return "<phri.Operator " + p.name + ">"; });
 
   m.def(
-      "scenario_names",
-      [] { return ListShareNames("scenarios", ".yaml", ShareExecutableHint()); },
+      "scenario_names", [] { return ListShareNames("scenarios", ".yaml", ShareExecutableHint()); },
       "Names of the shipped scenarios (share/scenarios).");
   m.def(
-      "operator_names",
-      [] { return ListShareNames("operators", ".yaml", ShareExecutableHint()); },
+      "operator_names", [] { return ListShareNames("operators", ".yaml", ShareExecutableHint()); },
       "Names of the shipped operator profiles (share/operators).");
   m.def("load_scenario", &ToScenario, py::arg("scenario"),
         "A scenario from a shipped name, a YAML file or a dict with the file's keys.");

@@ -97,10 +97,9 @@ every evaluation, and export() for the ROS 2 parameter file and manifest of phri
                              [](const TuningResult& r) { return Cost(r.summary.baseline); })
       .def_property_readonly("baseline_config",
                              [](const TuningResult& r) { return r.session->baseline(); })
-      .def_property_readonly("free_keys",
-                             [](const TuningResult& r) {
-                               return r.session->problem().space().FreeKeys();
-                             })
+      .def_property_readonly(
+          "free_keys",
+          [](const TuningResult& r) { return r.session->problem().space().FreeKeys(); })
       .def_property_readonly("run_labels",
                              [](const TuningResult& r) {
                                std::vector<std::string> labels;
@@ -109,23 +108,22 @@ every evaluation, and export() for the ROS 2 parameter file and manifest of phri
                                }
                                return labels;
                              })
-      .def_property_readonly(
-          "stages",
-          [](const TuningResult& r) {
-            py::list stages;
-            for (const tuning::StageSummary& s : r.summary.stages) {
-              py::dict d;
-              d["label"] = s.label;
-              d["algorithm"] = s.algorithm;
-              d["result"] = s.result;
-              d["message"] = s.message;
-              d["evaluations"] = s.evaluations;
-              d["best_objective"] = s.best_objective;
-              d["time_s"] = s.time_s;
-              stages.append(std::move(d));
-            }
-            return stages;
-          })
+      .def_property_readonly("stages",
+                             [](const TuningResult& r) {
+                               py::list stages;
+                               for (const tuning::StageSummary& s : r.summary.stages) {
+                                 py::dict d;
+                                 d["label"] = s.label;
+                                 d["algorithm"] = s.algorithm;
+                                 d["result"] = s.result;
+                                 d["message"] = s.message;
+                                 d["evaluations"] = s.evaluations;
+                                 d["best_objective"] = s.best_objective;
+                                 d["time_s"] = s.time_s;
+                                 stages.append(std::move(d));
+                               }
+                               return stages;
+                             })
       .def_property_readonly(
           "history",
           [](const TuningResult& r) {
@@ -169,9 +167,8 @@ every evaluation, and export() for the ROS 2 parameter file and manifest of phri
             in.summary = &r.summary;
             in.chosen_id = pick ? *pick : r.summary.best_id;
             in.identification = r.session->identification();
-            const tuning::EvaluationRecord& record = InputBoundary([&]() -> decltype(auto) {
-              return tuning::ChosenRecord(in);
-            });
+            const tuning::EvaluationRecord& record =
+                InputBoundary([&]() -> decltype(auto) { return tuning::ChosenRecord(in); });
             if (!record.cost.ok || !record.cost.feasible) {
               throw py::value_error("evaluation #" + std::to_string(record.id) +
                                     " is not feasible (" + record.cost.message +
@@ -251,8 +248,7 @@ every evaluation, and export() for the ROS 2 parameter file and manifest of phri
         return result;
       },
       py::arg("profile"), py::arg("spec"), py::arg("robot"), py::arg("report"), py::arg("seed"),
-      py::arg("max_evaluations"), py::arg("threads"), py::arg("progress"),
-      py::arg("checkpoint"));
+      py::arg("max_evaluations"), py::arg("threads"), py::arg("progress"), py::arg("checkpoint"));
 }
 
 }  // namespace phri::python

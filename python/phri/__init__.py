@@ -15,7 +15,7 @@ Bad input raises ValueError with the C++ message; a solver failure raises Runtim
 import os
 import tempfile
 
-from ._phri import (  # noqa: F401  (re-exported)
+from ._phri import (  # re-exported: __all__
     Config,
     ControlOutput,
     Controller,
@@ -46,6 +46,15 @@ from ._phri import (  # noqa: F401  (re-exported)
     validate_config,
 )
 from . import _phri
+
+__all__ = [
+    "Config", "ControlOutput", "Controller", "Dataset", "ExperimentFit", "IdentificationResult",
+    "Operator", "PersonResult", "Scenario", "TuningResult", "__version__", "config_docs",
+    "generate_robot_log", "git_commit", "identify", "identify_person", "load_config",
+    "load_dataset", "load_operator", "load_scenario", "operator_names", "parse_config", "preset",
+    "preset_names", "scenario_names", "simulate", "tune", "tuning_profile_names",
+    "validate_config",
+]
 
 try:  # only the installed package has it: share/phri is then found under its prefix
     from ._install import PREFIX_FROM_PACKAGE as _PREFIX_FROM_PACKAGE
