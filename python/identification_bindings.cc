@@ -455,7 +455,11 @@ The result of phri.identify(): the fields of the `phri identify --report` JSON
           options.estimate_delay = true;
           options.delay_max = delay_max;
         } else {
-          options.delay = delay.cast<double>();
+          try {
+            options.delay = delay.cast<double>();
+          } catch (const py::cast_error&) {
+            throw py::value_error("delay: expected seconds or 'auto'");
+          }
         }
         if (initial_state == "estimated") {
           options.initial_state = InitialStateMode::kEstimated;

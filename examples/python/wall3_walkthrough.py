@@ -83,6 +83,12 @@ def plot_forces(plt, runs, path):
     plt.close(fig)
 
 
+def gain(config, key):
+    """A decision variable's value: "dynamic.k_d[1]" is entry 1 of the field dynamic.k_d."""
+    field, _, index = key.partition("[")
+    return config[field][int(index[:-1])] if index else config[field]
+
+
 def main(argv=None):
     args = parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -118,6 +124,10 @@ def main(argv=None):
                       progress=progress)
     print()
     print(tuned.brief())
+    for key in tuned.free_keys:
+        paper_value, tuned_value = gain(tuned.baseline_config, key), gain(tuned.best_config, key)
+        if paper_value != tuned_value:
+            print(f"  {key}: {paper_value:.4g} -> {tuned_value:.4g}")
     runs = {label: phri.simulate(config, "paper_corridor", "elderly", seed=1)
             for label, config in (("paper gains", tuned.baseline_config),
                                   ("tuned for elderly", tuned.best_config))}
@@ -133,8 +143,9 @@ def main(argv=None):
         "tuning": {"termination": tuned.termination, "evaluations": tuned.evaluations,
                    "stages": len(tuned.stages),
                    "usable": tuned.usable,
-                   "tuned": {key: tuned.best_config[key] for key in tuned.free_keys
-                             if key in phri.Config.keys()}},
+                   "gains": {key: {"paper": gain(tuned.baseline_config, key),
+                                   "tuned": gain(tuned.best_config, key)}
+                             for key in tuned.free_keys}},
         "elderly": {label: s for label, (_, s) in runs.items()},
     }
     (args.out / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")

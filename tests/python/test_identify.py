@@ -170,6 +170,8 @@ def test_bad_input_raises_value_error_with_the_cpp_message(tmp_path):
         phri.identify(too_short)
     with pytest.raises(ValueError, match="auto"):
         phri.identify(synthetic(1, duration=5.0), delay="soon")
+    with pytest.raises(ValueError, match="delay"):
+        phri.identify(synthetic(1, duration=5.0), delay=[0.1])
     with pytest.raises(ValueError, match="uref_x"):
         phri.load_dataset(str(bad), map="u_ref=uref_x")
 
