@@ -1,6 +1,6 @@
 // phri tune-report: tunes every user profile and writes the evidence report docs/tuning.md
 // (cost terms at the paper's and the tuned gains, on the tuning bank and on held-out scenarios
-// and people; whether the targets are met).
+// and people; whether each profile's targets are met).
 #include <chrono>
 #include <iostream>
 #include <memory>

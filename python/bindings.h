@@ -5,12 +5,15 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <atomic>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "phri/identification/interruption.h"
 #include "phri/sim/operator_profile.h"
 #include "phri/sim/scenario.h"
 
@@ -29,11 +32,6 @@ void RegisterController(py::module_& m);
 sim::Scenario ScenarioFromPython(const py::handle& value);
 sim::OperatorProfile OperatorFromPython(const py::handle& value);
 
-/// The executable path the share/ lookup (ResolveShareFile) starts from: <prefix>/bin/phri of
-/// the installed package (set by __init__.py), or "" in the build tree (the source tree's share/
-/// is the fallback phri_core was built with).
-const std::string& ShareExecutableHint();
-
 /// Runs `f` and turns every std::exception it throws into ValueError with the same message: for
 /// the loaders and option checks, whose failures are bad input (a missing file, a bad key, an
 /// out-of-bounds value), whatever exception type the C++ code uses for them.
@@ -47,6 +45,31 @@ auto InputBoundary(F&& f) -> decltype(f()) {
     throw;
   } catch (const std::exception& e) {
     throw py::value_error(e.what());
+  }
+}
+
+/// Runs the identification `call` without the GIL and with `interruption` wired to Ctrl-C:
+/// after every solver iteration the hook takes the GIL and runs Python's signal handlers, and a
+/// KeyboardInterrupt (or any exception they raise) stops the fit, is kept, and is raised here
+/// once the C++ call has unwound.
+template <class F>
+auto RunInterruptible(FitInterruption* interruption, F&& call) -> decltype(call()) {
+  std::atomic<bool> stop{false};
+  std::optional<py::error_already_set> raised;
+  interruption->stop_requested = &stop;
+  interruption->on_iteration = [&] {
+    py::gil_scoped_acquire acquire;
+    if (raised || PyErr_CheckSignals() == 0) return;
+    raised.emplace();  // fetches the pending Python error
+    stop = true;
+  };
+  try {
+    py::gil_scoped_release release;
+    return call();
+  } catch (const FitInterrupted&) {
+    if (!raised) throw;
+    raised->restore();
+    throw py::error_already_set();
   }
 }
 

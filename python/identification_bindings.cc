@@ -498,11 +498,8 @@ The result of phri.identify(): the fields of the `phri identify --report` JSON
         if (experiments.empty()) throw py::value_error("data: no estimation log given");
 
         auto summary = std::make_shared<S>();
-        {
-          // IdentifyRobot has no iteration hook: Ctrl-C is acted on when it returns.
-          py::gil_scoped_release release;
-          *summary = IdentifyRobot(experiments, options, validation);
-        }
+        *summary = RunInterruptible(
+            &options.interruption, [&] { return IdentifyRobot(experiments, options, validation); });
         if (!summary->success) {
           const std::string what =
               "identification failed (" + summary->termination + "): " + summary->message;
@@ -609,11 +606,8 @@ standard deviation, the apparent admittance and the fit of the force (docs/ident
         const PersonLog log =
             InputBoundary([&] { return PersonLogFromDataset(dataset, force_column); });
         auto summary = std::make_shared<S>();
-        {
-          // IdentifyPerson has no iteration hook: Ctrl-C is acted on when it returns.
-          py::gil_scoped_release release;
-          *summary = IdentifyPerson(log, options);
-        }
+        *summary =
+            RunInterruptible(&options.interruption, [&] { return IdentifyPerson(log, options); });
         if (!summary->success) {
           throw std::runtime_error("person fit failed (" + summary->termination +
                                    "): " + summary->message);

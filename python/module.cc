@@ -11,17 +11,6 @@
 #include "phri/version.h"
 
 namespace phri::python {
-namespace {
-
-std::string& MutableShareHint() {
-  static std::string hint;
-  return hint;
-}
-
-}  // namespace
-
-const std::string& ShareExecutableHint() { return MutableShareHint(); }
-
 std::vector<double> ToVector(const py::handle& values, const std::string& what) {
   py::array_t<double, py::array::c_style | py::array::forcecast> array;
   try {
@@ -55,11 +44,6 @@ PYBIND11_MODULE(_phri, m) {
       PyErr_SetString(PyExc_ValueError, e.what());
     }
   });
-
-  m.def(
-      "_set_install_prefix",
-      [](const std::string& prefix) { MutableShareHint() = prefix + "/bin/phri"; },
-      "Used by the installed package: share/phri is looked up under this prefix first.");
 
   RegisterConfig(m);
   RegisterSimulation(m);

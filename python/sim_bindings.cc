@@ -40,9 +40,7 @@ sim::Scenario ToScenario(const py::handle& value) {
   if (!IsPath(value))
     throw py::type_error("scenario: expected a name, a path, a dict or a Scenario");
   const std::string name = PathText(value);
-  return InputBoundary([&] {
-    return sim::LoadScenario(ResolveShareFile(name, "scenarios", ".yaml", ShareExecutableHint()));
-  });
+  return InputBoundary([&] { return sim::LoadScenario(ResolveShareFile(name, "scenarios")); });
 }
 
 sim::OperatorProfile ToOperator(const py::handle& value) {
@@ -55,10 +53,8 @@ sim::OperatorProfile ToOperator(const py::handle& value) {
     throw py::type_error("operator: expected a name, a path, a dict or an Operator");
   }
   const std::string name = PathText(value);
-  return InputBoundary([&] {
-    return sim::LoadOperatorProfile(
-        ResolveShareFile(name, "operators", ".yaml", ShareExecutableHint()));
-  });
+  return InputBoundary(
+      [&] { return sim::LoadOperatorProfile(ResolveShareFile(name, "operators")); });
 }
 
 py::dict SummaryDict(const sim::SimulationSummary& summary) {
@@ -165,10 +161,10 @@ void RegisterSimulation(py::module_& m) {
            [](const sim::OperatorProfile& p) { return "<phri.Operator " + p.name + ">"; });
 
   m.def(
-      "scenario_names", [] { return ListShareNames("scenarios", ".yaml", ShareExecutableHint()); },
+      "scenario_names", [] { return ListShareNames("scenarios"); },
       "Names of the shipped scenarios (share/scenarios).");
   m.def(
-      "operator_names", [] { return ListShareNames("operators", ".yaml", ShareExecutableHint()); },
+      "operator_names", [] { return ListShareNames("operators"); },
       "Names of the shipped operator profiles (share/operators).");
   m.def("load_scenario", &ToScenario, py::arg("scenario"),
         "A scenario from a shipped name, a YAML file or a dict with the file's keys.");

@@ -61,8 +61,11 @@ try:  # only the installed package has it: share/phri is then found under its pr
 except ImportError:
     _PREFIX_FROM_PACKAGE = None
 if _PREFIX_FROM_PACKAGE is not None:
-    _phri._set_install_prefix(os.path.normpath(
-        os.path.join(os.path.dirname(os.path.abspath(__file__)), _PREFIX_FROM_PACKAGE)))
+    _PREFIX = os.path.normpath(
+        os.path.join(os.path.dirname(os.path.abspath(__file__)), _PREFIX_FROM_PACKAGE))
+    # The C++ libraries (tuning's profile and bank lookup among them) search $PHRI_SHARE_DIR
+    # first: point it at this installation's data unless the user has chosen a folder.
+    os.environ.setdefault("PHRI_SHARE_DIR", os.path.join(_PREFIX, "share", "phri"))
 
 
 def tune(profile="", *, spec=None, robot=None, report=None, seed=None,

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "cli/phri_runner.h"
+#include "common/test_data.h"
 #include "phri/config/config_io.h"
 #include "phri/config/presets.h"
 #include "phri/io/dataset_loader.h"
@@ -103,6 +104,30 @@ TEST_F(IdentifyCli, IdentifyWritesReportAndConfigs) {
   EXPECT_EQ(updated.kinematic.k_rho, 0.77);
   EXPECT_EQ(updated.robot, robot.robot);
   EXPECT_TRUE(fs::exists(Path("sim.csv")));
+}
+
+// `phri bag info` on ROS 2's own talker bag (MCAP) and the robot bag (SQLite): storage, topics,
+// types, counts and rates as the bags hold them; a missing bag is refused naming it.
+TEST_F(IdentifyCli, BagInfoListsTopicsTypesCountsAndRates) {
+  PHRI_DATA_FILE_OR_SKIP(talker, "datasets/rosbag2/upstream/talker_mcap");
+  const auto info = Phri("bag info '" + talker.string() + "'");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NE(info.out.find("storage:  mcap"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("messages: 20"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("/topic             std_msgs/msg/String  count 10"), std::string::npos)
+      << info.out;
+  PHRI_DATA_FILE_OR_SKIP(robot, "datasets/rosbag2/robot/robot_sqlite3");
+  const auto robot_info = Phri("bag info '" + robot.string() + "'");
+  ASSERT_EQ(robot_info.exit_code, 0) << robot_info.err;
+  EXPECT_NE(robot_info.out.find("storage:  sqlite3"), std::string::npos) << robot_info.out;
+  EXPECT_NE(robot_info.out.find("/cmd_vel  geometry_msgs/msg/Twist  count 901  rate 10 Hz"),
+            std::string::npos)
+      << robot_info.out;
+  EXPECT_NE(robot_info.out.find("/odom     nav_msgs/msg/Odometry  count 901"), std::string::npos)
+      << robot_info.out;
+  const auto missing = Phri("bag info '" + Path("no_such_bag") + "'");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("no_such_bag"), std::string::npos) << missing.err;
 }
 
 TEST_F(IdentifyCli, BadArgumentsAreRefusedWithTheReason) {

@@ -77,11 +77,6 @@ TEST_P(RosScalarTyping, ReadAsRos2ReadsItOrRefusedWithTheRule) {
   EXPECT_EQ(config, PaperPreset()) << "a refused overlay changed the configuration";
 }
 
-constexpr const char* kNeedsDouble =
-    "robot.phi3: expected a double written with a decimal point, e.g. 1.0, found ";
-constexpr const char* kNeedsInt = "laser.num_beams: expected an integer, e.g. 181, found ";
-constexpr const char* kNeedsBool = "obstacle.brake_only: expected true or false, found ";
-
 // Rule 1 (bool): exactly true True TRUE yes Yes YES y Y on On ON and their false forms.
 INSTANTIATE_TEST_SUITE_P(
     Bool, RosScalarTyping,

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -227,6 +228,22 @@ TEST(PersonIdentificationTest, HealthyParametersRecoveredFromANoiseFreeLog) {
   EXPECT_LT(Relative(s.value[kPushStrength], run.person.push_strength), 0.02);
   EXPECT_GT(s.force_fit_percent, 99.0);
   EXPECT_FALSE(s.estimated[kStartTime]);  // fixed: the scenario gives it
+}
+
+TEST(PersonIdentificationTest, AStopRequestEndsTheFitAtTheNextIteration) {
+  const SimRun run = Simulate("paper_corridor", "healthy", false);
+  PersonIdentificationOptions options;
+  options.initial = Perturbed(run.person);
+  options.scenario = run.scenario;
+  std::atomic<bool> stop{false};
+  int iterations_seen = 0;
+  options.interruption.stop_requested = &stop;
+  options.interruption.on_iteration = [&] {
+    ++iterations_seen;
+    stop = true;
+  };
+  EXPECT_THROW(IdentifyPerson(ToPersonLog(run.log), options), FitInterrupted);
+  EXPECT_EQ(iterations_seen, 1);
 }
 
 TEST(PersonIdentificationTest, ElderlyParametersRecoveredWithForceNoise) {

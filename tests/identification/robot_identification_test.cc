@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -55,6 +56,29 @@ TEST(RobotIdentificationTest, NoiseFreeRecoversAllSixParameters) {
   // The equation-error start is biased at 10 Hz (model-notes.md); the output error is not.
   EXPECT_GT(s.estimation.fit_percent.u, s.equation_error_fit.fit_percent.u);
   std::cout << s.FullReport();
+}
+
+// A host stops a fit from outside (the Python module on Ctrl-C): the hook runs after every
+// solver iteration, and once the flag is set the identification throws instead of returning a
+// result; left unset, the same options give the normal result.
+TEST(RobotIdentificationTest, AStopRequestEndsTheFitAtTheNextIteration) {
+  const std::vector<RobotExperiment> data = {
+      Synthetic(ExcitationType::kSteps, 5, 0.005, 0.01, 0.0, 30.0)};
+  RobotIdentificationOptions options;
+  options.fallback = RobotParams{{1.0, 1.0, 0.0, 1.0, 0.0, 1.0}};
+  std::atomic<bool> stop{false};
+  int iterations_seen = 0;
+  options.interruption.stop_requested = &stop;
+  options.interruption.on_iteration = [&] {
+    if (++iterations_seen == 3) stop = true;
+  };
+  EXPECT_THROW(IdentifyRobot(data, options), FitInterrupted);
+  EXPECT_EQ(iterations_seen, 3);  // no iteration after the stop
+  stop = false;
+  iterations_seen = -1000;  // never reaches 3 again
+  const RobotIdentificationSummary s = IdentifyRobot(data, options);
+  EXPECT_TRUE(s.success) << s.FullReport();
+  EXPECT_GT(iterations_seen, -1000 + 3);
 }
 
 TEST(RobotIdentificationTest, NoisyTenHertzLogRecoversMainParameters) {
@@ -253,11 +277,8 @@ namespace {
 // CSV's phi when the bag holds every sample (header stamps align /odom with /cmd_vel); with
 // /odom at half the rate (robot_humble_mcap), the interpolated rows move phi by a few 1e-3.
 TEST(RobotIdentificationTest, BagsGiveTheCsvPhi) {
-  const std::filesystem::path dir =
-      std::filesystem::path(PHRI_SHARED_DIR) / "datasets/rosbag2/robot";
-  if (!std::filesystem::exists(dir / "robot.csv")) {
-    GTEST_SKIP() << "shared data missing: " << (dir / "robot.csv").string();
-  }
+  PHRI_DATA_FILE_OR_SKIP(csv_file, "datasets/rosbag2/robot/robot.csv");
+  const std::filesystem::path dir = csv_file.parent_path();
   const std::vector<RobotExperiment> csv_data = {
       ExperimentFromDataset(LoadDataset((dir / "robot.csv").string()))};
   const RobotIdentificationSummary csv = IdentifyRobot(csv_data, {});

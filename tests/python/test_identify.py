@@ -182,3 +182,31 @@ def test_solver_failure_is_runtime_error():
     with pytest.raises(RuntimeError, match="FAILURE"):
         phri.identify(synthetic(1, duration=10.0), start=[1e-3, 1e-3, 5.0, 1e-3, 5.0, 1e-3],
                       rtol=1e-14, atol=1e-16)
+
+
+def test_ctrl_c_stops_a_running_fit_with_keyboard_interrupt():
+    import os
+    import signal
+    import threading
+    import time
+
+    data = [synthetic(seed, 0.005, 0.01, duration=60.0) for seed in (21, 22)]
+
+    def fit():
+        return phri.identify(data, delay="auto", start=[1.0, 1.0, 0.0, 1.0, 0.0, 1.0])
+
+    started = time.perf_counter()
+    full = fit()
+    whole = time.perf_counter() - started
+    assert full.success
+    # As Ctrl-C in a terminal, a quarter of the way into the same fit: it stops within an
+    # iteration, long before the fit would have ended, and the next call runs normally.
+    timer = threading.Timer(whole / 4, os.kill, (os.getpid(), signal.SIGINT))
+    started = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        fit()
+    stopped_after = time.perf_counter() - started
+    timer.join()
+    assert stopped_after < 0.75 * whole, (stopped_after, whole)
+    assert list(fit().phi) == list(full.phi)

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "internal/ceres_interruption.h"
 #include "phri/model/robot_dynamics.h"
 #include "phri/sim/person.h"
 #include "phri/util/text.h"
@@ -46,7 +47,7 @@ struct FitResult {
 
 FitResult Minimise(const ResidualFunction& f, int num_residuals, std::vector<double>* p,
                    const std::vector<double>& lower, const std::vector<double>& upper,
-                   int max_iterations) {
+                   int max_iterations, const FitInterruption& interruption) {
   const int n = static_cast<int>(p->size());
   auto* cost = new ceres::DynamicNumericDiffCostFunction<NumericResidual, ceres::CENTRAL>(
       new NumericResidual{f});
@@ -65,8 +66,11 @@ FitResult Minimise(const ResidualFunction& f, int num_residuals, std::vector<dou
   options.gradient_tolerance = 1e-12;
   options.parameter_tolerance = 1e-10;
   options.logging_type = ceres::SILENT;
+  FitInterruptionCallback interruption_callback(interruption);
+  options.callbacks.push_back(&interruption_callback);
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
+  ThrowIfInterrupted(interruption, "person identification");
   FitResult result;
   result.converged = summary.termination_type == ceres::CONVERGENCE;
   result.termination = ceres::TerminationTypeToString(summary.termination_type);
@@ -199,7 +203,7 @@ ApparentAdmittance FitApparentAdmittance(const std::vector<double>& t,
       return true;
     };
     const FitResult fit = Minimise(residual, num_residuals, &p, {1e-9, 1e-12}, {1.0 - 1e-12, kInf},
-                                   options.max_num_iterations);
+                                   options.max_num_iterations, FitInterruption{});
     AdmittanceFreeRun(p[0], p[1], d, w, velocity[0], &y_hat);
     double sse = 0.0;
     for (size_t k = 1; k < n; ++k) sse += (y_hat[k] - velocity[k]) * (y_hat[k] - velocity[k]);
@@ -578,7 +582,8 @@ PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
     }
     FitResult fit;
     if (num_free > 0) {
-      fit = Minimise(residual, num_residuals, &q, lo, hi, options.max_num_iterations);
+      fit = Minimise(residual, num_residuals, &q, lo, hi, options.max_num_iterations,
+                     options.interruption);
     } else {
       fit.converged = true;
       fit.termination = "NO_FREE_PARAMETERS";

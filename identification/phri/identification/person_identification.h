@@ -29,6 +29,7 @@
 
 #include "phri/io/dataset.h"
 #include "phri/sim/operator_profile.h"
+#include "phri/identification/interruption.h"
 #include "phri/sim/scenario.h"
 
 namespace phri {
@@ -130,6 +131,8 @@ struct PersonIdentificationOptions {
   /// otherwise feedforward is held at its start value (they are confounded without the stop).
   int min_stop_samples = 10;
   ApparentAdmittanceOptions admittance;
+  /// Stops the fits from outside (IdentifyPerson then throws FitInterrupted).
+  FitInterruption interruption;
 
   bool IsValid(std::string* error = nullptr) const;
   /// Parses "feedforward,acceleration_time" into `fixed`. False with a message on an unknown name.

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "internal/ceres_interruption.h"
 #include "phri/util/text.h"
 
 namespace phri {
@@ -224,12 +225,15 @@ class OutputErrorProblem {
       abandon.above = abandon_above;
       solver_options.callbacks.push_back(&abandon);
     }
+    FitInterruptionCallback interruption(options_.interruption);
+    solver_options.callbacks.push_back(&interruption);
     solver_options.num_threads = 1;
     solver_options.logging_type =
         std::getenv("PHRI_CERES_PROGRESS") ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
     solver_options.minimizer_progress_to_stdout = std::getenv("PHRI_CERES_PROGRESS") != nullptr;
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, &problem, &summary);
+    ThrowIfInterrupted(options_.interruption, "robot identification");
 
     InnerFit fit;
     fit.usable = summary.IsSolutionUsable() && std::isfinite(summary.final_cost);

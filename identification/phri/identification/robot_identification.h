@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "phri/identification/equation_error.h"
+#include "phri/identification/interruption.h"
 #include "phri/identification/robot_experiment.h"
 #include "phri/model/robot_dynamics.h"
 #include "phri/model/robot_simulation.h"
@@ -101,6 +102,9 @@ struct RobotIdentificationOptions {
     double delay = 0.0;
   };
   std::vector<Baseline> baselines;
+
+  /// Stops the fit from outside (IdentifyRobot then throws FitInterrupted).
+  FitInterruption interruption;
 
   bool IsValid(std::string* error = nullptr) const;
 

@@ -1,6 +1,7 @@
 #include "phri/util/share_path.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 #include <system_error>
@@ -18,6 +19,8 @@ std::vector<std::string> ShareSearchPath(const std::string& executable_path) {
     const std::string shown = normal.empty() ? dir.string() : normal;
     if (std::find(dirs.begin(), dirs.end(), shown) == dirs.end()) dirs.push_back(shown);
   };
+  const char* from_environment = std::getenv("PHRI_SHARE_DIR");
+  if (from_environment != nullptr && *from_environment != '\0') add(fs::path(from_environment));
   if (!executable_path.empty()) {
     add(fs::path(executable_path).parent_path() / ".." / "share" / "phri");
   }

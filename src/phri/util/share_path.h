@@ -1,8 +1,10 @@
 // Where the shipped data (share/: scenarios, operator profiles, presets) is found.
 //
-// Search order: the installed tree next to the executable (<exe dir>/../share/phri, as laid out
-// by `cmake --install`), then the source tree the library was built from (the PHRI_SHARE_DIR
-// compile definition of phri_core). An installed binary thus prefers its own data.
+// Search order: $PHRI_SHARE_DIR when set (a relocated installation, or a host program such as
+// the Python module that knows where its prefix is), then the installed tree next to the
+// executable (<exe dir>/../share/phri, as laid out by `cmake --install`), then the source tree
+// the library was built from (the PHRI_SHARE_DIR compile definition of phri_core). An installed
+// binary thus prefers its own data.
 #pragma once
 
 #include <string>

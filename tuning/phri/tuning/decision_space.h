@@ -48,7 +48,7 @@ std::optional<FieldInfo> FindField(const std::string& key);
 double GetField(const ControllerConfig& config, const std::string& key);
 void SetField(ControllerConfig* config, const std::string& key, double value);
 
-/// The paper's decision variables in the order of the issue: M_h, D_h, k_ρ, q_ρ, k_ω, q_ω,
+/// The paper's decision variables, controller first: M_h, D_h, k_ρ, q_ρ, k_ω, q_ω,
 /// Q_D and K_D diagonals, all free; then the obstacle parameters d_L, σ, M_m, D_m, K_m, D_N, k_ψ
 /// fixed at the baseline. Search bounds: the paper's value ÷/× `factor`, inside the declared
 /// bounds (a region the paper's value sits in the middle of, in log space).

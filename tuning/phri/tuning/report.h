@@ -1,6 +1,6 @@
 // The evidence report docs/tuning.md (`phri tune-report`): for each user profile, the cost terms
 // at the paper's gains and at the tuned gains, on the tuning bank and on the held-out bank, and
-// whether the targets are met:
+// whether the targets a profile is tuned for are met:
 //   elderly: comfort C ≤ 0.8 (−20 %), no collision, error E ≤ 1.1 (+10 %);
 //   healthy: error E < 1, comfort C ≤ 1.1;
 //   every profile with a target: the held-out improvement ≥ half the in-bank one.
@@ -42,7 +42,7 @@ struct TargetCheck {
   std::string detail;  // the numbers, and why when not met
 };
 
-/// The targets for this profile (empty for profiles without one).
+/// The targets set for this profile (empty for profiles without one).
 std::vector<TargetCheck> CheckTargets(const ProfileReport& report);
 
 /// The markdown of docs/tuning.md. `command` is the command line that made it.
