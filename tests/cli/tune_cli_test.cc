@@ -191,7 +191,9 @@ TEST_F(TuneCli, KilledAtAnyMomentLeavesOnlyCompleteFiles) {
       ASSERT_NO_THROW(m = nlohmann::json::parse(testing::ReadFile(manifest)));
       EXPECT_EQ(m["schema"], "phri.tuning.manifest/1");
     }
-    if (fs::exists(out)) EXPECT_NO_THROW(LoadConfigFile(out.string()));
+    if (fs::exists(out)) {
+      EXPECT_NO_THROW(LoadConfigFile(out.string()));
+    }
     // A killed run with a checkpoint resumes to the uninterrupted result.
     if (fs::exists(checkpoint) && WIFSIGNALED(status)) {
       const auto resumed = Phri(Args("--resume '" + dir.string() + "' --out " + P(tag + "r.yaml") +

@@ -85,6 +85,151 @@ TEST(CollisionMonitor, FreeDistanceMatchesBruteForceOnRandomScenes) {
   EXPECT_GE(blocked, 8);  // enough scenes do block (10 of 60 with this seed)
 }
 
+// The sweep tests only the scan points that the inflated footprint can reach along the arc
+// (those near the circle its centre moves on). That is a saving, never a change: the free
+// distance equals, to the last bit, the one of the exhaustive 1 cm sweep over every point,
+// here written out independently, over random scenes, footprint offsets and arcs (straight, a
+// micro-radian turn, turning in place, tight and wide arcs, both directions).
+double ExhaustiveSweep(const ControllerConfig& c, const std::vector<double>& scan, double u,
+                       double omega, double horizon, double corner_speed) {
+  const double hl = 0.5 * c.monitor.footprint_length, hw = 0.5 * c.monitor.footprint_width;
+  const double offset = c.monitor.footprint_offset, margin = c.monitor.margin;
+  const double reach = horizon + std::abs(offset) + std::hypot(hl + margin, hw + margin);
+  std::vector<double> px, py, threshold;
+  for (int i = 0; i < c.laser.num_beams; ++i) {
+    if (!(scan[i] <= c.laser.max_range)) continue;
+    const double a = LaserBeamAngle(c.laser, i);
+    const double x = c.laser.mount_offset + scan[i] * std::sin(a), y = -scan[i] * std::cos(a);
+    if (std::hypot(x, y) > reach) continue;
+    const double d0 =
+        std::hypot(std::max(std::abs(x - offset) - hl, 0.0), std::max(std::abs(y) - hw, 0.0));
+    if (d0 <= 0.0) continue;
+    px.push_back(x);
+    py.push_back(y);
+    const double limit = std::min(margin, d0) - 1e-9;
+    threshold.push_back(limit > 0.0 ? limit * limit : -1.0);
+  }
+  if (!(corner_speed > 0.0) || px.empty()) return std::numeric_limits<double>::infinity();
+  const double unit_u = u / corner_speed, unit_omega = omega / corner_speed;
+  const int steps = static_cast<int>(std::ceil(horizon / CollisionMonitor::kStep));
+  double last_free = 0.0;
+  for (int k = 1; k <= steps; ++k) {
+    const double s = std::min(k * CollisionMonitor::kStep, horizon);
+    const double theta = unit_omega * s;
+    double x, y;
+    if (std::abs(theta) < 1e-9) {
+      x = unit_u * s;
+      y = 0.5 * unit_u * s * theta;
+    } else {
+      x = unit_u / unit_omega * std::sin(theta);
+      y = unit_u / unit_omega * (1.0 - std::cos(theta));
+    }
+    const double cs = std::cos(theta), sn = std::sin(theta);
+    for (size_t j = 0; j < px.size(); ++j) {
+      const double wx = px[j] - x, wy = py[j] - y;
+      const double lx = cs * wx + sn * wy - offset, ly = -sn * wx + cs * wy;
+      const double dx = std::max(std::abs(lx) - hl, 0.0), dy = std::max(std::abs(ly) - hw, 0.0);
+      if (dx * dx + dy * dy < threshold[j] || (threshold[j] < 0.0 && dx == 0.0 && dy == 0.0)) {
+        return last_free;
+      }
+    }
+    last_free = s;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+TEST(CollisionMonitor, SweepOverNearbyPointsEqualsTheExhaustiveSweepExactly) {
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  int blocked = 0, trials = 0;
+  for (double offset : {0.0, 0.12, -0.1}) {
+    ControllerConfig config;
+    config.monitor.footprint_offset = offset;
+    CollisionMonitor monitor(config);
+    for (int trial = 0; trial < 120; ++trial) {
+      std::vector<double> scan = testing::EmptyScan(config.laser.num_beams);
+      for (int d = 0; d < 1 + trial % 3; ++d) {
+        testing::AddDisc(scan, 0.5 + 2.0 * uni(rng), -1.5 + 3.0 * uni(rng), 0.03 + 0.3 * uni(rng));
+      }
+      if (trial % 4 == 0) testing::AddSideWalls(scan, 0.35 + uni(rng), 0.35 + uni(rng));
+      if (trial % 5 == 0) testing::AddWallAhead(scan, 0.4 + 2.0 * uni(rng));
+      double u = 1.0 * uni(rng), omega = -2.5 + 5.0 * uni(rng);
+      switch (trial % 6) {
+        case 0:
+          omega = 0.0;
+          break;  // straight
+        case 1:
+          omega = (uni(rng) < 0.5 ? -1 : 1) * 1e-8;
+          break;  // a micro-radian turn
+        case 2:
+          u = 0.0;
+          break;  // turning in place
+        case 3:
+          omega *= 0.05;
+          break;  // a wide arc
+        default:
+          break;
+      }
+      const double speed = monitor.FastestCornerSpeed(u, omega);
+      const double horizon = 0.05 + 2.5 * uni(rng);
+      const double fast = monitor.FreeDistance(scan, u, omega, horizon);
+      const double exhaustive = ExhaustiveSweep(config, scan, u, omega, horizon, speed);
+      ++trials;
+      if (std::isfinite(exhaustive)) ++blocked;
+      // Bit-identical (inf == inf included).
+      EXPECT_EQ(fast, exhaustive) << "offset " << offset << " trial " << trial << " u " << u
+                                  << " omega " << omega << " horizon " << horizon;
+    }
+  }
+  EXPECT_EQ(trials, 360);
+  EXPECT_GE(blocked, 60);  // enough arcs are blocked for the comparison to mean something
+}
+
+// The in-view test that spares the memory's smooth-surface points an atan2 agrees with
+// NearestBeam wherever it decides, for the paper's 180° scanner, a 270° one (wider than atan2's
+// range) and a narrow one, on random points and on points a hair inside and outside each edge.
+TEST(CollisionMonitor, ViewTestAgreesWithTheNearestBeam) {
+  struct Scanner {
+    double min_deg, max_deg;
+    int beams;
+  };
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (const Scanner& scanner :
+       {Scanner{0.0, 180.0, 181}, Scanner{-45.0, 225.0, 541}, Scanner{60.0, 120.0, 61}}) {
+    ControllerConfig config;
+    config.laser.angle_min_deg = scanner.min_deg;
+    config.laser.angle_max_deg = scanner.max_deg;
+    config.laser.num_beams = scanner.beams;
+    CollisionMonitor monitor(config);
+    int decided = 0, unsure = 0;
+    auto check = [&](double x, double y) {
+      double along = 0.0, across = 0.0;
+      const int beam = monitor.NearestBeam(x, y, &along, &across);
+      const int side = monitor.ViewSide(x, y);
+      if (side == 0) {
+        ++unsure;
+        return;
+      }
+      ++decided;
+      EXPECT_EQ(side > 0, beam >= 0) << scanner.min_deg << ".." << scanner.max_deg << " at (" << x
+                                     << ", " << y << ") beam " << beam;
+    };
+    for (int i = 0; i < 20000; ++i) check(3.0 * uni(rng), 3.0 * uni(rng));
+    const double increment = (scanner.max_deg - scanner.min_deg) / (scanner.beams - 1);
+    for (double edge : {scanner.min_deg - 0.5 * increment, scanner.max_deg + 0.5 * increment}) {
+      for (double nudge : {-1e-6, -1e-8, 1e-8, 1e-6}) {
+        const double a = (edge + nudge) * std::acos(-1.0) / 180.0;
+        for (double r : {0.3, 1.0, 4.0}) {
+          check(config.laser.mount_offset + r * std::sin(a), -r * std::cos(a));
+        }
+      }
+    }
+    EXPECT_GT(decided, 19000);
+    EXPECT_LT(unsure, 100);
+  }
+}
+
 TEST(CollisionMonitor, StoppingDistanceAndSafeSpeedAreInverse) {
   ControllerConfig config;
   CollisionMonitor monitor(config);

@@ -28,6 +28,8 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
   px_.resize(capacity);
   py_.resize(capacity);
   threshold_.resize(capacity);
+  candidate_.resize(capacity);
+  block_candidate_.resize(capacity);
   memory_x_.resize(beams * memory_slots_);
   memory_y_.resize(beams * memory_slots_);
   memory_edge_.resize(beams * memory_slots_);
@@ -42,6 +44,18 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
                                                       config.limits.max_angular_speed));
   first_angle_ = LaserBeamAngle(config.laser, 0);
   if (num_beams_ > 1) angle_increment_ = LaserBeamAngle(config.laser, 1) - first_angle_;
+  // The directions NearestBeam maps to a beam: atan2's (−π, π] within half an increment of the
+  // first and the last beam, one interval; ViewSide tests it by its middle and half-width.
+  if (num_beams_ > 1 && angle_increment_ > 0.0) {
+    const double pi = std::acos(-1.0);
+    const double low = std::max(first_angle_ - 0.5 * angle_increment_, -pi);
+    const double high = std::min(first_angle_ + (num_beams_ - 0.5) * angle_increment_, pi);
+    const double middle = 0.5 * (low + high), half = 0.5 * (high - low);
+    view_test_ = half > 0.0 && half < pi - 1e-6;
+    view_middle_sin_ = std::sin(middle);
+    view_middle_cos_ = std::cos(middle);
+    view_half_cos_ = std::cos(half);
+  }
   for (int i = 0; i < config.laser.num_beams; ++i) {
     const double a = LaserBeamAngle(config.laser, i);
     sin_[i] = std::sin(a);
@@ -70,8 +84,9 @@ double CollisionMonitor::FastestCornerSpeed(double u, double omega) const noexce
   return fastest;
 }
 
-void CollisionMonitor::Keep(double x, double y, double reach) noexcept {
-  if (kept_ >= static_cast<int>(px_.size()) || std::hypot(x, y) > reach) return;
+void CollisionMonitor::Keep(double x, double y, double distance_squared,
+                            double reach_squared) noexcept {
+  if (kept_ >= static_cast<int>(px_.size()) || distance_squared > reach_squared) return;
   const double dx = std::max(std::abs(x - params_.footprint_offset) - half_length_, 0.0);
   const double dy = std::max(std::abs(y) - half_width_, 0.0);
   const double d0 = std::hypot(dx, dy);
@@ -92,34 +107,108 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon) const noe
   // Steps of kStep, the last one ending exactly at the horizon: a short horizon (a robot that
   // barely moves) tests only the poses it can reach, not a whole step ahead.
   const int steps = static_cast<int>(std::ceil(horizon / kStep));
-  double last_free = 0.0;
-  for (int k = 1; k <= steps; ++k) {
-    const double s = std::min(k * kStep, horizon);
-    const double theta = unit_omega * s;
-    double x, y;
-    if (std::abs(theta) < 1e-9) {
-      x = unit_u * s;
-      y = 0.5 * unit_u * s * theta;
+  // Only points that the inflated footprint can reach somewhere along the arc are tested: the
+  // footprint's centre moves on a circle about the turning centre (a line when going straight),
+  // and the inflated footprint lies within hit_radius of its centre, so a point farther than
+  // that from the whole circle is never hit. Dropping those points leaves the first blocked step,
+  // and so the result, exactly as without the test; it saves most of the work in open space.
+  const int candidates = SweepCandidates(unit_u, unit_omega, steps * kStep);
+  if (candidates == 0) return kInf;
+  const double hit_radius = std::hypot(half_length_ + params_.margin, half_width_ + params_.margin);
+  // The pose after a corner path length s: reference point (x, y), heading θ.
+  auto pose_at = [&](double s, double* x, double* y, double* theta) {
+    *theta = unit_omega * s;
+    if (std::abs(*theta) < 1e-9) {
+      *x = unit_u * s;
+      *y = 0.5 * unit_u * s * *theta;
     } else {
       const double radius = unit_u / unit_omega;
-      x = radius * std::sin(theta);
-      y = radius * (1.0 - std::cos(theta));
+      *x = radius * std::sin(*theta);
+      *y = radius * (1.0 - std::cos(*theta));
     }
-    const double c = std::cos(theta), sn = std::sin(theta);
-    for (int j = 0; j < kept_; ++j) {
-      // The point in the robot frame at the moved pose: R(−θ) (p − position).
-      const double wx = px_[j] - x, wy = py_[j] - y;
-      const double lx = c * wx + sn * wy - params_.footprint_offset;
-      const double ly = -sn * wx + c * wy;
-      const double dx = std::max(std::abs(lx) - half_length_, 0.0);
-      const double dy = std::max(std::abs(ly) - half_width_, 0.0);
-      if (dx * dx + dy * dy < threshold_[j] || (threshold_[j] < 0.0 && dx == 0.0 && dy == 0.0)) {
-        return last_free;
+  };
+  // Steps in blocks of kBlock: a point can be hit within a block only if it lies within
+  // hit_radius + half the block's path length of the footprint's centre at the block's middle
+  // (the centre moves no faster than the fastest corner, whose path length s counts), so each
+  // block tests only those points. Again a saving that leaves the first blocked step unchanged.
+  constexpr int kBlock = 8;
+  double last_free = 0.0;
+  for (int first = 1; first <= steps; first += kBlock) {
+    const int last = std::min(first + kBlock - 1, steps);
+    const double s_first = std::min(first * kStep, horizon),
+                 s_last = std::min(last * kStep, horizon);
+    double mx, my, mtheta;
+    pose_at(0.5 * (s_first + s_last), &mx, &my, &mtheta);
+    const double cx = mx + params_.footprint_offset * std::cos(mtheta);
+    const double cy = my + params_.footprint_offset * std::sin(mtheta);
+    const double block_reach = hit_radius + 0.5 * (s_last - s_first) + 1e-6;
+    const double block_reach_squared = block_reach * block_reach;
+    int near = 0;
+    for (int i = 0; i < candidates; ++i) {
+      const int j = candidate_[i];
+      const double dx = px_[j] - cx, dy = py_[j] - cy;
+      if (dx * dx + dy * dy <= block_reach_squared) block_candidate_[near++] = j;
+    }
+    for (int k = first; k <= last; ++k) {
+      const double s = std::min(k * kStep, horizon);
+      if (near > 0) {
+        double x, y, theta;
+        pose_at(s, &x, &y, &theta);
+        const double c = std::cos(theta), sn = std::sin(theta);
+        for (int i = 0; i < near; ++i) {
+          const int j = block_candidate_[i];
+          // The point in the robot frame at the moved pose: R(−θ) (p − position).
+          const double wx = px_[j] - x, wy = py_[j] - y;
+          const double lx = c * wx + sn * wy - params_.footprint_offset;
+          const double ly = -sn * wx + c * wy;
+          const double dx = std::max(std::abs(lx) - half_length_, 0.0);
+          const double dy = std::max(std::abs(ly) - half_width_, 0.0);
+          if (dx * dx + dy * dy < threshold_[j] ||
+              (threshold_[j] < 0.0 && dx == 0.0 && dy == 0.0)) {
+            return last_free;
+          }
+        }
       }
+      last_free = s;
     }
-    last_free = s;
   }
   return kInf;
+}
+
+int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega,
+                                      double path_length) const noexcept {
+  const double hit_radius = std::hypot(half_length_ + params_.margin, half_width_ + params_.margin);
+  // Slack for rounding in the distances below, and for the small-angle form of the pose that
+  // Sweep uses while the turn is below 1e-9 rad.
+  constexpr double kSlack = 1e-6;
+  const double offset = params_.footprint_offset;
+  const double turn = std::abs(unit_omega) * path_length;
+  int count = 0;
+  if (turn < 1e-6) {
+    // Straight (or a turn of at most a micro-radian over the path): the centre stays within
+    // path_length · turn / 2 + |offset| · turn of the line y = 0.
+    const double reach = hit_radius + kSlack + (0.5 * path_length + std::abs(offset)) * turn;
+    for (int j = 0; j < kept_; ++j) {
+      if (std::abs(py_[j]) <= reach) candidate_[count++] = j;
+    }
+    return count;
+  }
+  // Turning centre (0, R), R = u'/ω'; the footprint's centre (offset, 0) circles it at radius
+  // hypot(offset, R).
+  const double radius = unit_u / unit_omega;
+  const double centre_radius = std::hypot(offset, radius);
+  const double reach = hit_radius + kSlack * (1.0 + std::abs(radius));
+  // |‖p − centre‖ − centre_radius| ≤ reach, compared in squares (no square root per point).
+  const double inner = std::max(centre_radius - reach, 0.0), outer = centre_radius + reach;
+  const double inner_squared = inner * inner, outer_squared = outer * outer;
+  for (int j = 0; j < kept_; ++j) {
+    const double dy = py_[j] - radius;
+    const double from_centre_squared = px_[j] * px_[j] + dy * dy;
+    if (from_centre_squared >= inner_squared && from_centre_squared <= outer_squared) {
+      candidate_[count++] = j;
+    }
+  }
+  return count;
 }
 
 double CollisionMonitor::FreeDistance(std::span<const double> ranges, double u, double omega,
@@ -130,7 +219,8 @@ double CollisionMonitor::FreeDistance(std::span<const double> ranges, double u, 
   const int n = std::min<int>(static_cast<int>(ranges.size()), num_beams_);
   for (int i = 0; i < n; ++i) {
     if (!(ranges[i] <= max_range_)) continue;  // no return
-    Keep(mount_offset_ + ranges[i] * sin_[i], -ranges[i] * cos_[i], reach);
+    const double x = mount_offset_ + ranges[i] * sin_[i], y = -ranges[i] * cos_[i];
+    Keep(x, y, x * x + y * y, reach * reach);
   }
   return Sweep(u, omega, horizon);
 }
@@ -138,13 +228,25 @@ double CollisionMonitor::FreeDistance(std::span<const double> ranges, double u, 
 int CollisionMonitor::NearestBeam(double x, double y, double* along,
                                   double* across) const noexcept {
   const double dx = x - mount_offset_, dy = y;  // from the scanner; beam i points (sin a, −cos a)
-  if (num_beams_ < 2 || !(std::hypot(dx, dy) > 0.0)) return -1;
+  if (num_beams_ < 2 || !(dx * dx + dy * dy > 0.0)) return -1;
   const double angle = std::atan2(dx, -dy);
   const int i = static_cast<int>(std::lround((angle - first_angle_) / angle_increment_));
   if (i < 0 || i >= num_beams_) return -1;
   *along = dx * sin_[i] - dy * cos_[i];
   *across = std::abs(dx * cos_[i] + dy * sin_[i]);
   return i;
+}
+
+int CollisionMonitor::ViewSide(double x, double y) const noexcept {
+  if (!view_test_) return 0;
+  const double dx = x - mount_offset_, dy = y;
+  const double r2 = dx * dx + dy * dy;
+  if (!(r2 > 0.0)) return 0;
+  // cos of the angle between the point's direction (sin a, −cos a) and the view's middle.
+  const double cos_to_middle = (dx * view_middle_sin_ - dy * view_middle_cos_) / std::sqrt(r2);
+  if (cos_to_middle > view_half_cos_ + 1e-9) return 1;
+  if (cos_to_middle < view_half_cos_ - 1e-9) return -1;
+  return 0;
 }
 
 void CollisionMonitor::Reset() noexcept {
@@ -178,6 +280,7 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
   const double reach =
       std::max(horizon, StoppingDistance(FastestCornerSpeed(u_measured, omega_measured))) + kStep +
       body;
+  const double reach_squared = reach * reach;
 
   // This scan: tested, and remembered (odometry frame) within the reach of a full-speed stop.
   const int n = std::min<int>(static_cast<int>(ranges.size()), num_beams_);
@@ -197,21 +300,33 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
   // slot's nearest point is noted for the choice of the slot to replace.
   for (int m = 0; m < memory_slots_; ++m) {
     if (m == memory_last_slot_ && !moved) continue;  // this scan replaces it
-    double nearest = kInf;
+    double nearest_squared = kInf;
     for (int j = 0; j < memory_count_[m]; ++j) {
       const int k = m * num_beams_ + j;
       const double wx = memory_x_[k] - odometry.x, wy = memory_y_[k] - odometry.y;
       const double x = c * wx + sn * wy, y = -sn * wx + c * wy;
-      nearest = std::min(nearest, std::hypot(x, y));
+      const double distance_squared = x * x + y * y;
+      nearest_squared = std::min(nearest_squared, distance_squared);
+      if (distance_squared > reach_squared) continue;  // Keep would drop it: skip its beam
+      if (!memory_edge_[k] && n == num_beams_) {
+        // A smooth-surface point needs only whether it is in view, which a dot product tells
+        // without atan2 (NearestBeam decides the rare point within 1e-9 of the view's edge).
+        const int side = ViewSide(x, y);
+        if (side > 0) continue;
+        if (side < 0) {
+          Keep(x, y, distance_squared, reach_squared);
+          continue;
+        }
+      }
       double along = 0.0, across = 0.0;
       const int beam = NearestBeam(x, y, &along, &across);
       if (beam >= 0 && beam < n) {
         if (!memory_edge_[k]) continue;
         if (across <= kRefuteWidth && along > 0.0 && !(ranges[beam] <= along)) continue;
       }
-      Keep(x, y, reach);
+      Keep(x, y, distance_squared, reach_squared);
     }
-    memory_nearest_[m] = nearest;
+    memory_nearest_[m] = std::sqrt(nearest_squared);
   }
   // The slot this scan goes to: the last one while the robot stands still; else an empty slot,
   // or the one whose nearest point is farthest from the robot (in bins of kEvictionBin, the
@@ -230,12 +345,14 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
     memory_stamp_[slot] = ++memory_clock_;
   }
   int stored = 0;
-  double nearest = kInf;
+  double nearest_squared = kInf;
+  const double memory_reach_squared = memory_reach_ * memory_reach_;
   for (int i = 0; i < n; ++i) {
     if (!(ranges[i] <= max_range_)) continue;
     const double x = mount_offset_ + ranges[i] * sin_[i], y = -ranges[i] * cos_[i];
-    Keep(x, y, reach);
-    if (memory_slots_ > 0 && std::hypot(x, y) <= memory_reach_) {
+    const double distance_squared = x * x + y * y;
+    Keep(x, y, distance_squared, reach_squared);
+    if (memory_slots_ > 0 && distance_squared <= memory_reach_squared) {
       const int k = slot * num_beams_ + stored;
       memory_x_[k] = odometry.x + c * x - sn * y;
       memory_y_[k] = odometry.y + sn * x + c * y;
@@ -243,13 +360,13 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
       // ends between the two beams (a door frame, a table's corner).
       auto jump = [&](int j) { return j >= 0 && j < n && !(ranges[j] <= ranges[i] + kEdgeJump); };
       memory_edge_[k] = jump(i - 1) || jump(i + 1);
-      nearest = std::min(nearest, std::hypot(x, y));
+      nearest_squared = std::min(nearest_squared, distance_squared);
       ++stored;
     }
   }
   if (memory_slots_ > 0) {
     memory_count_[slot] = stored;
-    memory_nearest_[slot] = nearest;
+    memory_nearest_[slot] = std::sqrt(nearest_squared);
     if (moved) {
       memory_last_slot_ = slot;
       memory_pose_ = odometry;

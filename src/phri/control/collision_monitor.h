@@ -22,9 +22,9 @@
 // The scanner sees only ahead of its mount and samples the scene once per beam, so the monitor
 // remembers scan points in the odometry frame: monitor.memory_scans past scans, a new one only
 // once the robot has moved 1 cm or turned 1° (standing still forgets nothing), replacing the
-// scan whose nearest point is farthest from the robot (turning on the spot forgets nothing close). Out of
-// the scanner's view (beside and behind the body) every remembered point counts, so a pole passed
-// a moment ago still counts when the robot turns. In view, only remembered edge points (a
+// scan whose nearest point is farthest from the robot (turning on the spot forgets nothing close).
+// Out of the scanner's view (beside and behind the body) every remembered point counts, so a pole
+// passed a moment ago still counts when the robot turns. In view, only remembered edge points (a
 // neighbouring beam returned from much farther or not at all) count, unless a beam of the current
 // scan passes right through them: an edge that fell between two beams of this scan (a door
 // frame at a grazing angle) is kept, while the range noise of smooth surfaces, which this scan
@@ -79,6 +79,13 @@ class CollisionMonitor {
   double FreeDistance(std::span<const double> ranges, double u, double omega,
                       double horizon) noexcept;
 
+  /// Index of the beam nearest in direction to (x, y) [robot frame], or -1 out of the field of
+  /// view; sets the point's distance along and across that beam's ray.
+  int NearestBeam(double x, double y, double* along, double* across) const noexcept;
+  /// Whether NearestBeam finds a beam for (x, y), without its atan2: +1 yes, −1 no, 0 too close
+  /// to the edge of the view to tell.
+  int ViewSide(double x, double y) const noexcept;
+
   static constexpr double kStep = 0.01;  // [m] sweep resolution (conservative: last free step)
   static constexpr double kMemoryTurn = 0.0175;  // [rad] (1°) turn that starts a memory slot
   static constexpr double kRefuteWidth = 1e-4;   // [m] a beam this close refutes a memory point
@@ -92,12 +99,15 @@ class CollisionMonitor {
   double max_range_ = 8.0;
   double first_angle_ = 0.0, angle_increment_ = 0.0;  // [rad] beam geometry
   double half_length_ = 0.25, half_width_ = 0.25;     // raw footprint
-  // Adds (x, y) [robot frame] to the points tested this cycle if it is within `reach`.
-  void Keep(double x, double y, double reach) noexcept;
+  bool view_test_ = false;  // ViewSide usable (a view narrower than a full turn)
+  double view_middle_sin_ = 0.0, view_middle_cos_ = 1.0, view_half_cos_ = 1.0;
+  // Adds (x, y) [robot frame], at x² + y² = `distance_squared` from the robot, to the points
+  // tested this cycle if it is within the reach whose square is `reach_squared`.
+  void Keep(double x, double y, double distance_squared, double reach_squared) noexcept;
   double Sweep(double u, double omega, double horizon) const noexcept;
-  // Index of the beam nearest in direction to (x, y) [robot frame], or -1 out of the field of
-  // view; sets the point's distance along and across that beam's ray.
-  int NearestBeam(double x, double y, double* along, double* across) const noexcept;
+  // Fills candidate_ with the kept points that the inflated footprint can reach anywhere along
+  // the arc of unit corner speed (unit_u, unit_omega) over `path_length`; returns their count.
+  int SweepCandidates(double unit_u, double unit_omega, double path_length) const noexcept;
   // Factor in [0, 1] for (u, ω) along their arc, given the measured corner speed; sets the free
   // distance along the arc.
   double ArcScale(double u, double omega, double measured_speed,
@@ -106,6 +116,8 @@ class CollisionMonitor {
   std::vector<double> sin_, cos_;            // beam directions, robot frame
   std::vector<double> px_, py_, threshold_;  // points tested this cycle
   int kept_ = 0;
+  mutable std::vector<int> candidate_;        // Sweep's scratch: indices of the points it tests
+  mutable std::vector<int> block_candidate_;  // and of those near one block of its steps
   // Remembered scans, odometry frame: slot s holds memory_count_[s] points.
   int memory_slots_ = 0, num_beams_ = 0;
   int memory_last_slot_ = -1;  // slot of the last pose moved to (-1: none yet)
@@ -114,7 +126,7 @@ class CollisionMonitor {
   std::vector<double> memory_x_, memory_y_;
   std::vector<unsigned char> memory_edge_;  // 1: the point was at an edge of its scan
   std::vector<int> memory_count_;
-  std::vector<double> memory_nearest_;      // [m] each slot's nearest point to the robot
+  std::vector<double> memory_nearest_;       // [m] each slot's nearest point to the robot
   std::vector<std::uint64_t> memory_stamp_;  // when each slot was written (0: never)
   std::uint64_t memory_clock_ = 0;
 };
