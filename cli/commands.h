@@ -44,4 +44,7 @@ void RegisterPlotCommand(CLI::App& app);
 /// `phri bag info` (cli/bag_command.cc): what a ROS 2 bag holds.
 void RegisterBagCommand(CLI::App& app);
 
+/// `phri scenarios generate|docs` (cli/scenarios_command.cc): scenario files by family.
+void RegisterScenariosCommand(CLI::App& app);
+
 }  // namespace phri::cli

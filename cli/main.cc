@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   phri::cli::RegisterTuneReportCommand(app);
   phri::cli::RegisterPlotCommand(app);
   phri::cli::RegisterBagCommand(app);
+  phri::cli::RegisterScenariosCommand(app);
 
   // CLI11 answers an unknown first word only with "A subcommand is required": name it.
   if (argc > 1 && argv[1][0] != '-') {
