@@ -91,7 +91,7 @@ TEST(ScenarioFamilyTest, EverySceneLoadsStrictlyAndItsRouteKeepsTheMargin) {
       ASSERT_FALSE(s.route.empty());
 
       // Passable: a grid path exists for the inflated footprint.
-      const double inflation = 0.5 * o.footprint.width + o.margin;
+      const double inflation = 0.5 * o.footprint.width + g.margin;
       EXPECT_FALSE(
           PlanGridPath(s.map, {s.start.x, s.start.y}, s.goal.centre, inflation, o.cell).empty());
       // The route ends at the goal; every waypoint keeps the inflated clearance.
@@ -105,8 +105,8 @@ TEST(ScenarioFamilyTest, EverySceneLoadsStrictlyAndItsRouteKeepsTheMargin) {
       }
       // The footprint, driven straight along every stretch, stays the margin clear.
       for (const auto& [a, b] : Stretches(s)) {
-        EXPECT_GE(SweptFootprintClearance(s.map, s.footprint, a, b), o.margin);
-        EXPECT_GE(SampledClearance(s, a, b), o.margin)
+        EXPECT_GE(SweptFootprintClearance(s.map, s.footprint, a, b), g.margin);
+        EXPECT_GE(SampledClearance(s, a, b), g.margin)
             << "(" << a.x << ", " << a.y << ") -> (" << b.x << ", " << b.y << ")";
       }
       // Where the person turns early (at the waypoint's radius, else the operator's 0.6 m),
@@ -117,7 +117,7 @@ TEST(ScenarioFamilyTest, EverySceneLoadsStrictlyAndItsRouteKeepsTheMargin) {
         const Point from = k == 0 ? Point{s.start.x, s.start.y} : s.route[k - 1].point;
         const Point in = s.route[k].point - from;
         const Point turn = radius >= Norm(in) ? from : s.route[k].point - (radius / Norm(in)) * in;
-        EXPECT_GE(SweptFootprintClearance(s.map, s.footprint, turn, s.route[k + 1].point), o.margin)
+        EXPECT_GE(SweptFootprintClearance(s.map, s.footprint, turn, s.route[k + 1].point), g.margin)
             << "waypoint " << k;
       }
       EXPECT_LE(g.attempts, o.max_attempts);

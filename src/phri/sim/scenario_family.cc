@@ -27,6 +27,7 @@ const std::vector<ScenarioFamily>& Families() {
       {"corridor",
        "A straight corridor, closed at both ends, with boxes and pillars parked along its walls; "
        "walk from one end to the other.",
+       0.1,
        {
            {"width", 1.4, 3.0, "m", false, "corridor width, wall to wall"},
            {"length", 8.0, 16.0, "m", false, "corridor length from the start"},
@@ -38,6 +39,7 @@ const std::vector<ScenarioFamily>& Families() {
       {"door",
        "A hallway, then one or two doorways in 0.1-0.2 m walls, each into a room; stop in the "
        "last room. A doorway is the robot's footprint width plus door_clearance wide.",
+       0.05,
        {
            {"hallway_width", 1.5, 2.5, "m", false, "hallway width"},
            {"hallway_length", 3.0, 6.0, "m", false, "hallway length from the start"},
@@ -53,6 +55,7 @@ const std::vector<ScenarioFamily>& Families() {
       {"turn",
        "An L turn or a T junction, to the left or to the right (even odds each); the goal is at "
        "the end of the branch turned into.",
+       0.1,
        {
            {"width", 1.2, 2.5, "m", false, "corridor width"},
            {"first_leg", 4.0, 8.0, "m", false, "from the start to the centre of the turn"},
@@ -63,6 +66,7 @@ const std::vector<ScenarioFamily>& Families() {
       {"room",
        "A room crossed from one corner to the opposite one, between furniture (boxes) and "
        "pillars placed anywhere but within 1.2 m of the start and the goal.",
+       0.1,
        {
            {"room_length", 5.0, 10.0, "m", false, "room length (along x)"},
            {"room_width", 4.0, 8.0, "m", false, "room width (along y)"},
@@ -74,6 +78,7 @@ const std::vector<ScenarioFamily>& Families() {
       {"open_floor",
        "A large open floor with people standing about (discs, or boxes for a person with a "
        "bag), crossed from one side to the other.",
+       0.1,
        {
            {"floor_length", 8.0, 14.0, "m", false, "floor length (along the walk)"},
            {"floor_width", 5.0, 9.0, "m", false, "floor width"},
@@ -84,6 +89,7 @@ const std::vector<ScenarioFamily>& Families() {
       {"clutter_ramp",
        "A wide hall whose clutter density grows linearly along the walk, from sparse at the "
        "start to dense near the goal (items dropped per 1 m of hall).",
+       0.1,
        {
            {"hall_length", 10.0, 16.0, "m", false, "hall length"},
            {"hall_width", 3.0, 5.0, "m", false, "hall width"},
@@ -384,7 +390,7 @@ void WriteNotes(std::ostringstream& out, const std::vector<std::string>& notes) 
 
 std::string Render(const ScenarioFamily& family, const std::string& name, std::uint64_t seed,
                    int index, int attempt, const Draft& s, const std::vector<Point>& route,
-                   const std::vector<double>& radii, const FamilyOptions& o) {
+                   const std::vector<double>& radii, double margin, const FamilyOptions& o) {
   double route_length = 0.0;
   Point at = s.start;
   for (const Point& p : route) {
@@ -399,7 +405,7 @@ std::string Render(const ScenarioFamily& family, const std::string& name, std::u
       << seed << " (phri scenarios generate; draw " << attempt << ").\n#\n";
   out << "# " << family.name << ": see docs/scenarios.md. The route is the shortest path for a "
       << F(o.footprint.length) << " m x " << F(o.footprint.width) << " m\n"
-      << "# footprint with " << F(o.margin) << " m to spare, corners cut. "
+      << "# footprint with " << F(margin) << " m to spare, corners cut. "
       << "Units: metres, degrees, seconds.\n";
   WriteNotes(out, s.notes);
   out << "name: " << name << "\n";
@@ -489,7 +495,7 @@ bool FamilyOptions::IsValid(std::string* error) const {
   };
   std::string sub;
   if (!footprint.IsValid(&sub)) return fail(sub);
-  if (!(margin >= 0.0 && margin < 1.0)) return fail("margin must be in [0, 1) m");
+  if (margin && !(*margin >= 0.0 && *margin < 1.0)) return fail("margin must be in [0, 1) m");
   if (!(comfort >= 0.0 && comfort < 2.0)) return fail("comfort must be in [0, 2) m");
   if (!(cell >= 0.005 && cell <= 0.2)) return fail("cell must be in [0.005, 0.2] m");
   if (max_attempts < 1) return fail("max_attempts must be >= 1");
@@ -648,7 +654,8 @@ GeneratedScenario GenerateFamilyScenario(const std::string& family_name, std::ui
   Random rng(seed, static_cast<std::uint64_t>(index));
   // The slack of one cell keeps grid paths off the exact inflation limit, where the swept
   // footprint check would be decided by rounding.
-  const double inflation = 0.5 * options.footprint.width + options.margin + options.cell;
+  const double margin = options.margin ? *options.margin : family->margin;
+  const double inflation = 0.5 * options.footprint.width + margin + options.cell;
   for (int attempt = 1; attempt <= options.max_attempts; ++attempt) {
     Draft draft;
     Drawer draw(*family, &rng, &draft);
@@ -670,9 +677,7 @@ GeneratedScenario GenerateFamilyScenario(const std::string& family_name, std::ui
     for (const Point& to : stops) {
       const std::vector<Point> path = PlanGridPath(map, from, to, inflation, options.cell);
       const std::vector<Point> leg =
-          path.empty()
-              ? path
-              : ShortcutPath(map, options.footprint, options.margin, path, options.comfort);
+          path.empty() ? path : ShortcutPath(map, options.footprint, margin, path, options.comfort);
       if (leg.empty()) {
         passable = false;
         break;
@@ -685,18 +690,19 @@ GeneratedScenario GenerateFamilyScenario(const std::string& family_name, std::ui
     GeneratedScenario out;
     out.file_name = file_name;
     const std::vector<double> radii =
-        WaypointRadii(map, options.footprint, options.margin, draft.start, route);
-    out.yaml = Render(*family, name, seed, index, attempt, draft, route, radii, options);
+        WaypointRadii(map, options.footprint, margin, draft.start, route);
+    out.yaml = Render(*family, name, seed, index, attempt, draft, route, radii, margin, options);
     out.scenario = ParseScenarioYaml(out.yaml, out.file_name);
     out.attempts = attempt;
     out.door_widths = draft.door_widths;
+    out.margin = margin;
     return out;
   }
   throw std::runtime_error("scenario family " + family_name + ": no passable scene for seed " +
                            std::to_string(seed) + ", scene " + std::to_string(index) + " in " +
                            std::to_string(options.max_attempts) + " draws (footprint width " +
                            FormatShortest(options.footprint.width) + " m, margin " +
-                           FormatShortest(options.margin) + " m)");
+                           FormatShortest(margin) + " m)");
 }
 
 std::string FamilySceneFileName(const std::string& family, int index) {
@@ -708,7 +714,8 @@ std::string FamilySceneFileName(const std::string& family, int index) {
 std::string ScenarioFamiliesMarkdown() {
   std::ostringstream out;
   for (const ScenarioFamily& f : Families()) {
-    out << "### `" << f.name << "`\n\n" << f.description << "\n\n";
+    out << "### `" << f.name << "`\n\n"
+        << f.description << " Route margin " << FormatShortest(f.margin) << " m.\n\n";
     out << "| parameter | range | unit | what |\n|---|---|---|---|\n";
     for (const FamilyParam& p : f.params) {
       out << "| `" << p.key << "` | " << FormatShortest(p.lo) << " – " << FormatShortest(p.hi)

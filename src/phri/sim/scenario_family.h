@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,9 @@ struct FamilyParam {
 struct ScenarioFamily {
   const char* name;
   const char* description;
+  /// [m] clearance kept between the footprint and every obstacle along the route, unless
+  /// FamilyOptions::margin says otherwise.
+  double margin;
   std::vector<FamilyParam> params;
 };
 
@@ -43,8 +47,9 @@ struct FamilyOptions {
   /// The robot whose passage is guaranteed; by default the footprint of the paper preset's
   /// collision monitor, the same one the controller protects.
   world::Footprint footprint = DefaultFamilyFootprint();
-  /// [m] clearance kept between the footprint and every obstacle along the route.
-  double margin = 0.05;
+  /// [m] clearance kept between the footprint and every obstacle along the route; unset: the
+  /// family's (ScenarioFamily::margin).
+  std::optional<double> margin;
   /// [m] extra clearance the route keeps where there is room for it (ShortcutPath).
   double comfort = 0.25;
   /// [m] occupancy grid resolution of the passability check.
@@ -57,10 +62,11 @@ struct FamilyOptions {
 };
 
 struct GeneratedScenario {
-  std::string file_name;            // "<family>_<index>.yaml"
-  std::string yaml;                 // the file's text
-  Scenario scenario;                // that text read back with the strict reader
-  int attempts = 0;                 // draws it took (1 = the first was passable)
+  std::string file_name;  // "<family>_<index>.yaml"
+  std::string yaml;       // the file's text
+  Scenario scenario;      // that text read back with the strict reader
+  int attempts = 0;       // draws it took (1 = the first was passable)
+  double margin = 0.0;    // [m] the clearance the route keeps (the family's or the options')
   std::vector<double> door_widths;  // [m] the doorways' clear widths (family door)
 };
 
