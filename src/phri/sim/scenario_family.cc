@@ -403,10 +403,9 @@ std::string Render(const ScenarioFamily& family, const std::string& name, std::u
   std::ostringstream out;
   out << "# " << name << ": scene " << index << " of the " << family.name << " family, seed "
       << seed << " (phri scenarios generate; draw " << attempt << ").\n#\n";
-  out << "# " << family.name << ": see docs/scenarios.md. The route is the shortest path for a "
-      << F(o.footprint.length) << " m x " << F(o.footprint.width) << " m\n"
-      << "# footprint with " << F(margin) << " m to spare, corners cut. "
-      << "Units: metres, degrees, seconds.\n";
+  out << "# Passable (docs/scenarios.md): the route, corners cut as a person walks it, keeps a "
+      << F(o.footprint.length) << " m x\n# " << F(o.footprint.width) << " m footprint " << F(margin)
+      << " m clear of every obstacle. Units: metres, degrees, seconds.\n";
   WriteNotes(out, s.notes);
   out << "name: " << name << "\n";
   out << "description: generated " << family.name << " scene (seed " << seed << ", scene " << index
