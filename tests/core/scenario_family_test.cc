@@ -110,10 +110,10 @@ TEST(ScenarioFamilyTest, EverySceneLoadsStrictlyAndItsRouteKeepsTheMargin) {
             << "(" << a.x << ", " << a.y << ") -> (" << b.x << ", " << b.y << ")";
       }
       // Where the person turns early (at the waypoint's radius, else the operator's 0.6 m),
-      // the footprint still clears by the margin, unless the radius is the 0.1 m fallback.
+      // the footprint still clears by the margin.
       for (std::size_t k = 0; k + 1 < s.route.size(); ++k) {
         const double radius = s.route[k].radius > 0.0 ? s.route[k].radius : 0.6;
-        if (radius <= 0.1) continue;
+        EXPECT_GE(radius, 0.2);
         const Point from = k == 0 ? Point{s.start.x, s.start.y} : s.route[k - 1].point;
         const Point in = s.route[k].point - from;
         const Point turn = radius >= Norm(in) ? from : s.route[k].point - (radius / Norm(in)) * in;

@@ -502,19 +502,25 @@ bool FamilyOptions::IsValid(std::string* error) const {
 }
 
 std::vector<Point> PlanGridPath(const world::WorldMap& map, Point start, Point goal,
-                                double inflation, double cell) {
+                                double inflation, double cell, double prefer) {
   const world::Box& b = map.bounds();
   if (!(b.lo.x <= b.hi.x)) return {};
   const int nx = static_cast<int>(std::floor((b.hi.x - b.lo.x) / cell)) + 1;
   const int ny = static_cast<int>(std::floor((b.hi.y - b.lo.y) / cell)) + 1;
   auto centre = [&](int i, int j) { return Point{Mm(b.lo.x + i * cell), Mm(b.lo.y + j * cell)}; };
   std::vector<char> passable(static_cast<std::size_t>(nx) * ny);
+  // Step cost factor: 1 with `prefer` to spare beyond the inflation, up to 2 at the limit.
+  std::vector<double> weight(passable.size(), 1.0);
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
       world::OrientedRect point;
       point.centre = centre(i, j);
       point.half_length = point.half_width = 0.0;
-      passable[j * nx + i] = map.Distance(point) >= inflation;
+      const double clearance = map.Distance(point);
+      passable[j * nx + i] = clearance >= inflation;
+      if (prefer > 0.0 && clearance < inflation + prefer) {
+        weight[j * nx + i] = 1.0 + (inflation + prefer - clearance) / prefer;
+      }
     }
   }
   auto cell_of = [&](Point p, int* index) {
@@ -555,7 +561,7 @@ std::vector<Point> PlanGridPath(const world::WorldMap& map, Point start, Point g
         // No squeezing diagonally between two occupied cells.
         if (di && dj && (!passable[j * nx + ni] || !passable[nj * nx + i])) continue;
         const int n = nj * nx + ni;
-        const double c = cost[k] + (di && dj ? kDiagonal : 1.0);
+        const double c = cost[k] + (di && dj ? kDiagonal : 1.0) * weight[n];
         if (c < cost[n]) {
           cost[n] = c;
           parent[n] = k;
@@ -624,13 +630,15 @@ std::vector<double> WaypointRadii(const world::WorldMap& map, const world::Footp
       return SweptFootprintClearance(map, footprint, turn, route[k + 1]) >= margin;
     };
     if (cut_keeps_margin(person_radius)) continue;
-    radii[k] = 0.1;
     for (double radius : {0.45, 0.3, 0.2}) {
       if (radius < person_radius && cut_keeps_margin(radius)) {
         radii[k] = radius;
         break;
       }
     }
+    // A smaller radius is not walked: the simulated person slows down so near a waypoint that it
+    // may stop short of it.
+    if (radii[k] == 0.0) return {};
   }
   return radii;
 }
@@ -674,7 +682,8 @@ GeneratedScenario GenerateFamilyScenario(const std::string& family_name, std::ui
     Point from = draft.start;
     bool passable = true;
     for (const Point& to : stops) {
-      const std::vector<Point> path = PlanGridPath(map, from, to, inflation, options.cell);
+      const std::vector<Point> path =
+          PlanGridPath(map, from, to, inflation, options.cell, options.comfort);
       const std::vector<Point> leg =
           path.empty() ? path : ShortcutPath(map, options.footprint, margin, path, options.comfort);
       if (leg.empty()) {
@@ -690,6 +699,7 @@ GeneratedScenario GenerateFamilyScenario(const std::string& family_name, std::ui
     out.file_name = file_name;
     const std::vector<double> radii =
         WaypointRadii(map, options.footprint, margin, draft.start, route);
+    if (radii.empty()) continue;
     out.yaml = Render(*family, name, seed, index, attempt, draft, route, radii, margin, options);
     out.scenario = ParseScenarioYaml(out.yaml, out.file_name);
     out.attempts = attempt;

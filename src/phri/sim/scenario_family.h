@@ -87,9 +87,12 @@ std::string ScenarioFamiliesMarkdown();
 
 /// Shortest 8-connected path on an occupancy grid of `map` (cell `cell`, free where the point
 /// clearance is ≥ `inflation`), from `start` to `goal`, with `start` and `goal` as its ends;
-/// empty when there is none (or an end is not free).
+/// empty when there is none (or an end is not free). With `prefer` > 0, a step costs up to twice
+/// its length where the clearance is below inflation + prefer, so the path keeps off obstacles
+/// (the middle of a corridor) where that costs little.
 std::vector<world::Point> PlanGridPath(const world::WorldMap& map, world::Point start,
-                                       world::Point goal, double inflation, double cell);
+                                       world::Point goal, double inflation, double cell,
+                                       double prefer = 0.0);
 
 /// Clearance of the area the footprint sweeps moving straight from `a` to `b` heading along the
 /// segment (the footprint at a, at b, and everything between).
@@ -107,8 +110,9 @@ std::vector<world::Point> ShortcutPath(const world::WorldMap& map,
 /// The radius at which each waypoint of `route` (walked from `start`) may count as reached: the
 /// simulated person turns towards the next waypoint once this close, cutting the corner further.
 /// 0 (the operator's waypoint_radius, `person_radius`) where the footprint, driven straight from
-/// that switch point to the next waypoint, keeps `margin`; else the largest of 0.45, 0.3, 0.2 and
-/// 0.1 m that does (0.1 when none does). The last waypoint gets 0.
+/// that turning point to the next waypoint, keeps `margin`; else the largest of 0.45, 0.3 and
+/// 0.2 m that does. Empty when some waypoint has none (the corner is too tight to walk). The
+/// last waypoint gets 0.
 std::vector<double> WaypointRadii(const world::WorldMap& map, const world::Footprint& footprint,
                                   double margin, world::Point start,
                                   const std::vector<world::Point>& route,
