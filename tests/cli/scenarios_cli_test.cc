@@ -53,6 +53,22 @@ TEST_F(ScenariosCli, WritesScenesThatLoadAndRepeatByteForByte) {
   EXPECT_NE(ReadFile(a / "door_000.yaml"), ReadFile(a / "door_001.yaml"));
 }
 
+TEST_F(ScenariosCli, FootprintComesFromTheConfiguration) {
+  const auto overlay = Write("wide.yaml",
+                             "phri_controller:\n  ros__parameters:\n    monitor:\n"
+                             "      footprint_width: 0.7\n");
+  const auto run = Phri("scenarios generate --preset paper --overlay '" + overlay.string() +
+                        "' --family door --count 2 --seed 4 --out-dir '" + dir_.string() + "'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  for (const char* name : {"door_000.yaml", "door_001.yaml"}) {
+    const sim::Scenario s = sim::LoadScenario((dir_ / name).string());
+    EXPECT_EQ(s.footprint.width, 0.7) << name;
+    const world::Box right = s.map.primitive(s.map.FindPrimitive("door1_right")).bounds;
+    const world::Box left = s.map.primitive(s.map.FindPrimitive("door1_left")).bounds;
+    EXPECT_GE(left.lo.y - right.hi.y, 0.7 + 0.2 - 1e-9) << name;
+  }
+}
+
 TEST_F(ScenariosCli, UnknownFamilyListsTheKnownOnes) {
   const auto run =
       Phri("scenarios generate --family maze --count 1 --out-dir '" + dir_.string() + "'");
