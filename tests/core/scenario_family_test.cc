@@ -126,9 +126,11 @@ TEST(ScenarioFamilyTest, EverySceneLoadsStrictlyAndItsRouteKeepsTheMargin) {
 }
 
 TEST(ScenarioFamilyTest, DoorwaysAreAtLeastTheFootprintWidthPlus20cm) {
-  const FamilyOptions o;
+  FamilyOptions o;
   int doors = 0;
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    // An odd width too, which the millimetre grid of the file must not round below the bound.
+    o.footprint.width = seed <= 4 ? FamilyOptions::DefaultFamilyFootprint().width : 0.5437;
     const GeneratedScenario g = GenerateFamilyScenario("door", seed, 0, o);
     ASSERT_FALSE(g.door_widths.empty());
     for (std::size_t k = 0; k < g.door_widths.size(); ++k) {

@@ -215,13 +215,14 @@ void DrawDoor(Drawer& d, Draft* s, const world::Footprint& footprint) {
     const double t = d.Param("wall_thickness");
     const double room_l = d.Param("room_length"), room_w = d.Param("room_width");
     const Section& before = sections.back();
-    const double door_w = Mm(footprint.width + clearance);
+    // Rounded up to the millimetre, so the opening is never below footprint width + clearance.
+    const double door_w = std::ceil((footprint.width + clearance) * 1000.0 - 1e-6) / 1000.0;
     // The door keeps 0.1 m of wall each side in the narrower of the two spaces it joins.
     const double narrow = std::min(before.width, room_w);
     const double room_for_offset = std::max(0.0, 0.5 * narrow - 0.5 * door_w - 0.1);
     const double y = Mm(std::clamp(offset, -room_for_offset, room_for_offset));
     const double wide = std::max(before.width, room_w);
-    const double wall_x = before.x1, lo = Mm(y - 0.5 * door_w), hi = Mm(y + 0.5 * door_w);
+    const double wall_x = before.x1, lo = Mm(y - 0.5 * door_w), hi = Mm(lo + door_w);
     const double bottom = Mm(-0.5 * wide), top = Mm(0.5 * wide);
     const std::string id = "door" + std::to_string(k);
     // Polygons by their corners, so the opening is exactly [lo, hi] in the file.
