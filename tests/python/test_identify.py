@@ -210,3 +210,15 @@ def test_ctrl_c_stops_a_running_fit_with_keyboard_interrupt():
     timer.join()
     assert stopped_after < 0.75 * whole, (stopped_after, whole)
     assert list(fit().phi) == list(full.phi)
+
+
+def test_ros2_bags_identify_as_their_csv_export():
+    from conftest import shared_data_file
+
+    csv = shared_data_file("datasets/rosbag2/robot/robot.csv")
+    from_csv = phri.identify(str(csv))
+    for bag in ("robot_sqlite3", "robot_mcap"):
+        dataset = phri.load_dataset(str(csv.parent / bag))
+        assert {"t", "u_ref", "omega_ref", "u", "omega"} <= set(dataset.keys())
+        # Every sample is in the bag (header stamps align /odom with /cmd_vel): the same fit.
+        assert list(phri.identify(str(csv.parent / bag)).phi) == list(from_csv.phi)
