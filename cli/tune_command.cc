@@ -96,10 +96,12 @@ void PrintProgress(const tuning::TuningProgress& p, bool terminal) {
 
 void PrintComparison(const char* title, const tuning::CostBreakdown& baseline,
                      const tuning::CostBreakdown& tuned) {
-  std::cout << title << ": comfort " << FormatShortest(baseline.comfort) << " -> "
-            << FormatShortest(tuned.comfort) << ", error " << FormatShortest(baseline.error)
-            << " -> " << FormatShortest(tuned.error) << ", J " << FormatShortest(baseline.total)
-            << " -> " << FormatShortest(tuned.total) << " ("
+  // Four significant digits: these lines are read by people (the manifest and the report keep
+  // the exact values).
+  auto shown = [](double v) { return FormatSignificant(v, 4); };
+  std::cout << title << ": comfort " << shown(baseline.comfort) << " -> " << shown(tuned.comfort)
+            << ", error " << shown(baseline.error) << " -> " << shown(tuned.error) << ", J "
+            << shown(baseline.total) << " -> " << shown(tuned.total) << " ("
             << (tuned.feasible ? "feasible" : "infeasible: " + tuned.message) << ")\n";
 }
 

@@ -244,6 +244,10 @@ TEST(NumberFormat, DoublesAlwaysHaveADecimalPointAndRoundTrip) {
   EXPECT_EQ(FormatDoubleWithPoint(0.0), "0.0");
   EXPECT_EQ(FormatDoubleWithPoint(INFINITY), ".inf");
   EXPECT_EQ(FormatShortest(100.0), "100");
+  EXPECT_EQ(FormatSignificant(2275.2319066906066, 4), "2275");
+  EXPECT_EQ(FormatSignificant(0.7812648577235584, 4), "0.7813");
+  EXPECT_EQ(FormatSignificant(1.0, 4), "1");
+  EXPECT_EQ(FormatSignificant(1.05e-5, 3), "1.05e-05");
   std::mt19937_64 rng(3);
   for (int i = 0; i < 20000; ++i) {
     const std::uint64_t bits = rng();

@@ -30,4 +30,12 @@ std::string FormatDoubleWithPoint(double value) {
   return text.insert(exponent, ".0");
 }
 
+std::string FormatSignificant(double value, int digits) {
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value,
+                                    std::chars_format::general, digits < 1 ? 1 : digits);
+  if (result.ec != std::errc()) return "?";  // cannot happen with 64 chars and ≤ 17 digits
+  return std::string(buffer, result.ptr);
+}
+
 }  // namespace phri

@@ -16,4 +16,9 @@ std::string FormatShortest(double value);
 /// Non-finite values give YAML's ".inf", "-.inf", ".nan".
 std::string FormatDoubleWithPoint(double value);
 
+/// For people, not files: `digits` significant digits (std::to_chars general form, so trailing
+/// zeros are dropped): FormatSignificant(2275.2319066906066, 4) → "2275",
+/// FormatSignificant(0.7812648577235584, 4) → "0.7813", 1.0 → "1". Does not round-trip.
+std::string FormatSignificant(double value, int digits);
+
 }  // namespace phri
