@@ -28,6 +28,8 @@
 #include <thread>
 #include <vector>
 
+#include "common/temp_files.h"
+
 extern char** environ;
 
 namespace phri {
@@ -403,13 +405,6 @@ std::vector<Case> AllCases() {
   return cases;
 }
 
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
 std::string Replace(std::string text, const std::string& from, const std::string& to) {
   for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size())) {
     text.replace(at, from.size(), to);
@@ -464,8 +459,8 @@ RunResult RunPhri(const std::vector<std::string>& args, const fs::path& cwd,
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  run.out = ReadAll(out_path);
-  run.err = ReadAll(err_path);
+  run.out = test::ReadFileBytes(out_path);
+  run.err = test::ReadFileBytes(err_path);
   return run;
 }
 
@@ -584,7 +579,8 @@ TEST_P(BadInput, RefusedCleanly) {
   const std::vector<std::string> left = ListRecursive(out_);
   EXPECT_TRUE(left.empty()) << "left behind in the output directory: " << Join(left);
   if (c.copy) {
-    EXPECT_EQ(ReadAll(copy), ReadAll(c.file)) << "the file given for update was changed";
+    EXPECT_EQ(test::ReadFileBytes(copy), test::ReadFileBytes(c.file))
+        << "the file given for update was changed";
     const std::vector<std::string> inputs = ListRecursive(input_);
     EXPECT_EQ(inputs.size(), 1u) << "left beside the input: " << Join(inputs);
   }

@@ -31,8 +31,6 @@ bool Contains(const std::string& text, const std::string& part) {
 }
 
 using testing::RunResult;
-std::string ReadAll(const fs::path& path) { return testing::ReadFile(path); }
-
 class ConfigCli : public testing::PhriCliTest {};
 
 TEST_F(ConfigCli, VersionNamesVersionAndCommit) {
@@ -215,7 +213,7 @@ TEST_F(ConfigCli, DocsPrintsTheGeneratedMarkdown) {
   const fs::path out = dir_ / "config.md";
   run = Phri("config docs -o '" + out.string() + "'");
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_EQ(ReadAll(out), ConfigDocsMarkdown());
+  EXPECT_EQ(testing::ReadFile(out), ConfigDocsMarkdown());
 }
 
 }  // namespace

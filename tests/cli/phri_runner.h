@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "common/temp_files.h"
+
 namespace phri::testing {
 
 struct RunResult {
@@ -20,11 +22,9 @@ struct RunResult {
   std::string err;
 };
 
+/// The whole file (tests/common/temp_files.h).
 inline std::string ReadFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
+  return phri::test::ReadFileBytes(path);
 }
 
 /// A fixture with a fresh temporary directory per test and `Phri("args")`.

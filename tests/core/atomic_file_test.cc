@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/temp_files.h"
+
 namespace phri {
 namespace {
 
@@ -22,13 +24,6 @@ fs::path MakeTempDir(const std::string& name) {
   return dir;
 }
 
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
 int CountEntries(const fs::path& dir) {
   int n = 0;
   for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir)) ++n;
@@ -39,9 +34,9 @@ TEST(AtomicFile, WritesAndReplacesWithoutLeavingTemporaries) {
   const fs::path dir = MakeTempDir("replace");
   const fs::path file = dir / "out.txt";
   WriteFileAtomically(file.string(), "first");
-  EXPECT_EQ(ReadAll(file), "first");
+  EXPECT_EQ(test::ReadFileBytes(file), "first");
   WriteFileAtomically(file.string(), std::string("second\0binary", 13));
-  EXPECT_EQ(ReadAll(file), std::string("second\0binary", 13));
+  EXPECT_EQ(test::ReadFileBytes(file), std::string("second\0binary", 13));
   EXPECT_EQ(CountEntries(dir), 1);
   struct stat st {};
   ASSERT_EQ(::stat(file.c_str(), &st), 0);
@@ -83,13 +78,13 @@ TEST(AtomicFile, SeveralFilesAllOrNothingWhenWritingFails) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(unwritable.string()), std::string::npos) << e.what();
   }
-  EXPECT_EQ(ReadAll(a), "old a");
+  EXPECT_EQ(test::ReadFileBytes(a), "old a");
   EXPECT_FALSE(fs::exists(b));
   EXPECT_EQ(CountEntries(dir), 1);  // a.txt only: no temporaries
 
   WriteFilesAtomically({{a.string(), "new a"}, {b.string(), "new b"}});
-  EXPECT_EQ(ReadAll(a), "new a");
-  EXPECT_EQ(ReadAll(b), "new b");
+  EXPECT_EQ(test::ReadFileBytes(a), "new a");
+  EXPECT_EQ(test::ReadFileBytes(b), "new b");
   EXPECT_EQ(CountEntries(dir), 2);
   WriteFilesAtomically({});
   fs::remove_all(dir);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/bag_writer.h"
+#include "common/temp_files.h"
 #include "common/test_data.h"
 #include "phri/io/bag/mcap_reader.h"
 #include "phri/io/bag/ros_message.h"
@@ -24,33 +25,12 @@
 namespace phri {
 namespace {
 
+using TempDir = test::ScopedTempDir;
+using test::ReadFileBytes;
+using test::WriteFileBytes;
+
 namespace fs = std::filesystem;
 using test::BagMsg;
-
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() / ("phri_bag_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string operator/(const std::string& file) const { return (path_ / file).string(); }
-
- private:
-  fs::path path_;
-};
-
-void WriteFile(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // A robot log with known values: commands at 10 Hz from t0, odometry stamped at the same
 // times but received `odom_delay` later, every `odom_every`-th sample. Values are functions
@@ -173,7 +153,7 @@ TEST_P(McapVariants, RecoversTheRobotLog) {
   TempDir dir("mcap");
   const RobotBag robot = MakeRobotBag(40);
   const std::string path = dir / "robot.mcap";
-  WriteFile(path, test::WriteMcap(robot.types, robot.messages, GetParam()));
+  WriteFileBytes(path, test::WriteMcap(robot.types, robot.messages, GetParam()));
   const Dataset d = LoadDataset(path, Plain());
   ExpectRobotValues(d, 40);
   EXPECT_EQ(d.CommandCount(), 40u);
@@ -206,10 +186,10 @@ TEST(BagImport, BagDirectoryWithPerMessageZstd) {
   }
   fs::create_directories(dir / "bag");
   test::WriteSqliteBag(dir / "bag/bag_0.db3", robot.types, robot.messages);
-  WriteFile(dir / "bag/metadata.yaml",
-            "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: sqlite3\n"
-            "  compression_format: zstd\n  compression_mode: MESSAGE\n"
-            "  relative_file_paths:\n    - bag_0.db3\n");
+  WriteFileBytes(dir / "bag/metadata.yaml",
+                 "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: sqlite3\n"
+                 "  compression_format: zstd\n  compression_mode: MESSAGE\n"
+                 "  relative_file_paths:\n    - bag_0.db3\n");
   ExpectRobotValues(LoadDataset(dir / "bag", Plain()), 20);
 }
 
@@ -217,7 +197,7 @@ TEST(BagImport, HeaderStampOrReceiveTime) {
   TempDir dir("time");
   const RobotBag robot = MakeRobotBag(20, 1, 50'000'000);  // odometry received 50 ms late
   const std::string path = dir / "robot.mcap";
-  WriteFile(path, test::WriteMcap(robot.types, robot.messages));
+  WriteFileBytes(path, test::WriteMcap(robot.types, robot.messages));
   ExpectRobotValues(LoadDataset(path, Plain()), 20);  // header stamps: aligned
   DatasetLoadOptions receive = Plain();
   receive.bag_time = DatasetLoadOptions::BagTime::kReceiveTime;
@@ -236,7 +216,7 @@ TEST(BagImport, SlowerMeasurementsAreInterpolatedCommandsHeld) {
   TempDir dir("rate");
   const RobotBag robot = MakeRobotBag(41, 2);  // odometry at 5 Hz, commands at 10 Hz
   const std::string path = dir / "robot.mcap";
-  WriteFile(path, test::WriteMcap(robot.types, robot.messages));
+  WriteFileBytes(path, test::WriteMcap(robot.types, robot.messages));
   const Dataset d = LoadDataset(path, Plain());
   ExpectRobotValues(d, 41);  // U, W linear in time: interpolation recovers them
   bool noted = false;
@@ -258,7 +238,7 @@ TEST(BagImport, GapsAreRefusedNotFilled) {
     return m.topic == "/odom" && m.log_time > kT0 + 15 * kStep && m.log_time < kT0 + 25 * kStep;
   });
   const std::string path = dir / "robot.mcap";
-  WriteFile(path, test::WriteMcap(robot.types, robot.messages));
+  WriteFileBytes(path, test::WriteMcap(robot.types, robot.messages));
   try {
     LoadDataset(path, Plain());
     FAIL() << "a 1.1 s gap in /odom was filled";
@@ -284,7 +264,7 @@ TEST(BagImport, MappingNamesTopicsAndFields) {
     robot.messages.push_back({"/force", kT0 + k * kStep, test::CdrFloat64(2.0 * k)});
   }
   const std::string path = dir / "robot.mcap";
-  WriteFile(path, test::WriteMcap(robot.types, robot.messages));
+  WriteFileBytes(path, test::WriteMcap(robot.types, robot.messages));
   DatasetLoadOptions options = Plain();
   options.mapping = DatasetLoadOptions::ParseMap("f_h=/force,u=/odom:pose.pose.position.x");
   const Dataset d = LoadDataset(path, options);
@@ -347,14 +327,14 @@ TEST(BagBadInput, TruncatedMcapNamesFileAndOffset) {
     const std::string full = test::WriteMcap(robot.types, robot.messages, options);
     const std::string path = dir / "cut.mcap";
     for (size_t cut = 0; cut < full.size(); cut += 7) {
-      WriteFile(path, full.substr(0, cut));
+      WriteFileBytes(path, full.substr(0, cut));
       const std::string error = LoadError(path);
       ASSERT_FALSE(error.empty()) << "cut at " << cut;
       EXPECT_NE(error.find(path), std::string::npos) << error;
     }
   }
   const std::string full = test::WriteMcap(robot.types, robot.messages, {false, "", false, true});
-  WriteFile(dir / "cut.mcap", full.substr(0, full.size() - 40));
+  WriteFileBytes(dir / "cut.mcap", full.substr(0, full.size() - 40));
   EXPECT_NE(LoadError(dir / "cut.mcap").find("no MCAP magic at the end"), std::string::npos);
 }
 
@@ -366,19 +346,19 @@ TEST(BagBadInput, CorruptMcapIsDetectedByCrcAndLengths) {
   // A flipped byte inside the chunk's records: the chunk CRC says so.
   std::string flipped = bytes;
   flipped[bytes.size() / 2] ^= 0x40;
-  WriteFile(path, flipped);
+  WriteFileBytes(path, flipped);
   EXPECT_NE(LoadError(path).find("CRC"), std::string::npos) << LoadError(path);
   // A record length of 2^62: refused by what holds it, nothing allocated.
   std::string forged = bytes;
   const size_t first_record = 8 + 9 + 4 + 4 + 4 + 10;  // after the Header record
   forged[first_record + 8] = 0x40;
-  WriteFile(path, forged);
+  WriteFileBytes(path, forged);
   EXPECT_NE(LoadError(path).find("claims"), std::string::npos) << LoadError(path);
   // Every single-byte flip: an error or a dataset, never a crash.
   for (size_t i = 0; i < bytes.size(); i += 3) {
     std::string b = bytes;
     b[i] ^= 0xA5;
-    WriteFile(path, b);
+    WriteFileBytes(path, b);
     LoadError(path);
   }
 }
@@ -399,11 +379,11 @@ TEST(BagBadInput, WrongTypeAndCorruptSqlite) {
     EXPECT_NE(what.find("messages row id"), std::string::npos) << what;
     EXPECT_NE(what.find("/odom"), std::string::npos) << what;
   }
-  const std::string good = ReadFile(path);
-  WriteFile(path, good.substr(0, good.size() / 2));
+  const std::string good = ReadFileBytes(path);
+  WriteFileBytes(path, good.substr(0, good.size() / 2));
   const std::string error = LoadError(path);
   EXPECT_NE(error.find(path), std::string::npos) << error;
-  WriteFile(path, "SQLite format 3" + std::string(1, '\0') + std::string(200, 'x'));
+  WriteFileBytes(path, "SQLite format 3" + std::string(1, '\0') + std::string(200, 'x'));
   EXPECT_NE(LoadError(path).find(path), std::string::npos);
 }
 

@@ -16,6 +16,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "common/temp_files.h"
 #include "phri/config/config_io.h"
 #include "phri/config/controller_config.h"
 #include "phri/config/presets.h"
@@ -31,6 +32,8 @@ void PrintTo(const ControllerConfig& config, std::ostream* os) {
 
 namespace {
 
+using TempDir = test::ScopedTempDir;
+
 namespace fs = std::filesystem;
 
 const fs::path kBadDir = fs::path(PHRI_SOURCE_DIR) / "tests" / "data" / "bad" / "config";
@@ -38,36 +41,6 @@ const fs::path kBadDir = fs::path(PHRI_SOURCE_DIR) / "tests" / "data" / "bad" / 
 bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
-
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() /
-              ("phri_config_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-  std::vector<std::string> Entries() const {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(path_)) {
-      names.push_back(entry.path().filename().string());
-    }
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-
- private:
-  fs::path path_;
-};
 
 // A valid configuration in which every field differs from its default, with values whose
 // shortest decimal form needs many digits (a round trip needs full precision).
@@ -290,8 +263,8 @@ TEST(ConfigIo, SaveThenLoadEveryExtension) {
     SaveConfigFile(path.string(), config, "written by config_test");
     EXPECT_EQ(LoadConfigFile(path.string()), config) << name;
   }
-  EXPECT_TRUE(ReadAll(dir.path() / "c.json").front() == '{');
-  EXPECT_TRUE(Contains(ReadAll(dir.path() / "c.yaml"), "# written by config_test\n"));
+  EXPECT_TRUE(test::ReadFileBytes(dir.path() / "c.json").front() == '{');
+  EXPECT_TRUE(Contains(test::ReadFileBytes(dir.path() / "c.yaml"), "# written by config_test\n"));
   EXPECT_EQ(dir.Entries().size(), 5u);  // no temporaries left
 }
 
@@ -619,9 +592,9 @@ TEST(ConfigIo, SavingAnInvalidConfigWritesNothing) {
 
   // An existing file is left untouched.
   SaveConfigFile(path.string(), PaperPreset());
-  const std::string before = ReadAll(path);
+  const std::string before = test::ReadFileBytes(path);
   EXPECT_THROW(SaveConfigFile(path.string(), c), ConfigError);
-  EXPECT_EQ(ReadAll(path), before);
+  EXPECT_EQ(test::ReadFileBytes(path), before);
   EXPECT_EQ(dir.Entries(), std::vector<std::string>{"gains.yaml"});
 }
 
@@ -630,7 +603,7 @@ TEST(ConfigIo, SavingAnInvalidConfigWritesNothing) {
 TEST(ConfigDocs, CommittedDocsMatchTheGeneratedText) {
   const fs::path doc = fs::path(PHRI_SOURCE_DIR) / "docs" / "config.md";
   ASSERT_TRUE(fs::exists(doc)) << doc;
-  EXPECT_TRUE(ReadAll(doc) == ConfigDocsMarkdown())
+  EXPECT_TRUE(test::ReadFileBytes(doc) == ConfigDocsMarkdown())
       << "docs/config.md is out of date: run `phri config docs -o docs/config.md`";
 }
 

@@ -19,34 +19,18 @@
 #include <string>
 #include <vector>
 
+#include "common/temp_files.h"
 #include "common/test_data.h"
 #include "phri/io/mat_layout.h"
 
 namespace phri {
 namespace {
 
+using TempDir = test::ScopedTempDir;
+
 namespace fs = std::filesystem;
 
 const fs::path kBadDir = fs::path(PHRI_SOURCE_DIR) / "tests/data/bad/dataset";
-
-// A fresh directory per test, removed at the end.
-class TempDir {
- public:
-  explicit TempDir(const std::string& name)
-      : path_(fs::temp_directory_path() /
-              ("phri_dataset_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string operator/(const std::string& file) const { return (path_ / file).string(); }
-
- private:
-  fs::path path_;
-};
 
 void WriteText(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
@@ -433,11 +417,6 @@ TEST(DatasetMatLayout, FilesMatioWritesPassAndForgedSizesAreRefused) {
 // A compressed element's claims are bounded by what its compressed bytes can inflate to (zlib's
 // ratio is at most about 1032): matio inflates the header and allocates by it before anything
 // else can check it. The element is built by hand: a matrix matio wrote, patched, deflated.
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 void SetWord(std::string* bytes, std::size_t offset, std::uint32_t little_endian) {
   for (int b = 0; b < 4; ++b) (*bytes)[offset + b] = static_cast<char>(little_endian >> (8 * b));
 }
@@ -461,7 +440,7 @@ TEST(DatasetMatLayout, CompressedElementsClaimNoMoreThanTheyCanInflateTo) {
   TempDir dir("mat_compressed");
   const std::string plain = dir / "plain.mat";
   WriteMat(plain, {Row("t", {0, 0.1, 0.2, 0.3})}, MAT_FT_MAT5);
-  const std::string bytes = ReadBytes(plain);
+  const std::string bytes = test::ReadFileBytes(plain);
   const std::string header = bytes.substr(0, 128), element = bytes.substr(128);
 
   const std::string good = dir / "good.mat";
@@ -498,9 +477,9 @@ TEST(DatasetMatLayout, CompressedElementsClaimNoMoreThanTheyCanInflateTo) {
   // A cell whose one element claims a 2 GB name: containers are checked all the way down.
   // (matio writes no cells here; patch the class of the matrix to mxCELL and nest a copy.)
   std::string cell = element;
-  SetWord(&cell, 16, 1);  // array flags: mxCELL_CLASS
+  SetWord(&cell, 16, 1);       // array flags: mxCELL_CLASS
   cell = cell.substr(0, 48);   // tag, flags, dims (1x4), name "t" (small form)
-  SetWord(&cell, 24 + 12, 1);     // dims 1x1: one cell
+  SetWord(&cell, 24 + 12, 1);  // dims 1x1: one cell
   cell += big_name;
   SetWord(&cell, 4, static_cast<std::uint32_t>(cell.size() - 8));
   const std::string nested = dir / "cell.mat";

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "common/temp_files.h"
 #include "common/test_data.h"
 #include "phri/config/config_io.h"
 #include "phri/io/dataset_loader.h"
@@ -106,6 +107,8 @@ void* valloc(std::size_t size) { return memalign(4096, size); }
 namespace phri {
 namespace {
 
+using TempDir = test::ScopedTempDir;
+
 namespace fs = std::filesystem;
 
 const fs::path kSource = PHRI_SOURCE_DIR;
@@ -146,23 +149,6 @@ std::vector<fs::path> Files(const fs::path& dir, const std::string& prefix = "",
 void Append(std::vector<fs::path>* to, const std::vector<fs::path>& more) {
   to->insert(to->end(), more.begin(), more.end());
 }
-
-class TempDir {
- public:
-  TempDir()
-      : path_(fs::temp_directory_path() / ("phri_reader_memory_" + std::to_string(::getpid()))) {
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  fs::path Write(const std::string& name, const std::string& text) const {
-    const fs::path path = path_ / name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-
- private:
-  fs::path path_;
-};
 
 struct ReaderCase {
   const char* reader;
@@ -363,8 +349,10 @@ TEST(ReaderMemory, TuningSpecWithinBound) {
 
 // A tuning checkpoint (--resume) is JSON read with nlohmann-json.
 TEST(ReaderMemory, TuningCheckpointWithinBound) {
-  ReaderCase c{"tuning checkpoint", {1 << 20, 64.0},
-               [](const std::string& path) { tuning::LoadCheckpoint(path); }, {}};
+  ReaderCase c{"tuning checkpoint",
+               {1 << 20, 64.0},
+               [](const std::string& path) { tuning::LoadCheckpoint(path); },
+               {}};
   Append(&c.inputs, Files(kSeeds / "config_json"));
   Append(&c.inputs, Files(kBad / "config", "", ".json"));
   Append(&c.inputs, Files(kRegression, "config_json_"));

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/temp_files.h"
 #include "phri/config/config_io.h"
 #include "phri/control/controller.h"
 #include "phri/tuning/hash.h"
@@ -28,13 +29,6 @@ std::string TempDir() {
                    ("phri_tuning_export_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir.string();
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 std::string SpecError(const std::string& yaml) {
@@ -191,7 +185,7 @@ TEST(Export, RoundTripIntoTheRuntimeControllerWithAValidManifest) {
   ASSERT_TRUE(id.covariance.has_value());
   EXPECT_NEAR((*id.covariance)(0, 3), 0.5 * 0.01 * 0.01, 1e-15);
   EXPECT_EQ((*id.covariance)(4, 4), 0.0);
-  EXPECT_EQ(id.robot_sha256, Sha256Hex(ReadAll(robot_file)));
+  EXPECT_EQ(id.robot_sha256, Sha256Hex(test::ReadFileBytes(robot_file)));
 
   TuningSpec spec = DefaultTuningSpec();
   spec.variables = testing::SyntheticVariables();
@@ -225,11 +219,11 @@ TEST(Export, RoundTripIntoTheRuntimeControllerWithAValidManifest) {
   EXPECT_TRUE(testing::SameConfig(loaded, summary.best_config));
   EXPECT_NO_THROW(Controller controller(loaded));
   EXPECT_EQ(loaded.robot.phi, robot.robot.phi);
-  const std::string text = ReadAll(out);
+  const std::string text = test::ReadFileBytes(out);
   EXPECT_EQ(text.find("phri_controller:\n  ros__parameters:"), text.find("phri_controller:"));
   EXPECT_NE(text.find("# Tuned by phri tune"), std::string::npos);
 
-  const std::string m = ReadAll(manifest);
+  const std::string m = test::ReadFileBytes(manifest);
   EXPECT_TRUE(ValidateManifestJson(m).empty());
   const auto j = nlohmann::json::parse(m);
   EXPECT_EQ(j["schema"], kManifestSchema);
@@ -248,7 +242,7 @@ TEST(Export, RoundTripIntoTheRuntimeControllerWithAValidManifest) {
   // Another point of the history can be exported instead; an infeasible or failed one cannot.
   in.chosen_id = 0;
   EXPECT_NO_THROW(ExportTuningResult(in, dir + "/other.yaml", dir + "/other.json"));
-  EXPECT_EQ(nlohmann::json::parse(ReadAll(dir + "/other.json"))["chosen_id"], 0);
+  EXPECT_EQ(nlohmann::json::parse(test::ReadFileBytes(dir + "/other.json"))["chosen_id"], 0);
   in.chosen_id = 100000;
   EXPECT_THROW(ExportTuningResult(in, dir + "/x.yaml", dir + "/x.json"), std::invalid_argument);
   EXPECT_FALSE(std::filesystem::exists(dir + "/x.yaml"));
