@@ -66,25 +66,19 @@ if(TARGET phri_core_tests)
 endif()
 
 # Without the data folder, the tests that read it skip with a message (they do not fail).
-if(TARGET phri_core_tests)
-  add_test(NAME DataTestsSkipWithoutDataFolder.Core
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/data_skip_test.sh $<TARGET_FILE:phri_core_tests>
-                   "DatasetMat.*Wall3*:DatasetMatLayout.RealWall3LogPasses:RealBags.*"
-                   IDENTIFICACION_DATOS.mat)
-endif()
-if(TARGET phri_identification_tests)
-  add_test(NAME DataTestsSkipWithoutDataFolder.Identification
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/data_skip_test.sh
-                   $<TARGET_FILE:phri_identification_tests>
-                   "RobotIdentificationTest.Wall3BeatsPublishedParameters"
-                   IDENTIFICACION_DATOS.mat)
-endif()
-if(TARGET phri_memory_tests)
-  add_test(NAME DataTestsSkipWithoutDataFolder.Memory
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/data_skip_test.sh $<TARGET_FILE:phri_memory_tests>
-                   "ReaderMemory.MatDatasetsOfTheDataFolderWithinBound"
-                   IDENTIFICACION_DATOS.mat)
-endif()
+function(phri_add_data_skip_test name target filter)
+  if(TARGET ${target})
+    add_test(NAME DataTestsSkipWithoutDataFolder.${name}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/data_skip_test.sh $<TARGET_FILE:${target}>
+                     "${filter}" IDENTIFICACION_DATOS.mat)
+  endif()
+endfunction()
+phri_add_data_skip_test(Core phri_core_tests
+                        "DatasetMat.*Wall3*:DatasetMatLayout.RealWall3LogPasses:RealBags.*")
+phri_add_data_skip_test(Identification phri_identification_tests
+                        "RobotIdentificationTest.Wall3BeatsPublishedParameters")
+phri_add_data_skip_test(Memory phri_memory_tests
+                        "ReaderMemory.MatDatasetsOfTheDataFolderWithinBound")
 
 # find_package(phri) works for a downstream robot program (an installable CMake package).
 if(TARGET phri)
