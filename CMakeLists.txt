@@ -62,14 +62,8 @@ find_package(NLopt 2.7 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
-# Version and git commit, baked into the binary for manifests.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-                OUTPUT_VARIABLE PHRI_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT PHRI_GIT_COMMIT)
-  set(PHRI_GIT_COMMIT "unknown")
-endif()
+# Version (configure time) and git commit (stamped at every build by cmake/git_commit.cmake,
+# compiled into phri_core), baked into the binary for manifests and reports.
 configure_file(cmake/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/phri/version.h @ONLY)
 
 set(PHRI_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})

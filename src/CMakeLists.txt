@@ -1,7 +1,15 @@
 # phri::core — model equations, runtime controller, configuration, dataset I/O, simulator.
 # Eigen + SUNDIALS + small I/O libraries only: no Ceres, no NLopt.
 file(GLOB_RECURSE PHRI_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/phri/*.cc)
-add_library(phri_core ${PHRI_CORE_SOURCES})
+set(PHRI_GIT_COMMIT_SOURCE ${CMAKE_BINARY_DIR}/generated/phri/git_commit.cc)
+add_custom_target(phri_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PHRI_SOURCE_DIR} -DOUTPUT=${PHRI_GIT_COMMIT_SOURCE}
+          -P ${PHRI_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${PHRI_GIT_COMMIT_SOURCE}
+  COMMENT "Stamping the git commit"
+  VERBATIM)
+add_library(phri_core ${PHRI_CORE_SOURCES} ${PHRI_GIT_COMMIT_SOURCE})
+add_dependencies(phri_core phri_git_commit)
 add_library(phri::core ALIAS phri_core)
 set_target_properties(phri_core PROPERTIES EXPORT_NAME core OUTPUT_NAME phri_core)
 target_include_directories(phri_core PUBLIC
