@@ -59,6 +59,9 @@ std::string ProfileYaml(const sim::OperatorProfile& p, const std::string& header
   out << "max_bar_angle_deg: " << number(p.max_bar_angle * kRadToDeg) << "\n";
   out << "waypoint_radius: " << number(p.waypoint_radius) << "       # [m]\n";
   out << "patience: " << number(p.patience) << "              # [s]\n";
+  out << "step_back_after: " << number(p.step_back_after) << "       # [s]\n";
+  out << "step_back_distance: " << number(p.step_back_distance) << "    # [m]\n";
+  out << "step_back_speed: " << number(p.step_back_speed) << "       # [m/s]\n";
   out << "force_noise_std: " << number(p.force_noise_std)
       << "       # [N] the fit's rms residual\n";
   out << "bar_angle_noise_std_deg: " << number(p.bar_angle_noise_std * kRadToDeg) << "\n";
@@ -74,7 +77,7 @@ std::string Header(const IdentifyPersonOptions& o, const PersonIdentificationSum
   out << "force fit " << FormatShortest(std::round(s.force_fit_percent * 100) / 100)
       << " %, rms residual " << FormatShortest(std::round(s.force_rms_residual * 1000) / 1000)
       << " N; not fitted (kept from the start profile): heading_gain, max_bar_angle, "
-         "waypoint_radius, patience, bar_angle_noise_std\n";
+         "waypoint_radius, patience, step_back_*, bar_angle_noise_std\n";
   for (const std::string& note : s.notes) out << "note: " << note << "\n";
   return out.str();
 }

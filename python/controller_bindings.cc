@@ -61,6 +61,8 @@ void RegisterController(py::module_& m) {
       .def_readonly("omega_rc", &ControlOutput::omega_rc)
       .def_property_readonly("monitor_limited",
                              [](const ControlOutput& o) { return o.monitor.limited; })
+      .def_property_readonly("monitor_slowed",
+                             [](const ControlOutput& o) { return o.monitor.slowed; })
       .def_property_readonly("monitor_scale",
                              [](const ControlOutput& o) { return o.monitor.scale; })
       .def("__repr__", [](const ControlOutput& o) {

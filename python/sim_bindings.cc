@@ -123,6 +123,9 @@ void RegisterSimulation(py::module_& m) {
   PHRI_OPERATOR_FIELD(max_bar_angle);
   PHRI_OPERATOR_FIELD(waypoint_radius);
   PHRI_OPERATOR_FIELD(patience);
+  PHRI_OPERATOR_FIELD(step_back_after);
+  PHRI_OPERATOR_FIELD(step_back_distance);
+  PHRI_OPERATOR_FIELD(step_back_speed);
   PHRI_OPERATOR_FIELD(force_noise_std);
   PHRI_OPERATOR_FIELD(bar_angle_noise_std);
 #undef PHRI_OPERATOR_FIELD
@@ -151,6 +154,9 @@ void RegisterSimulation(py::module_& m) {
             d["max_bar_angle_deg"] = p.max_bar_angle * kRadToDeg;
             d["waypoint_radius"] = p.waypoint_radius;
             d["patience"] = p.patience;
+            d["step_back_after"] = p.step_back_after;
+            d["step_back_distance"] = p.step_back_distance;
+            d["step_back_speed"] = p.step_back_speed;
             d["force_noise_std"] = p.force_noise_std;
             d["bar_angle_noise_std_deg"] = p.bar_angle_noise_std * kRadToDeg;
             return d;

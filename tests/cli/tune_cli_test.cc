@@ -73,12 +73,12 @@ TEST_F(TuneCli, ExportsAControllerFileTheRuntimeLoadsAndAManifest) {
 
 // The collision monitor is a constraint of the search: gains that lean on it more than
 // constraints.max_monitor_fraction of a run are infeasible. In `cluttered` the paper's gains are
-// limited 5 % of the run; asked for at most 1 %, no candidate of this budget qualifies and nothing
-// is written; at the default (25 %) the same search exports.
+// limited 3.4 % of the run and the least-limited candidate of this budget 0.8 %; asked for at most
+// 0.1 %, none qualifies and nothing is written; at the default (25 %) the same search exports.
 TEST_F(TuneCli, GainsThatLeanOnTheCollisionMonitorAreNotExported) {
   std::string spec = kTinySpec;
   spec.replace(spec.find("[door]"), 6, "[cluttered]");
-  Write("tiny.yaml", spec + "constraints: {max_monitor_fraction: 0.01}\n");
+  Write("tiny.yaml", spec + "constraints: {max_monitor_fraction: 0.001}\n");
   const auto strict = Phri(Args("--out " + P("c.yaml") + " --manifest " + P("m.json")));
   EXPECT_NE(strict.exit_code, 0) << strict.out << strict.err;
   EXPECT_NE(strict.out.find("paper gains on the bank: infeasible (the collision monitor limited"),

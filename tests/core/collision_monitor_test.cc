@@ -243,8 +243,47 @@ TEST(CollisionMonitor, StoppingDistanceAndSafeSpeedAreInverse) {
   EXPECT_EQ(monitor.MaxSafeSpeed(0.0), 0.0);
 }
 
+// The slow zone caps the forward speed on the same arc when the footprint, inflated by margin +
+// slowdown_clearance, meets a point within slowdown_distance: a wall 0.8 m ahead slows a 0.6 m/s
+// command to slowdown_speed without the stop test limiting it; the same wall 3 m ahead, the open
+// floor, a command already slower than the cap and a zone switched off leave it alone.
+TEST(CollisionMonitor, SlowZoneCapsTheSpeedNearObstaclesOnTheSameArc) {
+  ControllerConfig config;
+  config.monitor.slowdown_clearance = 0.05;
+  config.monitor.slowdown_distance = 1.0;
+  config.monitor.slowdown_speed = 0.3;
+  auto run = [&](const ControllerConfig& c, double wall, double u_in, double* u, double* omega) {
+    CollisionMonitor monitor(c);
+    std::vector<double> scan = testing::EmptyScan(c.laser.num_beams);
+    if (wall > 0.0) testing::AddWallAhead(scan, wall);
+    *u = u_in;
+    *omega = 0.1 * u_in;
+    return monitor.Limit(scan, Pose2{}, 0.0, 0.0, u, omega);
+  };
+  double u = 0.0, omega = 0.0;
+  MonitorResult r = run(config, 0.8, 0.6, &u, &omega);
+  EXPECT_TRUE(r.slowed);
+  EXPECT_FALSE(r.limited);
+  EXPECT_NEAR(u, config.monitor.slowdown_speed, 1e-12);
+  EXPECT_NEAR(omega / u, 0.1, 1e-12);
+  EXPECT_NEAR(r.scale, config.monitor.slowdown_speed / 0.6, 1e-12);
+  for (double wall : {3.0, 0.0}) {
+    r = run(config, wall, 0.6, &u, &omega);
+    EXPECT_FALSE(r.slowed) << "wall " << wall;
+    EXPECT_EQ(u, 0.6);
+  }
+  r = run(config, 0.8, 0.25, &u, &omega);
+  EXPECT_FALSE(r.slowed);
+  EXPECT_EQ(u, 0.25);
+  ControllerConfig off = config;
+  off.monitor.slowdown_clearance = 0.0;
+  r = run(off, 0.8, 0.6, &u, &omega);
+  EXPECT_FALSE(r.slowed);
+}
+
 TEST(CollisionMonitor, LimitsTowardsAWallAndNotInTheOpen) {
   ControllerConfig config;
+  config.monitor.slowdown_clearance = 0.0;  // the stop test alone (the slow zone: below)
   CollisionMonitor monitor(config);
   std::vector<double> open = testing::EmptyScan(config.laser.num_beams);
   double u = 0.7, omega = 0.3;

@@ -313,9 +313,12 @@ void ExpectMonitorInvariants(const ControllerConfig& c, const CollisionMonitor& 
   ASSERT_NEAR(out.u_d, m.u_in * m.scale, 1e-12);  // the reverse limit and the scan's, in turn
   ASSERT_NEAR(out.omega_d, m.omega_in * m.omega_scale, 1e-12);
   ASSERT_GE(out.u_d, -c.monitor.reverse_speed - 1e-12);
-  if (!m.limited && !m.reverse_limited) {
+  if (!m.limited && !m.reverse_limited && !m.slowed) {
     ASSERT_EQ(m.scale, 1.0);
     ASSERT_EQ(m.omega_scale, 1.0);
+  }
+  if (m.slowed) {  // the slow zone caps the forward speed, on the same arc
+    ASSERT_LE(out.u_d, c.monitor.slowdown_speed + 1e-12);
   }
   if (m.limited && std::isfinite(m.free_distance)) {
     ASSERT_LE(probe.StoppingDistance(probe.FastestCornerSpeed(out.u_d, out.omega_d)),

@@ -101,6 +101,7 @@ OperatorProfile ConstantPusher(double force) {
   p.speed_gain = 1000.0;
   p.push_strength = force;
   p.patience = 1e6;
+  p.step_back_after = 2.0;  // held at a door frame, steps back and tries again
   return p;
 }
 
@@ -133,10 +134,11 @@ TEST_P(SafetyGridTest, NoContactAndClearanceAtLeastTheMargin) {
       const double sampling = obstacle == Obstacle::kWideDoor ? 2e-3 : 1e-3;
       EXPECT_GE(s.min_clearance_m, margin - sampling) << s.BriefReport();
       if (obstacle == Obstacle::kWideDoor) {
-        // Passed by a person who can line up: at 30 N (0.3–0.4 m/s) from every angle, and at any
-        // force head-on. At 60–100 N from an angle the person arrives at 0.6–0.7 m/s a few cm off
-        // the axis and is held at the frame without contact: only stepping back would help.
-        if (force == 30.0 || (force > 5.0 && approach == 0.0)) {
+        // Passed at every push from 30 N up, from every angle. The monitor's slow zone caps the
+        // speed before the frame so that the person can line the robot up; one who still
+        // arrives a few centimetres off the axis (60–100 N from ±60°) is held at the frame
+        // without contact, steps back and tries again (operator step_back_after).
+        if (force >= 30.0) {
           EXPECT_TRUE(s.reached_goal) << s.BriefReport();
         }
         passed += s.reached_goal ? 1 : 0;

@@ -107,6 +107,11 @@ struct ControllerConfig {
     double footprint_offset = 0.0;  // [m] rectangle centre ahead of the reference point
     int memory_scans = 20;  // past scans kept (moved by odometry) for the blind sides and edges
     double payload_factor = 1.0;  // heaviest load carried, as its factor on φ1 (stopping lag)
+    // Slow zone: within slowdown_distance along the arc, a scan point closer than
+    // slowdown_clearance beyond the margin caps the forward speed (a narrow door, a wall ahead).
+    double slowdown_clearance = 0.05;  // [m] 0: no slow zone
+    double slowdown_distance = 1.0;   // [m] look-ahead along the arc (fastest corner's path)
+    double slowdown_speed = 0.3;      // [m/s] forward speed cap inside the slow zone
     bool operator==(const Monitor&) const = default;
   } monitor;
 
@@ -194,6 +199,9 @@ void VisitConfigFields(Config& c, Visitor&& visit) {
   visit("monitor.footprint_offset", c.monitor.footprint_offset, d.monitor.footprint_offset, -2.0, 2.0, "m", "Rectangle centre ahead of the reference point.");
   visit("monitor.memory_scans", c.monitor.memory_scans, d.monitor.memory_scans, 0, 200, "-", "Past scans kept, moved by odometry, so that obstacles beside and behind the robot (out of the laser's view) and edges between two beams still count: a new one once the robot has moved 1 cm or turned 1° (standing still forgets nothing); when all are in use the scan whose nearest point is farthest from the robot is replaced, so turning on the spot never forgets an obstacle close by. 0: the current scan only.");
   visit("monitor.payload_factor", c.monitor.payload_factor, d.monitor.payload_factor, 1.0, 10.0, "1", "Heaviest load the robot carries, as the factor it puts on φ1 (and φ2): the stopping distance assumes the velocity lag payload_factor·φ1/φ4 (eq. 33). The tuner raises it to cover the heaviest plant of its bank.");
+  visit("monitor.slowdown_clearance", c.monitor.slowdown_clearance, d.monitor.slowdown_clearance, 0.0, 1.0, "m", "Slow zone: when the footprint, inflated by margin + slowdown_clearance and moved up to slowdown_distance along the command's arc, meets a scan point, the forward speed is capped at slowdown_speed, so that a person who cannot see a narrow door (or pushes hard) has the time to line the robot up with it. 0: no slow zone.");
+  visit("monitor.slowdown_distance", c.monitor.slowdown_distance, d.monitor.slowdown_distance, 0.0, 5.0, "m", "Look-ahead of the slow zone along the command's arc (path length of the footprint's fastest corner).");
+  visit("monitor.slowdown_speed", c.monitor.slowdown_speed, d.monitor.slowdown_speed, 0.0, 2.0, "m/s", "Forward speed cap while the slow zone meets a scan point.");
   visit("sensors.force_range", c.sensors.force_range, d.sensors.force_range, 1.0, 1e4, "N", "Each force sensor reads 0…range; beyond is a fault.");
   visit("sensors.bar_angle_range", c.sensors.bar_angle_range, d.sensors.bar_angle_range, 0.01, 3.1416, "rad", "|bar angle| beyond this is a fault.");
   visit("sensors.stale_timeout", c.sensors.stale_timeout, d.sensors.stale_timeout, 1e-3, 10.0, "s", "A frame later than this after the previous one is stale.");

@@ -18,6 +18,9 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
       max_range_(config.laser.max_range),
       half_length_(0.5 * config.monitor.footprint_length),
       half_width_(0.5 * config.monitor.footprint_width),
+      slow_zone_(config.monitor.slowdown_clearance > 0.0 &&
+                 config.monitor.slowdown_distance > 0.0),
+      slow_inflation_(config.monitor.margin + config.monitor.slowdown_clearance),
       sin_(config.laser.num_beams),
       cos_(config.laser.num_beams),
       num_beams_(config.laser.num_beams) {
@@ -28,6 +31,7 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
   px_.resize(capacity);
   py_.resize(capacity);
   threshold_.resize(capacity);
+  slow_threshold_.resize(capacity);
   candidate_.resize(capacity);
   block_candidate_.resize(capacity);
   memory_x_.resize(beams * memory_slots_);
@@ -42,6 +46,7 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
   memory_reach_ = body + kStep +
                   StoppingDistance(FastestCornerSpeed(config.limits.max_linear_speed,
                                                       config.limits.max_angular_speed));
+  if (slow_zone_) memory_reach_ = std::max(memory_reach_, SlowZoneReach());
   first_angle_ = LaserBeamAngle(config.laser, 0);
   if (num_beams_ > 1) angle_increment_ = LaserBeamAngle(config.laser, 1) - first_angle_;
   // The directions NearestBeam maps to a beam: atan2's (−π, π] within half an increment of the
@@ -61,6 +66,11 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
     sin_[i] = std::sin(a);
     cos_[i] = std::cos(a);
   }
+}
+
+double CollisionMonitor::SlowZoneReach() const noexcept {
+  return params_.slowdown_distance + kStep + std::abs(params_.footprint_offset) +
+         std::hypot(half_length_ + slow_inflation_, half_width_ + slow_inflation_);
 }
 
 double CollisionMonitor::StoppingDistance(double v) const noexcept {
@@ -95,10 +105,13 @@ void CollisionMonitor::Keep(double x, double y, double distance_squared,
   py_[kept_] = y;
   const double limit = std::min(params_.margin, d0) - kTiny;
   threshold_[kept_] = limit > 0.0 ? limit * limit : -1.0;
+  const double slow_limit = std::min(slow_inflation_, d0) - kTiny;
+  slow_threshold_[kept_] = slow_limit > 0.0 ? slow_limit * slow_limit : -1.0;
   ++kept_;
 }
 
-double CollisionMonitor::Sweep(double u, double omega, double horizon) const noexcept {
+double CollisionMonitor::Sweep(double u, double omega, double horizon,
+                               bool slow_zone) const noexcept {
   const double speed = FastestCornerSpeed(u, omega);
   if (!(speed > 0.0) || !(horizon > 0.0) || kept_ == 0) return kInf;
   // Unit corner speed: after a corner path length s the robot has turned θ = ω' s and its
@@ -112,9 +125,11 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon) const noe
   // and the inflated footprint lies within hit_radius of its centre, so a point farther than
   // that from the whole circle is never hit. Dropping those points leaves the first blocked step,
   // and so the result, exactly as without the test; it saves most of the work in open space.
-  const int candidates = SweepCandidates(unit_u, unit_omega, steps * kStep);
+  const double inflation = slow_zone ? slow_inflation_ : params_.margin;
+  const double* threshold = slow_zone ? slow_threshold_.data() : threshold_.data();
+  const int candidates = SweepCandidates(unit_u, unit_omega, steps * kStep, inflation);
   if (candidates == 0) return kInf;
-  const double hit_radius = std::hypot(half_length_ + params_.margin, half_width_ + params_.margin);
+  const double hit_radius = std::hypot(half_length_ + inflation, half_width_ + inflation);
   // The pose after a corner path length s: reference point (x, y), heading θ.
   auto pose_at = [&](double s, double* x, double* y, double* theta) {
     *theta = unit_omega * s;
@@ -163,8 +178,8 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon) const noe
           const double ly = -sn * wx + c * wy;
           const double dx = std::max(std::abs(lx) - half_length_, 0.0);
           const double dy = std::max(std::abs(ly) - half_width_, 0.0);
-          if (dx * dx + dy * dy < threshold_[j] ||
-              (threshold_[j] < 0.0 && dx == 0.0 && dy == 0.0)) {
+          if (dx * dx + dy * dy < threshold[j] ||
+              (threshold[j] < 0.0 && dx == 0.0 && dy == 0.0)) {
             return last_free;
           }
         }
@@ -175,9 +190,9 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon) const noe
   return kInf;
 }
 
-int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega,
-                                      double path_length) const noexcept {
-  const double hit_radius = std::hypot(half_length_ + params_.margin, half_width_ + params_.margin);
+int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double path_length,
+                                      double inflation) const noexcept {
+  const double hit_radius = std::hypot(half_length_ + inflation, half_width_ + inflation);
   // Slack for rounding in the distances below, and for the small-angle form of the pose that
   // Sweep uses while the turn is below 1e-9 rad.
   constexpr double kSlack = 1e-6;
@@ -277,9 +292,10 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
   const double body = std::abs(params_.footprint_offset) + std::hypot(hl, hw);
   const double speed = FastestCornerSpeed(*u, *omega);
   const double horizon = StoppingDistance(speed);
-  const double reach =
+  double reach =
       std::max(horizon, StoppingDistance(FastestCornerSpeed(u_measured, omega_measured))) + kStep +
       body;
+  if (slow_zone_ && *u > params_.slowdown_speed) reach = std::max(reach, SlowZoneReach());
   const double reach_squared = reach * reach;
 
   // This scan: tested, and remembered (odometry frame) within the reach of a full-speed stop.
@@ -389,6 +405,15 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
     }
   }
   if (!(speed > 0.0)) return result;
+  if (slow_zone_ && *u > params_.slowdown_speed &&
+      std::isfinite(Sweep(*u, *omega, params_.slowdown_distance, /*slow_zone=*/true))) {
+    const double slow = params_.slowdown_speed / *u;
+    *u *= slow;
+    *omega *= slow;
+    result.scale *= slow;
+    result.omega_scale *= slow;
+    result.slowed = true;
+  }
   double free = 0.0;
   const double scale = ArcScale(*u, *omega, measured, &free);
   result.free_distance = free;

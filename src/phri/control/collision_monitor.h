@@ -29,7 +29,13 @@
 // scan passes right through them: an edge that fell between two beams of this scan (a door
 // frame at a grazing angle) is kept, while the range noise of smooth surfaces, which this scan
 // sees anyway, does not pile up into phantom obstacles. Backward motion, where nothing is seen,
-// is limited to `reverse_speed`. Preallocated: Limit() never allocates or throws.
+// is limited to `reverse_speed`.
+// Slow zone (ROS 2's collision monitor has one too): before the stop test, the footprint inflated
+// by margin + slowdown_clearance is moved up to slowdown_distance along the command's arc; if it
+// meets a point, the forward speed is capped at slowdown_speed (same arc). A person pushing hard
+// at a door barely wider than the robot otherwise arrives at full speed a few centimetres off its
+// axis, where the stop test holds the robot at the frame; at the slow speed the person's
+// steering has the time to line it up. Preallocated: Limit() never allocates or throws.
 #pragma once
 
 #include <cstdint>
@@ -45,6 +51,7 @@ namespace phri {
 struct MonitorResult {
   bool limited = false;               // (u, ω) scaled down for the scan ahead
   bool reverse_limited = false;       // backward speed cut to monitor.reverse_speed
+  bool slowed = false;                // forward speed capped by the slow zone (slowdown_speed)
   double scale = 1.0;                 // factor applied to u, ≤ omega_scale
   double omega_scale = 1.0;           // factor applied to ω, ≤ 1 (equal to scale: the same arc)
   double u_in = 0.0, omega_in = 0.0;  // [m/s, rad/s] the command before the monitor
@@ -99,15 +106,23 @@ class CollisionMonitor {
   double max_range_ = 8.0;
   double first_angle_ = 0.0, angle_increment_ = 0.0;  // [rad] beam geometry
   double half_length_ = 0.25, half_width_ = 0.25;     // raw footprint
+  bool slow_zone_ = false;       // slowdown_clearance and slowdown_distance > 0
+  double slow_inflation_ = 0.0;  // [m] margin + slowdown_clearance
   bool view_test_ = false;  // ViewSide usable (a view narrower than a full turn)
   double view_middle_sin_ = 0.0, view_middle_cos_ = 1.0, view_half_cos_ = 1.0;
   // Adds (x, y) [robot frame], at x² + y² = `distance_squared` from the robot, to the points
   // tested this cycle if it is within the reach whose square is `reach_squared`.
   void Keep(double x, double y, double distance_squared, double reach_squared) noexcept;
-  double Sweep(double u, double omega, double horizon) const noexcept;
-  // Fills candidate_ with the kept points that the inflated footprint can reach anywhere along
-  // the arc of unit corner speed (unit_u, unit_omega) over `path_length`; returns their count.
-  int SweepCandidates(double unit_u, double unit_omega, double path_length) const noexcept;
+  // Path length along the arc of (u, ω) before the footprint, inflated by the margin (or, with
+  // `slow_zone`, by margin + slowdown_clearance), meets a kept point, up to `horizon` (+inf).
+  double Sweep(double u, double omega, double horizon, bool slow_zone = false) const noexcept;
+  // [m] distance from the robot within which points can enter the slow zone's sweep.
+  double SlowZoneReach() const noexcept;
+  // Fills candidate_ with the kept points that the footprint inflated by `inflation` can reach
+  // anywhere along the arc of unit corner speed (unit_u, unit_omega) over `path_length`; returns
+  // their count.
+  int SweepCandidates(double unit_u, double unit_omega, double path_length,
+                      double inflation) const noexcept;
   // Factor in [0, 1] for (u, ω) along their arc, given the measured corner speed; sets the free
   // distance along the arc.
   double ArcScale(double u, double omega, double measured_speed,
@@ -115,6 +130,7 @@ class CollisionMonitor {
 
   std::vector<double> sin_, cos_;            // beam directions, robot frame
   std::vector<double> px_, py_, threshold_;  // points tested this cycle
+  std::vector<double> slow_threshold_;       // their thresholds for the slow zone
   int kept_ = 0;
   mutable std::vector<int> candidate_;        // Sweep's scratch: indices of the points it tests
   mutable std::vector<int> block_candidate_;  // and of those near one block of its steps

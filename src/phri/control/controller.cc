@@ -187,7 +187,7 @@ ControlOutput Controller::Update(const SensorFrame& frame, double now) noexcept 
 
   // Anti-windup for the next sample: the directions in which the command was held back.
   hold_.forward = v_c_unsaturated[0] > lim.max_linear_speed || v_d[0] > lim.max_linear_speed ||
-                  (out.monitor.limited && out.u_d >= 0.0);
+                  ((out.monitor.limited || out.monitor.slowed) && out.u_d >= 0.0);
   hold_.backward = v_c_unsaturated[0] < -lim.max_linear_speed || v_d[0] < -lim.max_linear_speed ||
                    out.monitor.reverse_limited;
   return out;

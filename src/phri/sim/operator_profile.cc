@@ -13,7 +13,8 @@ constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 OperatorProfile FromYaml(const YamlField& root) {
   root.CheckKeys({"name", "description", "preferred_speed", "acceleration_time", "speed_gain",
                   "feedforward", "push_strength", "pull_strength", "reaction_time", "heading_gain",
-                  "max_bar_angle_deg", "waypoint_radius", "patience", "force_noise_std",
+                  "max_bar_angle_deg", "waypoint_radius", "patience", "step_back_after",
+                  "step_back_distance", "step_back_speed", "force_noise_std",
                   "bar_angle_noise_std_deg"});
   OperatorProfile p;
   p.source = root.source();
@@ -34,6 +35,9 @@ OperatorProfile FromYaml(const YamlField& root) {
   read("max_bar_angle_deg", &p.max_bar_angle, 0.0, 90.0, true, kDegToRad);
   read("waypoint_radius", &p.waypoint_radius, 0.0, 100.0, true);
   read("patience", &p.patience, 0.0, 1e6, false);
+  read("step_back_after", &p.step_back_after, 0.0, 1e6, false);
+  read("step_back_distance", &p.step_back_distance, 0.0, 10.0, false);
+  read("step_back_speed", &p.step_back_speed, 0.0, 2.0, false);
   read("force_noise_std", &p.force_noise_std, 0.0, 100.0, false);
   read("bar_angle_noise_std_deg", &p.bar_angle_noise_std, 0.0, 90.0, false, kDegToRad);
   std::string error;
@@ -64,6 +68,9 @@ bool OperatorProfile::IsValid(std::string* error) const {
   }
   if (!positive(waypoint_radius)) return fail("waypoint_radius must be > 0");
   if (!non_negative(patience)) return fail("patience must be >= 0");
+  if (!non_negative(step_back_after)) return fail("step_back_after must be >= 0");
+  if (!non_negative(step_back_distance)) return fail("step_back_distance must be >= 0");
+  if (!non_negative(step_back_speed)) return fail("step_back_speed must be >= 0");
   if (!non_negative(force_noise_std)) return fail("force_noise_std must be >= 0");
   if (!non_negative(bar_angle_noise_std)) return fail("bar_angle_noise_std must be >= 0");
   return true;

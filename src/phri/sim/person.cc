@@ -66,6 +66,10 @@ void SimulatedPerson::Reset() {
   leg_ = leg_direction_.empty() ? world::Point{1.0, 0.0} : leg_direction_[0];
   blocked_time_ = 0.0;
   give_ups_ = 0;
+  held_time_ = 0.0;
+  stepping_back_ = false;
+  step_back_time_ = 0.0;
+  step_backs_ = 0;
 }
 
 double SimulatedPerson::RemainingDistance(const Pose2& pose) const {
@@ -87,7 +91,7 @@ double SimulatedPerson::WantedSpeed(double t, const Pose2& pose) const {
 
 void SimulatedPerson::Targets(double t, const Pose2& pose, double u, double* force_target,
                               double* bar_target) const {
-  const double wanted = WantedSpeed(t, pose);
+  const double wanted = stepping_back_ ? -profile_.step_back_speed : WantedSpeed(t, pose);
   const double force = profile_.feedforward * wanted + profile_.speed_gain * (wanted - u);
   *force_target = std::clamp(force, -profile_.pull_strength, profile_.push_strength);
 
@@ -145,8 +149,44 @@ bool SimulatedPerson::Sample(double t, double dt, const Pose2& pose, double u) {
     }
   } else {
     blocked_time_ = 0.0;
+    SampleStepBack(t, dt, pose, u);
+  }
+  if (target_ != before) {
+    held_time_ = 0.0;
+    stepping_back_ = false;
   }
   return target_ != before;
+}
+
+void SimulatedPerson::SampleStepBack(double t, double dt, const Pose2& pose, double u) {
+  if (!(profile_.step_back_after > 0.0)) return;
+  const world::Point p = ToPoint(pose);
+  if (stepping_back_) {
+    step_back_time_ += dt;
+    const double limit =
+        profile_.step_back_speed > 0.0
+            ? 2.0 * profile_.step_back_distance / profile_.step_back_speed
+            : 0.0;
+    if (world::Norm(p - held_at_) >= profile_.step_back_distance || step_back_time_ >= limit) {
+      stepping_back_ = false;
+      held_time_ = 0.0;
+    }
+    return;
+  }
+  const bool wants_to_walk =
+      WantedSpeed(t, pose) > kBlockedSpeedFraction * profile_.preferred_speed;
+  if (wants_to_walk && std::abs(u) < kHeldSpeed) {
+    held_time_ += dt;
+  } else {
+    held_time_ = 0.0;
+  }
+  if (held_time_ >= profile_.step_back_after - 1e-9) {
+    stepping_back_ = true;
+    held_at_ = p;
+    step_back_time_ = 0.0;
+    held_time_ = 0.0;
+    ++step_backs_;
+  }
 }
 
 }  // namespace phri::sim

@@ -28,7 +28,11 @@
 // `steer_into` waypoint the person keeps pushing while the robot is blocked (|u_R| below 30 % of
 // the preferred speed although the person wants to walk at more than that); after `patience`
 // seconds blocked they give that waypoint up and walk on to the next one — the detour around the
-// obstacle.
+// obstacle. At any other waypoint a robot held still (|u_R| < kHeldSpeed while the person wants
+// to walk) for `step_back_after` seconds is pulled back: the person wants −step_back_speed,
+// steering as before, until the robot is `step_back_distance` from where it was held (or twice
+// the time that takes has passed), then walks on. This is what a person does whose robot the
+// collision monitor holds at a door frame it reached slightly off the door's axis.
 #pragma once
 
 #include <vector>
@@ -43,6 +47,8 @@ class SimulatedPerson {
  public:
   /// The robot counts as blocked below this fraction of the preferred speed.
   static constexpr double kBlockedSpeedFraction = 0.3;
+  /// [m/s] below this the robot counts as held still (for stepping back).
+  static constexpr double kHeldSpeed = 0.02;
 
   SimulatedPerson() = default;
   SimulatedPerson(const OperatorProfile& profile, const Scenario& scenario);
@@ -65,6 +71,8 @@ class SimulatedPerson {
 
   int waypoint() const { return target_; }
   int num_give_ups() const { return give_ups_; }
+  int num_step_backs() const { return step_backs_; }
+  bool stepping_back() const { return stepping_back_; }
   /// Remaining route length from `pose` [m] (to the current waypoint, then along the route).
   double RemainingDistance(const Pose2& pose) const;
 
@@ -80,6 +88,13 @@ class SimulatedPerson {
                       // from where they gave up to the next waypoint)
   double blocked_time_ = 0.0;
   int give_ups_ = 0;
+  double held_time_ = 0.0;        // [s] held still at a normal waypoint
+  bool stepping_back_ = false;    // pulling the robot back to try again
+  world::Point held_at_;          // where the robot was held
+  double step_back_time_ = 0.0;   // [s] since the step back began
+  int step_backs_ = 0;
+  // Advances the step-back state by one sample (normal waypoints only).
+  void SampleStepBack(double t, double dt, const Pose2& pose, double u);
 };
 
 /// The stop profile s_stop(d / D_stop) above, for tests and docs: 1 for ratio ≥ 1.

@@ -85,7 +85,8 @@ std::string SimulationSummary::BriefReport() const {
   out << ToString(termination) << " after " << duration_s << " s"
       << (reached_goal ? ", goal reached" : ", goal not reached") << ", " << collisions
       << " collision(s), min clearance " << min_clearance_m << " m, rms force " << rms_force_n
-      << " N, max speed " << max_speed << " m/s, monitor limited " << monitor_limited_s << " s";
+      << " N, max speed " << max_speed << " m/s, monitor limited " << monitor_limited_s << " s, slowed "
+      << monitor_slowed_s << " s";
   if (!message.empty()) out << " (" << message << ")";
   return out.str();
 }
@@ -116,7 +117,9 @@ std::string SummaryToJson(const SimulationSummary& s) {
   j["samples"] = s.samples;
   j["controller_faults"] = s.controller_faults;
   j["give_ups"] = s.give_ups;
+  j["step_backs"] = s.step_backs;
   j["monitor_limited_s"] = number(s.monitor_limited_s);
+  j["monitor_slowed_s"] = number(s.monitor_slowed_s);
   j["integrator_steps"] = s.integrator_steps;
   return j.dump(2) + "\n";
 }
@@ -254,7 +257,7 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
   double u_prev1 = 0.0, u_prev2 = 0.0;
   double ise_u = 0.0, iae_u = 0.0, ise_theta = 0.0, iae_theta = 0.0, jerk = 0.0;
   double max_speed = 0.0;
-  double monitor_limited = 0.0;
+  double monitor_limited = 0.0, monitor_slowed = 0.0;
   Termination termination = Termination::kTimeOut;
   std::string message;
   long steps = 0;
@@ -370,6 +373,7 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
     u_prev1 = u;
     if (stop) break;
     if (out.monitor.limited || out.monitor.reverse_limited) monitor_limited += dt;
+    if (out.monitor.slowed) monitor_slowed += dt;
     ise_u += out.u_err * out.u_err * dt;
     iae_u += std::abs(out.u_err) * dt;
     ise_theta += out.theta_err * out.theta_err * dt;
@@ -404,7 +408,9 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
   summary.iae_theta = iae_theta;
   summary.max_speed = max_speed;
   summary.give_ups = person.num_give_ups();
+  summary.step_backs = person.num_step_backs();
   summary.monitor_limited_s = monitor_limited;
+  summary.monitor_slowed_s = monitor_slowed;
   summary.integrator_steps = steps;
   return summary;
 }

@@ -87,9 +87,13 @@ struct SimulationSummary {
   int samples = 0;             // controller samples run (log rows)
   int controller_faults = 0;   // samples where the controller reported a status other than ok
   int give_ups = 0;            // steer_into waypoints the person gave up (took the detour)
+  int step_backs = 0;          // times the person, held on the way, pulled back to try again
   /// [s] time the collision monitor limited the command (applied samples × T); a controller that
   /// leans on it all the time is a bad tuning.
   double monitor_limited_s = 0.0;
+  /// [s] time the monitor's slow zone capped the forward speed (a narrow passage or an obstacle
+  /// ahead): expected near obstacles, not a sign of a bad tuning, so counted apart.
+  double monitor_slowed_s = 0.0;
   long integrator_steps = 0;  // CVODES internal steps over the run
 
   /// One line: termination, duration, goal, clearance, effort.
