@@ -1,5 +1,7 @@
-# phri::identification — Ceres output-error fits over the core model.
-file(GLOB_RECURSE PHRI_ID_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/phri/*.cc)
+# phri::identification — Ceres output-error fits over the core model. internal/ is the private
+# core the robot and the person fits share (least squares, uncertainty, fit statistics).
+file(GLOB_RECURSE PHRI_ID_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/phri/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc)
 if(NOT PHRI_ID_SOURCES)
   return()  # nothing written yet
 endif()

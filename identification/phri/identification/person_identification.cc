@@ -8,11 +8,14 @@
 #include <functional>
 #include <iomanip>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
 
-#include "internal/ceres_interruption.h"
+#include "internal/fit_statistics.h"
+#include "internal/least_squares.h"
+#include "internal/uncertainty.h"
 #include "phri/model/robot_dynamics.h"
 #include "phri/sim/person.h"
 #include "phri/util/text.h"
@@ -38,16 +41,35 @@ struct NumericResidual {
   }
 };
 
-struct FitResult {
-  bool converged = false;
-  std::string termination;
-  std::string message;
-  int iterations = 0;
-};
+using FitResult = internal::LeastSquaresResult;
+
+// The person's fits evaluate no ODE solver, so their cost is smooth to rounding: tolerances two
+// orders tighter than the robot's.
+internal::LeastSquaresOptions PersonSolverOptions(int max_num_iterations,
+                                                  const FitInterruption* interruption) {
+  internal::LeastSquaresOptions solver;
+  solver.max_num_iterations = max_num_iterations;
+  solver.function_tolerance = 1e-10;
+  solver.gradient_tolerance = 1e-12;
+  solver.parameter_tolerance = 1e-10;
+  solver.interruption = interruption;
+  solver.what = "person identification";
+  return solver;
+}
+
+// The explicit inverse of JᵀJ (CovarianceForm::kNormalEquations): the person's reports have
+// always used it, and its few parameters are scaled well enough for it.
+internal::UncertaintyOptions PersonUncertaintyOptions(
+    double rank_tolerance = internal::UncertaintyOptions{}.rank_tolerance) {
+  internal::UncertaintyOptions uncertainty;
+  uncertainty.rank_tolerance = rank_tolerance;
+  uncertainty.covariance = internal::CovarianceForm::kNormalEquations;
+  return uncertainty;
+}
 
 FitResult Minimise(const ResidualFunction& f, int num_residuals, std::vector<double>* p,
                    const std::vector<double>& lower, const std::vector<double>& upper,
-                   int max_iterations, const FitInterruption& interruption) {
+                   const internal::LeastSquaresOptions& solver) {
   const int n = static_cast<int>(p->size());
   auto* cost = new ceres::DynamicNumericDiffCostFunction<NumericResidual, ceres::CENTRAL>(
       new NumericResidual{f});
@@ -55,28 +77,8 @@ FitResult Minimise(const ResidualFunction& f, int num_residuals, std::vector<dou
   cost->SetNumResiduals(num_residuals);
   ceres::Problem problem;
   problem.AddResidualBlock(cost, nullptr, p->data());
-  for (int i = 0; i < n; ++i) {
-    if (std::isfinite(lower[i])) problem.SetParameterLowerBound(p->data(), i, lower[i]);
-    if (std::isfinite(upper[i])) problem.SetParameterUpperBound(p->data(), i, upper[i]);
-  }
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = max_iterations;
-  options.function_tolerance = 1e-10;
-  options.gradient_tolerance = 1e-12;
-  options.parameter_tolerance = 1e-10;
-  options.logging_type = ceres::SILENT;
-  FitInterruptionCallback interruption_callback(interruption);
-  options.callbacks.push_back(&interruption_callback);
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  ThrowIfInterrupted(interruption, "person identification");
-  FitResult result;
-  result.converged = summary.termination_type == ceres::CONVERGENCE;
-  result.termination = ceres::TerminationTypeToString(summary.termination_type);
-  result.message = summary.message;
-  result.iterations = static_cast<int>(summary.iterations.size());
-  return result;
+  internal::SetFiniteBounds(&problem, p->data(), lower, upper);
+  return internal::SolveLeastSquares(&problem, solver);
 }
 
 // Central-difference Jacobian at p (the same differences Ceres uses), for the uncertainty.
@@ -96,19 +98,6 @@ bool NumericJacobian(const ResidualFunction& f, int num_residuals, const std::ve
     jacobian->col(i) = (plus - minus) / (2.0 * h);
   }
   return true;
-}
-
-double FitPercent(const std::vector<double>& y, const std::vector<double>& y_hat, size_t first) {
-  double mean = 0.0;
-  const size_t n = y.size() - first;
-  for (size_t k = first; k < y.size(); ++k) mean += y[k];
-  mean /= static_cast<double>(n);
-  double e2 = 0.0, d2 = 0.0;
-  for (size_t k = first; k < y.size(); ++k) {
-    e2 += (y[k] - y_hat[k]) * (y[k] - y_hat[k]);
-    d2 += (y[k] - mean) * (y[k] - mean);
-  }
-  return d2 > 0.0 ? 100.0 * (1.0 - std::sqrt(e2 / d2)) : kNaN;
 }
 
 nlohmann::ordered_json Number(double v) {
@@ -203,10 +192,11 @@ ApparentAdmittance FitApparentAdmittance(const std::vector<double>& t,
       return true;
     };
     const FitResult fit = Minimise(residual, num_residuals, &p, {1e-9, 1e-12}, {1.0 - 1e-12, kInf},
-                                   options.max_num_iterations, FitInterruption{});
+                                   PersonSolverOptions(options.max_num_iterations, nullptr));
     AdmittanceFreeRun(p[0], p[1], d, w, velocity[0], &y_hat);
-    double sse = 0.0;
-    for (size_t k = 1; k < n; ++k) sse += (y_hat[k] - velocity[k]) * (y_hat[k] - velocity[k]);
+    const internal::ResidualSummary residuals = internal::SummariseResiduals(
+        std::span(velocity).subspan(1), internal::Residuals(velocity, y_hat, 1));
+    const double sse = residuals.sum_squared;
     if (!(sse < best_sse)) continue;
     best_sse = sse;
     ApparentAdmittance result;
@@ -218,12 +208,16 @@ ApparentAdmittance FitApparentAdmittance(const std::vector<double>& t,
     result.damping = (1.0 - a) / (b * s);
     result.mass = -result.damping * T / std::log(a);
     result.time_constant_s = result.mass / result.damping;
-    result.rms_error = std::sqrt(sse / num_residuals);
-    result.fit_percent = FitPercent(velocity, y_hat, 1);
+    result.rms_error = std::sqrt(residuals.mean_squared);
+    result.fit_percent = residuals.fit_percent;
     Eigen::MatrixXd J;
-    if (NumericJacobian(residual, num_residuals, p, &J) && num_residuals > 2) {
-      const double s2 = sse / (num_residuals - 2);
-      const Eigen::Matrix2d cov = s2 * (J.transpose() * J).inverse();
+    const internal::Uncertainty ab_uncertainty =
+        NumericJacobian(residual, num_residuals, p, &J)
+            ? internal::EstimateUncertainty(J, {0, 1}, sse, PersonUncertaintyOptions())
+            : internal::Uncertainty{};
+    if (ab_uncertainty.available() && ab_uncertainty.identifiable[0] &&
+        ab_uncertainty.identifiable[1]) {
+      const Eigen::Matrix2d cov = ab_uncertainty.covariance;
       // Delta method through D = (1 − a)/(b s), M = −D T / ln a.
       const double la = std::log(a);
       const double dD_da = -1.0 / (b * s), dD_db = -(1.0 - a) / (b * b * s);
@@ -456,263 +450,326 @@ void FromArray(const ParameterArray& x, sim::OperatorProfile* p, sim::Scenario* 
   p->pull_strength = x[kPullStrength];
 }
 
-}  // namespace
-
-PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
-                                           const PersonIdentificationOptions& options) {
-  PersonIdentificationSummary s;
-  s.profile = options.initial;
-  std::string error;
-  if (!options.IsValid(&error)) {
-    s.termination = "invalid_input";
-    s.message = error;
-    return s;
-  }
+// Refuses options or a log the fit cannot use (false, with termination and message).
+bool CheckPersonInputs(const PersonLog& log, const PersonIdentificationOptions& options,
+                       PersonIdentificationSummary* s) {
+  s->termination = "invalid_input";
+  if (!options.IsValid(&s->message)) return false;
   const size_t n = log.size();
   for (const auto* v : {&log.x, &log.y, &log.psi, &log.u, &log.force, &log.bar_angle}) {
     if (v->size() != n) {
-      s.termination = "invalid_input";
-      s.message = log.source + ": signals of different lengths";
-      return s;
+      s->message = log.source + ": signals of different lengths";
+      return false;
     }
   }
   if (n < 20) {
-    s.termination = "invalid_input";
-    s.message = log.source + ": too few samples for the person fit (" + std::to_string(n) + ")";
-    return s;
+    s->message = log.source + ": too few samples for the person fit (" + std::to_string(n) + ")";
+    return false;
   }
+  s->termination.clear();
+  s->message.clear();
+  return true;
+}
 
-  // The admittances first: they need nothing of the person model.
+// The apparent admittances first: they need nothing of the person model.
+void FitAdmittances(const PersonLog& log, const PersonIdentificationOptions& options,
+                    PersonIdentificationSummary* s) {
   if (!log.u_vifh.empty()) {
-    s.admittance_output = FitApparentAdmittance(log.t, log.admittance_force, log.admittance_angle,
-                                                log.u_vifh, options.admittance);
-    s.admittance_output->output = "u_vifh";
+    s->admittance_output = FitApparentAdmittance(log.t, log.admittance_force, log.admittance_angle,
+                                                 log.u_vifh, options.admittance);
+    s->admittance_output->output = "u_vifh";
   }
-  s.admittance_velocity =
+  s->admittance_velocity =
       FitApparentAdmittance(log.t, log.force, log.bar_angle, log.u, options.admittance);
-  s.admittance_velocity.output = "u";
-  if (s.admittance_velocity.ok && s.admittance_velocity.fit_percent < 50.0) {
-    s.notes.push_back(
+  s->admittance_velocity.output = "u";
+  if (s->admittance_velocity.ok && s->admittance_velocity.fit_percent < 50.0) {
+    s->notes.push_back(
         "the robot's velocity is poorly explained by an admittance from the person's force (fit " +
-        std::to_string(static_cast<int>(std::round(s.admittance_velocity.fit_percent))) +
+        std::to_string(static_cast<int>(std::round(s->admittance_velocity.fit_percent))) +
         " %): obstacles (eq. 4-5) or limits held the robot back; the apparent admittance is "
         "meaningful on a free-space segment (--segment)");
   }
+}
 
-  // Observed extremes, the start values of the strengths.
+// The largest push and pull (the start values of the strengths) into the summary; returns the
+// largest |f|.
+double RecordObservedForces(const PersonLog& log, PersonIdentificationSummary* s) {
   double max_push = 0.0, max_pull = 0.0, max_abs = 0.0;
   for (double f : log.force) {
     max_push = std::max(max_push, f);
     max_pull = std::max(max_pull, -f);
     max_abs = std::max(max_abs, std::abs(f));
   }
-  s.max_push_observed = max_push;
-  s.max_pull_observed = max_pull;
-  s.num_samples = static_cast<int>(n) - 1;
+  s->max_push_observed = max_push;
+  s->max_pull_observed = max_pull;
+  s->num_samples = static_cast<int>(log.size()) - 1;
+  return max_abs;
+}
 
-  sim::Scenario scenario = options.scenario ? *options.scenario : RouteFromLog(log);
-  const bool start_free = options.start_time_free.value_or(!options.scenario.has_value());
-  if (!options.scenario) {
-    // Start time from the first clear force, less the slow beginning of the minimum-jerk ramp.
-    const double threshold = std::max(0.05 * max_abs, 1.0);
-    double first = log.t.front();
-    for (size_t k = 0; k < n; ++k) {
-      if (std::abs(log.force[k]) > threshold) {
-        first = log.t[k];
-        break;
-      }
+// The route and person_start_time: the scenario given, or the logged path with the start time
+// from the first clear force, less the slow beginning of the minimum-jerk ramp.
+sim::Scenario PersonScenario(const PersonLog& log, const PersonIdentificationOptions& options,
+                             double max_abs_force) {
+  if (options.scenario) return *options.scenario;
+  sim::Scenario scenario = RouteFromLog(log);
+  const double threshold = std::max(0.05 * max_abs_force, 1.0);
+  double first = log.t.front();
+  for (size_t k = 0; k < log.size(); ++k) {
+    if (std::abs(log.force[k]) > threshold) {
+      first = log.t[k];
+      break;
     }
-    scenario.person_start_time =
-        std::max(log.t.front() - 5.0, first - 0.25 * options.initial.acceleration_time);
+  }
+  scenario.person_start_time =
+      std::max(log.t.front() - 5.0, first - 0.25 * options.initial.acceleration_time);
+  return scenario;
+}
+
+// The start point: the operator profile given, the strengths at the observed extremes.
+ParameterArray PersonStart(const PersonIdentificationOptions& options,
+                           const sim::Scenario& scenario, const PersonIdentificationSummary& s) {
+  sim::OperatorProfile start = options.initial;
+  start.push_strength = std::max(s.max_push_observed, 1.0);
+  start.pull_strength = std::max(s.max_pull_observed, 1.0);
+  return ToArray(start, scenario.person_start_time);
+}
+
+// The output-error fit of the person's force over the parameters not fixed; its stages change
+// which are fixed and where the free ones start.
+class PersonForceFit {
+ public:
+  PersonForceFit(const PersonLog& log, const PersonIdentificationOptions& options,
+                 const sim::Scenario& scenario, const ParameterArray& x0)
+      : log_(log),
+        options_(options),
+        scenario_(scenario),
+        x0_(x0),
+        base_(x0),
+        num_residuals_(static_cast<int>(log.size()) - 1) {
+    lower_[kSpeedGain] = 0.0, upper_[kSpeedGain] = 1e4;
+    lower_[kFeedforward] = 0.0, upper_[kFeedforward] = 1e4;
+    lower_[kReactionTime] = 0.02, upper_[kReactionTime] = 5.0;
+    lower_[kPreferredSpeed] = 0.02, upper_[kPreferredSpeed] = 5.0;
+    lower_[kAccelerationTime] = 0.1, upper_[kAccelerationTime] = 60.0;
+    lower_[kStartTime] = log.t.front() - 5.0, upper_[kStartTime] = log.t.back();
+    lower_[kPushStrength] = 1.0, upper_[kPushStrength] = 1e4;
+    lower_[kPullStrength] = 0.0, upper_[kPullStrength] = 1e4;
+    const bool start_free = options.start_time_free.value_or(!options.scenario.has_value());
+    fixed_ = options.fixed;
+    fixed_[kStartTime] = fixed_[kStartTime] || !start_free;
+    residual_ = [this](const double* q, double* r) {
+      sim::OperatorProfile profile = options_.initial;
+      sim::Scenario route = scenario_;
+      FromArray(Expand(q), &profile, &route);
+      if (!profile.IsValid()) return false;
+      const std::vector<double> f =
+          SimulatePersonForce(log_, profile, route, log_.force.front(), options_.substeps);
+      for (size_t k = 1; k < log_.size(); ++k) {
+        r[k - 1] = f[k] - log_.force[k];
+        if (!std::isfinite(r[k - 1])) return false;
+      }
+      return true;
+    };
+  }
+  PersonForceFit(const PersonForceFit&) = delete;  // residual_ refers to this
+  PersonForceFit& operator=(const PersonForceFit&) = delete;
+
+  // Starts, the best kept: (a) directly, the strengths at the observed extremes; (b) first
+  // without the clamp, then with it. From a start far from the person, (a)'s clamp is active
+  // almost everywhere and flattens the cost in every other parameter; (b) suffers when the
+  // person pushed at full strength for long (the unclamped stage bends the gains to explain the
+  // plateau).
+  void FitFromStarts() {
+    fit_ = FitFree();
+    iterations_ += fit_.iterations;
+    KeepBetter([&] {  // (b)
+      const auto user_fixed = fixed_;
+      fixed_[kPushStrength] = fixed_[kPullStrength] = true;
+      if (!user_fixed[kPushStrength]) base_[kPushStrength] = upper_[kPushStrength];
+      if (!user_fixed[kPullStrength]) base_[kPullStrength] = upper_[kPullStrength];
+      iterations_ += FitFree().iterations;
+      base_ = Expand(q_.data());
+      fixed_ = user_fixed;
+      base_[kPushStrength] = x0_[kPushStrength];
+      base_[kPullStrength] = x0_[kPullStrength];
+      return FitFree();
+    });
+    // Two more starts, the gain and the reaction time moved the two ways they trade off (a
+    // slower person with a larger gain looks alike for a while): from a start on the wrong side
+    // the fit can stop in a local minimum (an elderly log, seed 2, from the healthy profile:
+    // force fit 95.6 % at speed_gain 26, reaction time 0.02 s, against 99.97 % at the truth 80,
+    // 0.25 s).
+    for (const std::pair<double, double>& factors : {std::pair{0.5, 2.0}, std::pair{2.0, 0.5}}) {
+      const double gain_factor = factors.first, lag_factor = factors.second;
+      KeepBetter([&] {
+        base_ = x0_;
+        if (!fixed_[kSpeedGain]) {
+          base_[kSpeedGain] =
+              std::clamp(x0_[kSpeedGain] * gain_factor, lower_[kSpeedGain], upper_[kSpeedGain]);
+        }
+        if (!fixed_[kReactionTime]) {
+          base_[kReactionTime] = std::clamp(x0_[kReactionTime] * lag_factor, lower_[kReactionTime],
+                                            upper_[kReactionTime]);
+        }
+        return FitFree();
+      });
+    }
   }
 
-  sim::OperatorProfile start = options.initial;
-  start.push_strength = std::max(max_push, 1.0);
-  start.pull_strength = std::max(max_pull, 1.0);
-  const ParameterArray x0 = ToArray(start, scenario.person_start_time);
-  s.initial_value = x0;
+  // Feedforward and preferred speed enter the force as (feedforward + speed_gain)·
+  // preferred_speed wherever the wanted speed is the start ramp or the full speed; only the stop,
+  // whose distance D_stop = v T_a / 1.875 scales with the preferred speed alone, separates them.
+  // A log without the stop determines the product only: hold feedforward at its start value and
+  // fit again. Counts the stop's samples into the summary.
+  void HoldFeedforwardWithoutStop(PersonIdentificationSummary* s) {
+    const size_t n = log_.size();
+    ParameterArray x = Values();
+    sim::OperatorProfile profile = options_.initial;
+    sim::Scenario route = scenario_;
+    FromArray(x, &profile, &route);
+    sim::SimulatedPerson person(profile, route);
+    const double stop_distance = profile.preferred_speed * profile.acceleration_time / 1.875;
+    for (size_t k = 0; k < n; ++k) {
+      const Pose2 pose{log_.x[k], log_.y[k], log_.psi[k]};
+      const double dt = k + 1 < n ? log_.t[k + 1] - log_.t[k] : log_.t[k] - log_.t[k - 1];
+      person.Sample(log_.t[k], dt, pose, log_.u[k]);
+      if (log_.t[k] > route.person_start_time &&
+          sim::MinimumJerkStopFactor(person.RemainingDistance(pose) / stop_distance) < 0.9) {
+        ++s->stop_samples;
+      }
+    }
+    if (fixed_[kFeedforward] || fixed_[kPreferredSpeed] ||
+        s->stop_samples >= options_.min_stop_samples) {
+      return;
+    }
+    const double product = (x[kFeedforward] + x[kSpeedGain]) * x[kPreferredSpeed];
+    base_ = x;
+    base_[kFeedforward] = x0_[kFeedforward];
+    base_[kPreferredSpeed] = std::clamp(product / (x0_[kFeedforward] + x[kSpeedGain]),
+                                        lower_[kPreferredSpeed], upper_[kPreferredSpeed]);
+    fixed_[kFeedforward] = true;
+    s->feedforward_held = true;
+    std::ostringstream note;
+    note << "feedforward held at its start value " << x0_[kFeedforward]
+         << " N s/m: the log does not include the person's stop (" << s->stop_samples
+         << " samples), where alone feedforward and preferred_speed separate; the log "
+            "determines (feedforward + speed_gain) * preferred_speed, reported as wanted_push";
+    s->notes.push_back(note.str());
+    fit_ = FitFree();
+    iterations_ += fit_.iterations;
+  }
 
-  ParameterArray lower{}, upper{};
-  lower[kSpeedGain] = 0.0, upper[kSpeedGain] = 1e4;
-  lower[kFeedforward] = 0.0, upper[kFeedforward] = 1e4;
-  lower[kReactionTime] = 0.02, upper[kReactionTime] = 5.0;
-  lower[kPreferredSpeed] = 0.02, upper[kPreferredSpeed] = 5.0;
-  lower[kAccelerationTime] = 0.1, upper[kAccelerationTime] = 60.0;
-  lower[kStartTime] = log.t.front() - 5.0, upper[kStartTime] = log.t.back();
-  lower[kPushStrength] = 1.0, upper[kPushStrength] = 1e4;
-  lower[kPullStrength] = 0.0, upper[kPullStrength] = 1e4;
+  ParameterArray Values() const { return Expand(q_.data()); }
+  const FitResult& result() const { return fit_; }
+  int iterations() const { return iterations_; }
+  const std::array<bool, kNumPersonParameters>& fixed() const { return fixed_; }
+  // The free parameters, in the order of the Jacobian's columns.
+  const std::vector<int>& free() const { return free_; }
 
-  std::array<bool, kNumPersonParameters> fixed = options.fixed;
-  fixed[kStartTime] = fixed[kStartTime] || !start_free;
-  const int num_residuals = static_cast<int>(n) - 1;
-  const double f0 = log.force.front();
+  // Central-difference Jacobian of the residuals at the end point (false if it cannot be taken).
+  bool Jacobian(Eigen::MatrixXd* jacobian) const {
+    return NumericJacobian(residual_, num_residuals_, q_, jacobian);
+  }
 
-  ParameterArray base = x0;  // values of the fixed parameters, start of the free ones
-  std::vector<int> free;
-  auto expand = [&](const double* q) {
-    ParameterArray x = base;
-    for (size_t j = 0; j < free.size(); ++j) x[free[j]] = q[j];
+ private:
+  ParameterArray Expand(const double* q) const {
+    ParameterArray x = base_;
+    for (size_t j = 0; j < free_.size(); ++j) x[free_[j]] = q[j];
     return x;
-  };
-  const ResidualFunction residual = [&](const double* q, double* r) {
-    sim::OperatorProfile profile = options.initial;
-    sim::Scenario route = scenario;
-    FromArray(expand(q), &profile, &route);
-    if (!profile.IsValid()) return false;
-    const std::vector<double> f = SimulatePersonForce(log, profile, route, f0, options.substeps);
-    for (size_t k = 1; k < n; ++k) {
-      r[k - 1] = f[k] - log.force[k];
-      if (!std::isfinite(r[k - 1])) return false;
-    }
-    return true;
-  };
-  std::vector<double> q;
-  auto fit_free = [&]() {
-    free.clear();
+  }
+
+  // Fits the parameters not fixed, from base_.
+  FitResult FitFree() {
+    free_.clear();
     for (int i = 0; i < kNumPersonParameters; ++i) {
-      if (!fixed[i]) free.push_back(i);
+      if (!fixed_[i]) free_.push_back(i);
     }
-    const int num_free = static_cast<int>(free.size());
-    q.assign(num_free, 0.0);
+    const int num_free = static_cast<int>(free_.size());
+    q_.assign(num_free, 0.0);
     std::vector<double> lo(num_free), hi(num_free);
     for (int j = 0; j < num_free; ++j) {
-      q[j] = base[free[j]];
-      lo[j] = lower[free[j]];
-      hi[j] = upper[free[j]];
+      q_[j] = base_[free_[j]];
+      lo[j] = lower_[free_[j]];
+      hi[j] = upper_[free_[j]];
     }
     FitResult fit;
     if (num_free > 0) {
-      fit = Minimise(residual, num_residuals, &q, lo, hi, options.max_num_iterations,
-                     options.interruption);
+      fit = Minimise(residual_, num_residuals_, &q_, lo, hi,
+                     PersonSolverOptions(options_.max_num_iterations, &options_.interruption));
     } else {
       fit.converged = true;
       fit.termination = "NO_FREE_PARAMETERS";
     }
     return fit;
-  };
-  auto cost_of = [&](const std::vector<double>& point) {
-    std::vector<double> r(num_residuals);
-    if (!residual(point.data(), r.data())) return kInf;
+  }
+
+  double CostOf(const std::vector<double>& point) const {
+    std::vector<double> r(num_residuals_);
+    if (!residual_(point.data(), r.data())) return kInf;
     double sum = 0.0;
     for (double v : r) sum += v * v;
     return sum;
-  };
-  // Starts, the best kept: (a) directly, the strengths at the observed extremes; (b) first
-  // without the clamp, then with it. From a start far from the person, (a)'s clamp is active
-  // almost everywhere and flattens the cost in every other parameter; (b) suffers when the person
-  // pushed at full strength for long (the unclamped stage bends the gains to explain the
-  // plateau).
-  int iterations = 0;
-  FitResult fit = fit_free();
-  iterations += fit.iterations;
-  // Runs another start (`run` sets base/fixed up and fits) and keeps it only if it ends lower.
-  auto keep_better = [&](const std::function<FitResult()>& run) {
-    const std::vector<double> q_best = q;
-    const ParameterArray base_best = base;
-    const std::vector<int> free_best = free;
-    const double cost_best = cost_of(q);
+  }
+
+  // Runs another start (`run` sets base_/fixed_ up and fits) and keeps it only if it ends lower.
+  void KeepBetter(const std::function<FitResult()>& run) {
+    const std::vector<double> q_best = q_;
+    const ParameterArray base_best = base_;
+    const std::vector<int> free_best = free_;
+    const double cost_best = CostOf(q_);
     const FitResult other = run();
-    iterations += other.iterations;
-    if (cost_of(q) < cost_best) {
-      fit = other;
+    iterations_ += other.iterations;
+    if (CostOf(q_) < cost_best) {
+      fit_ = other;
     } else {
-      q = q_best;
-      base = base_best;
-      free = free_best;
-    }
-  };
-  keep_better([&] {  // (b)
-    const auto user_fixed = fixed;
-    fixed[kPushStrength] = fixed[kPullStrength] = true;
-    if (!user_fixed[kPushStrength]) base[kPushStrength] = upper[kPushStrength];
-    if (!user_fixed[kPullStrength]) base[kPullStrength] = upper[kPullStrength];
-    iterations += fit_free().iterations;
-    base = expand(q.data());
-    fixed = user_fixed;
-    base[kPushStrength] = x0[kPushStrength];
-    base[kPullStrength] = x0[kPullStrength];
-    return fit_free();
-  });
-  // Two more starts, the gain and the reaction time moved the two ways they trade off (a slower
-  // person with a larger gain looks alike for a while): from a start on the wrong side the fit
-  // can stop in a local minimum (an elderly log, seed 2, from the healthy profile: force fit
-  // 95.6 % at speed_gain 26, reaction time 0.02 s, against 99.97 % at the truth 80, 0.25 s).
-  for (const std::pair<double, double>& factors : {std::pair{0.5, 2.0}, std::pair{2.0, 0.5}}) {
-    const double gain_factor = factors.first, lag_factor = factors.second;
-    keep_better([&] {
-      base = x0;
-      if (!fixed[kSpeedGain]) {
-        base[kSpeedGain] =
-            std::clamp(x0[kSpeedGain] * gain_factor, lower[kSpeedGain], upper[kSpeedGain]);
-      }
-      if (!fixed[kReactionTime]) {
-        base[kReactionTime] =
-            std::clamp(x0[kReactionTime] * lag_factor, lower[kReactionTime], upper[kReactionTime]);
-      }
-      return fit_free();
-    });
-  }
-
-  // Feedforward and preferred speed enter the force as (feedforward + speed_gain)·preferred_speed
-  // wherever the wanted speed is the start ramp or the full speed; only the stop, whose distance
-  // D_stop = v T_a / 1.875 scales with the preferred speed alone, separates them. A log without
-  // the stop determines the product only: hold feedforward at its start value and fit again.
-  {
-    ParameterArray x = expand(q.data());
-    sim::OperatorProfile profile = options.initial;
-    sim::Scenario route = scenario;
-    FromArray(x, &profile, &route);
-    sim::SimulatedPerson person(profile, route);
-    const double stop_distance = profile.preferred_speed * profile.acceleration_time / 1.875;
-    for (size_t k = 0; k < n; ++k) {
-      const Pose2 pose{log.x[k], log.y[k], log.psi[k]};
-      const double dt = k + 1 < n ? log.t[k + 1] - log.t[k] : log.t[k] - log.t[k - 1];
-      person.Sample(log.t[k], dt, pose, log.u[k]);
-      if (log.t[k] > route.person_start_time &&
-          sim::MinimumJerkStopFactor(person.RemainingDistance(pose) / stop_distance) < 0.9) {
-        ++s.stop_samples;
-      }
-    }
-    if (!fixed[kFeedforward] && !fixed[kPreferredSpeed] &&
-        s.stop_samples < options.min_stop_samples) {
-      const double product = (x[kFeedforward] + x[kSpeedGain]) * x[kPreferredSpeed];
-      base = x;
-      base[kFeedforward] = x0[kFeedforward];
-      base[kPreferredSpeed] = std::clamp(product / (x0[kFeedforward] + x[kSpeedGain]),
-                                         lower[kPreferredSpeed], upper[kPreferredSpeed]);
-      fixed[kFeedforward] = true;
-      s.feedforward_held = true;
-      std::ostringstream note;
-      note << "feedforward held at its start value " << x0[kFeedforward]
-           << " N s/m: the log does not include the person's stop (" << s.stop_samples
-           << " samples), where alone feedforward and preferred_speed separate; the log "
-              "determines (feedforward + speed_gain) * preferred_speed, reported as wanted_push";
-      s.notes.push_back(note.str());
-      fit = fit_free();
-      iterations += fit.iterations;
+      q_ = q_best;
+      base_ = base_best;
+      free_ = free_best;
     }
   }
-  for (int i = 0; i < kNumPersonParameters; ++i) s.estimated[i] = !fixed[i];
-  const int num_free = static_cast<int>(free.size());
-  s.termination = fit.termination;
-  s.message = fit.message;
-  s.iterations = iterations;
 
-  ParameterArray x = expand(q.data());
-  FromArray(x, &s.profile, &scenario);
-  s.simulated_force = SimulatePersonForce(log, s.profile, scenario, f0, options.substeps,
-                                          &s.push_saturated_samples, &s.pull_saturated_samples);
-  double sse = 0.0;
-  for (size_t k = 1; k < n; ++k) {
-    sse += (s.simulated_force[k] - log.force[k]) * (s.simulated_force[k] - log.force[k]);
-  }
-  s.force_rms_residual = std::sqrt(sse / num_residuals);
-  s.force_fit_percent = FitPercent(log.force, s.simulated_force, 1);
+  const PersonLog& log_;
+  const PersonIdentificationOptions& options_;
+  const sim::Scenario scenario_;  // the route; person_start_time comes from the parameters
+  const ParameterArray x0_;
+  ParameterArray lower_{}, upper_{};
+  std::array<bool, kNumPersonParameters> fixed_{};
+  ParameterArray base_;    // values of the fixed parameters, start of the free ones
+  std::vector<int> free_;  // indices of the free parameters
+  std::vector<double> q_;  // their values
+  const int num_residuals_;
+  ResidualFunction residual_;
+  FitResult fit_;
+  int iterations_ = 0;
+};
 
-  // Strength: determined only where the clamp was active. Otherwise report the smallest strength
-  // consistent with the fit (the model's largest unclamped target), a lower bound.
+// The fitted model's force along the log, its fit and rms residual into the summary; returns
+// Σ r².
+double EvaluateForceFit(const PersonLog& log, const PersonIdentificationOptions& options,
+                        const sim::Scenario& scenario, PersonIdentificationSummary* s) {
+  s->simulated_force =
+      SimulatePersonForce(log, s->profile, scenario, log.force.front(), options.substeps,
+                          &s->push_saturated_samples, &s->pull_saturated_samples);
+  const internal::ResidualSummary residuals = internal::SummariseResiduals(
+      std::span(log.force).subspan(1), internal::Residuals(log.force, s->simulated_force, 1));
+  s->force_rms_residual = std::sqrt(residuals.mean_squared);
+  s->force_fit_percent = residuals.fit_percent;
+  return residuals.sum_squared;
+}
+
+struct StrengthsIdentified {
+  bool push = false, pull = false;
+};
+
+// Strength: determined only where the clamp was active. Otherwise report the smallest strength
+// consistent with the fit (the model's largest unclamped target), a lower bound, in `x`.
+StrengthsIdentified BoundUnsaturatedStrengths(const PersonLog& log,
+                                              const PersonIdentificationOptions& options,
+                                              const sim::Scenario& scenario, ParameterArray* x,
+                                              PersonIdentificationSummary* s) {
+  const size_t n = log.size();
   auto strength_bound = [&](bool push) {
-    sim::OperatorProfile unclamped = s.profile;
+    sim::OperatorProfile unclamped = s->profile;
     unclamped.push_strength = kInf;
     unclamped.pull_strength = kInf;
     sim::SimulatedPerson person(unclamped, scenario);
@@ -727,132 +784,157 @@ PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
     }
     return extreme;
   };
-  const bool push_identified =
-      s.estimated[kPushStrength] && s.push_saturated_samples >= options.min_saturated_samples;
-  const bool pull_identified =
-      s.estimated[kPullStrength] && s.pull_saturated_samples >= options.min_saturated_samples;
-  if (s.estimated[kPushStrength] && !push_identified) {
-    x[kPushStrength] = std::max({strength_bound(true), max_push, 1.0});
+  StrengthsIdentified identified;
+  identified.push =
+      s->estimated[kPushStrength] && s->push_saturated_samples >= options.min_saturated_samples;
+  identified.pull =
+      s->estimated[kPullStrength] && s->pull_saturated_samples >= options.min_saturated_samples;
+  const double max_push = s->max_push_observed, max_pull = s->max_pull_observed;
+  if (s->estimated[kPushStrength] && !identified.push) {
+    (*x)[kPushStrength] = std::max({strength_bound(true), max_push, 1.0});
     std::ostringstream note;
     note << "push_strength not identifiable: the person never pushed at full strength (clamp "
             "active on "
-         << s.push_saturated_samples << " samples); reported as the lower bound "
-         << x[kPushStrength] << " N (largest push observed " << max_push << " N)";
-    s.notes.push_back(note.str());
+         << s->push_saturated_samples << " samples); reported as the lower bound "
+         << (*x)[kPushStrength] << " N (largest push observed " << max_push << " N)";
+    s->notes.push_back(note.str());
   }
-  if (s.estimated[kPullStrength] && !pull_identified) {
-    x[kPullStrength] = std::max(strength_bound(false), max_pull);
+  if (s->estimated[kPullStrength] && !identified.pull) {
+    (*x)[kPullStrength] = std::max(strength_bound(false), max_pull);
     std::ostringstream note;
     note << "pull_strength not identifiable: the person never pulled at full strength (clamp "
             "active on "
-         << s.pull_saturated_samples << " samples); reported as the lower bound "
-         << x[kPullStrength] << " N (largest pull observed " << max_pull << " N)";
-    s.notes.push_back(note.str());
+         << s->pull_saturated_samples << " samples); reported as the lower bound "
+         << (*x)[kPullStrength] << " N (largest pull observed " << max_pull << " N)";
+    s->notes.push_back(note.str());
   }
+  return identified;
+}
+
+// σ, covariance and identifiability over the free parameters the data can determine (the shared
+// core, docs/identification.md), from the Jacobian at the fit's end point and its Σ r².
+void EstimatePersonUncertainty(const PersonForceFit& fit,
+                               const PersonIdentificationOptions& options,
+                               StrengthsIdentified strengths, double sum_squared_residuals,
+                               PersonIdentificationSummary* s) {
+  s->stddev.fill(kNaN);
+  s->correlation = Eigen::MatrixXd::Constant(kNumPersonParameters, kNumPersonParameters, kNaN);
+  s->covariance = s->correlation;
+  const std::vector<int>& free = fit.free();
+  std::vector<int> candidates;  // columns of the Jacobian (indices into `free`)
+  for (int j = 0; j < static_cast<int>(free.size()); ++j) {
+    const int i = free[j];
+    if (i == kPushStrength && !strengths.push) continue;
+    if (i == kPullStrength && !strengths.pull) continue;
+    candidates.push_back(j);
+  }
+  Eigen::MatrixXd J;
+  if (free.empty() || !fit.Jacobian(&J)) return;
+  const internal::Uncertainty u = internal::EstimateUncertainty(
+      J, candidates, sum_squared_residuals, PersonUncertaintyOptions(options.rank_tolerance));
+  // No candidate (every free parameter an unsaturated strength): nothing is determined.
+  s->condition_number =
+      u.status == internal::Uncertainty::Status::kNoColumns ? kInf : u.condition_number;
+  if (!u.available()) return;
+  for (size_t a = 0; a < candidates.size(); ++a) {
+    if (!u.identifiable[a]) continue;
+    const int ia = free[candidates[a]];
+    s->stddev[ia] = u.stddev[a];
+    s->identifiable[ia] = true;
+    for (size_t b = 0; b < candidates.size(); ++b) {
+      if (!u.identifiable[b]) continue;
+      const int ib = free[candidates[b]];
+      s->covariance(ia, ib) = u.covariance(a, b);
+      s->correlation(ia, ib) = u.correlation(a, b);
+    }
+  }
+}
+
+// The 95 % intervals value ± 1.96 σ. The normal quantile (the robot's use Student's t): the
+// person's report has always given these, and at its hundreds of residuals the two differ by
+// well under 1 %.
+void PersonIntervals(PersonIdentificationSummary* s) {
+  for (int i = 0; i < kNumPersonParameters; ++i) {
+    const internal::Interval ci = internal::SymmetricInterval(s->value[i], s->stddev[i], 1.96);
+    s->ci95_lower[i] = ci.lower;
+    s->ci95_upper[i] = ci.upper;
+  }
+}
+
+// (feedforward + speed_gain)·preferred_speed, the combination the log always determines, with
+// its σ by the delta method over the identified parameters (a fixed one contributes nothing).
+void EstimateWantedPush(PersonIdentificationSummary* s) {
+  s->wanted_push = (s->value[kFeedforward] + s->value[kSpeedGain]) * s->value[kPreferredSpeed];
+  std::array<double, kNumPersonParameters> g{};
+  g[kFeedforward] = s->value[kPreferredSpeed];
+  g[kSpeedGain] = s->value[kPreferredSpeed];
+  g[kPreferredSpeed] = s->value[kFeedforward] + s->value[kSpeedGain];
+  double variance = 0.0;
+  const bool determined = s->identifiable[kPreferredSpeed] && s->identifiable[kSpeedGain];
+  for (int a = 0; a < kNumPersonParameters; ++a) {
+    for (int b = 0; b < kNumPersonParameters; ++b) {
+      if (!s->identifiable[a] || !s->identifiable[b] || g[a] == 0.0 || g[b] == 0.0) continue;
+      variance += g[a] * s->covariance(a, b) * g[b];
+    }
+  }
+  s->wanted_push_std = determined ? std::sqrt(std::max(0.0, variance)) : kNaN;
+}
+
+// What the log did not determine, in words.
+void NoteIdentifiability(PersonIdentificationSummary* s) {
+  if (s->identifiable[kFeedforward] && s->identifiable[kPreferredSpeed] &&
+      std::abs(s->correlation(kFeedforward, kPreferredSpeed)) > 0.99) {
+    std::ostringstream note;
+    note << "feedforward and preferred_speed are " << std::fixed << std::setprecision(1)
+         << 100.0 * std::abs(s->correlation(kFeedforward, kPreferredSpeed))
+         << " % correlated: only a short stop in the log separates them (see their std)";
+    s->notes.push_back(note.str());
+  }
+  for (int i : {kSpeedGain, kFeedforward, kReactionTime, kPreferredSpeed, kAccelerationTime}) {
+    if (s->estimated[i] && !s->identifiable[i]) {
+      s->notes.push_back(std::string(PersonParameterName(i)) +
+                         " not identifiable from this log (its effect is confounded with the "
+                         "others or absent); value left at the fit's end point");
+    }
+  }
+}
+
+}  // namespace
+
+PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
+                                           const PersonIdentificationOptions& options) {
+  PersonIdentificationSummary s;
+  s.profile = options.initial;
+  if (!CheckPersonInputs(log, options, &s)) return s;
+  FitAdmittances(log, options, &s);
+  sim::Scenario scenario = PersonScenario(log, options, RecordObservedForces(log, &s));
+  s.initial_value = PersonStart(options, scenario, s);
+
+  PersonForceFit fit(log, options, scenario, s.initial_value);
+  fit.FitFromStarts();
+  fit.HoldFeedforwardWithoutStop(&s);
+  for (int i = 0; i < kNumPersonParameters; ++i) s.estimated[i] = !fit.fixed()[i];
+  s.termination = fit.result().termination;
+  s.message = fit.result().message;
+  s.iterations = fit.iterations();
+
+  ParameterArray x = fit.Values();
+  FromArray(x, &s.profile, &scenario);
+  const double sse = EvaluateForceFit(log, options, scenario, &s);
+  const StrengthsIdentified strengths = BoundUnsaturatedStrengths(log, options, scenario, &x, &s);
   s.value = x;
   FromArray(x, &s.profile, &scenario);
   s.person_start_time = x[kStartTime];
   s.profile.force_noise_std = s.force_rms_residual;
 
-  // Uncertainty: whitened by the residual variance, over the columns the data determine.
-  s.stddev.fill(kNaN);
-  s.correlation = Eigen::MatrixXd::Constant(kNumPersonParameters, kNumPersonParameters, kNaN);
-  s.covariance = s.correlation;
-  Eigen::MatrixXd J;
-  std::vector<int> candidates;  // indices into `free`
-  for (int j = 0; j < num_free; ++j) {
-    const int i = free[j];
-    if (i == kPushStrength && !push_identified) continue;
-    if (i == kPullStrength && !pull_identified) continue;
-    candidates.push_back(j);
-  }
-  if (num_free > 0 && NumericJacobian(residual, num_residuals, q, &J)) {
-    const int m = static_cast<int>(candidates.size());
-    Eigen::MatrixXd Jc(num_residuals, m);
-    Eigen::VectorXd norms(m);
-    for (int c = 0; c < m; ++c) {
-      norms[c] = J.col(candidates[c]).norm();
-      Jc.col(c) = norms[c] > 0.0 ? Eigen::VectorXd(J.col(candidates[c]) / norms[c])
-                                 : Eigen::VectorXd::Zero(num_residuals);
-    }
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jc, Eigen::ComputeThinV);
-    const Eigen::VectorXd sv = svd.singularValues();
-    const double largest = m > 0 ? sv[0] : 0.0;
-    std::vector<bool> ok(m, true);
-    for (int c = 0; c < m; ++c) {
-      if (sv[c] > options.rank_tolerance * largest) continue;
-      // A null direction: the parameters with a large share in it are not determined.
-      for (int r = 0; r < m; ++r) {
-        if (std::abs(svd.matrixV()(r, c)) > 0.1) ok[r] = false;
-      }
-    }
-    for (int c = 0; c < m; ++c) {
-      if (!(norms[c] > 0.0)) ok[c] = false;
-    }
-    s.condition_number = m > 0 && sv[m - 1] > 0.0 ? largest / sv[m - 1] : kInf;
-    std::vector<int> use;
-    for (int c = 0; c < m; ++c) {
-      if (ok[c]) use.push_back(c);
-    }
-    const int p = static_cast<int>(use.size());
-    if (p > 0 && num_residuals > p) {
-      Eigen::MatrixXd Ju(num_residuals, p);
-      for (int c = 0; c < p; ++c) Ju.col(c) = J.col(candidates[use[c]]);
-      const double s2 = sse / (num_residuals - p);
-      const Eigen::MatrixXd cov = s2 * (Ju.transpose() * Ju).inverse();
-      for (int a = 0; a < p; ++a) {
-        for (int b = 0; b < p; ++b) {
-          s.covariance(free[candidates[use[a]]], free[candidates[use[b]]]) = cov(a, b);
-        }
-      }
-      for (int a = 0; a < p; ++a) {
-        const int ia = free[candidates[use[a]]];
-        s.stddev[ia] = std::sqrt(std::max(0.0, cov(a, a)));
-        s.identifiable[ia] = true;
-        for (int b = 0; b < p; ++b) {
-          const int ib = free[candidates[use[b]]];
-          s.correlation(ia, ib) = cov(a, b) / std::sqrt(cov(a, a) * cov(b, b));
-        }
-      }
-    }
-  }
+  EstimatePersonUncertainty(fit, options, strengths, sse, &s);
   for (int i = 0; i < kNumPersonParameters; ++i) {
     if (s.estimated[i] && !s.identifiable[i]) s.not_identifiable.push_back(PersonParameterName(i));
   }
-  // The combination the log always determines, with its σ by the delta method over the
-  // identified parameters (a fixed one contributes nothing).
-  s.wanted_push = (s.value[kFeedforward] + s.value[kSpeedGain]) * s.value[kPreferredSpeed];
-  {
-    std::array<double, kNumPersonParameters> g{};
-    g[kFeedforward] = s.value[kPreferredSpeed];
-    g[kSpeedGain] = s.value[kPreferredSpeed];
-    g[kPreferredSpeed] = s.value[kFeedforward] + s.value[kSpeedGain];
-    double variance = 0.0;
-    bool determined = s.identifiable[kPreferredSpeed] && s.identifiable[kSpeedGain];
-    for (int a = 0; a < kNumPersonParameters; ++a) {
-      for (int b = 0; b < kNumPersonParameters; ++b) {
-        if (!s.identifiable[a] || !s.identifiable[b] || g[a] == 0.0 || g[b] == 0.0) continue;
-        variance += g[a] * s.covariance(a, b) * g[b];
-      }
-    }
-    s.wanted_push_std = determined ? std::sqrt(std::max(0.0, variance)) : kNaN;
-  }
-  if (s.identifiable[kFeedforward] && s.identifiable[kPreferredSpeed] &&
-      std::abs(s.correlation(kFeedforward, kPreferredSpeed)) > 0.99) {
-    std::ostringstream note;
-    note << "feedforward and preferred_speed are " << std::fixed << std::setprecision(1)
-         << 100.0 * std::abs(s.correlation(kFeedforward, kPreferredSpeed))
-         << " % correlated: only a short stop in the log separates them (see their std)";
-    s.notes.push_back(note.str());
-  }
-  for (int i : {kSpeedGain, kFeedforward, kReactionTime, kPreferredSpeed, kAccelerationTime}) {
-    if (s.estimated[i] && !s.identifiable[i]) {
-      s.notes.push_back(std::string(PersonParameterName(i)) +
-                        " not identifiable from this log (its effect is confounded with the "
-                        "others or absent); value left at the fit's end point");
-    }
-  }
-  s.success = fit.converged && std::isfinite(s.force_rms_residual);
+  PersonIntervals(&s);
+  EstimateWantedPush(&s);
+  NoteIdentifiability(&s);
+  s.success = fit.result().converged && std::isfinite(s.force_rms_residual);
   return s;
 }
 
@@ -965,8 +1047,7 @@ std::string PersonIdentificationSummary::ToJson() const {
     p["initial"] = Number(initial_value[i]);
     p["std"] = Number(stddev[i]);
     p["ci95"] = std::isfinite(stddev[i])
-                    ? nlohmann::ordered_json::array(
-                          {value[i] - 1.96 * stddev[i], value[i] + 1.96 * stddev[i]})
+                    ? nlohmann::ordered_json::array({ci95_lower[i], ci95_upper[i]})
                     : nlohmann::ordered_json(nullptr);
     p["estimated"] = estimated[i];
     p["identifiable"] = identifiable[i];

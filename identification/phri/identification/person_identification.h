@@ -14,8 +14,8 @@
 //     and the push and pull strengths (central numeric derivatives; few parameters). Strength is
 //     identifiable only where the clamp was active; feedforward and preferred_speed separate only
 //     through the stop (without one the log determines (feedforward + speed_gain)·preferred_speed
-//     and feedforward is held); identifiability comes from the SVD of the column-normalised
-//     Jacobian, as in robot identification.
+//     and feedforward is held); identifiability and σ come from the same uncertainty core as the
+//     robot's (identification/internal/uncertainty.h: SVD of the column-normalised Jacobian).
 //
 // Nothing here exposes Ceres.
 #pragma once
@@ -27,9 +27,9 @@
 #include <string>
 #include <vector>
 
+#include "phri/identification/interruption.h"
 #include "phri/io/dataset.h"
 #include "phri/sim/operator_profile.h"
-#include "phri/identification/interruption.h"
 #include "phri/sim/scenario.h"
 
 namespace phri {
@@ -151,7 +151,9 @@ struct PersonIdentificationSummary {
   double person_start_time = kNaN;
   std::array<double, kNumPersonParameters> value{};
   std::array<double, kNumPersonParameters> initial_value{};
-  std::array<double, kNumPersonParameters> stddev{};      // NaN: fixed or not identifiable
+  std::array<double, kNumPersonParameters> stddev{};  // NaN: fixed or not identifiable
+  /// 95 % intervals value ± 1.96 σ (the normal quantile; NaN where σ is).
+  std::array<double, kNumPersonParameters> ci95_lower{}, ci95_upper{};
   std::array<bool, kNumPersonParameters> estimated{};     // free in the fit
   std::array<bool, kNumPersonParameters> identifiable{};  // estimated and determined by the data
   std::vector<std::string> not_identifiable;

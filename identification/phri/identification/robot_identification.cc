@@ -2,18 +2,19 @@
 
 #include <ceres/ceres.h>
 
-#include <Eigen/SVD>
+#include <Eigen/Core>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <memory>
 #include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include "internal/ceres_interruption.h"
+#include "internal/fit_statistics.h"
+#include "internal/least_squares.h"
+#include "internal/uncertainty.h"
 #include "phri/util/text.h"
 
 namespace phri {
@@ -130,14 +131,19 @@ struct Estimate {
   RobotParams Params() const { return RobotParams{phi}; }
 };
 
-struct InnerFit {
-  bool usable = false;
-  double initial_cost = kInf;
-  double final_cost = kInf;
-  int iterations = 0;
-  std::string termination;
-  std::string message;
-};
+using InnerFit = internal::LeastSquaresResult;
+
+// The solver settings of every fit of one identification (the delay search loosens them).
+internal::LeastSquaresOptions LeastSquaresOptionsFor(const RobotIdentificationOptions& options) {
+  internal::LeastSquaresOptions solver;
+  solver.max_num_iterations = options.max_num_iterations;
+  solver.function_tolerance = options.function_tolerance;
+  solver.gradient_tolerance = options.gradient_tolerance;
+  solver.parameter_tolerance = options.parameter_tolerance;
+  solver.interruption = &options.interruption;
+  solver.what = "robot identification";
+  return solver;
+}
 
 class OutputErrorProblem {
  public:
@@ -181,31 +187,19 @@ class OutputErrorProblem {
     } else if (!fixed.empty()) {
       problem.SetManifold(trial.phi.data(), new ceres::SubsetManifold(kP, fixed));
     }
-    for (int i = 0; i < kP; ++i) {
-      if (options_.fixed[i]) continue;
-      if (std::isfinite(options_.lower_bounds[i])) {
-        problem.SetParameterLowerBound(trial.phi.data(), i, options_.lower_bounds[i]);
-      }
-      if (std::isfinite(options_.upper_bounds[i])) {
-        problem.SetParameterUpperBound(trial.phi.data(), i, options_.upper_bounds[i]);
-      }
-    }
-    ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::DENSE_QR;
-    solver_options.max_num_iterations = options_.max_num_iterations;
-    solver_options.function_tolerance = options_.function_tolerance;
-    solver_options.gradient_tolerance = options_.gradient_tolerance;
-    solver_options.parameter_tolerance = options_.parameter_tolerance;
+    internal::SetFiniteBounds(&problem, trial.phi.data(), options_.lower_bounds,
+                              options_.upper_bounds, options_.fixed);
+    internal::LeastSquaresOptions solver = LeastSquaresOptionsFor(options_);
     // With bounds, Ceres by default runs a projected line search in every iteration, which
     // evaluates the Jacobian (a simulation with sensitivities) once more; the trust region
     // step projected onto the bounds is good enough here and 1.5x cheaper.
-    solver_options.max_num_line_search_step_size_iterations = 0;
+    solver.line_search_on_bounds = false;
     if (coarse) {
-      solver_options.function_tolerance = std::max(options_.function_tolerance, 1e-6);
-      solver_options.parameter_tolerance = std::max(options_.parameter_tolerance, 1e-6);
+      solver.function_tolerance = std::max(options_.function_tolerance, 1e-6);
+      solver.parameter_tolerance = std::max(options_.parameter_tolerance, 1e-6);
       // Far from the best delay the fit may crawl towards degenerate (stiff, expensive)
       // parameters; the cost there only has to rank the delay.
-      solver_options.max_num_iterations = std::min(options_.max_num_iterations, 20);
+      solver.max_num_iterations = std::min(options_.max_num_iterations, 20);
     }
     // A delay far from the best makes the fit crawl towards degenerate, stiff parameters (Wall3
     // at 0.3–0.5 s: φ1, φ2 → their 1e-3 bound, time constants of 1 ms that every input switch
@@ -223,27 +217,12 @@ class OutputErrorProblem {
     } abandon;
     if (coarse && std::isfinite(abandon_above)) {
       abandon.above = abandon_above;
-      solver_options.callbacks.push_back(&abandon);
+      solver.callbacks.push_back(&abandon);
     }
-    FitInterruptionCallback interruption(options_.interruption);
-    solver_options.callbacks.push_back(&interruption);
-    solver_options.num_threads = 1;
-    solver_options.logging_type =
-        std::getenv("PHRI_CERES_PROGRESS") ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
-    solver_options.minimizer_progress_to_stdout = std::getenv("PHRI_CERES_PROGRESS") != nullptr;
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver_options, &problem, &summary);
-    ThrowIfInterrupted(options_.interruption, "robot identification");
+    const internal::LeastSquaresResult summary = internal::SolveLeastSquares(&problem, solver);
 
-    InnerFit fit;
-    fit.usable = summary.IsSolutionUsable() && std::isfinite(summary.final_cost);
-    fit.initial_cost = summary.initial_cost;
-    fit.final_cost = fit.usable ? summary.final_cost : kInf;
-    fit.iterations = static_cast<int>(summary.iterations.size());
-    fit.termination = ceres::TerminationTypeToString(summary.termination_type);
-    fit.message = summary.message;
-    if (fit.usable) *estimate = trial;
-    return fit;
+    if (summary.usable) *estimate = trial;
+    return summary;
   }
 
   // Unweighted residual RMS per output at `estimate` (false if a simulation fails).
@@ -300,16 +279,8 @@ class OutputErrorProblem {
   std::vector<std::unique_ptr<ExperimentCost>> costs_;
 };
 
-// Student-t 0.975 quantile (Cornish–Fisher expansion around z = 1.959964; < 1e-3 off for ν ≥ 3).
-double StudentT975(int dof) {
-  const double z = 1.959963984540054;
-  if (dof <= 0) return kNaN;
-  const double n = dof;
-  const double z3 = z * z * z, z5 = z3 * z * z, z7 = z5 * z * z;
-  return z + (z3 + z) / (4 * n) + (5 * z5 + 16 * z3 + 3 * z) / (96 * n * n) +
-         (3 * z7 + 19 * z5 + 17 * z3 - 15 * z) / (384 * n * n * n);
-}
-
+// ParameterUncertainty from the whitened residuals r and Jacobian J at the estimate (columns
+// 0..5 φ, then the initial states): the shared core over the free columns, mapped to φ.
 ParameterUncertainty ComputeUncertainty(const Eigen::VectorXd& r, const Eigen::MatrixXd& J,
                                         const RobotParams& phi,
                                         const RobotIdentificationOptions& options,
@@ -331,94 +302,48 @@ ParameterUncertainty ComputeUncertainty(const Eigen::VectorXd& r, const Eigen::M
     if (c >= kP || !options.fixed[c]) free.push_back(c);
   }
   u.num_free = static_cast<int>(free.size());
-  if (free.empty()) {
+  internal::UncertaintyOptions core;
+  core.rank_tolerance = options.rank_tolerance;
+  core.covariance = internal::CovarianceForm::kNormalisedSvd;
+  core.extra_estimated = extra_estimated;
+  const internal::Uncertainty e = internal::EstimateUncertainty(J, free, r.squaredNorm(), core);
+  using Status = internal::Uncertainty::Status;
+  if (e.status == Status::kNoColumns) {
     u.message = "every parameter is fixed";
     return u;
   }
-  // Column equilibration, so the SVD sees correlation, not units.
-  Eigen::VectorXd norms(free.size());
-  for (size_t j = 0; j < free.size(); ++j) norms[j] = J.col(free[j]).norm();
-  const double max_norm = norms.maxCoeff();
-  std::vector<bool> null_param(free.size(), false);
-  std::vector<int> nonzero;
+  u.rank = e.rank;
+  u.condition_number = e.condition_number;
+  u.degrees_of_freedom = e.degrees_of_freedom;
   for (size_t j = 0; j < free.size(); ++j) {
-    if (norms[j] > 1e-12 * max_norm && max_norm > 0.0) {
-      nonzero.push_back(static_cast<int>(j));
-    } else {
-      null_param[j] = true;  // the outputs do not depend on it at all
-    }
+    if (free[j] >= kP) continue;
+    u.identifiable[free[j]] = e.identifiable[j];
+    if (!e.identifiable[j]) u.not_identifiable.emplace_back(RobotParams::kNames[free[j]]);
   }
-  if (!nonzero.empty()) {
-    Eigen::MatrixXd Js(J.rows(), nonzero.size());
-    for (size_t j = 0; j < nonzero.size(); ++j) {
-      Js.col(j) = J.col(free[nonzero[j]]) / norms[nonzero[j]];
-    }
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Js, Eigen::ComputeThinV);
-    const Eigen::VectorXd& s = svd.singularValues();
-    u.rank = 0;
-    for (int i = 0; i < s.size(); ++i) {
-      if (s[i] > options.rank_tolerance * s[0]) {
-        ++u.rank;
-      } else {
-        // A null direction: every parameter with a sizeable share in it is not identifiable.
-        for (size_t j = 0; j < nonzero.size(); ++j) {
-          if (std::abs(svd.matrixV()(j, i)) >= 0.1) null_param[nonzero[j]] = true;
-        }
-      }
-    }
-    const double smin = s[s.size() - 1];
-    u.condition_number = (nonzero.size() < free.size() || !(smin > 0.0)) ? kInf : s[0] / smin;
-  } else {
-    u.condition_number = kInf;
-  }
-  for (size_t j = 0; j < free.size(); ++j) {
-    if (free[j] < kP) {
-      u.identifiable[free[j]] = !null_param[j];
-      if (null_param[j]) u.not_identifiable.emplace_back(RobotParams::kNames[free[j]]);
-    }
-  }
-  // Covariance over the identifiable free parameters (the others held at their values).
-  std::vector<int> keep;
-  for (size_t j = 0; j < free.size(); ++j) {
-    if (!null_param[j]) keep.push_back(static_cast<int>(j));
-  }
-  const int p = static_cast<int>(keep.size()) + extra_estimated;
-  u.degrees_of_freedom = static_cast<int>(r.size()) - p;
-  if (keep.empty()) {
+  if (e.status == Status::kNoIdentifiable) {
     u.message = "no identifiable parameter";
     return u;
   }
-  if (u.degrees_of_freedom <= 0) {
+  if (e.status == Status::kTooFewResiduals) {
     u.message = "fewer residuals than parameters: no covariance";
     return u;
   }
-  u.residual_variance = r.squaredNorm() / u.degrees_of_freedom;  // = 2·cost/(N − p)
-  Eigen::MatrixXd Jk(J.rows(), keep.size());
-  Eigen::VectorXd dk(keep.size());
-  for (size_t j = 0; j < keep.size(); ++j) {
-    dk[j] = norms[keep[j]];
-    Jk.col(j) = J.col(free[keep[j]]) / dk[j];
-  }
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jk, Eigen::ComputeThinV);
-  const Eigen::VectorXd& s = svd.singularValues();
-  const Eigen::MatrixXd& V = svd.matrixV();
-  // (JᵀJ)⁻¹ = D⁻¹ V S⁻² Vᵀ D⁻¹ for J = Js D.
-  const Eigen::MatrixXd inv_scaled = V * s.cwiseInverse().cwiseAbs2().asDiagonal() * V.transpose();
-  const Eigen::MatrixXd cov = u.residual_variance * dk.cwiseInverse().asDiagonal() * inv_scaled *
-                              dk.cwiseInverse().asDiagonal();
-  u.t_quantile = StudentT975(u.degrees_of_freedom);
-  for (size_t a = 0; a < keep.size(); ++a) {
-    const int ia = free[keep[a]];
-    if (ia >= kP) continue;
-    for (size_t b = 0; b < keep.size(); ++b) {
-      const int ib = free[keep[b]];
-      if (ib >= kP) continue;
-      u.covariance(ia, ib) = cov(a, b);
-      u.correlation(ia, ib) = cov(a, b) / std::sqrt(cov(a, a) * cov(b, b));
+  u.residual_variance = e.residual_variance;
+  u.t_quantile = e.t_quantile;
+  for (size_t a = 0; a < free.size(); ++a) {
+    const int ia = free[a];
+    if (ia >= kP || !e.identifiable[a]) continue;
+    for (size_t b = 0; b < free.size(); ++b) {
+      const int ib = free[b];
+      if (ib >= kP || !e.identifiable[b]) continue;
+      u.covariance(ia, ib) = e.covariance(a, b);
+      u.correlation(ia, ib) = e.correlation(a, b);
     }
-    u.stddev[ia] = std::sqrt(cov(a, a));
-    u.ci95_lower[ia] = phi.phi[ia] - u.t_quantile * u.stddev[ia];
-    u.ci95_upper[ia] = phi.phi[ia] + u.t_quantile * u.stddev[ia];
+    u.stddev[ia] = e.stddev[a];
+    const internal::Interval ci =
+        internal::SymmetricInterval(phi.phi[ia], u.stddev[ia], u.t_quantile);
+    u.ci95_lower[ia] = ci.lower;
+    u.ci95_upper[ia] = ci.upper;
   }
   u.available = true;
   std::vector<std::string> caveats;
@@ -593,16 +518,9 @@ FitStatistics EvaluateRobotModel(const RobotParams& phi, std::span<const RobotEx
   double fit[2], mse[2];
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
   for (int o = 0; o < 2; ++o) {
-    double mean = 0.0;
-    for (double v : y[o]) mean += v;
-    mean /= n;
-    double sst = 0.0, sse = 0.0;
-    for (int k = 0; k < n; ++k) {
-      sst += (y[o][k] - mean) * (y[o][k] - mean);
-      sse += e[o][k] * e[o][k];
-    }
-    fit[o] = sst > 0.0 ? 100.0 * (1.0 - std::sqrt(sse / sst)) : kNaN;
-    mse[o] = sse / n;
+    const internal::ResidualSummary summary = internal::SummariseResiduals(y[o], e[o]);
+    fit[o] = summary.fit_percent;
+    mse[o] = summary.mean_squared;
   }
   for (int k = 0; k < n; ++k) {
     const Vector2 ek(e[0][k], e[1][k]);
@@ -631,63 +549,65 @@ FitStatistics EvaluateRobotModel(const RobotParams& phi, std::span<const RobotEx
   return stats;
 }
 
-RobotIdentificationSummary IdentifyRobot(std::span<const RobotExperiment> experiments,
-                                         const RobotIdentificationOptions& options,
-                                         std::span<const RobotExperiment> validation) {
-  const auto t_start = std::chrono::steady_clock::now();
-  RobotIdentificationSummary s;
-  s.fixed = options.fixed;
-  s.initial_state = options.initial_state;
-  s.delay_s = options.delay;
-  s.termination = "INVALID_INPUT";
-  std::string error;
-  if (!options.IsValid(&error)) {
-    s.message = error;
-    return s;
-  }
+namespace {
+
+// The summary before anything is fitted, or with termination INVALID_INPUT and a message when the
+// options or the data are not usable (false).
+bool CheckInputs(std::span<const RobotExperiment> experiments,
+                 std::span<const RobotExperiment> validation,
+                 const RobotIdentificationOptions& options, RobotIdentificationSummary* s) {
+  s->fixed = options.fixed;
+  s->initial_state = options.initial_state;
+  s->delay_s = options.delay;
+  s->termination = "INVALID_INPUT";
+  if (!options.IsValid(&s->message)) return false;
   if (experiments.empty()) {
-    s.message = "no estimation data";
-    return s;
+    s->message = "no estimation data";
+    return false;
   }
   for (const auto* set : {&experiments, &validation}) {
     for (const RobotExperiment& e : *set) {
-      if (!e.IsValid(&error)) {
-        s.message = error;
-        return s;
-      }
+      if (!e.IsValid(&s->message)) return false;
     }
   }
+  s->message.clear();
+  return true;
+}
 
-  // 1. Start point: equation-error least squares (always computed: it is a reported baseline).
+// Step 1: the equation-error least squares (always computed: it is a reported baseline) and the
+// start point of the output-error fit.
+Estimate EquationErrorStart(std::span<const RobotExperiment> experiments,
+                            const RobotIdentificationOptions& options,
+                            RobotIdentificationSummary* s) {
   EquationErrorOptions ee_options;
   ee_options.delay = options.delay;
   ee_options.command_before_start = options.command_before_start;
   ee_options.fixed = options.fixed;
   ee_options.fixed_values = options.initial_params.value_or(options.fallback);
   ee_options.fallback = options.fallback;
-  s.equation_error = FitEquationError(experiments, ee_options);
-  RobotSimulationOptions sim = SimulationOptionsFor(options);
-  if (s.equation_error.ok) {
+  s->equation_error = FitEquationError(experiments, ee_options);
+  if (s->equation_error.ok) {
     int determined = 0;
-    for (bool d : s.equation_error.determined) determined += d;
-    s.equation_error_fit = EvaluateRobotModel(s.equation_error.phi, experiments, sim, determined,
-                                              options.autocorrelation_lags);
-    if (!s.equation_error.message.empty()) {
-      s.notes.push_back("equation error: " + s.equation_error.message);
+    for (bool d : s->equation_error.determined) determined += d;
+    s->equation_error_fit =
+        EvaluateRobotModel(s->equation_error.phi, experiments, SimulationOptionsFor(options),
+                           determined, options.autocorrelation_lags);
+    if (!s->equation_error.message.empty()) {
+      s->notes.push_back("equation error: " + s->equation_error.message);
     }
   } else {
-    s.notes.push_back("equation-error fit failed: " + s.equation_error.message);
+    s->notes.push_back("equation-error fit failed: " + s->equation_error.message);
   }
   Estimate estimate;
   if (options.initial_params) {
     estimate.phi = options.initial_params->phi;
-  } else if (s.equation_error.ok) {
-    estimate.phi = s.equation_error.phi.phi;
+  } else if (s->equation_error.ok) {
+    estimate.phi = s->equation_error.phi.phi;
     // A start whose free run fails (an unstable equation-error model) is useless for the
     // output-error fit: fall back to the preset for the parameters that were free.
-    if (!s.equation_error_fit.ok) {
-      s.notes.push_back("the equation-error start cannot be simulated (" +
-                        s.equation_error_fit.message + "); starting from the fallback values");
+    if (!s->equation_error_fit.ok) {
+      s->notes.push_back("the equation-error start cannot be simulated (" +
+                         s->equation_error_fit.message + "); starting from the fallback values");
       for (int i = 0; i < kP; ++i) {
         if (!options.fixed[i]) estimate.phi[i] = options.fallback.phi[i];
       }
@@ -698,106 +618,102 @@ RobotIdentificationSummary IdentifyRobot(std::span<const RobotExperiment> experi
   for (const RobotExperiment& e : experiments) {
     estimate.v0.push_back({e.u.front(), e.omega.front()});
   }
+  return estimate;
+}
 
-  OutputErrorProblem problem(experiments, options);
-  FitSettings& settings = problem.settings();
-
-  // 2. Output weights.
-  auto floor_sigma = [](Vector2 sigma, const Vector2& scale) {
-    const double floor = std::max(1e-12, 1e-6 * scale.maxCoeff());
-    return Vector2(std::max(sigma[0], floor), std::max(sigma[1], floor));
-  };
-  Vector2 scale = Vector2::Zero();  // standard deviation of each measured output
-  {
-    double sum[2] = {0, 0}, sq[2] = {0, 0};
-    long n = 0;
-    for (const RobotExperiment& e : experiments) {
-      for (size_t k = 0; k < e.size(); ++k) {
-        sum[0] += e.u[k];
-        sum[1] += e.omega[k];
-        sq[0] += e.u[k] * e.u[k];
-        sq[1] += e.omega[k] * e.omega[k];
-        ++n;
-      }
-    }
-    for (int o = 0; o < 2; ++o) {
-      scale[o] = std::sqrt(std::max(0.0, sq[o] / n - (sum[o] / n) * (sum[o] / n)));
+// Standard deviation of each measured output over all experiments.
+Vector2 OutputScale(std::span<const RobotExperiment> experiments) {
+  double sum[2] = {0, 0}, sq[2] = {0, 0};
+  long n = 0;
+  for (const RobotExperiment& e : experiments) {
+    for (size_t k = 0; k < e.size(); ++k) {
+      sum[0] += e.u[k];
+      sum[1] += e.omega[k];
+      sq[0] += e.u[k] * e.u[k];
+      sq[1] += e.omega[k] * e.omega[k];
+      ++n;
     }
   }
-  Vector2 sigma;
-  if (options.output_sigma) {
-    sigma = *options.output_sigma;
-    s.output_sigma_source = "given";
-  } else {
-    // σ_o from the start point's free-run residuals (an over-estimate, corrected after the
-    // first fit); the outputs' standard deviations if that simulation fails.
-    sigma = floor_sigma(scale, scale);
-    Vector2 rms;
-    if (problem.ResidualRms(estimate, &rms)) sigma = floor_sigma(rms, scale);
-    s.output_sigma_source = "estimated from the residuals";
+  Vector2 scale = Vector2::Zero();
+  for (int o = 0; o < 2; ++o) {
+    scale[o] = std::sqrt(std::max(0.0, sq[o] / n - (sum[o] / n) * (sum[o] / n)));
   }
-  settings.weight = sigma.cwiseInverse();
-  settings.simulation.delay = options.delay;
+  return scale;
+}
 
-  InnerFit last;
-  auto run_fit = [&](Estimate* est, bool coarse = false, double abandon_above = kInf) {
-    last = problem.Fit(est, coarse, abandon_above);
-    s.num_iterations += last.iterations;
-    ++s.num_fits;
-    return last;
-  };
-  auto reestimate_sigma = [&](const Estimate& est) {
-    Vector2 rms;
-    if (problem.ResidualRms(est, &rms)) {
-      sigma = floor_sigma(rms, scale);
-      settings.weight = sigma.cwiseInverse();
+// Steps 2–4: the output-error fits of one identification, with their weights and delay, counted
+// into the summary.
+class OutputErrorSearch {
+ public:
+  OutputErrorSearch(std::span<const RobotExperiment> experiments,
+                    const RobotIdentificationOptions& options, RobotIdentificationSummary* s)
+      : experiments_(experiments),
+        options_(options),
+        s_(*s),
+        problem_(experiments, options),
+        scale_(OutputScale(experiments)) {}
+
+  OutputErrorProblem& problem() { return problem_; }
+
+  // Step 2: the output weights 1/σ, given or from the start point's free-run residuals (an
+  // over-estimate, corrected after the first fit; the outputs' standard deviations if that
+  // simulation fails).
+  void SetStartWeights(const Estimate& estimate) {
+    if (options_.output_sigma) {
+      sigma_ = *options_.output_sigma;
+      s_.output_sigma_source = "given";
+    } else {
+      sigma_ = FloorSigma(scale_);
+      Vector2 rms;
+      if (problem_.ResidualRms(estimate, &rms)) sigma_ = FloorSigma(rms);
+      s_.output_sigma_source = "estimated from the residuals";
     }
-  };
-
-  // With a delay to estimate: one fit at the start delay first, so the search compares costs
-  // under residual-based weights and starts near the optimum.
-  if (options.estimate_delay) {
-    run_fit(&estimate);
-    if (!options.output_sigma) reestimate_sigma(estimate);
+    problem_.settings().weight = sigma_.cwiseInverse();
+    problem_.settings().simulation.delay = options_.delay;
   }
 
-  // 3. Delay.
-  if (options.estimate_delay) {
-    s.delay_estimated = true;
+  // Step 3: the delay, from a grid of inner fits and a golden-section refinement around the best.
+  void EstimateDelay(Estimate* estimate) {
+    // One fit at the start delay first, so the search compares costs under residual-based
+    // weights and starts near the optimum.
+    Fit(estimate);
+    if (!options_.output_sigma) ReestimateWeights(*estimate);
+
+    s_.delay_estimated = true;
     struct Best {
       double delay = 0.0;
       double cost = kInf;
       Estimate estimate;
     } best;
-    best.estimate = estimate;
+    best.estimate = *estimate;
     auto cost_at = [&](double delay) {
-      settings.simulation.delay = delay;
-      Estimate trial = best.cost < kInf ? best.estimate : estimate;
-      const InnerFit fit = run_fit(&trial, /*coarse=*/true, 1.2 * best.cost);
-      s.delay_scan.push_back({delay, fit.final_cost});
+      problem_.settings().simulation.delay = delay;
+      Estimate trial = best.cost < kInf ? best.estimate : *estimate;
+      const InnerFit fit = Fit(&trial, /*coarse=*/true, 1.2 * best.cost);
+      s_.delay_scan.push_back({delay, fit.final_cost});
       if (fit.usable && fit.final_cost < best.cost) best = {delay, fit.final_cost, trial};
       return fit.final_cost;
     };
     std::vector<double> dts;
-    for (const RobotExperiment& e : experiments) {
+    for (const RobotExperiment& e : experiments_) {
       for (size_t k = 0; k + 1 < e.size(); ++k) dts.push_back(e.t[k + 1] - e.t[k]);
     }
     std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
-    const double range = options.delay_max - options.delay_min;
+    const double range = options_.delay_max - options_.delay_min;
     const double step = std::clamp(dts[dts.size() / 2], range / 100.0, range / 4.0);
     const int points = static_cast<int>(std::ceil(range / step - 1e-9));
     for (int i = 0; i <= points; ++i) {
-      cost_at(std::min(options.delay_min + i * step, options.delay_max));
+      cost_at(std::min(options_.delay_min + i * step, options_.delay_max));
     }
     if (best.cost < kInf) {
       // Golden-section search on [best − step, best + step] (the cost is continuous in d: the
       // switch instants move continuously).
-      double a = std::max(options.delay_min, best.delay - step);
-      double b = std::min(options.delay_max, best.delay + step);
+      double a = std::max(options_.delay_min, best.delay - step);
+      double b = std::min(options_.delay_max, best.delay + step);
       const double g = (std::sqrt(5.0) - 1.0) / 2.0;
       double c = b - g * (b - a), d = a + g * (b - a);
       double fc = cost_at(c), fd = cost_at(d);
-      while (b - a > options.delay_tolerance) {
+      while (b - a > options_.delay_tolerance) {
         if (fc < fd) {
           b = d;
           d = c;
@@ -812,65 +728,109 @@ RobotIdentificationSummary IdentifyRobot(std::span<const RobotExperiment> experi
           fd = cost_at(d);
         }
       }
-      estimate = best.estimate;
-      s.delay_s = best.delay;
+      *estimate = best.estimate;
+      s_.delay_s = best.delay;
     } else {
-      s.notes.push_back("every fit of the delay search failed; delay left at " +
-                        std::to_string(options.delay) + " s");
+      s_.notes.push_back("every fit of the delay search failed; delay left at " +
+                         std::to_string(options_.delay) + " s");
     }
-    settings.simulation.delay = s.delay_s;
+    problem_.settings().simulation.delay = s_.delay_s;
   }
 
-  // 4. Final fit(s) at the chosen delay, re-estimating σ between them.
-  const int passes = options.output_sigma ? 1 : 1 + options.reweighting_passes;
-  for (int pass = 0; pass < passes; ++pass) {
-    if (!options.output_sigma && (pass > 0 || options.estimate_delay)) reestimate_sigma(estimate);
-    run_fit(&estimate);
-  }
-  s.output_sigma = sigma;
-  s.termination = last.termination;
-  s.message = last.message;
-  s.initial_cost = last.initial_cost;
-  s.final_cost = last.final_cost;
-  s.phi = estimate.Params();
-  s.success = last.usable;
-  if (!last.usable) {
-    s.notes.push_back("the output-error fit failed: " + last.message);
+  // Step 4: the final fit(s) at the chosen delay, re-estimating σ between them; the result.
+  void FinalFits(Estimate* estimate) {
+    const int passes = options_.output_sigma ? 1 : 1 + options_.reweighting_passes;
+    for (int pass = 0; pass < passes; ++pass) {
+      if (!options_.output_sigma && (pass > 0 || options_.estimate_delay)) {
+        ReestimateWeights(*estimate);
+      }
+      Fit(estimate);
+    }
+    s_.output_sigma = sigma_;
+    s_.termination = last_.termination;
+    s_.message = last_.message;
+    s_.initial_cost = last_.initial_cost;
+    s_.final_cost = last_.final_cost;
+    s_.phi = estimate->Params();
+    s_.success = last_.usable;
+    if (!last_.usable) s_.notes.push_back("the output-error fit failed: " + last_.message);
   }
 
-  // 5. Uncertainty, fit statistics, baselines.
-  int free_phi = 0;
-  for (bool f : options.fixed) free_phi += !f;
-  const int extra = (options.initial_state == InitialStateMode::kEstimated
-                         ? 2 * static_cast<int>(experiments.size())
-                         : 0) +
-                    (options.estimate_delay ? 1 : 0);
+ private:
+  InnerFit Fit(Estimate* estimate, bool coarse = false, double abandon_above = kInf) {
+    last_ = problem_.Fit(estimate, coarse, abandon_above);
+    s_.num_iterations += last_.iterations;
+    ++s_.num_fits;
+    return last_;
+  }
+
+  void ReestimateWeights(const Estimate& estimate) {
+    Vector2 rms;
+    if (problem_.ResidualRms(estimate, &rms)) {
+      sigma_ = FloorSigma(rms);
+      problem_.settings().weight = sigma_.cwiseInverse();
+    }
+  }
+
+  // σ kept away from 0, so that a perfect output does not get an infinite weight.
+  Vector2 FloorSigma(const Vector2& sigma) const {
+    const double floor = std::max(1e-12, 1e-6 * scale_.maxCoeff());
+    return Vector2(std::max(sigma[0], floor), std::max(sigma[1], floor));
+  }
+
+  std::span<const RobotExperiment> experiments_;
+  const RobotIdentificationOptions& options_;
+  RobotIdentificationSummary& s_;
+  OutputErrorProblem problem_;
+  const Vector2 scale_;
+  Vector2 sigma_ = Vector2::Zero();
+  InnerFit last_;
+};
+
+// Step 5a: the uncertainty of the estimate (from the whitened Jacobian there).
+void EstimateRobotUncertainty(OutputErrorProblem& problem, const Estimate& estimate,
+                              const RobotIdentificationOptions& options,
+                              RobotIdentificationSummary* s) {
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
-  if (s.success && problem.Jacobian(estimate, &r, &J)) {
+  if (s->success && problem.Jacobian(estimate, &r, &J)) {
     // The delay is not a column of J; it counts as one estimated parameter in the dof.
-    s.uncertainty = ComputeUncertainty(r, J, s.phi, options, options.estimate_delay ? 1 : 0);
+    s->uncertainty = ComputeUncertainty(r, J, s->phi, options, options.estimate_delay ? 1 : 0);
   } else {
-    s.uncertainty.message = "no Jacobian at the estimate";
-    s.uncertainty.stddev.fill(kNaN);
-    s.uncertainty.ci95_lower.fill(kNaN);
-    s.uncertainty.ci95_upper.fill(kNaN);
-    s.uncertainty.covariance.setConstant(kNaN);
-    s.uncertainty.correlation.setConstant(kNaN);
+    s->uncertainty.message = "no Jacobian at the estimate";
+    s->uncertainty.stddev.fill(kNaN);
+    s->uncertainty.ci95_lower.fill(kNaN);
+    s->uncertainty.ci95_upper.fill(kNaN);
+    s->uncertainty.covariance.setConstant(kNaN);
+    s->uncertainty.correlation.setConstant(kNaN);
   }
+}
+
+// Step 5b: the free-run fit statistics of the estimate on the estimation and validation data,
+// and of each baseline.
+void EvaluateEstimateAndBaselines(std::span<const RobotExperiment> experiments,
+                                  std::span<const RobotExperiment> validation,
+                                  const Estimate& estimate,
+                                  const RobotIdentificationOptions& options,
+                                  RobotIdentificationSummary* s) {
+  const RobotSimulationOptions sim = SimulationOptionsFor(options);
+  int free_phi = 0;
+  for (bool f : options.fixed) free_phi += !f;
+  const bool estimate_v0 = options.initial_state == InitialStateMode::kEstimated;
+  const int extra = (estimate_v0 ? 2 * static_cast<int>(experiments.size()) : 0) +
+                    (options.estimate_delay ? 1 : 0);
   RobotSimulationOptions final_sim = sim;
-  final_sim.delay = s.delay_s;
+  final_sim.delay = s->delay_s;
   std::vector<Vector2> v0s;
   for (size_t e = 0; e < experiments.size(); ++e) {
-    v0s.emplace_back(options.initial_state == InitialStateMode::kEstimated
-                         ? Vector2(estimate.v0[e][0], estimate.v0[e][1])
-                         : experiments[e].FirstMeasurement());
+    v0s.emplace_back(estimate_v0 ? Vector2(estimate.v0[e][0], estimate.v0[e][1])
+                                 : experiments[e].FirstMeasurement());
   }
-  s.estimation = EvaluateRobotModel(s.phi, experiments, final_sim, free_phi + extra,
-                                    options.autocorrelation_lags, &s.experiments, v0s);
+  s->estimation = EvaluateRobotModel(s->phi, experiments, final_sim, free_phi + extra,
+                                     options.autocorrelation_lags, &s->experiments, v0s);
   if (!validation.empty()) {
-    s.validation = EvaluateRobotModel(s.phi, validation, final_sim, free_phi + extra,
-                                      options.autocorrelation_lags, &s.validation_experiments);
+    s->validation = EvaluateRobotModel(s->phi, validation, final_sim, free_phi + extra,
+                                       options.autocorrelation_lags, &s->validation_experiments);
   }
   for (const auto& b : options.baselines) {
     RobotIdentificationSummary::BaselineFit fit;
@@ -884,8 +844,25 @@ RobotIdentificationSummary IdentifyRobot(std::span<const RobotExperiment> experi
       fit.validation =
           EvaluateRobotModel(b.phi, validation, bsim, kP, options.autocorrelation_lags);
     }
-    s.baselines.push_back(std::move(fit));
+    s->baselines.push_back(std::move(fit));
   }
+}
+
+}  // namespace
+
+RobotIdentificationSummary IdentifyRobot(std::span<const RobotExperiment> experiments,
+                                         const RobotIdentificationOptions& options,
+                                         std::span<const RobotExperiment> validation) {
+  const auto t_start = std::chrono::steady_clock::now();
+  RobotIdentificationSummary s;
+  if (!CheckInputs(experiments, validation, options, &s)) return s;
+  Estimate estimate = EquationErrorStart(experiments, options, &s);
+  OutputErrorSearch search(experiments, options, &s);
+  search.SetStartWeights(estimate);
+  if (options.estimate_delay) search.EstimateDelay(&estimate);
+  search.FinalFits(&estimate);
+  EstimateRobotUncertainty(search.problem(), estimate, options, &s);
+  EvaluateEstimateAndBaselines(experiments, validation, estimate, options, &s);
   if (!s.uncertainty.message.empty()) s.notes.push_back(s.uncertainty.message);
   s.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return s;

@@ -1,0 +1,56 @@
+// The one Ceres set-up of the identification fits (robot output error, apparent admittance,
+// simulated person): solver options, the interruption callback, the summary the callers read.
+// The callers build their ceres::Problem (cost functions, manifolds, bounds). Not installed:
+// Ceres is a private dependency of the library.
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <limits>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "phri/identification/interruption.h"
+
+namespace phri::internal {
+
+struct LeastSquaresOptions {
+  int max_num_iterations = 100;
+  double function_tolerance = 1e-8;
+  double gradient_tolerance = 1e-10;
+  double parameter_tolerance = 1e-8;
+  int num_threads = 1;
+  /// With bounds Ceres runs a projected line search in every iteration, one more evaluation of
+  /// the Jacobian; off, the trust-region step projected onto the bounds is taken as it is.
+  bool line_search_on_bounds = true;
+  /// Ceres' per-iteration log on stdout; set from PHRI_CERES_PROGRESS by default.
+  bool progress = ProgressRequested();
+  /// Polled after every iteration; the solve then throws FitInterrupted naming `what`.
+  const FitInterruption* interruption = nullptr;
+  std::string what = "identification";
+  /// Called after every iteration, before the interruption (not owned).
+  std::vector<ceres::IterationCallback*> callbacks;
+
+  static bool ProgressRequested();
+};
+
+struct LeastSquaresResult {
+  bool usable = false;     // Ceres' solution usable and its cost finite
+  bool converged = false;  // termination CONVERGENCE
+  std::string termination;
+  std::string message;
+  int iterations = 0;
+  double initial_cost = std::numeric_limits<double>::infinity();
+  double final_cost = std::numeric_limits<double>::infinity();  // +inf when not usable
+};
+
+/// Dense-QR Levenberg–Marquardt on `problem`. Throws FitInterrupted when stopped from outside.
+LeastSquaresResult SolveLeastSquares(ceres::Problem* problem, const LeastSquaresOptions& options);
+
+/// Sets the finite entries of `lower`, `upper` as bounds of `block`, skipping the indices where
+/// `skip` is true (held parameters; `skip` may be empty).
+void SetFiniteBounds(ceres::Problem* problem, double* block, std::span<const double> lower,
+                     std::span<const double> upper, std::span<const bool> skip = {});
+
+}  // namespace phri::internal
