@@ -549,13 +549,14 @@ standard deviation, the apparent admittance and the fit of the force (docs/ident
               p["value"] = s.value[i];
               p["initial"] = s.initial_value[i];
               p["std"] = s.stddev[i];
+              p["ci95"] = py::make_tuple(s.ci95_lower[i], s.ci95_upper[i]);
               p["estimated"] = s.estimated[i];
               p["identifiable"] = s.identifiable[i];
               d[PersonParameterName(i)] = std::move(p);
             }
             return d;
           },
-          "{name: {value, initial, std, estimated, identifiable}}.")
+          "{name: {value, initial, std, ci95, estimated, identifiable}}.")
       .def_readonly("not_identifiable", &S::not_identifiable)
       .def_readonly("notes", &S::notes)
       .def_property_readonly("correlation", [](const S& s) { return s.correlation; })

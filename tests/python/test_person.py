@@ -37,6 +37,10 @@ def test_healthy_person_recovered_from_a_noise_free_log():
     assert p["push_strength"]["identifiable"]
     assert relative(p["push_strength"]["value"], truth.push_strength) < 0.02
     assert result.force_fit_percent > 99.0
+    # Each 95 % interval is value ± 1.96 σ, as in the --report file.
+    gain = p["speed_gain"]
+    assert gain["ci95"] == pytest.approx(
+        (gain["value"] - 1.96 * gain["std"], gain["value"] + 1.96 * gain["std"]))
     assert result.simulated_force.shape == log["t"].shape
     # The controller's own admittance (f_h cos θ̃ → u_VIFH) is the paper preset's M_h, D_h.
     admittance = result.admittance_output
