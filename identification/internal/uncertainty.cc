@@ -12,12 +12,12 @@ constexpr double kNaN = Uncertainty::kNaN;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // A column this much smaller than the largest is rounding, not information; it is left out of
-// the SVD. (The person's former copy took only exact zeros as null and kept them in the SVD; the
-// two agree whenever no column is that small, as on every log of the tests.)
+// the SVD. (Taking only exact zeros as null and keeping them in the SVD, as the person's fit once
+// did, gives the same result whenever no column is that small.)
 constexpr double kNullColumn = 1e-12;
 // A parameter with at least this share (|V| entry) in a null direction is not identifiable:
-// docs/identification.md's rule. (The person's former copy tested > 0.1, which differs only on
-// an entry of exactly 0.1.)
+// docs/identification.md's rule for the robot and the person (> 0.1 differs only on an entry of
+// exactly 0.1).
 constexpr double kNullShare = 0.1;
 
 // s² (JᵀJ)⁻¹ over the columns columns[keep[·]] of J, whose norms are norms[keep[·]].

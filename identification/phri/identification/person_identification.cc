@@ -210,6 +210,8 @@ ApparentAdmittance FitApparentAdmittance(const std::vector<double>& t,
     result.time_constant_s = result.mass / result.damping;
     result.rms_error = std::sqrt(residuals.mean_squared);
     result.fit_percent = residuals.fit_percent;
+    // σ of (a, b) only when both are determined: collinear sensitivities (no force to speak of)
+    // leave M_h, D_h without σ rather than with one from a near-singular inverse.
     Eigen::MatrixXd J;
     const internal::Uncertainty ab_uncertainty =
         NumericJacobian(residual, num_residuals, p, &J)
