@@ -745,6 +745,24 @@ class PersonForceFit {
   int iterations_ = 0;
 };
 
+// Which parameters the final fit estimated, how it ended.
+void RecordFit(const PersonForceFit& fit, PersonIdentificationSummary* s) {
+  for (int i = 0; i < kNumPersonParameters; ++i) s->estimated[i] = !fit.fixed()[i];
+  s->termination = fit.result().termination;
+  s->message = fit.result().message;
+  s->iterations = fit.iterations();
+}
+
+// The reported values `x` into the summary and its profile (force_noise_std: the fit's rms
+// residual) and into the scenario's person_start_time.
+void RecordValues(const ParameterArray& x, sim::Scenario* scenario,
+                  PersonIdentificationSummary* s) {
+  s->value = x;
+  FromArray(x, &s->profile, scenario);
+  s->person_start_time = x[kStartTime];
+  s->profile.force_noise_std = s->force_rms_residual;
+}
+
 // The fitted model's force along the log, its fit and rms residual into the summary; returns
 // Σ r².
 double EvaluateForceFit(const PersonLog& log, const PersonIdentificationOptions& options,
@@ -882,8 +900,13 @@ void EstimateWantedPush(PersonIdentificationSummary* s) {
   s->wanted_push_std = determined ? std::sqrt(std::max(0.0, variance)) : kNaN;
 }
 
-// What the log did not determine, in words.
+// What the log did not determine: the names, and in words.
 void NoteIdentifiability(PersonIdentificationSummary* s) {
+  for (int i = 0; i < kNumPersonParameters; ++i) {
+    if (s->estimated[i] && !s->identifiable[i]) {
+      s->not_identifiable.push_back(PersonParameterName(i));
+    }
+  }
   if (s->identifiable[kFeedforward] && s->identifiable[kPreferredSpeed] &&
       std::abs(s->correlation(kFeedforward, kPreferredSpeed)) > 0.99) {
     std::ostringstream note;
@@ -915,24 +938,15 @@ PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
   PersonForceFit fit(log, options, scenario, s.initial_value);
   fit.FitFromStarts();
   fit.HoldFeedforwardWithoutStop(&s);
-  for (int i = 0; i < kNumPersonParameters; ++i) s.estimated[i] = !fit.fixed()[i];
-  s.termination = fit.result().termination;
-  s.message = fit.result().message;
-  s.iterations = fit.iterations();
+  RecordFit(fit, &s);
 
   ParameterArray x = fit.Values();
   FromArray(x, &s.profile, &scenario);
   const double sse = EvaluateForceFit(log, options, scenario, &s);
   const StrengthsIdentified strengths = BoundUnsaturatedStrengths(log, options, scenario, &x, &s);
-  s.value = x;
-  FromArray(x, &s.profile, &scenario);
-  s.person_start_time = x[kStartTime];
-  s.profile.force_noise_std = s.force_rms_residual;
+  RecordValues(x, &scenario, &s);
 
   EstimatePersonUncertainty(fit, options, strengths, sse, &s);
-  for (int i = 0; i < kNumPersonParameters; ++i) {
-    if (s.estimated[i] && !s.identifiable[i]) s.not_identifiable.push_back(PersonParameterName(i));
-  }
   PersonIntervals(&s);
   EstimateWantedPush(&s);
   NoteIdentifiability(&s);

@@ -551,8 +551,8 @@ FitStatistics EvaluateRobotModel(const RobotParams& phi, std::span<const RobotEx
 
 namespace {
 
-// The summary before anything is fitted, or with termination INVALID_INPUT and a message when the
-// options or the data are not usable (false).
+// Records the options in the summary; false (termination INVALID_INPUT, with a message) when the
+// options or the data are not usable.
 bool CheckInputs(std::span<const RobotExperiment> experiments,
                  std::span<const RobotExperiment> validation,
                  const RobotIdentificationOptions& options, RobotIdentificationSummary* s) {
@@ -788,12 +788,12 @@ class OutputErrorSearch {
 };
 
 // Step 5a: the uncertainty of the estimate (from the whitened Jacobian there).
-void EstimateRobotUncertainty(OutputErrorProblem& problem, const Estimate& estimate,
+void EstimateRobotUncertainty(OutputErrorProblem* problem, const Estimate& estimate,
                               const RobotIdentificationOptions& options,
                               RobotIdentificationSummary* s) {
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
-  if (s->success && problem.Jacobian(estimate, &r, &J)) {
+  if (s->success && problem->Jacobian(estimate, &r, &J)) {
     // The delay is not a column of J; it counts as one estimated parameter in the dof.
     s->uncertainty = ComputeUncertainty(r, J, s->phi, options, options.estimate_delay ? 1 : 0);
   } else {
@@ -861,7 +861,7 @@ RobotIdentificationSummary IdentifyRobot(std::span<const RobotExperiment> experi
   search.SetStartWeights(estimate);
   if (options.estimate_delay) search.EstimateDelay(&estimate);
   search.FinalFits(&estimate);
-  EstimateRobotUncertainty(search.problem(), estimate, options, &s);
+  EstimateRobotUncertainty(&search.problem(), estimate, options, &s);
   EvaluateEstimateAndBaselines(experiments, validation, estimate, options, &s);
   if (!s.uncertainty.message.empty()) s.notes.push_back(s.uncertainty.message);
   s.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
