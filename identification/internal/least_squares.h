@@ -15,11 +15,13 @@
 
 namespace phri::internal {
 
+/// The callers set the iterations and tolerances from their own options (the robot's public
+/// RobotIdentificationOptions, the person's PersonSolverOptions); unset, they are Ceres' defaults.
 struct LeastSquaresOptions {
-  int max_num_iterations = 100;
-  double function_tolerance = 1e-8;
-  double gradient_tolerance = 1e-10;
-  double parameter_tolerance = 1e-8;
+  int max_num_iterations = ceres::Solver::Options{}.max_num_iterations;
+  double function_tolerance = ceres::Solver::Options{}.function_tolerance;
+  double gradient_tolerance = ceres::Solver::Options{}.gradient_tolerance;
+  double parameter_tolerance = ceres::Solver::Options{}.parameter_tolerance;
   int num_threads = 1;
   /// With bounds Ceres runs a projected line search in every iteration, one more evaluation of
   /// the Jacobian; off, the trust-region step projected onto the bounds is taken as it is.
