@@ -1,5 +1,6 @@
-// The Ceres side of FitInterruption (phri/identification/interruption.h), shared by the robot and
-// the person identification. Not installed: Ceres is a private dependency of the library.
+// The Ceres side of FitInterruption (phri/identification/interruption.h), added to every fit by
+// SolveLeastSquares (least_squares.h). Not installed: Ceres is a private dependency of the
+// library.
 #pragma once
 
 #include <ceres/iteration_callback.h>
