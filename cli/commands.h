@@ -44,6 +44,10 @@ void RegisterPlotCommand(CLI::App& app);
 /// `phri bag info` (cli/bag_command.cc): what a ROS 2 bag holds.
 void RegisterBagCommand(CLI::App& app);
 
+/// `phri certify` (cli/certify_command.cc): a controller file against the paper's gains on a
+/// bank disjoint from the tuning bank; exits 0 / 1 / 2 (certified / not / bad input).
+void RegisterCertifyCommand(CLI::App& app);
+
 /// `phri scenarios generate|docs` (cli/scenarios_command.cc): scenario files by family.
 void RegisterScenariosCommand(CLI::App& app);
 

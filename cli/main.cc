@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   phri::cli::RegisterPlotCommand(app);
   phri::cli::RegisterBagCommand(app);
   phri::cli::RegisterScenariosCommand(app);
+  phri::cli::RegisterCertifyCommand(app);
 
   // CLI11 answers an unknown first word only with "A subcommand is required": name it.
   if (argc > 1 && argv[1][0] != '-') {
@@ -47,7 +48,11 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // Usage errors, --help, --version and CLI::RuntimeError thrown by a command.
-    return app.exit(e);
+    const int code = app.exit(e);
+    // phri certify's statuses mean 0 certified, 1 not, 2 bad input: its usage errors are 2.
+    const bool usage_error = code != 0 && dynamic_cast<const CLI::RuntimeError*>(&e) == nullptr;
+    if (usage_error && app.got_subcommand("certify")) return 2;
+    return code;
   } catch (const std::exception& e) {
     std::cerr << "phri: error: " << e.what() << "\n";
     return 1;

@@ -240,9 +240,10 @@ TEST(SimulatorTest, RunsAreBitIdenticalAndSeedsMatter) {
 }
 
 // Fixed-step RK4 of the robot model (eq. 33 + unicycle) through the logged commands, held over
-// each sample: an integration independent of CVODES.
+// each sample (the command of sample k − `delay` over [t_k, t_k+1], zero before): an integration
+// independent of CVODES.
 void IntegrateRk4(const RobotParams& phi, const SimulationLog& log, int substeps,
-                  std::vector<std::array<double, 5>>* states) {
+                  std::vector<std::array<double, 5>>* states, std::size_t delay = 0) {
   std::array<double, 5> s = {log.x[0], log.y[0], log.psi[0], log.u[0], log.omega[0]};
   auto rates = [&](const std::array<double, 5>& y, const Vector2& command) {
     const Vector2 v(y[3], y[4]);
@@ -252,7 +253,8 @@ void IntegrateRk4(const RobotParams& phi, const SimulationLog& log, int substeps
   };
   states->assign(1, s);
   for (std::size_t k = 0; k + 1 < log.size(); ++k) {
-    const Vector2 command(log.u_d[k], log.omega_d[k]);
+    const Vector2 command =
+        k >= delay ? Vector2(log.u_d[k - delay], log.omega_d[k - delay]) : Vector2(0.0, 0.0);
     const double h = (log.t[k + 1] - log.t[k]) / substeps;
     for (int j = 0; j < substeps; ++j) {
       auto add = [](const std::array<double, 5>& y, const std::array<double, 5>& d, double c) {
@@ -290,6 +292,47 @@ void ExpectMatchesRk4(const std::string& scenario_name, const RobotParams& plant
   }
   EXPECT_LT(worst, 1e-6);
   EXPECT_GT(log.u[log.size() / 2], 0.1);  // the robot actually moved
+}
+
+// A controller latency of d samples: the plant follows each logged command d samples late (and
+// the run without the shift does not match), d = 0 is the undelayed loop, d beyond the limit is
+// refused.
+TEST(SimulatorTest, CommandDelayAppliesEachCommandThatManySamplesLater) {
+  const Scenario scenario = LoadShipped("paper_corridor");
+  SimulationOptions options;
+  options.relative_tolerance = 1e-11;
+  options.absolute_tolerance = 1e-12;
+  options.duration = 12.0;
+  const RobotParams phi = PaperPreset().robot;
+  auto worst_error = [&](const SimulationLog& log, std::size_t delay) {
+    std::vector<std::array<double, 5>> rk4;
+    IntegrateRk4(phi, log, 200, &rk4, delay);
+    const std::vector<double>* columns[5] = {&log.x, &log.y, &log.psi, &log.u, &log.omega};
+    double worst = 0.0;
+    for (std::size_t k = 0; k < log.size(); ++k) {
+      for (int i = 0; i < 5; ++i) worst = std::max(worst, std::abs((*columns[i])[k] - rk4[k][i]));
+    }
+    return worst;
+  };
+  SimulationLog undelayed;
+  Simulate(PaperPreset(), scenario, LoadOperator("healthy"), options, &undelayed);
+  for (int d : {1, 2}) {
+    SCOPED_TRACE(d);
+    options.command_delay_samples = d;
+    SimulationLog log;
+    const SimulationSummary s =
+        Simulate(PaperPreset(), scenario, LoadOperator("healthy"), options, &log);
+    ASSERT_NE(s.termination, Termination::kInvalidInput) << s.message;
+    ASSERT_GT(log.size(), 100u);
+    EXPECT_GT(log.u.back(), 0.1);  // moving
+    EXPECT_LT(worst_error(log, static_cast<std::size_t>(d)), 1e-6);
+    EXPECT_GT(worst_error(log, 0), 1e-3);
+    EXPECT_NE(LogToCsv(log), LogToCsv(undelayed));
+  }
+  options.command_delay_samples = SimulationOptions::kMaxCommandDelaySamples + 1;
+  const SimulationSummary refused = Simulate(PaperPreset(), scenario, HealthyOperator(), options);
+  EXPECT_EQ(refused.termination, Termination::kInvalidInput);
+  EXPECT_NE(refused.message.find("command_delay_samples"), std::string::npos) << refused.message;
 }
 
 TEST(SimulatorTest, IntegrationMatchesIndependentRk4) {

@@ -3,6 +3,7 @@
 #include <nvector/nvector_serial.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -58,6 +59,10 @@ bool SimulationOptions::IsValid(std::string* error) const {
     return fail("absolute_tolerance must be > 0");
   }
   if (max_steps_per_sample <= 0) return fail("max_steps_per_sample must be > 0");
+  if (command_delay_samples < 0 || command_delay_samples > kMaxCommandDelaySamples) {
+    return fail("command_delay_samples must be in [0, " + std::to_string(kMaxCommandDelaySamples) +
+                "]");
+  }
   if (!(duration >= 0.0) || !std::isfinite(duration)) {
     return fail("duration must be >= 0 (0 = the scenario's limit)");
   }
@@ -206,6 +211,10 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
   plant = scenario.plant_params.value_or(config.robot);
   person = SimulatedPerson(profile, scenario);
   command.setZero();
+  // Commands computed but not yet applied (command_delay_samples > 0), oldest first at `next`.
+  std::array<Vector2, SimulationOptions::kMaxCommandDelaySamples> pending;
+  pending.fill(Vector2::Zero());
+  std::size_t next = 0;
 
   const double dt = config.sample_time;
   const double duration = options.duration > 0.0 ? options.duration : scenario.duration;
@@ -325,6 +334,10 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
     const ControlOutput out = controller->Update(frame, t);
     if (out.status != ControllerStatus::kOk) ++summary.controller_faults;
     command = Vector2(out.u_d, out.omega_d);
+    if (options.command_delay_samples > 0) {
+      std::swap(command, pending[next]);  // apply the command of sample k − d, queue this one
+      next = (next + 1) % static_cast<std::size_t>(options.command_delay_samples);
+    }
     ObstacleForces alternative{kNaN, kNaN, kNaN, kNaN};
     if (alternative_field) alternative = alternative_field->Compute(ranges);
 

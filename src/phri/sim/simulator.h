@@ -52,6 +52,11 @@ struct SimulationOptions {
   /// f_n_alt, f_t_alt; Fig. 16–17 with and without the zone in one run). Off: NaN.
   bool compare_gaussian_zone = false;
   bool stop_on_collision = true;  // end the run at the first contact
+  /// Controller samples between computing a command and applying it: 0, the command of sample k
+  /// is held over [t_k, t_k+1] (the runtime node); d > 0, it is applied over [t_k+d, t_k+d+1]
+  /// and zero before (transport delay, a late actuator). At most kMaxCommandDelaySamples.
+  int command_delay_samples = 0;
+  static constexpr int kMaxCommandDelaySamples = 4;
 
   bool IsValid(std::string* error = nullptr) const;
 };

@@ -30,9 +30,10 @@ struct RunSpec {
   std::string label;  // e.g. "paper_corridor/elderly#2/phi#1"
   int scenario = 0;
   int operator_profile = 0;
-  int operator_sample = 0;  // 0 = the profile as written; > 0 = sampled person
-  int plant_variant = 0;    // 0 = the nominal robot; > 0 = sampled φ / payload
-  std::uint64_t seed = 0;   // sensor noise and person sampling of this run
+  int operator_sample = 0;        // 0 = the profile as written; > 0 = sampled person
+  int plant_variant = 0;          // 0 = the nominal robot; > 0 = sampled φ / payload
+  std::uint64_t seed = 0;         // sensor noise and person sampling of this run
+  int command_delay_samples = 0;  // controller latency: samples before a command is applied
 };
 
 /// Per-thread evaluator of single runs. May throw; BankEvaluator turns exceptions and

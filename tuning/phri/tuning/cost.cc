@@ -17,6 +17,11 @@ constexpr double kMaxViolation = 10.0;  // per constraint, so one cannot swamp t
 
 std::string Num(double v) { return FormatShortest(v); }
 
+// q_ρ tanh(k_Nρ): the largest velocity tracking error eq. 26 allows.
+double DesignBound(const ControllerConfig& config, const ConstraintOptions& constraints) {
+  return config.kinematic.q_rho * std::tanh(constraints.k_n_rho);
+}
+
 bool AllFinite(const TermArray& a) {
   return std::all_of(a.begin(), a.end(), [](double v) { return std::isfinite(v); });
 }
@@ -108,36 +113,104 @@ bool AggregationOptions::IsValid(std::string* error) const {
   return true;
 }
 
+bool IsUsableRun(const RunMetrics& m) {
+  return m.ok && AllFinite(m.terms) && std::isfinite(m.max_speed) && !std::isnan(m.min_clearance_m);
+}
+
+double AggregateValues(std::span<const double> values, const AggregationOptions& options) {
+  if (values.empty()) return 0.0;
+  double sum = 0.0, worst = -std::numeric_limits<double>::infinity();
+  for (double v : values) {  // in order: deterministic sums
+    sum += v;
+    worst = std::max(worst, v);
+  }
+  const double n = static_cast<double>(values.size());
+  const double mean = sum / n;
+  switch (options.mode) {
+    case Aggregation::kMean:
+      return mean;
+    case Aggregation::kWorstCase:
+      return worst;
+    case Aggregation::kMeanPlusKappaStd: {
+      double ss = 0.0;
+      for (double v : values) ss += (v - mean) * (v - mean);
+      return mean + options.kappa * std::sqrt(ss / n);
+    }
+  }
+  return mean;
+}
+
 TermArray AggregateTerms(std::span<const RunMetrics> runs, const AggregationOptions& options) {
   TermArray out{};
+  std::vector<double> values;
+  values.reserve(runs.size());
   for (int i = 0; i < kNumTerms; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    double sum = 0.0, worst = -std::numeric_limits<double>::infinity();
-    int n = 0;
+    values.clear();
     for (const RunMetrics& r : runs) {  // run order: deterministic sums
-      if (!r.ok) continue;
-      sum += r.terms[k];
-      worst = std::max(worst, r.terms[k]);
-      ++n;
+      if (r.ok) values.push_back(r.terms[k]);
     }
-    if (n == 0) continue;
-    const double mean = sum / n;
-    switch (options.mode) {
-      case Aggregation::kMean:
-        out[k] = mean;
-        break;
-      case Aggregation::kWorstCase:
-        out[k] = worst;
-        break;
-      case Aggregation::kMeanPlusKappaStd: {
-        double ss = 0.0;
-        for (const RunMetrics& r : runs) {
-          if (r.ok) ss += (r.terms[k] - mean) * (r.terms[k] - mean);
-        }
-        out[k] = mean + options.kappa * std::sqrt(ss / n);
-        break;
-      }
-    }
+    out[k] = AggregateValues(values, options);
+  }
+  return out;
+}
+
+std::vector<ConstraintCheck> CheckConstraints(const CostBreakdown& b,
+                                              const ControllerConfig& config,
+                                              const ConstraintOptions& constraints) {
+  std::vector<ConstraintCheck> out;
+  auto check = [&](const char* name, double value, double limit, double v,
+                   const std::string& text) {
+    const bool violated = v > 0.0;
+    out.push_back({name, value, limit, violated ? v : 0.0, violated ? text : std::string()});
+  };
+  const double n = b.num_runs;
+  if (constraints.no_collision) {
+    check(
+        "no_collision", b.collision_runs, 0.0, b.collision_runs / n,
+        std::to_string(b.collision_runs) + " of " + std::to_string(b.num_runs) + " runs collided");
+  }
+  if (constraints.goal_in_time) {
+    check("goal_in_time", b.goal_missed_runs, 0.0, b.goal_missed_runs / n,
+          std::to_string(b.goal_missed_runs) + " of " + std::to_string(b.num_runs) +
+              " runs missed the goal in time");
+  }
+  if (constraints.min_clearance_m > 0.0) {
+    const double c = std::max(b.min_clearance_m, 0.0);
+    check("min_clearance_m", b.min_clearance_m, constraints.min_clearance_m,
+          (constraints.min_clearance_m - c) / constraints.min_clearance_m,
+          "minimum clearance " + Num(b.min_clearance_m) + " m < " +
+              Num(constraints.min_clearance_m) + " m");
+  }
+  if (constraints.max_speed > 0.0) {
+    check("max_speed", b.max_speed, constraints.max_speed,
+          (b.max_speed - constraints.max_speed) / constraints.max_speed,
+          "speed " + Num(b.max_speed) + " m/s > limit " + Num(constraints.max_speed) + " m/s");
+  }
+  if (constraints.max_monitor_fraction > 0.0) {
+    check("max_monitor_fraction", b.monitor_limited_fraction, constraints.max_monitor_fraction,
+          (b.monitor_limited_fraction - constraints.max_monitor_fraction) /
+              constraints.max_monitor_fraction,
+          "the collision monitor limited " + Num(100.0 * b.monitor_limited_fraction) +
+              " % of a run > " + Num(100.0 * constraints.max_monitor_fraction) + " %");
+  }
+  if (constraints.max_comfort_ratio > 0.0) {
+    check("max_comfort_ratio", b.comfort, constraints.max_comfort_ratio,
+          (b.comfort - constraints.max_comfort_ratio) / constraints.max_comfort_ratio,
+          "comfort cost " + Num(b.comfort) + " > " + Num(constraints.max_comfort_ratio) +
+              " x the paper's");
+  }
+  if (constraints.max_error_ratio > 0.0) {
+    check(
+        "max_error_ratio", b.error, constraints.max_error_ratio,
+        (b.error - constraints.max_error_ratio) / constraints.max_error_ratio,
+        "error cost " + Num(b.error) + " > " + Num(constraints.max_error_ratio) + " x the paper's");
+  }
+  const double q_l = DesignBound(config, constraints);  // q_ρL (eq. 25)
+  if (constraints.design_condition && std::isfinite(b.tracking_error_u)) {
+    check("design_condition", b.tracking_error_u, q_l, (b.tracking_error_u - q_l) / q_l,
+          "eq. 26: q_rho tanh(k_N) = " + Num(q_l) +
+              " m/s <= |delta_rho| = " + Num(b.tracking_error_u) + " m/s");
   }
   return out;
 }
@@ -192,9 +265,7 @@ CostBreakdown CostModel::Evaluate(std::span<const RunMetrics> runs,
   b.tracking_error_u = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const RunMetrics& m = runs[r];
-    const bool finite =
-        AllFinite(m.terms) && std::isfinite(m.max_speed) && !std::isnan(m.min_clearance_m);
-    if (!m.ok || !finite) {
+    if (!IsUsableRun(m)) {
       ++b.failed_runs;
       if (failures.empty()) {
         failures = "run " + std::to_string(r) + ": " +
@@ -242,56 +313,14 @@ CostBreakdown CostModel::Evaluate(std::span<const RunMetrics> runs,
   }
 
   // Hard constraints.
+  b.design_margin = DesignBound(config, constraints_) - b.tracking_error_u;  // NaN when unmeasured
   double violation = 0.0;
   std::string words;
-  auto violate = [&](double v, const std::string& text) {
-    if (!(v > 0.0)) return;
-    violation += std::min(v, kMaxViolation);
+  for (const ConstraintCheck& c : CheckConstraints(b, config, constraints_)) {
+    if (c.holds()) continue;
+    violation += std::min(c.violation, kMaxViolation);
     if (!words.empty()) words += "; ";
-    words += text;
-  };
-  const double n = b.num_runs;
-  if (constraints_.no_collision) {
-    violate(b.collision_runs / n, std::to_string(b.collision_runs) + " of " +
-                                      std::to_string(b.num_runs) + " runs collided");
-  }
-  if (constraints_.goal_in_time) {
-    violate(b.goal_missed_runs / n, std::to_string(b.goal_missed_runs) + " of " +
-                                        std::to_string(b.num_runs) +
-                                        " runs missed the goal in time");
-  }
-  if (constraints_.min_clearance_m > 0.0) {
-    const double c = std::max(b.min_clearance_m, 0.0);
-    violate((constraints_.min_clearance_m - c) / constraints_.min_clearance_m,
-            "minimum clearance " + Num(b.min_clearance_m) + " m < " +
-                Num(constraints_.min_clearance_m) + " m");
-  }
-  if (constraints_.max_speed > 0.0) {
-    violate((b.max_speed - constraints_.max_speed) / constraints_.max_speed,
-            "speed " + Num(b.max_speed) + " m/s > limit " + Num(constraints_.max_speed) + " m/s");
-  }
-  if (constraints_.max_monitor_fraction > 0.0) {
-    violate((b.monitor_limited_fraction - constraints_.max_monitor_fraction) /
-                constraints_.max_monitor_fraction,
-            "the collision monitor limited " + Num(100.0 * b.monitor_limited_fraction) +
-                " % of a run > " + Num(100.0 * constraints_.max_monitor_fraction) + " %");
-  }
-  if (constraints_.max_comfort_ratio > 0.0) {
-    violate((b.comfort - constraints_.max_comfort_ratio) / constraints_.max_comfort_ratio,
-            "comfort cost " + Num(b.comfort) + " > " + Num(constraints_.max_comfort_ratio) +
-                " x the paper's");
-  }
-  if (constraints_.max_error_ratio > 0.0) {
-    violate((b.error - constraints_.max_error_ratio) / constraints_.max_error_ratio,
-            "error cost " + Num(b.error) + " > " + Num(constraints_.max_error_ratio) +
-                " x the paper's");
-  }
-  const double q_l = config.kinematic.q_rho * std::tanh(constraints_.k_n_rho);  // q_ρL (eq. 25)
-  b.design_margin = q_l - b.tracking_error_u;  // NaN when unmeasured
-  if (constraints_.design_condition && std::isfinite(b.tracking_error_u)) {
-    violate((b.tracking_error_u - q_l) / q_l,
-            "eq. 26: q_rho tanh(k_N) = " + Num(q_l) +
-                " m/s <= |delta_rho| = " + Num(b.tracking_error_u) + " m/s");
+    words += c.text;
   }
   b.ok = true;
   b.feasible = violation == 0.0;

@@ -73,6 +73,7 @@ struct RunMetrics {
   double max_speed = 0.0;  // [m/s] max |u_R|
   /// Share of the run's duration during which the collision monitor limited the command.
   double monitor_limited_fraction = 0.0;
+  double monitor_limited_s = 0.0;  // [s] that time
   /// Observed velocity tracking error |δ_ρ| = |u_RC − u_R| [m/s] of eq. 18 (a high percentile
   /// over the run, see sim_evaluator.h); NaN when the evaluator does not measure it (then the
   /// design condition is not checked).
@@ -144,9 +145,33 @@ struct CostBreakdown {
   double design_margin = 0.0;             // q_ρ tanh(k_Nρ) − |δ_ρ| (NaN if unmeasured)
 };
 
+/// A run that counts: it succeeded and every metric is a number (the others are failed runs).
+bool IsUsableRun(const RunMetrics& run);
+
 /// Terms aggregated over runs (in run order; identical inputs give bit-identical outputs).
 /// Only ok runs contribute; all zero when none is ok.
 TermArray AggregateTerms(std::span<const RunMetrics> runs, const AggregationOptions& options);
+/// One term's values aggregated as AggregateTerms does (summed in the order given); 0 when empty.
+double AggregateValues(std::span<const double> values, const AggregationOptions& options);
+
+/// One hard constraint of ConstraintOptions, checked on a breakdown's statistics.
+struct ConstraintCheck {
+  std::string name;    // the spec key: no_collision, goal_in_time, min_clearance_m, …
+  double value = 0.0;  // what was measured (runs that collided, clearance [m], C, |δ_ρ| …)
+  double limit = 0.0;  // what the spec allows (0 runs, c_min, u_max, c_max, q_ρ tanh(k_Nρ) …)
+  double violation = 0.0;  // v ≥ 0 of the table above; 0 = holds
+  std::string text;        // the violation in words; "" when it holds
+
+  bool holds() const { return !(violation > 0.0); }
+};
+
+/// The constraints `constraints` turns on, in a fixed order (no_collision, goal_in_time,
+/// min_clearance_m, max_speed, max_monitor_fraction, max_comfort_ratio, max_error_ratio,
+/// design_condition — the last only when |δ_ρ| was measured), checked on the statistics and
+/// C, E of an ok breakdown; `config` gives q_ρ for eq. 26.
+std::vector<ConstraintCheck> CheckConstraints(const CostBreakdown& b,
+                                              const ControllerConfig& config,
+                                              const ConstraintOptions& constraints);
 
 class CostModel {
  public:

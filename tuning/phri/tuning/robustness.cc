@@ -27,6 +27,12 @@ bool RobustnessOptions::IsValid(std::string* error) const {
   return true;
 }
 
+RobotParams WithPayload(RobotParams phi, double factor) {
+  phi.phi[0] *= factor;
+  phi.phi[1] *= factor;
+  return phi;
+}
+
 Matrix6 CovarianceSquareRoot(const Matrix6& covariance) {
   Matrix6 c = covariance.unaryExpr([](double v) { return std::isnan(v) ? 0.0 : v; });
   if (!c.allFinite()) throw std::invalid_argument("the φ covariance has infinite entries");
@@ -56,10 +62,7 @@ std::vector<PlantVariant> MakePlantVariants(const RobotParams& nominal,
   if (!options.IsValid(&error)) throw std::invalid_argument("robustness: " + error);
   for (double f : options.payload_factors) {
     if (f == 1.0) continue;
-    RobotParams p = nominal;
-    p.phi[0] *= f;
-    p.phi[1] *= f;
-    variants.push_back({"payload×" + FormatShortest(f), p});
+    variants.push_back({"payload×" + FormatShortest(f), WithPayload(nominal, f)});
   }
   if (options.phi_samples == 0) return variants;
   if (!covariance) {

@@ -45,6 +45,9 @@ std::vector<PlantVariant> MakePlantVariants(const RobotParams& nominal,
                                             const std::optional<Matrix6>& covariance,
                                             const RobustnessOptions& options);
 
+/// `phi` carrying a payload: the inertia terms φ1, φ2 × `factor` (eq. 33).
+RobotParams WithPayload(RobotParams phi, double factor);
+
 /// A square root L of a symmetric positive semi-definite matrix (L Lᵀ = Σ). NaN entries count as 0
 /// (unidentified parameters). Throws std::invalid_argument if Σ is not symmetric PSD.
 Matrix6 CovarianceSquareRoot(const Matrix6& covariance);

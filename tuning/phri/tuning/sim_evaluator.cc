@@ -18,12 +18,6 @@ std::uint64_t Mix(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-std::uint64_t Combine(std::uint64_t seed, std::initializer_list<std::uint64_t> parts) {
-  std::uint64_t h = Mix(seed);
-  for (std::uint64_t p : parts) h = Mix(h ^ (p + 0x632BE59BD9B4E019ull));
-  return h;
-}
-
 class SimulationRunEvaluator : public RunEvaluator {
  public:
   explicit SimulationRunEvaluator(std::shared_ptr<const SimulationBank> bank)
@@ -40,6 +34,7 @@ class SimulationRunEvaluator : public RunEvaluator {
     }
     sim::SimulationOptions options = bank_->options;
     options.seed = run.seed;
+    options.command_delay_samples = run.command_delay_samples;
     const sim::SimulationSummary summary = simulator->Run(
         config, bank_->run_operators[static_cast<std::size_t>(run.index)], options, &log_);
     const sim::Scenario& scenario = simulator->scenario();
@@ -55,11 +50,17 @@ class SimulationRunEvaluator : public RunEvaluator {
 
 }  // namespace
 
+std::uint64_t CombineSeed(std::uint64_t seed, std::initializer_list<std::uint64_t> parts) {
+  std::uint64_t h = Mix(seed);
+  for (std::uint64_t p : parts) h = Mix(h ^ (p + 0x632BE59BD9B4E019ull));
+  return h;
+}
+
 sim::OperatorProfile SampleOperator(const sim::OperatorProfile& profile, double spread,
                                     std::uint64_t seed, int operator_index, int sample) {
   if (sample == 0 || spread == 0.0) return profile;
-  sim::Random rng(Combine(seed, {0x6f70ull, static_cast<std::uint64_t>(operator_index),
-                                 static_cast<std::uint64_t>(sample)}),
+  sim::Random rng(CombineSeed(seed, {0x6f70ull, static_cast<std::uint64_t>(operator_index),
+                                     static_cast<std::uint64_t>(sample)}),
                   /*stream=*/21);
   auto factor = [&] { return std::exp(spread * std::clamp(rng.Gaussian(), -2.5, 2.5)); };
   sim::OperatorProfile p = profile;
@@ -100,6 +101,7 @@ RunMetrics MetricsFromSimulation(const sim::SimulationSummary& summary,
   m.max_speed = summary.max_speed;
   m.monitor_limited_fraction =
       summary.duration_s > 0.0 ? summary.monitor_limited_s / summary.duration_s : 0.0;
+  m.monitor_limited_s = summary.monitor_limited_s;
   m.tracking_error_u = std::numeric_limits<double>::quiet_NaN();
   if (log && log->size() > 0) {
     std::vector<double> deltas;
@@ -142,7 +144,7 @@ SimulationBank MakeSimulationBank(const BankSpec& spec, const std::vector<PlantV
       for (int k = first; k < first + spec.operator_samples; ++k) {
         const sim::OperatorProfile person = SampleOperator(bank.operators[o], spec.operator_spread,
                                                            spec.seed, static_cast<int>(o), k);
-        const std::uint64_t seed = Combine(spec.seed, {s, o, static_cast<std::uint64_t>(k)});
+        const std::uint64_t seed = CombineSeed(spec.seed, {s, o, static_cast<std::uint64_t>(k)});
         for (std::size_t p = 0; p < (own_plant ? 1 : plants.size()); ++p) {
           RunSpec run;
           run.index = static_cast<int>(bank.runs.size());

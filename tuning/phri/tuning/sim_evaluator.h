@@ -28,6 +28,8 @@
 // measured (and make the candidate infeasible).
 #pragma once
 
+#include <cstdint>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <vector>
@@ -59,6 +61,10 @@ SimulationBank MakeSimulationBank(const BankSpec& bank, const std::vector<PlantV
 /// own plant) stretches the velocity lag φ1/φ4 (eq. 33) of `controller_phi`, at least 1: the
 /// collision monitor's monitor.payload_factor that covers every run.
 double HeaviestPlantLagFactor(const RobotParams& controller_phi, const SimulationBank& bank);
+
+/// A seed derived from `seed` and `parts` (SplitMix64 steps): the seeds of a bank's people and
+/// runs.
+std::uint64_t CombineSeed(std::uint64_t seed, std::initializer_list<std::uint64_t> parts);
 
 /// The sampled person (sample 0 = `profile`).
 sim::OperatorProfile SampleOperator(const sim::OperatorProfile& profile, double spread,
