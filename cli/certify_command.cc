@@ -100,6 +100,9 @@ bool Run(const CertifyOptions& o) {
   in.cost = &spec.cost;
   in.bootstrap = options.bootstrap;
   in.notes = identification.notes;
+  for (const std::string& overlay : o.source.overlays) {
+    in.notes.push_back("overlay applied over the controller file: " + overlay);
+  }
   std::vector<FileContent> files = {{o.report, tuning::CertificationReportJson(in)}};
   if (!o.markdown.empty()) files.push_back({o.markdown, tuning::CertificationReportMarkdown(in)});
   WriteFilesAtomically(files);
