@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "config_source.h"
 #include "output_paths.h"
+#include "phri/tuning/certification.h"
 #include "phri/tuning/checkpoint.h"
 #include "phri/tuning/export.h"
 #include "phri/tuning/pareto.h"
@@ -66,6 +67,9 @@ struct TuneOptions {
   std::string manifest;
   bool no_progress = false;
   bool progress = false;
+  int certify_runs = tuning::CertificationOptions{}.runs;
+  std::uint64_t certify_seed = tuning::CertificationOptions{}.seed;
+  bool allow_uncertified = false;
 };
 
 std::string Clock(double seconds) {
@@ -103,6 +107,63 @@ void PrintComparison(const char* title, const tuning::CostBreakdown& baseline,
             << ", error " << shown(baseline.error) << " -> " << shown(tuned.error) << ", J "
             << shown(baseline.total) << " -> " << shown(tuned.total) << " ("
             << (tuned.feasible ? "feasible" : "infeasible: " + tuned.message) << ")\n";
+}
+
+// The export gate: the chosen point is certified (phri/tuning/certification.h) on a bank disjoint
+// from the tuning and held-out banks; the verdict and statistics go into the manifest. A point
+// that does not certify is not exported (exit 1) unless --allow-uncertified.
+void Certify(const TuneOptions& o, const tuning::TuningSession& session,
+             const ControllerConfig& chosen, const std::string& dir, tuning::ExportInput* in) {
+  tuning::CertificationOptions options;
+  options.runs = o.certify_runs;
+  options.seed = o.certify_seed;
+  options.threads = session.threads();
+  const ControllerConfig& base = session.base();
+  world::Footprint footprint;
+  footprint.length = base.monitor.footprint_length;
+  footprint.width = base.monitor.footprint_width;
+  footprint.offset = base.monitor.footprint_offset;
+  const tuning::CertificationBank bank = tuning::MakeCertificationBank(
+      session.spec(), base.robot, session.identification().covariance, footprint, options);
+  tuning::BankEvaluator evaluator(bank.simulation->runs,
+                                  tuning::SimulationEvaluatorFactory(bank.simulation),
+                                  session.threads());
+  const tuning::CertificationResult result =
+      tuning::Certify(evaluator, session.problem().baseline_config(), chosen, session.spec().cost,
+                      options.bootstrap);
+  tuning::CertificationReportInput report;
+  report.profile = session.profile();
+  report.spec_sources = session.spec().sources;
+  report.config_file = o.out;
+  report.identification_report = session.identification().report_file;
+  report.bank = &bank;
+  report.result = &result;
+  report.cost = &session.spec().cost;
+  report.bootstrap = options.bootstrap;
+  in->certification_json = tuning::CertificationSummaryJson(report);
+
+  auto shown = [](const tuning::RatioInterval& r) {
+    return FormatSignificant(r.ratio, 4) + " [" + FormatSignificant(r.low, 4) + ", " +
+           FormatSignificant(r.high, 4) + "]";
+  };
+  std::cout << "certification (" << bank.runs.size() << " runs, seed " << bank.seed
+            << "), chosen / paper: comfort " << shown(result.ratios.comfort) << ", error "
+            << shown(result.ratios.error) << ": "
+            << (result.certified() ? "certified" : "not certified") << "\n";
+  if (result.certified()) return;
+  for (const std::string& f : result.failures) {
+    std::cerr << "phri: tune: certification not met: " << f << "\n";
+  }
+  if (o.allow_uncertified) {
+    std::cerr << "phri: tune: exporting the uncertified point (--allow-uncertified); the manifest "
+                 "says \"certified\": false\n";
+    return;
+  }
+  std::cerr << "phri: error: evaluation #" << in->chosen_id
+            << " does not certify; nothing exported (--allow-uncertified exports it marked "
+               "uncertified). The checkpoint is in "
+            << dir << "\n";
+  throw CLI::RuntimeError(1);
 }
 
 void Run(const TuneOptions& o) {
@@ -192,6 +253,7 @@ void Run(const TuneOptions& o) {
               << record.cost.message << "); nothing exported. The checkpoint is in " << dir << "\n";
     throw CLI::RuntimeError(2);
   }
+  Certify(o, session, problem.ConfigAt(record.x), dir, &in);
   tuning::ExportTuningResult(in, o.out, o.manifest);
   std::cout << "controller: " << o.out << "\nmanifest: " << o.manifest << "\n";
   if (summary.termination == tuning::TuningTermination::kInterrupted) {
@@ -243,6 +305,16 @@ void RegisterTuneCommand(CLI::App& app) {
       ->required();
   cmd->add_option("--manifest", o->manifest, "Manifest JSON to write")->required();
   AddNodeOption(cmd, &o->node, "--robot is read for and --out is written for");
+  cmd->add_option("--certify-runs", o->certify_runs,
+                  "Runs of the certification bank the chosen point must pass before it is "
+                  "exported (as phri certify --runs)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--certify-seed", o->certify_seed, "Seed of the certification bank")
+      ->capture_default_str();
+  cmd->add_flag("--allow-uncertified", o->allow_uncertified,
+                "Export the chosen point even when it does not certify; the manifest then says "
+                "\"certified\": false");
   cmd->add_flag("--no-progress", o->no_progress, "No progress line on stderr");
   cmd->add_flag("--progress", o->progress,
                 "Progress on stderr even when it is not a terminal (one line per evaluation)")

@@ -41,10 +41,15 @@ optimizer:
     - {label: local, algorithm: LN_BOBYQA, max_evaluations: 12}
 )";
 
+constexpr const char* kUngated = "--certify-runs 2 --allow-uncertified";
+
 class TuneCli : public testing::PhriCliTest {
  protected:
+  // The export gate is tested on its own (ExportGate…): elsewhere a small certification bank whose
+  // verdict does not block the export.
   std::string Args(const std::string& extra) const {
-    return "tune --spec '" + (dir_ / "tiny.yaml").string() + "' --no-progress " + extra;
+    return "tune --spec '" + (dir_ / "tiny.yaml").string() + "' --no-progress " + kUngated + " " +
+           extra;
   }
   std::string P(const std::string& name) const { return "'" + (dir_ / name).string() + "'"; }
 };
@@ -162,8 +167,8 @@ TEST_F(TuneCli, KilledAtAnyMomentLeavesOnlyCompleteFiles) {
       std::freopen(log.c_str(), "w", stdout);
       std::freopen(log.c_str(), "a", stderr);
       execl(PHRI_BINARY, PHRI_BINARY, "tune", "--spec", spec.c_str(), "--no-progress",
-            "--checkpoint", dir.c_str(), "--out", out.c_str(), "--manifest", manifest.c_str(),
-            static_cast<char*>(nullptr));
+            "--certify-runs", "2", "--allow-uncertified", "--checkpoint", dir.c_str(), "--out",
+            out.c_str(), "--manifest", manifest.c_str(), static_cast<char*>(nullptr));
       _exit(127);
     }
     if (delay_ms >= 0) {
@@ -225,9 +230,9 @@ TEST_F(TuneCli, InterruptSavesTheBestPointAndResumeEqualsAnUninterruptedRun) {
                       log = (dir_ / "part.log").string();
     std::freopen(log.c_str(), "w", stdout);
     std::freopen(log.c_str(), "a", stderr);
-    execl(PHRI_BINARY, PHRI_BINARY, "tune", "--spec", spec.c_str(), "--no-progress", "--checkpoint",
-          dir.c_str(), "--out", out.c_str(), "--manifest", manifest.c_str(),
-          static_cast<char*>(nullptr));
+    execl(PHRI_BINARY, PHRI_BINARY, "tune", "--spec", spec.c_str(), "--no-progress",
+          "--certify-runs", "2", "--allow-uncertified", "--checkpoint", dir.c_str(), "--out",
+          out.c_str(), "--manifest", manifest.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   for (int i = 0; i < 6000 && !fs::exists(checkpoint); ++i) {
@@ -266,6 +271,56 @@ TEST_F(TuneCli, InterruptSavesTheBestPointAndResumeEqualsAnUninterruptedRun) {
   ASSERT_EQ(picked.exit_code, 0) << picked.err;
   EXPECT_EQ(nlohmann::json::parse(testing::ReadFile(dir_ / "pick.json"))["chosen_id"], 2);
   EXPECT_NE(testing::ReadFile(dir_ / "full" / "pareto.csv").find("\n"), std::string::npos);
+}
+
+// The export gate: the chosen point is certified (phri certify's bank, disjoint from the tuning
+// bank) before anything is written. With an ε-constraint on the error cost, the point tuned on
+// the door scene holds it on the tuning bank but not on generated scenes: exit 1, the constraint
+// named, no controller file and no manifest. --allow-uncertified writes both and the manifest says
+// "certified": false; without the ε-constraint the point certifies and the manifest says so.
+TEST_F(TuneCli, ExportGateWritesOnlyACertifiedPointUnlessAllowed) {
+  Write("tiny.yaml", kTinySpec);
+  Write("gate.yaml", std::string(kTinySpec) + "constraints: {max_error_ratio: 1.05}\n");
+  const std::string gate = "tune --spec " + P("gate.yaml") + " --no-progress --certify-runs 6 ";
+  const auto refused = Phri(gate + "--checkpoint " + P("run") + " --out " + P("c.yaml") +
+                            " --manifest " + P("m.json"));
+  ASSERT_EQ(refused.exit_code, 1) << refused.out << refused.err;
+  EXPECT_NE(refused.err.find("certification not met: max_error_ratio: error cost"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_NE(refused.err.find("nothing exported"), std::string::npos) << refused.err;
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_TRUE(name != "c.yaml" && name != "m.json" && name.find(".tmp.") == std::string::npos)
+        << name;
+  }
+
+  const auto allowed = Phri(gate + "--allow-uncertified --resume " + P("run") + " --out " +
+                            P("c.yaml") + " --manifest " + P("m.json"));
+  ASSERT_EQ(allowed.exit_code, 0) << allowed.out << allowed.err;
+  const auto manifest = nlohmann::json::parse(testing::ReadFile(dir_ / "m.json"));
+  EXPECT_FALSE(manifest.at("certified").get<bool>());
+  const auto& certification = manifest.at("certification");
+  EXPECT_FALSE(certification.at("certified").get<bool>());
+  ASSERT_FALSE(certification.at("failures").empty());
+  for (const auto& f : certification.at("failures")) {
+    EXPECT_NE(refused.err.find(f.get<std::string>()), std::string::npos) << f;
+  }
+  EXPECT_EQ(certification.at("bank").at("runs"), 6);
+  EXPECT_EQ(certification.at("bank").at("seed"), 1);
+  EXPECT_FALSE(certification.at("bank").contains("list"));  // the seeds and sizes, not the runs
+  EXPECT_EQ(certification.at("statistics").at("bootstrap").at("resamples"), 2000);
+  EXPECT_GT(certification.at("error").at("low").get<double>(), 1.05);
+  EXPECT_TRUE(fs::exists(dir_ / "c.yaml"));
+
+  const auto certified =
+      Phri("tune --spec " + P("tiny.yaml") + " --no-progress --certify-runs 6 --out " +
+           P("d.yaml") + " --manifest " + P("n.json"));
+  ASSERT_EQ(certified.exit_code, 0) << certified.out << certified.err;
+  EXPECT_NE(certified.out.find(": certified"), std::string::npos) << certified.out;
+  const auto other = nlohmann::json::parse(testing::ReadFile(dir_ / "n.json"));
+  EXPECT_TRUE(other.at("certified").get<bool>());
+  EXPECT_TRUE(other.at("certification").at("failures").empty());
 }
 
 TEST_F(TuneCli, ReportsBadInputs) {

@@ -442,9 +442,11 @@ CertificationResult Certify(BankEvaluator& evaluator, const ControllerConfig& pa
   return result;
 }
 
-std::string CertificationReportJson(const CertificationReportInput& in) {
+namespace {
+
+std::string ReportJson(const CertificationReportInput& in, bool with_runs) {
   if (!in.bank || !in.result || !in.cost) {
-    throw std::invalid_argument("CertificationReportJson needs the bank, result and cost");
+    throw std::invalid_argument("a certification report needs the bank, result and cost");
   }
   const CertificationBank& bank = *in.bank;
   const CertificationResult& result = *in.result;
@@ -510,8 +512,8 @@ std::string CertificationReportJson(const CertificationReportInput& in) {
                {"operator_spread", bank.operator_spread},
                {"payload_factors", bank.payload_factors},
                {"phi_from_covariance", bank.phi_from_covariance},
-               {"skipped_scenes", bank.skipped_scenes},
-               {"list", run_list}};
+               {"skipped_scenes", bank.skipped_scenes}};
+  if (with_runs) j["bank"]["list"] = run_list;
 
   const CostOptions& cost = *in.cost;
   ordered_json terms = ordered_json::array();
@@ -574,6 +576,16 @@ std::string CertificationReportJson(const CertificationReportInput& in) {
   notes.insert(notes.end(), in.notes.begin(), in.notes.end());
   j["notes"] = notes;
   return j.dump(2) + "\n";
+}
+
+}  // namespace
+
+std::string CertificationReportJson(const CertificationReportInput& in) {
+  return ReportJson(in, /*with_runs=*/true);
+}
+
+std::string CertificationSummaryJson(const CertificationReportInput& in) {
+  return ReportJson(in, /*with_runs=*/false);
 }
 
 std::string CertificationReportMarkdown(const CertificationReportInput& in) {

@@ -173,6 +173,9 @@ struct CertificationReportInput {
 /// The report (schema phri.certification/1): no clock, no thread count, so the same inputs give
 /// the same bytes.
 std::string CertificationReportJson(const CertificationReportInput& input);
+/// The report without the list of runs (the bank's seeds and sizes, statistics, verdict): what a
+/// tuning manifest records.
+std::string CertificationSummaryJson(const CertificationReportInput& input);
 /// The same for people (a few tables).
 std::string CertificationReportMarkdown(const CertificationReportInput& input);
 

@@ -223,6 +223,11 @@ std::string BuildManifestJson(const ExportInput& in, const std::string& controll
          {"bank", bank},
          {"cost", CostToJson(problem.baseline(), chosen.cost)},
          {"identification", identification}};
+  if (!in.certification_json.empty()) {
+    json certification = json::parse(in.certification_json);
+    j["certified"] = certification.at("certified");
+    j["certification"] = std::move(certification);
+  }
   if (in.held_out) {
     j["held_out"] = CostToJson(in.held_out->baseline, in.held_out->candidate);
     j["held_out"]["bank"] = in.held_out_labels;

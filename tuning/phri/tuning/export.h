@@ -56,6 +56,9 @@ struct ExportInput {
   IdentificationInfo identification;
   std::optional<BankComparison> held_out;
   std::vector<std::string> held_out_labels;
+  /// The certification of the chosen point (CertificationSummaryJson); "" = none. The manifest
+  /// then records it as `certification` and its verdict as `certified`.
+  std::string certification_json;
   std::string created_utc;             // "" = now
   std::string node = kConfigNodeName;  // the ROS 2 node key the controller file is written for
 };
