@@ -40,8 +40,9 @@ SPEC
 
 echo "== 2-3. Tune for the '$profile' profile and the identified person ($evals evaluations), export =="
 # The tuner exports only gains that are feasible (no collision, the clearance, the goals) and
-# better than the paper's; otherwise it writes nothing and exits non-zero, which the pipeline
-# reports and goes on without a tuned file.
+# better than the paper's, and that certify on a bank of runs nobody tuned for (phri certify);
+# otherwise it writes nothing and exits non-zero, which the pipeline reports and goes on without
+# a tuned file.
 exported=1
 "$phri" tune --robot "$out/robot.yaml" --profile "$profile" --spec "$out/person.spec.yaml" \
   --max-evals "$evals" \
@@ -50,8 +51,9 @@ exported=1
 sed -n '/^tuning bank/,$p' "$out/tune.log" | grep -v '^phri: error' || true
 if [ "$exported" = 0 ]; then
   grep -m1 '^phri: error' "$out/tune.log" || true
-  echo "NOT EXPORTED: no candidate of the $evals evaluations passed the profile's constraints" \
-       "(above); step 4 runs the paper's gains only (tuning log: $out/tune.log)"
+  echo "NOT EXPORTED: the chosen candidate of the $evals evaluations did not pass the profile's" \
+       "constraints on the tuning or the certification bank (above); step 4 runs the paper's" \
+       "gains only (tuning log: $out/tune.log)"
 fi
 
 echo "== 4. paper_corridor with the exported controller (the identified person) =="
