@@ -313,8 +313,12 @@ TEST_F(TuneCli, ExportGateWritesOnlyACertifiedPointUnlessAllowed) {
   EXPECT_GT(certification.at("error").at("low").get<double>(), 1.05);
   EXPECT_TRUE(fs::exists(dir_ / "c.yaml"));
 
+  // The gate's other side: a point that meets every constraint of its spec on the certification
+  // bank is written and marked certified. This tiny budget's point misses eq. 26 on those runs
+  // (|δρ| 0.40 m/s against q_ρ tanh(k_N) = 0.30 m/s), so this spec leaves that condition out.
+  Write("lenient.yaml", std::string(kTinySpec) + "constraints: {design_condition: false}\n");
   const auto certified =
-      Phri("tune --spec " + P("tiny.yaml") + " --no-progress --certify-runs 6 --out " +
+      Phri("tune --spec " + P("lenient.yaml") + " --no-progress --certify-runs 6 --out " +
            P("d.yaml") + " --manifest " + P("n.json"));
   ASSERT_EQ(certified.exit_code, 0) << certified.out << certified.err;
   EXPECT_NE(certified.out.find(": certified"), std::string::npos) << certified.out;

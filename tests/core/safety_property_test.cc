@@ -189,8 +189,8 @@ TEST(SafetyPayload, MarginHeldWhenThePayloadFactorCoversTheLoad) {
       }
     }
   }
-  std::cout << "[ safety payload x" << kPayload << " ] min clearance: payload_factor 1 "
-            << worst[0] << " m, payload_factor " << kPayload << " " << worst[1] << " m\n";
+  std::cout << "[ safety payload x" << kPayload << " ] min clearance: payload_factor 1 " << worst[0]
+            << " m, payload_factor " << kPayload << " " << worst[1] << " m\n";
   EXPECT_LT(worst[0], PaperPreset().monitor.margin - 1e-3);  // the factor is what keeps it
 }
 

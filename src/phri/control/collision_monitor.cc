@@ -18,8 +18,7 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
       max_range_(config.laser.max_range),
       half_length_(0.5 * config.monitor.footprint_length),
       half_width_(0.5 * config.monitor.footprint_width),
-      slow_zone_(config.monitor.slowdown_clearance > 0.0 &&
-                 config.monitor.slowdown_distance > 0.0),
+      slow_zone_(config.monitor.slowdown_clearance > 0.0 && config.monitor.slowdown_distance > 0.0),
       slow_inflation_(config.monitor.margin + config.monitor.slowdown_clearance),
       sin_(config.laser.num_beams),
       cos_(config.laser.num_beams),
@@ -178,8 +177,7 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon,
           const double ly = -sn * wx + c * wy;
           const double dx = std::max(std::abs(lx) - half_length_, 0.0);
           const double dy = std::max(std::abs(ly) - half_width_, 0.0);
-          if (dx * dx + dy * dy < threshold[j] ||
-              (threshold[j] < 0.0 && dx == 0.0 && dy == 0.0)) {
+          if (dx * dx + dy * dy < threshold[j] || (threshold[j] < 0.0 && dx == 0.0 && dy == 0.0)) {
             return last_free;
           }
         }

@@ -108,7 +108,7 @@ class CollisionMonitor {
   double half_length_ = 0.25, half_width_ = 0.25;     // raw footprint
   bool slow_zone_ = false;       // slowdown_clearance and slowdown_distance > 0
   double slow_inflation_ = 0.0;  // [m] margin + slowdown_clearance
-  bool view_test_ = false;  // ViewSide usable (a view narrower than a full turn)
+  bool view_test_ = false;       // ViewSide usable (a view narrower than a full turn)
   double view_middle_sin_ = 0.0, view_middle_cos_ = 1.0, view_half_cos_ = 1.0;
   // Adds (x, y) [robot frame], at x² + y² = `distance_squared` from the robot, to the points
   // tested this cycle if it is within the reach whose square is `reach_squared`.

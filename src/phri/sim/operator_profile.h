@@ -27,10 +27,10 @@ struct OperatorProfile {
   double patience = 4.0;           // [s] pushing a blocked robot before taking the detour
   // Held on the way (the robot stands although the person wants to walk, e.g. at a door frame it
   // reached a few centimetres off the door's axis), a person steps back and tries again.
-  double step_back_after = 0.0;     // [s] held this long before stepping back (0: never)
-  double step_back_distance = 0.3;  // [m] how far back the person pulls the robot
-  double step_back_speed = 0.1;     // [m/s] speed the person wants while pulling back
-  double force_noise_std = 0.5;    // [N] Gaussian noise on the measured force
+  double step_back_after = 0.0;         // [s] held this long before stepping back (0: never)
+  double step_back_distance = 0.3;      // [m] how far back the person pulls the robot
+  double step_back_speed = 0.1;         // [m/s] speed the person wants while pulling back
+  double force_noise_std = 0.5;         // [N] Gaussian noise on the measured force
   double bar_angle_noise_std = 0.0087;  // [rad] Gaussian noise on the measured bar angle (0.5°)
 
   bool IsValid(std::string* error = nullptr) const;

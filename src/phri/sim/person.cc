@@ -163,10 +163,9 @@ void SimulatedPerson::SampleStepBack(double t, double dt, const Pose2& pose, dou
   const world::Point p = ToPoint(pose);
   if (stepping_back_) {
     step_back_time_ += dt;
-    const double limit =
-        profile_.step_back_speed > 0.0
-            ? 2.0 * profile_.step_back_distance / profile_.step_back_speed
-            : 0.0;
+    const double limit = profile_.step_back_speed > 0.0
+                             ? 2.0 * profile_.step_back_distance / profile_.step_back_speed
+                             : 0.0;
     if (world::Norm(p - held_at_) >= profile_.step_back_distance || step_back_time_ >= limit) {
       stepping_back_ = false;
       held_time_ = 0.0;

@@ -88,10 +88,10 @@ class SimulatedPerson {
                       // from where they gave up to the next waypoint)
   double blocked_time_ = 0.0;
   int give_ups_ = 0;
-  double held_time_ = 0.0;        // [s] held still at a normal waypoint
-  bool stepping_back_ = false;    // pulling the robot back to try again
-  world::Point held_at_;          // where the robot was held
-  double step_back_time_ = 0.0;   // [s] since the step back began
+  double held_time_ = 0.0;       // [s] held still at a normal waypoint
+  bool stepping_back_ = false;   // pulling the robot back to try again
+  world::Point held_at_;         // where the robot was held
+  double step_back_time_ = 0.0;  // [s] since the step back began
   int step_backs_ = 0;
   // Advances the step-back state by one sample (normal waypoints only).
   void SampleStepBack(double t, double dt, const Pose2& pose, double u);

@@ -90,8 +90,8 @@ std::string SimulationSummary::BriefReport() const {
   out << ToString(termination) << " after " << duration_s << " s"
       << (reached_goal ? ", goal reached" : ", goal not reached") << ", " << collisions
       << " collision(s), min clearance " << min_clearance_m << " m, rms force " << rms_force_n
-      << " N, max speed " << max_speed << " m/s, monitor limited " << monitor_limited_s << " s, slowed "
-      << monitor_slowed_s << " s";
+      << " N, max speed " << max_speed << " m/s, monitor limited " << monitor_limited_s
+      << " s, slowed " << monitor_slowed_s << " s";
   if (!message.empty()) out << " (" << message << ")";
   return out.str();
 }
