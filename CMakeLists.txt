@@ -61,6 +61,16 @@ find_package(Ceres 2 REQUIRED)
 find_package(NLopt 2.7 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# MPI (Open MPI on Debian): `mpirun -np N phri tune|certify` shares each bank evaluation's runs
+# over the ranks (tuning/phri/tuning/distributed.h, docs/cluster.md). On when MPI is found.
+if(NOT DEFINED PHRI_WITH_MPI OR PHRI_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+option(PHRI_WITH_MPI "Distribute tuning and certification runs over MPI ranks" ${MPI_CXX_FOUND})
+if(PHRI_WITH_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "PHRI_WITH_MPI=ON but no MPI for C++ was found (libopenmpi-dev)")
+endif()
+message(STATUS "phri: MPI ${PHRI_WITH_MPI}")
 
 # Version (configure time) and git commit (stamped at every build by cmake/git_commit.cmake,
 # compiled into phri_core), baked into the binary for manifests and reports.

@@ -15,6 +15,7 @@
 #include "output_paths.h"
 #include "phri/config/config_io.h"
 #include "phri/tuning/certification.h"
+#include "phri/tuning/distributed.h"
 #include "phri/tuning/export.h"
 #include "phri/tuning/session.h"
 #include "phri/util/atomic_file.h"
@@ -83,7 +84,7 @@ bool Run(const CertifyOptions& o) {
                           ? o.threads
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::cout << "certify: " << bank.runs.size() << " runs (seed " << bank.seed << "), profile "
-            << o.profile << ", " << threads << " threads\n";
+            << o.profile << ", " << threads << " threads" << RanksNote() << "\n";
   tuning::BankEvaluator evaluator(bank.simulation->runs,
                                   tuning::SimulationEvaluatorFactory(bank.simulation), threads);
   const tuning::CertificationResult result =
@@ -105,7 +106,7 @@ bool Run(const CertifyOptions& o) {
   }
   std::vector<FileContent> files = {{o.report, tuning::CertificationReportJson(in)}};
   if (!o.markdown.empty()) files.push_back({o.markdown, tuning::CertificationReportMarkdown(in)});
-  WriteFilesAtomically(files);
+  ThrowIfFailed(tuning::RunOnRoot([&] { WriteFilesAtomically(files); }));
 
   const tuning::PairedRatios& r = result.ratios;
   auto line = [](const char* name, const tuning::RatioInterval& t) {

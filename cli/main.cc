@@ -1,12 +1,16 @@
 // The `phri` command-line program: one binary, one subcommand per file (see commands.h).
 #include <exception>
 #include <iostream>
+#include <memory>
 #include <string>
 
 #include "commands.h"
+#include "phri/tuning/distributed.h"
 #include "phri/version.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int RunCommand(int argc, char** argv) {
   CLI::App app{
       "phri: physical human-robot interaction controller (Leica et al.): configuration, "
       "simulation, identification and tuning.",
@@ -58,4 +62,13 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Under mpirun every rank runs the same command; the ranks share the runs of each bank
+  // evaluation (phri/tuning/distributed.h) and all return the same status.
+  std::unique_ptr<phri::tuning::ProcessGroup> group = phri::tuning::StartProcessGroup(&argc, &argv);
+  return group->Finish(RunCommand(argc, argv));
 }

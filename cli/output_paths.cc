@@ -6,6 +6,9 @@
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
+#include <string>
+
+#include "phri/tuning/distributed.h"
 
 namespace phri::cli {
 namespace fs = std::filesystem;
@@ -37,9 +40,7 @@ fs::path Normal(const std::string& path) {
   return normal;
 }
 
-}  // namespace
-
-void CheckOutputPaths(const std::vector<OutputPath>& outputs) {
+void CheckAll(const std::vector<OutputPath>& outputs) {
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     if (outputs[i].path.empty()) continue;
     CheckOne(outputs[i]);
@@ -52,6 +53,23 @@ void CheckOutputPaths(const std::vector<OutputPath>& outputs) {
       }
     }
   }
+}
+
+}  // namespace
+
+void CheckOutputPaths(const std::vector<OutputPath>& outputs) {
+  // Only rank 0 writes, so only its view of the file system counts (the same error on all).
+  const std::string error = tuning::RunOnRoot([&] { CheckAll(outputs); });
+  if (!error.empty()) throw std::invalid_argument(error);
+}
+
+void ThrowIfFailed(const std::string& error) {
+  if (!error.empty()) throw std::runtime_error(error);
+}
+
+std::string RanksNote() {
+  const int ranks = tuning::CurrentRunExecutor().size();
+  return ranks > 1 ? ", " + std::to_string(ranks) + " MPI ranks" : "";
 }
 
 }  // namespace phri::cli

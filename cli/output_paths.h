@@ -19,4 +19,11 @@ struct OutputPath {
 /// writable, or two outputs name the same file. Writes nothing.
 void CheckOutputPaths(const std::vector<OutputPath>& outputs);
 
+/// Throws std::runtime_error(error) unless `error` is empty: the agreed outcome of a write made
+/// by rank 0 alone (phri::tuning::RunOnRoot), so that every rank fails with the same message.
+void ThrowIfFailed(const std::string& error);
+
+/// ", N MPI ranks" when the command runs on more than one rank, else "".
+std::string RanksNote();
+
 }  // namespace phri::cli

@@ -16,6 +16,7 @@
 #include "output_paths.h"
 #include "phri/tuning/certification.h"
 #include "phri/tuning/checkpoint.h"
+#include "phri/tuning/distributed.h"
 #include "phri/tuning/export.h"
 #include "phri/tuning/pareto.h"
 #include "phri/tuning/session.h"
@@ -181,7 +182,7 @@ void Run(const TuneOptions& o) {
   const tuning::TuningProblem& problem = session.problem();
   std::cout << "profile " << session.profile() << ": " << session.bank().runs.size()
             << " runs per candidate, " << problem.space().num_free() << " free variables, "
-            << session.threads() << " threads\n";
+            << session.threads() << " threads" << RanksNote() << "\n";
   std::cout << "paper gains on the bank: "
             << (problem.baseline().feasible ? "feasible"
                                             : "infeasible (" + problem.baseline().message + ")")
@@ -194,7 +195,7 @@ void Run(const TuneOptions& o) {
   // Checkpoint directory: --resume DIR, else --checkpoint DIR, else <out>.tuning/.
   std::string dir = !o.resume.empty() ? o.resume : o.checkpoint_dir;
   if (dir.empty()) dir = (std::filesystem::path(o.out).replace_extension("").string() + ".tuning");
-  std::filesystem::create_directories(dir);
+  ThrowIfFailed(tuning::RunOnRoot([&] { std::filesystem::create_directories(dir); }));
   const std::string checkpoint_file = (std::filesystem::path(dir) / "checkpoint.json").string();
 
   tuning::TunerOptions options = session.MakeTunerOptions();
@@ -228,7 +229,9 @@ void Run(const TuneOptions& o) {
   const int chosen = o.pick ? *o.pick : summary.best_id;
   const std::string pareto_file =
       !o.pareto.empty() ? o.pareto : (std::filesystem::path(dir) / "pareto.csv").string();
-  WriteFileAtomically(pareto_file, tuning::ParetoCsv(summary.history, problem.space(), chosen));
+  ThrowIfFailed(tuning::RunOnRoot([&] {
+    WriteFileAtomically(pareto_file, tuning::ParetoCsv(summary.history, problem.space(), chosen));
+  }));
   std::cout << "Pareto front (comfort vs error, " << tuning::ParetoFront(summary.history).size()
             << " points, chosen #" << chosen << " marked): " << pareto_file << "\n";
 
@@ -254,7 +257,7 @@ void Run(const TuneOptions& o) {
     throw CLI::RuntimeError(2);
   }
   Certify(o, session, problem.ConfigAt(record.x), dir, &in);
-  tuning::ExportTuningResult(in, o.out, o.manifest);
+  ThrowIfFailed(tuning::RunOnRoot([&] { tuning::ExportTuningResult(in, o.out, o.manifest); }));
   std::cout << "controller: " << o.out << "\nmanifest: " << o.manifest << "\n";
   if (summary.termination == tuning::TuningTermination::kInterrupted) {
     std::cerr << "phri: interrupted: the best point so far was exported; continue with\n"

@@ -1,13 +1,13 @@
 #include "phri/tuning/bank_evaluator.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <exception>
 #include <new>
 #include <stdexcept>
-#include <system_error>
 #include <thread>
+
+#include "phri/tuning/distributed.h"
 
 namespace phri::tuning {
 namespace {
@@ -79,24 +79,11 @@ BankEvaluator::BankEvaluator(std::vector<RunSpec> runs, const RunEvaluatorFactor
 BankEvaluator::~BankEvaluator() = default;
 
 std::vector<RunMetrics> BankEvaluator::EvaluateAll(const ControllerConfig& config) {
-  std::vector<RunMetrics> results(runs_.size());
-  std::atomic<std::size_t> next{0};
-  auto work = [&](RunEvaluator* worker) {
-    for (std::size_t i = next.fetch_add(1); i < runs_.size(); i = next.fetch_add(1)) {
-      results[i] = EvaluateRunSafely(*worker, config, runs_[i]);
-    }
-  };
-  std::vector<std::thread> threads;
-  for (std::size_t w = 1; w < workers_.size(); ++w) {
-    try {
-      threads.emplace_back(work, workers_[w].get());
-    } catch (const std::system_error&) {
-      break;  // fewer threads: same results, only slower
-    }
-  }
-  work(workers_[0].get());  // this thread is worker 0
-  for (std::thread& t : threads) t.join();
-  return results;
+  // This process's threads, or those of every MPI rank (distributed.h); in run order either way.
+  return CurrentRunExecutor().Execute(
+      runs_.size(), static_cast<int>(workers_.size()), [&](std::size_t i, int worker) {
+        return EvaluateRunSafely(*workers_[worker], config, runs_[i]);
+      });
 }
 
 }  // namespace phri::tuning

@@ -6,7 +6,8 @@
 // the candidate and differences between candidates are not noise.
 //
 // Each of the N threads owns one RunEvaluator (its own simulator state: CVODES memory, buffers);
-// runs are handed out through an atomic counter, and every result is stored at its run's index,
+// runs are handed out by the current RunExecutor (distributed.h: an atomic counter over this
+// process's threads, or a queue over MPI ranks), and every result is stored at its run's index,
 // so the vector returned — and every sum over it, taken in run order — is bit-identical whatever
 // N is and however the runs were scheduled. That needs each RunEvaluator::Evaluate to depend
 // only on (config, run), not on what the same evaluator ran before.

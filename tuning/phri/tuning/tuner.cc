@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "phri/tuning/checkpoint.h"
+#include "phri/tuning/distributed.h"
 #include "phri/util/number_format.h"
 
 namespace phri::tuning {
@@ -124,11 +125,9 @@ class Driver {
     c.best_id = summary_.best_id;
     c.evaluations = summary_.history;
     c.extra_json = options_.checkpoint_extra_json;
-    try {
-      SaveCheckpoint(options_.checkpoint_path, c);
-    } catch (const std::exception& e) {
-      checkpoint_error_ = e.what();
-    }
+    // Rank 0 writes; every rank learns whether it could, so all end the same way.
+    std::string error = RunOnRoot([&] { SaveCheckpoint(options_.checkpoint_path, c); });
+    if (!error.empty()) checkpoint_error_ = std::move(error);
   }
   const std::string& checkpoint_error() const { return checkpoint_error_; }
 

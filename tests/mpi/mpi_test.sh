@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# `mpirun -np N phri tune|certify` writes the same files as the single-process command, byte for
+# byte, for N = 1, 2, 3; and a bad input ends every rank with the same status, without hanging.
+# Usage: tests/mpi/mpi_test.sh certify|tune|bad-input PHRI_BINARY WITH_MPI(ON|OFF)
+# Exits 77 (ctest: skipped) when phri is built without MPI or mpirun is missing.
+# The manifest is compared without "created_utc" and "time_s" (clock readings, which differ
+# between any two runs); every other file is compared whole. The ranks are printed on stdout and
+# stderr only, never written to a file.
+# mpirun's environment (set by ctest, see tests/CMakeLists.txt; docs/cluster.md): as root it
+# needs OMPI_ALLOW_RUN_AS_ROOT=1 and OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; more ranks than cores
+# need --oversubscribe; in a container shared-memory transfers need
+# OMPI_MCA_btl_vader_single_copy_mechanism=none.
+set -euo pipefail
+mode=$1; phri=$2; with_mpi=$3
+if [ "$with_mpi" != ON ]; then echo "mpi_test: phri is built without MPI: skipped"; exit 77; fi
+command -v mpirun >/dev/null || { echo "mpi_test: no mpirun: skipped"; exit 77; }
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail() { echo "mpi_test: $*" >&2; exit 1; }
+mpi() { local n=$1; shift; timeout 600 mpirun --oversubscribe -np "$n" "$@"; }
+
+# The manifest without its clock readings.
+strip_clock() {
+  python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); j.pop("created_utc"); j.pop("time_s")
+print(json.dumps(j, sort_keys=True))' "$1"
+}
+same() {  # same FILE_A FILE_B
+  cmp "$1" "$2" || { diff "$1" "$2" | head -20; fail "$2 differs from the single-process $1"; }
+}
+
+case "$mode" in
+certify)
+  args=(certify --preset paper --profile healthy --runs 5 --threads 1)
+  "$phri" "${args[@]}" --report "$tmp/ref.json" --markdown "$tmp/ref.md" > "$tmp/ref.out"
+  for n in 1 2 3; do
+    mpi "$n" "$phri" "${args[@]}" --report "$tmp/r$n.json" --markdown "$tmp/r$n.md" \
+      > "$tmp/r$n.out" 2> "$tmp/r$n.err" || { cat "$tmp/r$n.err"; fail "-np $n failed"; }
+    same "$tmp/ref.json" "$tmp/r$n.json"
+    same "$tmp/ref.md" "$tmp/r$n.md"
+    # Only rank 0 prints: one summary, not one per rank.
+    [ "$(grep -c '^certify: ' "$tmp/r$n.out")" -eq 1 ] || fail "-np $n: the summary is not printed once"
+    if [ "$n" -gt 1 ]; then
+      grep -q "$n MPI ranks" "$tmp/r$n.out" || fail "-np $n: the ranks are not reported"
+      grep -q "^phri: rank $((n - 1)): .* busy" "$tmp/r$n.err" || fail "-np $n: no efficiency line"
+      cat "$tmp/r$n.err"
+    fi
+  done
+  echo "mpi_test: certify with 1, 2 and 3 ranks wrote the single-process report"
+  ;;
+tune)
+  cat > "$tmp/tiny.yaml" <<'SPEC'
+name: tiny
+variables:
+  human.mass: free
+  human.damping: free
+  kinematic.k_rho: free
+only_listed_variables: true
+cost: {comfort_share: 0.7}
+bank: {scenarios: [door], operators: [healthy], operator_samples: 1}
+optimizer:
+  threads: 1
+  stages:
+    - {label: global, algorithm: GN_DIRECT_L, max_evaluations: 24}
+    - {label: local, algorithm: LN_BOBYQA, max_evaluations: 12}
+SPEC
+  tune() {  # tune DIR [mpirun -np N]
+    local d=$1; shift; mkdir -p "$d"
+    "$@" "$phri" tune --spec "$tmp/tiny.yaml" --no-progress --certify-runs 2 --allow-uncertified \
+      --out "$d/c.yaml" --manifest "$d/m.json" > "$d/out" 2> "$d/err" ||
+      { cat "$d/err"; fail "$* tune failed"; }
+  }
+  tune "$tmp/ref"
+  for n in 1 2 3; do
+    tune "$tmp/np$n" mpi "$n"
+    for f in c.yaml c.tuning/checkpoint.json c.tuning/pareto.csv; do
+      same "$tmp/ref/$f" "$tmp/np$n/$f"
+    done
+    [ "$(strip_clock "$tmp/ref/m.json")" = "$(strip_clock "$tmp/np$n/m.json")" ] ||
+      fail "-np $n: the manifest differs from the single-process one"
+    [ "$(grep -c '^profile ' "$tmp/np$n/out")" -eq 1 ] || fail "-np $n: printed more than once"
+    [ "$n" -gt 1 ] && cat "$tmp/np$n/err"
+  done
+  echo "mpi_test: tune with 1, 2 and 3 ranks wrote the single-process files"
+  ;;
+bad-input)
+  printf 'kinematic: {k_rho: [oops\n' > "$tmp/bad.yaml"
+  # Each rank records its own status (mpirun reports only one).
+  status=0
+  mpi 3 sh -c '"$1" certify --config "$2" --profile healthy --runs 2 --report "$3/r.json"; \
+               echo $? > "$3/status.$OMPI_COMM_WORLD_RANK"' sh "$phri" "$tmp/bad.yaml" "$tmp" \
+    > "$tmp/out" 2>&1 || status=$?
+  cat "$tmp/out"
+  [ "$status" -ne 124 ] || fail "mpirun timed out (a rank hung)"
+  for r in 0 1 2; do
+    [ -f "$tmp/status.$r" ] || fail "rank $r left no status"
+    [ "$(cat "$tmp/status.$r")" = 2 ] || fail "rank $r exited $(cat "$tmp/status.$r"), not 2"
+  done
+  [ "$(grep -c 'phri: error' "$tmp/out")" -eq 1 ] || fail "the error is not printed exactly once"
+  [ ! -e "$tmp/r.json" ] || fail "a report was written for a bad input"
+  # A status other than 0 from phri itself also reaches mpirun's.
+  status=0
+  mpi 2 "$phri" certify --config "$tmp/bad.yaml" --profile healthy --runs 2 \
+    --report "$tmp/r.json" > /dev/null 2>&1 || status=$?
+  [ "$status" = 2 ] || fail "mpirun exited $status, not 2"
+  echo "mpi_test: a bad input ends all 3 ranks with status 2"
+  ;;
+*) fail "unknown mode $mode" ;;
+esac
