@@ -62,11 +62,12 @@ optimizer:
     - {label: global, algorithm: GN_DIRECT_L, max_evaluations: 24}
     - {label: local, algorithm: LN_BOBYQA, max_evaluations: 12}
 SPEC
-  tune() {  # tune DIR [mpirun -np N]
-    local d=$1; shift; mkdir -p "$d"
+  tune() {  # tune DIR [mpirun -np N]: in $tmp/run (the files name their paths), then to DIR
+    local d=$1; shift; rm -rf "$tmp/run"; mkdir -p "$tmp/run"
     "$@" "$phri" tune --spec "$tmp/tiny.yaml" --no-progress --certify-runs 2 --allow-uncertified \
-      --out "$d/c.yaml" --manifest "$d/m.json" > "$d/out" 2> "$d/err" ||
-      { cat "$d/err"; fail "$* tune failed"; }
+      --out "$tmp/run/c.yaml" --manifest "$tmp/run/m.json" > "$tmp/run/out" 2> "$tmp/run/err" ||
+      { cat "$tmp/run/err"; fail "$* tune failed"; }
+    mv "$tmp/run" "$d"
   }
   tune "$tmp/ref"
   for n in 1 2 3; do
