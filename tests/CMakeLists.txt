@@ -89,15 +89,17 @@ if(TARGET phri)
 endif()
 
 # mpirun -np 1, 2, 3 of phri certify and phri tune write the single-process files, and a bad
-# input ends every rank with status 2 (tests/mpi/mpi_test.sh; skipped without PHRI_WITH_MPI).
+# input ends every rank with status 2, an input only one rank cannot read ends the job instead of
+# hanging (tests/mpi/mpi_test.sh; skipped without PHRI_WITH_MPI).
 if(TARGET phri)
-  foreach(mode certify tune bad-input)
+  foreach(mode certify tune bad-input diverged)
     string(REPLACE "-" "_" name ${mode})
     add_test(NAME Mpi.${name}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_test.sh ${mode}
                      $<TARGET_FILE:phri> ${PHRI_WITH_MPI})
-    # Open MPI refuses root without the first two; the containers here have no usable
-    # single-copy (CMA) shared memory; the tests start more ranks than there are cores.
+    # Open MPI refuses root without the first two; the tests start more ranks than there are
+    # cores; the last one is not needed here but is in containers that forbid cross-process
+    # memory access (docs/cluster.md).
     set_tests_properties(Mpi.${name} PROPERTIES
       SKIP_RETURN_CODE 77 TIMEOUT 900 PROCESSORS 2
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_btl_vader_single_copy_mechanism=none")

@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # `mpirun -np N phri tune|certify` writes the same files as the single-process command, byte for
-# byte, for N = 1, 2, 3; and a bad input ends every rank with the same status, without hanging.
-# Usage: tests/mpi/mpi_test.sh certify|tune|bad-input PHRI_BINARY WITH_MPI(ON|OFF)
+# byte, for N = 1, 2, 3; a bad input ends every rank with the same status, without hanging; and
+# an input that only one rank cannot read ends the job (abort) instead of hanging it.
+# Usage: tests/mpi/mpi_test.sh certify|tune|bad-input|diverged PHRI_BINARY WITH_MPI(ON|OFF)
 # Exits 77 (ctest: skipped) when phri is built without MPI or mpirun is missing.
 # The manifest is compared without "created_utc" and "time_s" (clock readings, which differ
 # between any two runs); every other file is compared whole. The ranks are printed on stdout and
 # stderr only, never written to a file.
 # mpirun's environment (set by ctest, see tests/CMakeLists.txt; docs/cluster.md): as root it
 # needs OMPI_ALLOW_RUN_AS_ROOT=1 and OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; more ranks than cores
-# need --oversubscribe; in a container shared-memory transfers need
+# need --oversubscribe; containers that forbid cross-process memory access (CMA) need
 # OMPI_MCA_btl_vader_single_copy_mechanism=none.
 set -euo pipefail
 mode=$1; phri=$2; with_mpi=$3
@@ -103,6 +104,24 @@ bad-input)
     --report "$tmp/r.json" > /dev/null 2>&1 || status=$?
   [ "$status" = 2 ] || fail "mpirun exited $status, not 2"
   echo "mpi_test: a bad input ends all 3 ranks with status 2"
+  ;;
+diverged)
+  # An input only rank 1 cannot read (a file missing on its node): rank 1 fails at once while
+  # rank 0 waits for it in the first bank evaluation. The job must end (abort), not hang.
+  printf 'kinematic: {k_rho: [oops\n' > "$tmp/bad.yaml"
+  "$phri" config show --preset paper --format yaml > "$tmp/good.yaml"
+  status=0
+  start=$SECONDS
+  timeout 300 mpirun --oversubscribe -np 2 sh -c \
+    'c=$2; [ "$OMPI_COMM_WORLD_RANK" = 1 ] && c=$3; exec "$1" certify --config "$c" \
+       --profile healthy --runs 4 --threads 1 --report "$4/r.json"' \
+    sh "$phri" "$tmp/good.yaml" "$tmp/bad.yaml" "$tmp" > "$tmp/out" 2>&1 || status=$?
+  cat "$tmp/out"
+  [ "$status" -ne 124 ] || fail "mpirun timed out (the ranks hung)"
+  [ "$status" -ne 0 ] || fail "mpirun exited 0 although rank 1 failed"
+  grep -q "phri: rank 1 of 2 ended with status 2 but the other ranks went on" "$tmp/out" ||
+    fail "rank 1 did not say why it aborted the job"
+  echo "mpi_test: a rank that failed alone aborted the job after $((SECONDS - start)) s"
   ;;
 *) fail "unknown mode $mode" ;;
 esac
