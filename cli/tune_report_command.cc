@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "commands.h"
+#include "output_paths.h"
+#include "phri/tuning/distributed.h"
 #include "phri/tuning/report.h"
 #include "phri/tuning/session.h"
 #include "phri/util/atomic_file.h"
@@ -66,7 +68,8 @@ void Run(const TuneReportOptions& o) {
   if (o.max_evals) command << " --max-evals " << *o.max_evals;
   if (o.seed) command << " --seed " << *o.seed;
   command << " --out " << o.out;
-  WriteFileAtomically(o.out, tuning::TuningReportMarkdown(reports, command.str()));
+  const std::string markdown = tuning::TuningReportMarkdown(reports, command.str());
+  ThrowIfFailed(tuning::RunOnRoot([&] { WriteFileAtomically(o.out, markdown); }));
   std::cout << "report: " << o.out << "\n";
 }
 

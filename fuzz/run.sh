@@ -45,7 +45,8 @@ targets=("$@")
 
 if [ ! -f "$build/build.ninja" ]; then
   CC=clang CXX=clang++ cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DPHRI_BUILD_FUZZERS=ON -DPHRI_BUILD_TESTS=OFF -DPHRI_BUILD_BENCHMARKS=OFF >/dev/null || exit 1
+    -DPHRI_BUILD_FUZZERS=ON -DPHRI_WITH_MPI=OFF -DPHRI_BUILD_TESTS=OFF \
+    -DPHRI_BUILD_BENCHMARKS=OFF >/dev/null || exit 1
 fi
 cmake --build "$build" --target "${targets[@]}" -j "$jobs" || exit 1
 
