@@ -199,6 +199,14 @@ void Run(const TuneOptions& o) {
   const std::string checkpoint_file = (std::filesystem::path(dir) / "checkpoint.json").string();
 
   tuning::TunerOptions options = session.MakeTunerOptions();
+  for (const tuning::StageOptions& stage : options.stages) {
+    // Each rank would read its own clock and stop at a different evaluation.
+    if (stage.max_time_s > 0.0 && tuning::CurrentRunExecutor().size() > 1) {
+      throw std::invalid_argument("stage " + stage.label +
+                                  ": max_time_s makes the end depend on the clock, which MPI "
+                                  "ranks do not share; give an evaluation budget instead");
+    }
+  }
   options.checkpoint_path = checkpoint_file;
   if (!o.resume.empty()) {
     const tuning::Checkpoint c = tuning::LoadCheckpoint(checkpoint_file);

@@ -134,6 +134,13 @@ class MpiExecutor final : public RunExecutor {
     return results;
   }
 
+  bool AnyRank(bool local) override {
+    int mine = local ? 1 : 0;
+    int any = 0;
+    MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, comm_);
+    return any != 0;
+  }
+
   std::string RunOnRoot(const std::function<void()>& write) override {
     std::string error;
     if (rank_ == 0) error = RunExecutor::RunOnRoot(write);

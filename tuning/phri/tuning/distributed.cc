@@ -97,6 +97,10 @@ std::string RunOnRoot(const std::function<void()>& write) {
   return CurrentRunExecutor().RunOnRoot(write);
 }
 
+bool StopRequestedOnAnyRank(const std::atomic<bool>* flag) {
+  return CurrentRunExecutor().AnyRank(flag != nullptr && flag->load());
+}
+
 void AppendRunMetrics(const RunMetrics& m, std::string* out) {
   AppendPod<std::uint8_t>(m.ok ? 1 : 0, out);
   AppendPod<std::uint64_t>(m.failure.size(), out);

@@ -11,6 +11,7 @@
 // with it (PHRI_WITH_MPI, tuning/mpi/), and the rest of phri talks to a RunExecutor.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -45,6 +46,9 @@ class RunExecutor {
   /// Runs `write` on rank 0 only; "" when it succeeded, else its error, the same on every rank.
   virtual std::string RunOnRoot(const std::function<void()>& write);
 
+  /// Whether `local` is true on any rank (every rank must call it at the same point).
+  virtual bool AnyRank(bool local) { return local; }
+
   virtual int rank() const { return 0; }
   virtual int size() const { return 1; }
   const ExecutorStats& stats() const { return stats_; }
@@ -71,6 +75,10 @@ bool IsRootProcess();
 /// Runs `write` on rank 0 only; returns "" when it succeeded, else its error message, the same
 /// on every rank (so that all ranks fail together and none waits for the others).
 std::string RunOnRoot(const std::function<void()>& write);
+
+/// Whether a stop was requested (`flag`, e.g. set by Ctrl-C) on any rank: the ranks receive the
+/// signal at different moments, and must all stop at the same evaluation.
+bool StopRequestedOnAnyRank(const std::atomic<bool>* flag);
 
 /// The process group of the `phri` program. Under an MPI launcher (and when phri is built with
 /// MPI) it initialises MPI and installs the MPI executor; otherwise it is one process.

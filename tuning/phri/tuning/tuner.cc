@@ -164,7 +164,7 @@ class Driver {
     const int n = problem_.space().num_free();
     std::vector<double> x = stage == 0 ? problem_.space().start() : BestUnder(share_);
 
-    if (options_.stop_requested && options_.stop_requested->load()) {
+    if (StopRequestedOnAnyRank(options_.stop_requested)) {
       stop_ = StopReason::kInterrupted;
       out.result = "FORCED_STOP";
       out.message = "stop requested before the stage";
@@ -249,7 +249,7 @@ class Driver {
 
   // Throws nlopt::forced_stop to stop; everything else is caught.
   double Evaluate(const double* x, unsigned n) {
-    if (options_.stop_requested && options_.stop_requested->load()) {
+    if (StopRequestedOnAnyRank(options_.stop_requested)) {
       stop_ = StopReason::kInterrupted;
       stop_message_ =
           "stopped on request after " + std::to_string(summary_.history.size()) + " evaluations";
