@@ -2,7 +2,7 @@
 # `mpirun -np N phri tune|certify` writes the same files as the single-process command, byte for
 # byte, for N = 1, 2, 3; a bad input ends every rank with the same status, without hanging; and
 # an input that only one rank cannot read ends the job (abort) instead of hanging it.
-# Usage: tests/mpi/mpi_test.sh certify|tune|bad-input|diverged PHRI_BINARY WITH_MPI(ON|OFF)
+# Usage: tests/mpi/mpi_test.sh certify|tune|bad-input|interrupt|diverged PHRI_BINARY WITH_MPI(ON|OFF)
 # Exits 77 (ctest: skipped) when phri is built without MPI or mpirun is missing.
 # The manifest is compared without "created_utc" and "time_s" (clock readings, which differ
 # between any two runs); every other file is compared whole. The ranks are printed on stdout and
@@ -12,7 +12,7 @@
 # need --oversubscribe; containers that forbid cross-process memory access (CMA) need
 # OMPI_MCA_btl_vader_single_copy_mechanism=none.
 set -euo pipefail
-mode=$1; phri=$2; with_mpi=$3
+mode=$1; phri=$(realpath "$2"); with_mpi=$3
 if [ "$with_mpi" != ON ]; then echo "mpi_test: phri is built without MPI: skipped"; exit 77; fi
 command -v mpirun >/dev/null || { echo "mpi_test: no mpirun: skipped"; exit 77; }
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -104,6 +104,45 @@ bad-input)
     --report "$tmp/r.json" > /dev/null 2>&1 || status=$?
   [ "$status" = 2 ] || fail "mpirun exited $status, not 2"
   echo "mpi_test: a bad input ends all 3 ranks with status 2"
+  ;;
+interrupt)
+  # SIGINT reaching one rank only (srun forwards signals to the ranks at different moments):
+  # every rank stops at the same evaluation and the best point so far is exported (status 130);
+  # --resume on 2 ranks then ends with the checkpoint of an uninterrupted single-process run.
+  cat > "$tmp/long.yaml" <<'SPEC'
+name: long
+variables:
+  human.mass: free
+  human.damping: free
+  kinematic.k_rho: free
+only_listed_variables: true
+bank: {scenarios: [door], operators: [healthy], operator_samples: 2}
+optimizer:
+  threads: 1
+  stages:
+    - {label: global, algorithm: GN_DIRECT_L, max_evaluations: 300}
+SPEC
+  cd "$tmp"
+  args=(tune --spec long.yaml --certify-runs 2 --allow-uncertified --out c.yaml --manifest m.json)
+  "$phri" "${args[@]}" --no-progress > out 2>&1 || { cat out; fail "the single-process run failed"; }
+  mkdir ref && mv c.yaml m.json c.tuning ref/
+  status=0
+  mpirun --oversubscribe -np 2 "$phri" "${args[@]}" --progress > out 2> err & launcher=$!
+  for _ in $(seq 600); do grep -q 'eval 5/' err 2>/dev/null && break; sleep 0.1; done
+  rank=$(pgrep -P "$launcher" -f 'phri tune' | tail -1)
+  [ -n "$rank" ] || fail "no rank process found under mpirun"
+  kill -INT "$rank"
+  wait "$launcher" || status=$?
+  [ "$status" = 130 ] || { tail err; fail "interrupted job exited $status, not 130"; }
+  grep -q 'Tuning interrupted' out || fail "the interruption was not reported"
+  [ -f c.yaml ] && [ -f m.json ] || fail "the best point so far was not exported"
+  python3 -c 'import json,sys; c=json.load(open("c.tuning/checkpoint.json"))
+sys.exit(0 if c["termination"] == "interrupted" and len(c["evaluations"]) < 300 else 1)' ||
+    fail "the checkpoint is not that of an interrupted search"
+  timeout 600 mpirun --oversubscribe -np 2 "$phri" "${args[@]}" --no-progress \
+    --resume c.tuning > out 2> err || { cat err; fail "the resumed job failed"; }
+  same ref/c.tuning/checkpoint.json c.tuning/checkpoint.json
+  echo "mpi_test: interrupted on one rank, resumed on 2: the uninterrupted run's checkpoint"
   ;;
 diverged)
   # An input only rank 1 cannot read (a file missing on its node): rank 1 fails at once while
