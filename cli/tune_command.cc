@@ -20,6 +20,7 @@
 #include "phri/tuning/pareto.h"
 #include "phri/tuning/session.h"
 #include "phri/tuning/tuner.h"
+#include "phri/tuning/validation.h"
 #include "phri/util/atomic_file.h"
 #include "phri/util/number_format.h"
 
@@ -225,7 +226,16 @@ void Run(const TuneOptions& o) {
     throw std::runtime_error(summary.message);
   }
 
-  const int chosen = o.pick ? *o.pick : summary.best_id;
+  // The pick: the search's best candidates re-scored on the validation bank (validation.h),
+  // unless --pick names one or Ctrl-C asked to stop (the best point on the tuning bank then).
+  const bool interrupted = summary.termination == tuning::TuningTermination::kInterrupted;
+  int chosen = o.pick ? *o.pick : summary.best_id;
+  std::optional<tuning::ValidationResult> validation;
+  if (!o.pick && !interrupted && session.has_validation() && summary.usable()) {
+    validation = session.Validate(summary.history);
+    if (validation->pick >= 0) chosen = validation->pick;
+    std::cout << tuning::ValidationText(*validation, summary.best_id);
+  }
   const std::string pareto_file =
       !o.pareto.empty() ? o.pareto : (std::filesystem::path(dir) / "pareto.csv").string();
   WriteFileAtomically(pareto_file, tuning::ParetoCsv(summary.history, problem.space(), chosen));
@@ -240,6 +250,7 @@ void Run(const TuneOptions& o) {
   in.summary = &summary;
   in.chosen_id = chosen;
   in.identification = session.identification();
+  if (validation) in.validation_json = tuning::ValidationJson(*validation);
   const tuning::EvaluationRecord& record = tuning::ChosenRecord(in);
   PrintComparison("tuning bank, paper -> chosen", problem.baseline(), record.cost);
   if (session.has_held_out() && record.cost.ok) {
@@ -252,6 +263,11 @@ void Run(const TuneOptions& o) {
     std::cerr << "phri: error: evaluation #" << record.id << " is not feasible ("
               << record.cost.message << "); nothing exported. The checkpoint is in " << dir << "\n";
     throw CLI::RuntimeError(2);
+  }
+  if (session.has_validation() && !interrupted) {
+    const std::vector<tuning::SensitivityRow> rows = session.SensitivityAt(record.x);
+    in.sensitivity_json = tuning::SensitivityJson(rows);
+    std::cout << tuning::SensitivityText(rows);
   }
   Certify(o, session, problem.ConfigAt(record.x), dir, &in);
   tuning::ExportTuningResult(in, o.out, o.manifest);

@@ -43,6 +43,20 @@ void Run(const TuneReportOptions& o) {
     r.spec = session.spec();
     r.summary = tuning::Tune(session.problem(), session.MakeTunerOptions());
     for (const tuning::RunSpec& run : session.bank().runs) r.bank_labels.push_back(run.label);
+    r.tuning_best_id = r.summary.best_id;
+    if (session.has_validation() && r.summary.usable()) {
+      // The report describes the point `phri tune` exports: the validation pick.
+      r.validation = session.Validate(r.summary.history);
+      if (r.validation->pick >= 0) {
+        const tuning::EvaluationRecord& picked =
+            r.summary.history[static_cast<std::size_t>(r.validation->pick)];
+        r.summary.best_id = picked.id;
+        r.summary.best = picked.cost;
+        r.summary.best_x = picked.x;
+        r.summary.best_config = session.problem().ConfigAt(picked.x);
+      }
+      r.sensitivity = session.SensitivityAt(r.summary.best_x);
+    }
     if (r.summary.best_id >= 0 && session.has_held_out()) {
       r.held_out = session.CompareHeldOut(r.summary.best_config);
       r.held_out_labels = session.HeldOutLabels();

@@ -76,6 +76,13 @@ held_out:
   operator_samples: 1
   seed: 101
 
+# The validation bank: generated scenes (every scenario family), people and plants of its own
+# seed, disjoint from the tuning, held-out and certification banks. It picks the exported point
+# among the search's best candidates and gives the sensitivity table (runs: 0 = off).
+validation:
+  runs: 30
+  seed: 1
+
 # Robust tuning: plants sampled from the identification covariance (the robot file's sidecar
 # report) and payload variants (phi1, phi2 scaled).
 robustness:

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -34,6 +35,7 @@ variables:
 only_listed_variables: true
 cost: {comfort_share: 0.7}
 bank: {scenarios: [door], operators: [healthy], operator_samples: 1}
+validation: {runs: 0}
 optimizer:
   threads: 1
   stages:
@@ -62,6 +64,11 @@ TEST_F(TuneCli, ExportsAControllerFileTheRuntimeLoadsAndAManifest) {
   const auto run = Phri(Args("--out " + P("c.yaml") + " --manifest " + P("m.json")));
   ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
   EXPECT_NE(run.out.find("Tuning completed"), std::string::npos) << run.out;
+  // The summary line shows J with four significant digits (the manifest keeps every digit).
+  const std::size_t j = run.out.find(": J = ");
+  ASSERT_NE(j, std::string::npos) << run.out;
+  const std::string shown = run.out.substr(j + 6, run.out.find(' ', j + 6) - (j + 6));
+  EXPECT_LE(shown.size(), 6u) << shown;
   const ControllerConfig config = LoadConfigFile((dir_ / "c.yaml").string());
   EXPECT_NO_THROW(Controller controller(config));
   const auto manifest = nlohmann::json::parse(testing::ReadFile(dir_ / "m.json"));
@@ -87,6 +94,15 @@ TEST_F(TuneCli, GainsThatLeanOnTheCollisionMonitorAreNotExported) {
   const auto strict = Phri(Args("--out " + P("c.yaml") + " --manifest " + P("m.json")));
   EXPECT_NE(strict.exit_code, 0) << strict.out << strict.err;
   EXPECT_NE(strict.out.find("paper gains on the bank: infeasible (the collision monitor limited"),
+            std::string::npos)
+      << strict.out;
+  // Four significant digits for people, and a line on what the ratios are relative to.
+  const std::size_t limited = strict.out.find("the collision monitor limited ");
+  ASSERT_NE(limited, std::string::npos);
+  const std::string percent =
+      strict.out.substr(limited + 30, strict.out.find(' ', limited + 30) - (limited + 30));
+  EXPECT_LE(percent.size(), 5u) << percent;  // "3.385", not "3.3846153846153846"
+  EXPECT_NE(strict.out.find("The paper's gains are infeasible on this bank, so their J includes"),
             std::string::npos)
       << strict.out;
   EXPECT_NE(strict.err.find("nothing exported"), std::string::npos) << strict.err;
@@ -325,6 +341,42 @@ TEST_F(TuneCli, ExportGateWritesOnlyACertifiedPointUnlessAllowed) {
   const auto other = nlohmann::json::parse(testing::ReadFile(dir_ / "n.json"));
   EXPECT_TRUE(other.at("certified").get<bool>());
   EXPECT_TRUE(other.at("certification").at("failures").empty());
+}
+
+// The validation bank picks the exported point among the search's best candidates and gives the
+// sensitivity table; both are in the manifest, identical at any thread count.
+TEST_F(TuneCli, ValidationPicksTheExportedPointAndReportsSensitivity) {
+  Write("tiny.yaml", std::string(kTinySpec) + "validation: {runs: 6, seed: 3}\n");
+  const auto one = Phri(Args("--threads 1 --out " + P("a.yaml") + " --manifest " + P("a.json")));
+  ASSERT_EQ(one.exit_code, 0) << one.out << one.err;
+  EXPECT_NE(one.out.find("validation bank (6 runs, seed 3)"), std::string::npos) << one.out;
+  EXPECT_NE(one.out.find("<- picked"), std::string::npos) << one.out;
+  EXPECT_NE(one.out.find("sensitivity on the validation bank"), std::string::npos) << one.out;
+  const auto a = nlohmann::json::parse(testing::ReadFile(dir_ / "a.json"));
+  const auto& validation = a.at("validation");
+  EXPECT_EQ(validation.at("runs"), 6);
+  EXPECT_EQ(validation.at("pick"), a.at("chosen_id"));
+  ASSERT_FALSE(validation.at("candidates").empty());
+  EXPECT_LE(validation.at("candidates").size(), 8u);
+  double lowest = 1e300;
+  for (const auto& c : validation.at("candidates")) {
+    lowest = std::min(lowest, c.at("validation").at("total").get<double>());
+  }
+  for (const auto& c : validation.at("candidates")) {
+    if (c.at("id") == validation.at("pick")) {
+      EXPECT_EQ(c.at("validation").at("total").get<double>(), lowest);
+    }
+  }
+  ASSERT_EQ(a.at("sensitivity").size(), 3u);
+  EXPECT_EQ(a.at("sensitivity")[0].at("key"), "human.mass");
+  EXPECT_TRUE(a.at("sensitivity")[1].at("dlnC_dlnx").is_number());
+
+  const auto two = Phri(Args("--threads 2 --out " + P("b.yaml") + " --manifest " + P("b.json")));
+  ASSERT_EQ(two.exit_code, 0) << two.out << two.err;
+  const auto b = nlohmann::json::parse(testing::ReadFile(dir_ / "b.json"));
+  EXPECT_EQ(a.at("validation"), b.at("validation"));
+  EXPECT_EQ(a.at("sensitivity"), b.at("sensitivity"));
+  EXPECT_EQ(Canonical(dir_ / "a.yaml"), Canonical(dir_ / "b.yaml"));
 }
 
 TEST_F(TuneCli, ReportsBadInputs) {

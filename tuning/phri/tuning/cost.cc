@@ -17,6 +17,16 @@ constexpr double kMaxViolation = 10.0;  // per constraint, so one cannot swamp t
 
 std::string Num(double v) { return FormatShortest(v); }
 
+// A measured value for people: four significant digits, more only when four would print it
+// equal to the limit it is compared with (a speed of 0.70004 against 0.7).
+std::string Measured(double value, double limit) {
+  for (int digits = 4; digits < 17; ++digits) {
+    const std::string text = FormatSignificant(value, digits);
+    if (text != FormatSignificant(limit, digits)) return text;
+  }
+  return FormatShortest(value);
+}
+
 // q_ρ tanh(k_Nρ): the largest velocity tracking error eq. 26 allows.
 double DesignBound(const ControllerConfig& config, const ConstraintOptions& constraints) {
   return config.kinematic.q_rho * std::tanh(constraints.k_n_rho);
@@ -179,38 +189,41 @@ std::vector<ConstraintCheck> CheckConstraints(const CostBreakdown& b,
     const double c = std::max(b.min_clearance_m, 0.0);
     check("min_clearance_m", b.min_clearance_m, constraints.min_clearance_m,
           (constraints.min_clearance_m - c) / constraints.min_clearance_m,
-          "minimum clearance " + Num(b.min_clearance_m) + " m < " +
-              Num(constraints.min_clearance_m) + " m");
+          "minimum clearance " + Measured(b.min_clearance_m, constraints.min_clearance_m) +
+              " m < " + Num(constraints.min_clearance_m) + " m");
   }
   if (constraints.max_speed > 0.0) {
     check("max_speed", b.max_speed, constraints.max_speed,
           (b.max_speed - constraints.max_speed) / constraints.max_speed,
-          "speed " + Num(b.max_speed) + " m/s > limit " + Num(constraints.max_speed) + " m/s");
+          "speed " + Measured(b.max_speed, constraints.max_speed) + " m/s > limit " +
+              Num(constraints.max_speed) + " m/s");
   }
   if (constraints.max_monitor_fraction > 0.0) {
-    check("max_monitor_fraction", b.monitor_limited_fraction, constraints.max_monitor_fraction,
-          (b.monitor_limited_fraction - constraints.max_monitor_fraction) /
-              constraints.max_monitor_fraction,
-          "the collision monitor limited " + Num(100.0 * b.monitor_limited_fraction) +
-              " % of a run > " + Num(100.0 * constraints.max_monitor_fraction) + " %");
+    check(
+        "max_monitor_fraction", b.monitor_limited_fraction, constraints.max_monitor_fraction,
+        (b.monitor_limited_fraction - constraints.max_monitor_fraction) /
+            constraints.max_monitor_fraction,
+        "the collision monitor limited " +
+            Measured(100.0 * b.monitor_limited_fraction, 100.0 * constraints.max_monitor_fraction) +
+            " % of a run > " + Num(100.0 * constraints.max_monitor_fraction) + " %");
   }
   if (constraints.max_comfort_ratio > 0.0) {
     check("max_comfort_ratio", b.comfort, constraints.max_comfort_ratio,
           (b.comfort - constraints.max_comfort_ratio) / constraints.max_comfort_ratio,
-          "comfort cost " + Num(b.comfort) + " > " + Num(constraints.max_comfort_ratio) +
-              " x the paper's");
+          "comfort cost " + Measured(b.comfort, constraints.max_comfort_ratio) + " > " +
+              Num(constraints.max_comfort_ratio) + " x the paper's");
   }
   if (constraints.max_error_ratio > 0.0) {
-    check(
-        "max_error_ratio", b.error, constraints.max_error_ratio,
-        (b.error - constraints.max_error_ratio) / constraints.max_error_ratio,
-        "error cost " + Num(b.error) + " > " + Num(constraints.max_error_ratio) + " x the paper's");
+    check("max_error_ratio", b.error, constraints.max_error_ratio,
+          (b.error - constraints.max_error_ratio) / constraints.max_error_ratio,
+          "error cost " + Measured(b.error, constraints.max_error_ratio) + " > " +
+              Num(constraints.max_error_ratio) + " x the paper's");
   }
   const double q_l = DesignBound(config, constraints);  // q_ρL (eq. 25)
   if (constraints.design_condition && std::isfinite(b.tracking_error_u)) {
     check("design_condition", b.tracking_error_u, q_l, (b.tracking_error_u - q_l) / q_l,
-          "eq. 26: q_rho tanh(k_N) = " + Num(q_l) +
-              " m/s <= |delta_rho| = " + Num(b.tracking_error_u) + " m/s");
+          "eq. 26: q_rho tanh(k_N) = " + Measured(q_l, b.tracking_error_u) +
+              " m/s <= |delta_rho| = " + Measured(b.tracking_error_u, q_l) + " m/s");
   }
   return out;
 }

@@ -228,6 +228,8 @@ std::string BuildManifestJson(const ExportInput& in, const std::string& controll
     j["certified"] = certification.at("certified");
     j["certification"] = std::move(certification);
   }
+  j["validation"] = in.validation_json.empty() ? json(nullptr) : json::parse(in.validation_json);
+  j["sensitivity"] = in.sensitivity_json.empty() ? json(nullptr) : json::parse(in.sensitivity_json);
   if (in.held_out) {
     j["held_out"] = CostToJson(in.held_out->baseline, in.held_out->candidate);
     j["held_out"]["bank"] = in.held_out_labels;

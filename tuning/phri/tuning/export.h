@@ -7,7 +7,8 @@
 //   its sha256, chosen_id, termination, evaluations, time_s, bank (run labels), variables (key,
 //   value, baseline value, bounds, fixed), cost (each term raw at the baseline and at the chosen
 //   point and their ratio; comfort, error, total; feasibility and constraint statistics),
-//   held_out (the same comparison on the held-out bank, when there is one), identification
+//   held_out (the same comparison on the held-out bank, when there is one), validation (the
+//   candidates and their costs on the validation bank, the pick), sensitivity, identification
 //   (robot file, its sha256, the sidecar report and the fit % it gives, when there is one).
 // Both files are validated before anything is written (the configuration by FindConfigProblems,
 // the manifest for required fields and finite numbers), and written atomically.
@@ -59,6 +60,10 @@ struct ExportInput {
   /// The certification of the chosen point (CertificationSummaryJson); "" = none. The manifest
   /// then records it as `certification` and its verdict as `certified`.
   std::string certification_json;
+  /// The validation pick and the sensitivity table (ValidationJson, SensitivityJson); "" = none
+  /// (the manifest's `validation` and `sensitivity` are then null).
+  std::string validation_json;
+  std::string sensitivity_json;
   std::string created_utc;             // "" = now
   std::string node = kConfigNodeName;  // the ROS 2 node key the controller file is written for
 };

@@ -138,6 +138,9 @@ std::string TuningReportMarkdown(const std::vector<ProfileReport>& reports,
         "with fixed seeds. Every term is divided by its value at the paper's gains on the same "
         "bank, so the paper scores 1 everywhere; C is the weighted mean of the comfort terms, E of "
         "the error terms, J = s·C + (1 − s)·E with the profile's comfort share s. The tuned gains "
+        "are the search's candidate with the lowest J on the validation bank (generated scenes "
+        "and people disjoint from every other bank; a paper's J far above 1 on a bank where its "
+        "gains are infeasible is the infeasibility penalty, not an improvement). They "
         "are then run, unchanged, on the held-out bank: scenarios the optimiser never saw and "
         "people sampled with another seed (no nominal profile), normalised by the paper's gains "
         "on that bank. Ratios below 1 are improvements. Method, cost terms, constraints and file "
@@ -266,6 +269,27 @@ std::string TuningReportMarkdown(const std::vector<ProfileReport>& reports,
            << Fixed(moved[i]->tuned / moved[i]->paper, 2);
       }
       md << ".\n\n";
+    }
+    if (r.validation) {
+      const ValidationResult& v = *r.validation;
+      md << "Validation pick: " << v.candidates.size() << " candidates (the best by the tuning "
+         << "bank's J and the Pareto points) re-scored on the validation bank (" << v.runs
+         << " generated runs, seed " << v.seed << "); exported #" << v.pick;
+      for (const ValidatedCandidate& c : v.candidates) {
+        if (c.id != v.pick) continue;
+        md << ", validation J " << Fixed(c.validation.total) << " (C "
+           << Fixed(c.validation.comfort) << ", E " << Fixed(c.validation.error) << ")";
+      }
+      md << (v.pick == r.tuning_best_id
+                 ? ", which is also the best on the tuning bank"
+                 : ", not the tuning bank's best #" + std::to_string(r.tuning_best_id))
+         << ".\n\n";
+    }
+    if (!r.sensitivity.empty()) {
+      md << "Sensitivity of the exported point on the validation bank (each free variable ÷ 1.1 "
+            "and × 1.1 within its bounds, the others fixed; the slopes are d ln C / d ln x and "
+            "d ln E / d ln x: 1 means 1 % more cost per 1 % more gain):\n\n"
+         << SensitivityMarkdown(r.sensitivity) << "\n";
     }
     md << "| variable | unit | paper | tuned |\n|---|---|---|---|\n";
     for (const ProfileReport::Variable& v : r.variables) {

@@ -13,6 +13,7 @@
 #include "phri/tuning/tuner.h"
 #include "phri/tuning/tuning_problem.h"
 #include "phri/tuning/tuning_spec.h"
+#include "phri/tuning/validation.h"
 
 namespace phri::tuning {
 
@@ -33,6 +34,11 @@ struct ProfileReport {
     bool fixed = false;
   };
   std::vector<Variable> variables;
+  /// The validation pick (summary.best is then the picked point, what `phri tune` exports) and
+  /// the sensitivity table at it; unset / empty when the spec's validation bank is off.
+  std::optional<ValidationResult> validation;
+  int tuning_best_id = -1;  // the best point on the tuning bank alone
+  std::vector<SensitivityRow> sensitivity;
   double run_time_s = 0.0;
 };
 

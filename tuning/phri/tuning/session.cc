@@ -143,6 +143,29 @@ std::vector<std::string> TuningSession::HeldOutLabels() {
   return labels;
 }
 
+const TuningProblem& TuningSession::ValidationProblem() {
+  if (!has_validation()) throw std::logic_error("the spec's validation bank is off");
+  if (!validation_problem_) {
+    const CertificationBank bank = MakeValidationBank(
+        spec_, base_.robot, identification_.covariance, MonitorFootprint(base_), threads_);
+    auto evaluator = std::make_shared<BankEvaluator>(
+        bank.simulation->runs, SimulationEvaluatorFactory(bank.simulation), threads_);
+    validation_problem_ =
+        std::make_unique<TuningProblem>(problem_->space(), base_, baseline_, evaluator, spec_.cost);
+  }
+  return *validation_problem_;
+}
+
+ValidationResult TuningSession::Validate(const std::vector<EvaluationRecord>& history) {
+  ValidationResult result = ValidateCandidates(ValidationProblem(), history);
+  result.seed = spec_.validation.seed;
+  return result;
+}
+
+std::vector<SensitivityRow> TuningSession::SensitivityAt(std::span<const double> x) {
+  return Sensitivity(ValidationProblem(), x);
+}
+
 std::string TuningSession::CheckpointContextJson() const {
   const nlohmann::json j{{"profile", profile_},
                          {"spec_sources", spec_.sources},

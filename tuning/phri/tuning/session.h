@@ -14,6 +14,7 @@
 #include "phri/tuning/sim_evaluator.h"
 #include "phri/tuning/tuning_problem.h"
 #include "phri/tuning/tuning_spec.h"
+#include "phri/tuning/validation.h"
 
 namespace phri::tuning {
 
@@ -70,6 +71,15 @@ class TuningSession {
   BankComparison CompareHeldOut(const ControllerConfig& candidate);
   std::vector<std::string> HeldOutLabels();
 
+  bool has_validation() const { return spec_.validation.runs > 0; }
+  /// The tuning problem on the validation bank (validation.h; built on first use: the same
+  /// space, base, baseline and cost). Throws std::logic_error when validation is off.
+  const TuningProblem& ValidationProblem();
+  /// The search's best candidates scored on the validation bank, and the pick.
+  ValidationResult Validate(const std::vector<EvaluationRecord>& history);
+  /// The sensitivity table at x on the validation bank.
+  std::vector<SensitivityRow> SensitivityAt(std::span<const double> x);
+
   /// Context for the checkpoint's "extra" field (profile, spec and robot files).
   std::string CheckpointContextJson() const;
 
@@ -84,6 +94,7 @@ class TuningSession {
   std::unique_ptr<TuningProblem> problem_;
   std::shared_ptr<const SimulationBank> held_out_bank_;
   std::unique_ptr<BankEvaluator> held_out_evaluator_;
+  std::unique_ptr<TuningProblem> validation_problem_;
   int threads_ = 1;
 };
 

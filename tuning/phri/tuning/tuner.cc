@@ -76,6 +76,8 @@ const char* ResultName(nlopt::result r) {
 }
 
 std::string Num(double v) { return FormatShortest(v); }
+// For the summary lines people read (the checkpoint and the manifest keep every digit).
+std::string Shown(double v) { return FormatSignificant(v, 4); }
 
 bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
   if (a.size() != b.size()) return false;
@@ -511,9 +513,16 @@ std::string TuningSummary::BriefReport() const {
     out << "No point was evaluated.";
     return out.str();
   }
-  out << "Best #" << best_id << ": J = " << Num(best.total) << " (baseline " << Num(baseline.total)
-      << "), comfort " << Num(best.comfort) << ", error " << Num(best.error)
-      << (best.feasible ? ", feasible" : ", INFEASIBLE: " + best.message) << ".";
+  out << "Best #" << best_id << ": J = " << Shown(best.total) << " (baseline "
+      << Shown(baseline.total) << "), comfort " << Shown(best.comfort) << ", error "
+      << Shown(best.error) << (best.feasible ? ", feasible" : ", INFEASIBLE: " + best.message)
+      << ".";
+  if (!baseline.feasible) {
+    // Otherwise a baseline J of 1520 next to a tuned J of 1.2 reads as a 1000-fold improvement.
+    out << " The paper's gains are infeasible on this bank, so their J includes the infeasibility "
+           "penalty; comfort, error and every ratio are relative to the paper's gains on this "
+           "bank (C = E = 1 there).";
+  }
   return out.str();
 }
 
@@ -522,7 +531,7 @@ std::string TuningSummary::FullReport() const {
   out << BriefReport() << "\n\nStages:\n";
   for (const StageSummary& s : stages) {
     out << "  " << s.label << " (" << s.algorithm << "): " << s.result << ", " << s.evaluations
-        << " evaluations, best " << Num(s.best_objective) << ", "
+        << " evaluations, best " << Shown(s.best_objective) << ", "
         << Num(std::round(s.time_s * 10) / 10) << " s";
     if (!s.message.empty()) out << " — " << s.message;
     out << "\n";

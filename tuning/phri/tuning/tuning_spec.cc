@@ -249,6 +249,14 @@ bool BankSpec::IsValid(std::string* error) const {
   return true;
 }
 
+bool ValidationSpec::IsValid(std::string* error) const {
+  if (runs < 0 || runs > 100000) {
+    if (error) *error = "runs must be in [0, 100000]";
+    return false;
+  }
+  return true;
+}
+
 bool TuningSpec::IsValid(std::string* error) const {
   std::string e;
   auto fail = [&](const std::string& m) {
@@ -259,6 +267,7 @@ bool TuningSpec::IsValid(std::string* error) const {
   if (bank.empty()) return fail("bank: at least one scenario and one operator are needed");
   if (!bank.IsValid(&e)) return fail("bank: " + e);
   if (!held_out.empty() && !held_out.IsValid(&e)) return fail("held_out: " + e);
+  if (!validation.IsValid(&e)) return fail("validation: " + e);
   if (!robustness.IsValid(&e)) return fail("robustness: " + e);
   if (threads < 0) return fail("optimizer.threads must be ≥ 0");
   if (checkpoint_every < 1) return fail("optimizer.checkpoint_every must be ≥ 1");
@@ -348,7 +357,7 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
   if (root.IsNull()) return;  // an empty file changes nothing
   r.CheckKeys(root, "",
               {"name", "description", "variables", "only_listed_variables", "cost", "constraints",
-               "bank", "held_out", "robustness", "optimizer", "pareto"});
+               "bank", "held_out", "validation", "robustness", "optimizer", "pareto"});
   TuningSpec s = *spec;
   if (root["name"]) s.name = r.String(root["name"], "name");
   if (root["description"]) s.description = r.String(root["description"], "description");
@@ -421,6 +430,11 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
   }
   if (root["bank"]) ApplyBank(r, root["bank"], "bank", &s.bank);
   if (root["held_out"]) ApplyBank(r, root["held_out"], "held_out", &s.held_out);
+  if (const YAML::Node v = root["validation"]) {
+    r.CheckKeys(v, "validation", {"runs", "seed"});
+    if (v["runs"]) s.validation.runs = r.Int(v["runs"], "validation.runs");
+    if (v["seed"]) s.validation.seed = r.Seed(v["seed"], "validation.seed");
+  }
   if (const YAML::Node b = root["robustness"]) {
     r.CheckKeys(b, "robustness",
                 {"enabled", "phi_samples", "payload_factors", "seed", "covariance_scale"});
@@ -519,6 +533,7 @@ std::string TuningSpecToJson(const TuningSpec& spec) {
         {"failure_penalty", c.failure_penalty}}},
       {"bank", BankToJson(spec.bank)},
       {"held_out", BankToJson(spec.held_out)},
+      {"validation", {{"runs", spec.validation.runs}, {"seed", spec.validation.seed}}},
       {"robustness",
        {{"enabled", spec.robustness.enabled},
         {"phi_samples", spec.robustness.phi_samples},

@@ -30,6 +30,7 @@
 //     seed: 1
 //     duration_s: 0                  # > 0 overrides each scenario's time limit
 //   held_out: {…same keys…}          # for the report only, never seen by the optimiser
+//   validation: {runs: 30, seed: 1}  # generated scenes, other people: picks the exported point
 //   robustness: {enabled: false, phi_samples: 4, payload_factors: [1.3], seed: 7,
 //                covariance_scale: 1.0}
 //   optimizer:
@@ -80,6 +81,16 @@ struct ParetoSpec {
   std::string algorithm = "LN_BOBYQA";
 };
 
+/// The validation bank (validation.h): generated scenes, people and plants of its own seed,
+/// disjoint from the tuning, held-out and certification banks; it picks the exported point among
+/// the search's best candidates and gives the sensitivity table.
+struct ValidationSpec {
+  int runs = 30;           // 0: no validation (the best point on the tuning bank is exported)
+  std::uint64_t seed = 1;  // tagged before use, so it never gives the certification bank's draws
+
+  bool IsValid(std::string* error = nullptr) const;
+};
+
 struct TuningSpec {
   std::string name = "default";
   std::string description;
@@ -87,6 +98,7 @@ struct TuningSpec {
   CostOptions cost;
   BankSpec bank;
   BankSpec held_out;
+  ValidationSpec validation;
   RobustnessOptions robustness;
   std::vector<StageOptions> stages = TunerOptions::DefaultStages();
   ParetoSpec pareto;
