@@ -346,7 +346,9 @@ TEST_F(TuneCli, ExportGateWritesOnlyACertifiedPointUnlessAllowed) {
 // The validation bank picks the exported point among the search's best candidates and gives the
 // sensitivity table; both are in the manifest, identical at any thread count.
 TEST_F(TuneCli, ValidationPicksTheExportedPointAndReportsSensitivity) {
-  Write("tiny.yaml", std::string(kTinySpec) + "validation: {runs: 6, seed: 3}\n");
+  std::string spec = kTinySpec;
+  spec.replace(spec.find("validation: {runs: 0}"), 21, "validation: {runs: 6, seed: 3}");
+  Write("tiny.yaml", spec);
   const auto one = Phri(Args("--threads 1 --out " + P("a.yaml") + " --manifest " + P("a.json")));
   ASSERT_EQ(one.exit_code, 0) << one.out << one.err;
   EXPECT_NE(one.out.find("validation bank (6 runs, seed 3)"), std::string::npos) << one.out;

@@ -184,11 +184,14 @@ TEST(Validation, SensitivityIsZeroForAVariableOutsideTheRunsAndSignedForOneInsid
   EXPECT_NEAR(rows[3].plus_value / rows[3].value, 1.1, 1e-12);
   EXPECT_NEAR(rows[3].value / rows[3].minus_value, 1.1, 1e-12);
   EXPECT_FALSE(rows[3].clipped);
-  // The paper's damping (0.5) lies below the synthetic optimum (0.6): more damping, less cost.
+  // Damping enters every term through a bowl around the synthetic optimum (0.6): the cost rises
+  // away from it, so the slope has the sign of ln(value / 0.6).
   EXPECT_EQ(rows[0].key, "human.damping");
-  EXPECT_LT(rows[0].comfort_slope, 0.0);
-  EXPECT_LT(rows[0].error_slope, 0.0);
-  EXPECT_LT(rows[0].comfort_plus, rows[0].comfort_minus);
+  const double side = std::log(rows[0].value / SyntheticOptions{}.optimum.at("human.damping"));
+  ASSERT_GT(std::abs(side), 0.2);
+  EXPECT_GT(rows[0].comfort_slope * side, 0.0) << rows[0].comfort_slope;
+  EXPECT_GT(rows[0].error_slope * side, 0.0) << rows[0].error_slope;
+  EXPECT_GT((rows[0].comfort_plus - rows[0].comfort_minus) * side, 0.0);
 
   // Determinism: the same bits at another thread count.
   const std::vector<SensitivityRow> again = Sensitivity(three, x);
