@@ -248,7 +248,7 @@ std::string SensitivityText(const std::vector<SensitivityRow>& rows) {
          "slope = d ln C / d ln x, d ln E / d ln x):\n";
   for (const SensitivityRow& r : rows) {
     char line[256];
-    std::snprintf(line, sizeof line, "  %-22s %-10s C %s / %s  E %s / %s  slope C %s  E %s%s\n",
+    std::snprintf(line, sizeof line, "  %-18s %-13s C %s / %s  E %s / %s  slope C %s  E %s%s\n",
                   r.key.c_str(), WithUnit(r.value, r.unit).c_str(), Shown(r.comfort_minus).c_str(),
                   Shown(r.comfort_plus).c_str(), Shown(r.error_minus).c_str(),
                   Shown(r.error_plus).c_str(), Shown(r.comfort_slope).c_str(),
