@@ -107,7 +107,9 @@ void PrintComparison(const char* title, const tuning::CostBreakdown& baseline,
   std::cout << title << ": comfort " << shown(baseline.comfort) << " -> " << shown(tuned.comfort)
             << ", error " << shown(baseline.error) << " -> " << shown(tuned.error) << ", J "
             << shown(baseline.total) << " -> " << shown(tuned.total) << " ("
-            << (tuned.feasible ? "feasible" : "infeasible: " + tuned.message) << ")\n";
+            << (tuned.feasible ? "feasible" : "infeasible: " + tuned.message) << ")"
+            << (baseline.feasible ? "" : "; the paper's J includes the infeasibility penalty")
+            << "\n";
 }
 
 // The export gate: the chosen point is certified (phri/tuning/certification.h) on a bank disjoint

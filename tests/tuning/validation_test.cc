@@ -90,13 +90,25 @@ TEST(Validation, BankSharesNoSceneNoPersonAndNoSeedWithTheOtherBanks) {
     EXPECT_EQ(seeds.count(validation.simulation->runs[i].seed), 0u);
     EXPECT_EQ(speed_gains.count(validation.simulation->run_operators[i].speed_gain), 0u);
   }
-  EXPECT_THROW(MakeValidationBank(
-                   [&] {
-                     TuningSpec off = spec;
-                     off.validation.runs = 0;
-                     return off;
-                   }(),
-                   PaperPreset().robot, std::nullopt, footprint, 1),
+  // Plants: with an identification covariance both banks draw φ, from streams of their own.
+  Matrix6 covariance = Matrix6::Zero();
+  for (int i = 0; i < 6; ++i) covariance(i, i) = std::pow(0.05 * PaperPreset().robot.phi[i], 2);
+  const CertificationBank drawn_validation =
+      MakeValidationBank(spec, PaperPreset().robot, covariance, footprint, 1);
+  const CertificationBank drawn_certification = MakeCertificationBank(
+      spec, PaperPreset().robot, covariance, footprint, certification_options);
+  std::set<double> phi1;
+  for (const sim::Scenario& s : drawn_certification.simulation->scenarios) {
+    phi1.insert(s.plant_params->phi[0]);
+  }
+  for (const sim::Scenario& s : drawn_validation.simulation->scenarios) {
+    EXPECT_EQ(phi1.count(s.plant_params->phi[0]), 0u) << s.name;
+  }
+  EXPECT_NE(drawn_validation.plant_seed, drawn_certification.plant_seed);
+
+  TuningSpec off = spec;
+  off.validation.runs = 0;
+  EXPECT_THROW(MakeValidationBank(off, PaperPreset().robot, std::nullopt, footprint, 1),
                std::invalid_argument);
 }
 
