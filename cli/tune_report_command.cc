@@ -44,6 +44,7 @@ void Run(const TuneReportOptions& o) {
     r.summary = tuning::Tune(session.problem(), session.MakeTunerOptions());
     for (const tuning::RunSpec& run : session.bank().runs) r.bank_labels.push_back(run.label);
     r.tuning_best_id = r.summary.best_id;
+    const std::string brief = r.summary.BriefReport();  // the search's own best
     if (session.has_validation() && r.summary.usable()) {
       // The report describes the point `phri tune` exports: the validation pick.
       r.validation = session.Validate(r.summary.history);
@@ -67,7 +68,10 @@ void Run(const TuneReportOptions& o) {
                              tuning::GetField(r.summary.best_config, v.key), v.fixed});
     }
     r.run_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::cout << profile << ": " << r.summary.BriefReport() << "\n";
+    std::cout << profile << ": " << brief << "\n";
+    if (r.validation && r.validation->pick >= 0) {
+      std::cout << "  exported: #" << r.validation->pick << ", the validation pick\n";
+    }
     for (const tuning::TargetCheck& c : tuning::CheckTargets(r)) {
       std::cout << "  " << (c.met ? "met    " : "NOT met") << "  " << c.text << ": " << c.detail
                 << "\n";

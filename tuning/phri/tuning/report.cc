@@ -278,7 +278,10 @@ std::string TuningReportMarkdown(const std::vector<ProfileReport>& reports,
       for (const ValidatedCandidate& c : v.candidates) {
         if (c.id != v.pick) continue;
         md << ", validation J " << Fixed(c.validation.total) << " (C "
-           << Fixed(c.validation.comfort) << ", E " << Fixed(c.validation.error) << ")";
+           << Fixed(c.validation.comfort) << ", E " << Fixed(c.validation.error)
+           << (c.validation.feasible ? ")"
+                                     : "; infeasible there: " + c.validation.message +
+                                           ", as every candidate: the least violation)");
       }
       md << (v.pick == r.tuning_best_id
                  ? ", which is also the best on the tuning bank"
