@@ -45,6 +45,21 @@ void Run(const TuneReportOptions& o) {
     r.spec = session.spec();
     r.summary = tuning::Tune(session.problem(), session.MakeTunerOptions());
     for (const tuning::RunSpec& run : session.bank().runs) r.bank_labels.push_back(run.label);
+    r.tuning_best_id = r.summary.best_id;
+    const std::string brief = r.summary.BriefReport();  // the search's own best
+    if (session.has_validation() && r.summary.usable()) {
+      // The report describes the point `phri tune` exports: the validation pick.
+      r.validation = session.Validate(r.summary.history);
+      if (r.validation->pick >= 0) {
+        const tuning::EvaluationRecord& picked =
+            r.summary.history[static_cast<std::size_t>(r.validation->pick)];
+        r.summary.best_id = picked.id;
+        r.summary.best = picked.cost;
+        r.summary.best_x = picked.x;
+        r.summary.best_config = session.problem().ConfigAt(picked.x);
+      }
+      r.sensitivity = session.SensitivityAt(r.summary.best_x);
+    }
     if (r.summary.best_id >= 0 && session.has_held_out()) {
       r.held_out = session.CompareHeldOut(r.summary.best_config);
       r.held_out_labels = session.HeldOutLabels();
@@ -55,7 +70,10 @@ void Run(const TuneReportOptions& o) {
                              tuning::GetField(r.summary.best_config, v.key), v.fixed});
     }
     r.run_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::cout << profile << ": " << r.summary.BriefReport() << "\n";
+    std::cout << profile << ": " << brief << "\n";
+    if (r.validation && r.validation->pick >= 0) {
+      std::cout << "  exported: #" << r.validation->pick << ", the validation pick\n";
+    }
     for (const tuning::TargetCheck& c : tuning::CheckTargets(r)) {
       std::cout << "  " << (c.met ? "met    " : "NOT met") << "  " << c.text << ": " << c.detail
                 << "\n";
