@@ -121,20 +121,9 @@ void Certify(const TuneOptions& o, const tuning::TuningSession& session,
   tuning::CertificationOptions options;
   options.runs = o.certify_runs;
   options.seed = o.certify_seed;
-  options.threads = session.threads();
-  const ControllerConfig& base = session.base();
-  world::Footprint footprint;
-  footprint.length = base.monitor.footprint_length;
-  footprint.width = base.monitor.footprint_width;
-  footprint.offset = base.monitor.footprint_offset;
-  const tuning::CertificationBank bank = tuning::MakeCertificationBank(
-      session.spec(), base.robot, session.identification().covariance, footprint, options);
-  tuning::BankEvaluator evaluator(bank.simulation->runs,
-                                  tuning::SimulationEvaluatorFactory(bank.simulation),
-                                  session.threads());
-  const tuning::CertificationResult result =
-      tuning::Certify(evaluator, session.problem().baseline_config(), chosen, session.spec().cost,
-                      options.bootstrap);
+  const tuning::CertificationOutcome c = session.Certify(chosen, options);
+  const tuning::CertificationBank& bank = c.bank;
+  const tuning::CertificationResult& result = c.result;
   tuning::CertificationReportInput report;
   report.profile = session.profile();
   report.spec_sources = session.spec().sources;

@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "output_paths.h"
+#include "phri/tuning/certification.h"
 #include "phri/tuning/distributed.h"
 #include "phri/tuning/report.h"
 #include "phri/tuning/session.h"
@@ -26,6 +27,8 @@ struct TuneReportOptions {
   std::optional<int> threads;
   std::optional<std::uint64_t> seed;
   std::string out = "docs/tuning.md";
+  int certify_runs = tuning::CertificationOptions{}.runs;
+  std::uint64_t certify_seed = tuning::CertificationOptions{}.seed;
 };
 
 void Run(const TuneReportOptions& o) {
@@ -69,10 +72,20 @@ void Run(const TuneReportOptions& o) {
                              tuning::GetField(session.baseline(), v.key),
                              tuning::GetField(r.summary.best_config, v.key), v.fixed});
     }
+    if (r.summary.best_id >= 0 && o.certify_runs > 0) {
+      tuning::CertificationOptions certify;
+      certify.runs = o.certify_runs;
+      certify.seed = o.certify_seed;
+      r.certification = session.Certify(r.summary.best_config, certify);
+    }
     r.run_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::cout << profile << ": " << brief << "\n";
     if (r.validation && r.validation->pick >= 0) {
       std::cout << "  exported: #" << r.validation->pick << ", the validation pick\n";
+    }
+    if (r.certification) {
+      std::cout << "  test bank (" << r.certification->bank.runs.size() << " runs): "
+                << (r.certification->result.certified() ? "certified" : "not certified") << "\n";
     }
     for (const tuning::TargetCheck& c : tuning::CheckTargets(r)) {
       std::cout << "  " << (c.met ? "met    " : "NOT met") << "  " << c.text << ": " << c.detail
@@ -85,6 +98,12 @@ void Run(const TuneReportOptions& o) {
   if (!o.robot.empty()) command << " --robot " << o.robot;
   if (o.max_evals) command << " --max-evals " << *o.max_evals;
   if (o.seed) command << " --seed " << *o.seed;
+  if (o.certify_runs != tuning::CertificationOptions{}.runs) {
+    command << " --certify-runs " << o.certify_runs;
+  }
+  if (o.certify_seed != tuning::CertificationOptions{}.seed) {
+    command << " --certify-seed " << o.certify_seed;
+  }
   command << " --out " << o.out;
   const std::string markdown = tuning::TuningReportMarkdown(reports, command.str());
   ThrowIfFailed(tuning::RunOnRoot([&] { WriteFileAtomically(o.out, markdown); }));
@@ -98,7 +117,8 @@ void RegisterTuneReportCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "tune-report",
       "Tune each user profile and write the evidence report (docs/tuning.md): cost terms at the "
-      "paper's and the tuned gains on the tuning bank and on held-out scenarios and people.");
+      "paper's and the tuned gains on the tuning bank, on held-out scenarios and people and on "
+      "the test (certification) bank, and the profiles' targets on the test bank.");
   cmd->add_option("--profiles", o->profiles, "Profiles to tune (names or files)")
       ->delimiter(',')
       ->capture_default_str();
@@ -108,6 +128,13 @@ void RegisterTuneReportCommand(CLI::App& app) {
   cmd->add_option("--threads", o->threads, "Simulation threads (0 = one per core)");
   cmd->add_option("--seed", o->seed, "Optimiser seed (default: the spec's)");
   cmd->add_option("--out", o->out, "Markdown file to write")->capture_default_str();
+  cmd->add_option("--certify-runs", o->certify_runs,
+                  "Runs of the test bank each exported point is certified on, as `phri tune` "
+                  "does before it exports (0 = none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--certify-seed", o->certify_seed, "Seed of the test bank")
+      ->capture_default_str();
   cmd->callback([o] { Run(*o); });
 }
 

@@ -51,7 +51,9 @@ constraints:
   goal_in_time: true
   min_clearance_m: 0.03    # [m] footprint to obstacle, minimum over every run (0 = off)
   max_speed: 0.7           # [m/s] robot speed, maximum over every run (0 = off)
-  max_monitor_fraction: 0.25   # largest share of a run the collision monitor may limit (0 = off)
+  max_monitor_fraction: 0.0    # largest share of a run the collision monitor may limit (0 = off)
+  max_monitor_excess: 0.10     # largest share of a run it may limit beyond what it limits the
+                               # paper's gains on the same run (0 = off)
   max_comfort_ratio: 0.0   # epsilon-constraint: C <= this (0 = off)
   max_error_ratio: 0.0     # epsilon-constraint: E <= this (0 = off)
   design_condition: true   # eq. 26: q_rho tanh(k_N) > |delta_rho| (observed tracking error)

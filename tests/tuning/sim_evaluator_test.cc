@@ -96,6 +96,29 @@ TEST(SimEvaluator, MetricsFromASimulation) {
   EXPECT_NE(failed.failure.find("too much work"), std::string::npos);
 }
 
+// Eq. 26's tracking error is the 95th percentile of |u_RC − u_R| after the person starts, over
+// the samples the collision monitor leaves alone: while it scales the command the robot follows
+// the monitor, not the kinematic reference.
+TEST(SimEvaluator, TrackingErrorLeavesOutTheSamplesTheMonitorScales) {
+  sim::SimulationSummary s;
+  s.termination = sim::Termination::kGoalReached;
+  s.reached_goal = true;
+  s.duration_s = 10.0;
+  sim::SimulationLog log;
+  for (int k = 0; k < 100; ++k) {
+    const bool limited = k >= 60 && k < 80;
+    log.t.push_back(0.1 * k);
+    log.u_rc.push_back(0.5);
+    log.u.push_back(limited ? 0.1 : 0.5 - 0.001 * (k % 10));  // 0.4 m/s below v_C when limited
+    log.monitor_scale.push_back(limited ? 0.2 : 1.0);
+  }
+  const RunMetrics m = MetricsFromSimulation(s, &log, 60.0, 0.0);
+  EXPECT_NEAR(m.tracking_error_u, 0.009, 1e-12);
+  // Without the monitor's column (an older log) every sample counts.
+  log.monitor_scale.clear();
+  EXPECT_NEAR(MetricsFromSimulation(s, &log, 60.0, 0.0).tracking_error_u, 0.4, 1e-12);
+}
+
 TEST(SimEvaluator, RealRunsAreBitIdenticalForAnyThreadCount) {
   RobotParams heavy = RobotParams::Pioneer3AT();
   heavy.phi[0] *= 2.0;
@@ -207,6 +230,83 @@ TEST(SimEvaluator, MonitorLimitedTimeIsAConstraint) {
   EXPECT_EQ(leaning.monitor_limited_fraction, 0.5);
   EXPECT_NE(leaning.message.find("collision monitor"), std::string::npos) << leaning.message;
   EXPECT_GT(leaning.total, within.total);
+}
+
+// The paired limit compares each run with the baseline's same run: a scene that keeps the monitor
+// busy with the paper's gains does not make every candidate infeasible, a candidate the monitor
+// limits longer than the paper's on the same run is.
+TEST(SimEvaluator, MonitorExcessIsPairedWithTheBaselineRun) {
+  ConstraintOptions constraints;
+  constraints.max_monitor_excess = 0.10;
+  std::vector<RunMetrics> paper(3), runs(3);
+  for (RunMetrics& m : paper) m.terms.fill(1.0);
+  paper[1].monitor_limited_fraction = 0.6;  // a narrow door: the monitor works with any gains
+  const CostModel model(CostWeights{}, constraints, AggregationOptions{}, TermArray{},
+                        MonitorFractions(paper));
+  const CostBreakdown baseline = model.Evaluate(paper, PaperPreset());
+  EXPECT_TRUE(baseline.feasible) << baseline.message;
+  EXPECT_EQ(baseline.monitor_excess, 0.0);
+
+  runs = paper;
+  runs[1].monitor_limited_fraction = 0.65;  // 5 % more on the door: within the limit
+  const CostBreakdown within = model.Evaluate(runs, PaperPreset());
+  EXPECT_TRUE(within.feasible) << within.message;
+  EXPECT_NEAR(within.monitor_excess, 0.05, 1e-15);
+
+  runs[1].monitor_limited_fraction = 0.6;
+  runs[2].monitor_limited_fraction = 0.15;  // 15 % more on a run the paper's gains ran freely
+  const CostBreakdown leaning = model.Evaluate(runs, PaperPreset());
+  EXPECT_TRUE(leaning.ok);
+  EXPECT_FALSE(leaning.feasible);
+  EXPECT_NEAR(leaning.monitor_excess, 0.15, 1e-15);
+  EXPECT_NE(leaning.message.find("more of a run than with the paper's gains"), std::string::npos)
+      << leaning.message;
+
+  // An unpaired evaluation is refused rather than compared with the wrong runs.
+  const CostBreakdown unpaired = model.Evaluate(std::span(runs).first(2), PaperPreset());
+  EXPECT_FALSE(unpaired.ok);
+  EXPECT_NE(unpaired.message.find("baseline has 3 runs"), std::string::npos) << unpaired.message;
+}
+
+// Recovery test of the person population: the log factors of many sampled people have the
+// declared correlations and the spread as their standard deviation, and the profile's value as
+// their median.
+TEST(SimEvaluator, SampledPeopleHaveTheDeclaredCorrelations) {
+  const sim::OperatorProfile profile;
+  constexpr int kPeople = 6000;
+  constexpr double kSpread = 0.15;
+  std::vector<std::array<double, kSampledPersonParameters>> logs(kPeople);
+  for (int k = 0; k < kPeople; ++k) {
+    const sim::OperatorProfile p = SampleOperator(profile, kSpread, 42, 0, k + 1);
+    logs[static_cast<std::size_t>(k)] = {std::log(p.preferred_speed / profile.preferred_speed),
+                                         std::log(p.speed_gain / profile.speed_gain),
+                                         std::log(p.feedforward / profile.feedforward),
+                                         std::log(p.push_strength / profile.push_strength),
+                                         std::log(p.pull_strength / profile.pull_strength),
+                                         std::log(p.reaction_time / profile.reaction_time),
+                                         std::log(p.heading_gain / profile.heading_gain)};
+  }
+  std::array<double, kSampledPersonParameters> mean{}, sd{};
+  for (const auto& x : logs) {
+    for (std::size_t i = 0; i < kSampledPersonParameters; ++i) mean[i] += x[i] / kPeople;
+  }
+  for (const auto& x : logs) {
+    for (std::size_t i = 0; i < kSampledPersonParameters; ++i) {
+      sd[i] += (x[i] - mean[i]) * (x[i] - mean[i]) / kPeople;
+    }
+  }
+  for (double& v : sd) v = std::sqrt(v);
+  const PersonCorrelation& declared = SampledPersonCorrelation();
+  for (std::size_t i = 0; i < kSampledPersonParameters; ++i) {
+    EXPECT_NEAR(mean[i], 0.0, 0.01) << i;
+    EXPECT_NEAR(sd[i], kSpread, 0.01) << i;  // clipping at 2.5 sigma shrinks it by ~1 %
+    for (std::size_t j = 0; j < i; ++j) {
+      double c = 0.0;
+      for (const auto& x : logs) c += (x[i] - mean[i]) * (x[j] - mean[j]) / kPeople;
+      EXPECT_NEAR(c / (sd[i] * sd[j]), declared[i][j], 0.05) << i << "," << j;
+      EXPECT_EQ(declared[i][j], declared[j][i]);
+    }
+  }
 }
 
 TEST(SimEvaluator, DefaultFileRestatesTheBuiltInDefaults) {

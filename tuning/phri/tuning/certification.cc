@@ -422,7 +422,8 @@ CertificationResult Certify(BankEvaluator& evaluator, const ControllerConfig& pa
     return result;
   }
   const CostModel model(cost.weights, cost.constraints, cost.aggregation,
-                        AggregateTerms(paper_pairs, cost.aggregation));
+                        AggregateTerms(paper_pairs, cost.aggregation),
+                        MonitorFractions(paper_pairs));
   result.paper.cost = model.Evaluate(paper_pairs, paper);
   result.candidate.cost = model.Evaluate(candidate_pairs, candidate);
   if (!result.candidate.cost.ok) {
@@ -440,6 +441,24 @@ CertificationResult Certify(BankEvaluator& evaluator, const ControllerConfig& pa
   result.ratios =
       PairedBootstrap(paper_terms, candidate_terms, cost.weights, cost.aggregation, bootstrap);
   return result;
+}
+
+std::optional<PairedRatios> PairedRatiosOf(
+    const CertificationOutcome& outcome, const CostOptions& cost,
+    const std::function<bool(const CertificationRun&)>& keep) {
+  const CertificationResult& r = outcome.result;
+  std::vector<TermArray> paper, candidate;
+  for (std::size_t i = 0; i < outcome.bank.runs.size() && i < r.paper.runs.size() &&
+                          i < r.candidate.runs.size();
+       ++i) {
+    if (!keep(outcome.bank.runs[i])) continue;
+    if (!IsUsableRun(r.paper.runs[i]) || !IsUsableRun(r.candidate.runs[i])) continue;
+    paper.push_back(r.paper.runs[i].terms);
+    candidate.push_back(r.candidate.runs[i].terms);
+  }
+  if (paper.empty()) return std::nullopt;
+  return PairedBootstrap(paper, candidate, cost.weights, cost.aggregation,
+                         outcome.options.bootstrap);
 }
 
 namespace {

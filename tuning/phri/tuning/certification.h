@@ -31,6 +31,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -155,6 +156,19 @@ struct CertificationResult {
 CertificationResult Certify(BankEvaluator& evaluator, const ControllerConfig& paper,
                             const ControllerConfig& candidate, const CostOptions& cost,
                             const BootstrapOptions& bootstrap);
+
+/// A certification with what it was run on.
+struct CertificationOutcome {
+  CertificationOptions options;
+  CertificationBank bank;
+  CertificationResult result;
+};
+
+/// The paired ratios over the runs of `outcome`'s bank that `keep` selects (and both controllers
+/// completed), e.g. the runs with one payload; unset when no such run exists.
+std::optional<PairedRatios> PairedRatiosOf(const CertificationOutcome& outcome,
+                                           const CostOptions& cost,
+                                           const std::function<bool(const CertificationRun&)>& keep);
 
 /// What the report says besides the result.
 struct CertificationReportInput {

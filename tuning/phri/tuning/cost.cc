@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "phri/util/number_format.h"
 
@@ -79,6 +80,9 @@ bool ConstraintOptions::IsValid(std::string* error) const {
   };
   if (!std::isfinite(min_clearance_m)) return fail("min_clearance_m must be finite");
   if (!std::isfinite(max_speed)) return fail("max_speed must be finite");
+  if (!std::isfinite(max_monitor_fraction) || !std::isfinite(max_monitor_excess)) {
+    return fail("max_monitor_fraction, max_monitor_excess must be finite");
+  }
   if (!(k_n_rho > 0.0) || !std::isfinite(k_n_rho)) {
     return fail("k_n_rho = " + Num(k_n_rho) + " must be > 0");
   }
@@ -150,6 +154,13 @@ double AggregateValues(std::span<const double> values, const AggregationOptions&
   return mean;
 }
 
+std::vector<double> MonitorFractions(std::span<const RunMetrics> runs) {
+  std::vector<double> out;
+  out.reserve(runs.size());
+  for (const RunMetrics& r : runs) out.push_back(r.monitor_limited_fraction);
+  return out;
+}
+
 TermArray AggregateTerms(std::span<const RunMetrics> runs, const AggregationOptions& options) {
   TermArray out{};
   std::vector<double> values;
@@ -207,6 +218,14 @@ std::vector<ConstraintCheck> CheckConstraints(const CostBreakdown& b,
             Measured(100.0 * b.monitor_limited_fraction, 100.0 * constraints.max_monitor_fraction) +
             " % of a run > " + Num(100.0 * constraints.max_monitor_fraction) + " %");
   }
+  if (constraints.max_monitor_excess > 0.0) {
+    check("max_monitor_excess", b.monitor_excess, constraints.max_monitor_excess,
+          (b.monitor_excess - constraints.max_monitor_excess) / constraints.max_monitor_excess,
+          "the collision monitor limited " +
+              Measured(100.0 * b.monitor_excess, 100.0 * constraints.max_monitor_excess) +
+              " % more of a run than with the paper's gains > " +
+              Num(100.0 * constraints.max_monitor_excess) + " %");
+  }
   if (constraints.max_comfort_ratio > 0.0) {
     check("max_comfort_ratio", b.comfort, constraints.max_comfort_ratio,
           (b.comfort - constraints.max_comfort_ratio) / constraints.max_comfort_ratio,
@@ -229,11 +248,13 @@ std::vector<ConstraintCheck> CheckConstraints(const CostBreakdown& b,
 }
 
 CostModel::CostModel(CostWeights weights, ConstraintOptions constraints,
-                     AggregationOptions aggregation, TermArray normalisers)
+                     AggregationOptions aggregation, TermArray normalisers,
+                     std::vector<double> baseline_monitor_fractions)
     : weights_(weights),
       constraints_(constraints),
       aggregation_(aggregation),
-      normalisers_(normalisers) {
+      normalisers_(normalisers),
+      baseline_monitor_fractions_(std::move(baseline_monitor_fractions)) {
   for (int i = 0; i < kNumTerms; ++i) {
     double& n = normalisers_[static_cast<std::size_t>(i)];
     if (!(n > 0.0) || !std::isfinite(n)) {
@@ -273,6 +294,10 @@ CostBreakdown CostModel::Evaluate(std::span<const RunMetrics> runs,
   CostBreakdown b;
   b.num_runs = static_cast<int>(runs.size());
   if (runs.empty()) return Failure("the scenario bank is empty");
+  if (!baseline_monitor_fractions_.empty() && baseline_monitor_fractions_.size() != runs.size()) {
+    return Failure("the baseline has " + std::to_string(baseline_monitor_fractions_.size()) +
+                   " runs, the candidate " + std::to_string(runs.size()));
+  }
   std::string failures;
   b.min_clearance_m = std::numeric_limits<double>::infinity();
   b.tracking_error_u = std::numeric_limits<double>::quiet_NaN();
@@ -291,6 +316,8 @@ CostBreakdown CostModel::Evaluate(std::span<const RunMetrics> runs,
     b.min_clearance_m = std::min(b.min_clearance_m, m.min_clearance_m);
     b.max_speed = std::max(b.max_speed, m.max_speed);
     b.monitor_limited_fraction = std::max(b.monitor_limited_fraction, m.monitor_limited_fraction);
+    const double base = baseline_monitor_fractions_.empty() ? 0.0 : baseline_monitor_fractions_[r];
+    b.monitor_excess = std::max(b.monitor_excess, m.monitor_limited_fraction - base);
     if (std::isfinite(m.tracking_error_u)) {
       b.tracking_error_u = std::isnan(b.tracking_error_u)
                                ? m.tracking_error_u

@@ -97,6 +97,10 @@ struct ConstraintOptions {
   /// Largest share of any run's duration the collision monitor may limit the command (gains
   /// must not lean on the backstop); ≤ 0: not checked.
   double max_monitor_fraction = 0.0;
+  /// Largest share of any run's duration the monitor may limit the candidate beyond what it
+  /// limits the paper's gains on the same run (a narrow door limits any gains; gains that lean on
+  /// the backstop are limited longer than the paper's); ≤ 0: not checked.
+  double max_monitor_excess = 0.0;
   /// ε-constraints on the normalised group costs (1 = the paper's gains); ≤ 0: not checked.
   /// E.g. max_error_ratio = 1.1: "no more than 10 % more control error than the paper".
   double max_comfort_ratio = 0.0;
@@ -141,12 +145,18 @@ struct CostBreakdown {
   double min_clearance_m = 0.0;
   double max_speed = 0.0;
   double monitor_limited_fraction = 0.0;  // worst run's share of time limited by the monitor
-  double tracking_error_u = 0.0;          // worst |δ_ρ| (NaN if unmeasured)
-  double design_margin = 0.0;             // q_ρ tanh(k_Nρ) − |δ_ρ| (NaN if unmeasured)
+  /// Worst run's share limited by the monitor above the baseline's on the same run (0 without a
+  /// baseline).
+  double monitor_excess = 0.0;
+  double tracking_error_u = 0.0;  // worst |δ_ρ| (NaN if unmeasured)
+  double design_margin = 0.0;     // q_ρ tanh(k_Nρ) − |δ_ρ| (NaN if unmeasured)
 };
 
 /// A run that counts: it succeeded and every metric is a number (the others are failed runs).
 bool IsUsableRun(const RunMetrics& run);
+
+/// The collision monitor's share of each run (CostModel's baseline for max_monitor_excess).
+std::vector<double> MonitorFractions(std::span<const RunMetrics> runs);
 
 /// Terms aggregated over runs (in run order; identical inputs give bit-identical outputs).
 /// Only ok runs contribute; all zero when none is ok.
@@ -166,9 +176,9 @@ struct ConstraintCheck {
 };
 
 /// The constraints `constraints` turns on, in a fixed order (no_collision, goal_in_time,
-/// min_clearance_m, max_speed, max_monitor_fraction, max_comfort_ratio, max_error_ratio,
-/// design_condition — the last only when |δ_ρ| was measured), checked on the statistics and
-/// C, E of an ok breakdown; `config` gives q_ρ for eq. 26.
+/// min_clearance_m, max_speed, max_monitor_fraction, max_monitor_excess, max_comfort_ratio,
+/// max_error_ratio, design_condition — the last only when |δ_ρ| was measured), checked on the
+/// statistics and C, E of an ok breakdown; `config` gives q_ρ for eq. 26.
 std::vector<ConstraintCheck> CheckConstraints(const CostBreakdown& b,
                                               const ControllerConfig& config,
                                               const ConstraintOptions& constraints);
@@ -176,9 +186,11 @@ std::vector<ConstraintCheck> CheckConstraints(const CostBreakdown& b,
 class CostModel {
  public:
   /// `normalisers`: T_i at the baseline. A non-positive or non-finite normaliser is replaced by 1
-  /// (the term is then used unnormalised; see notes()).
+  /// (the term is then used unnormalised; see notes()). `baseline_monitor_fractions`: the
+  /// monitor's share of each run with the baseline (the paper's gains), in the order of the runs
+  /// Evaluate is given, for max_monitor_excess (empty: the baseline counts as never limited).
   CostModel(CostWeights weights, ConstraintOptions constraints, AggregationOptions aggregation,
-            TermArray normalisers);
+            TermArray normalisers, std::vector<double> baseline_monitor_fractions = {});
 
   /// The cost of a candidate whose runs gave `runs`; `config` supplies q_ρ for eq. 26.
   CostBreakdown Evaluate(std::span<const RunMetrics> runs, const ControllerConfig& config) const;
@@ -201,6 +213,7 @@ class CostModel {
   ConstraintOptions constraints_;
   AggregationOptions aggregation_;
   TermArray normalisers_;
+  std::vector<double> baseline_monitor_fractions_;
   std::vector<std::string> notes_;
 };
 

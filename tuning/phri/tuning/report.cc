@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "phri/util/number_format.h"
@@ -61,69 +62,160 @@ std::string WorstTerms(const CostBreakdown& b, bool comfort) {
   return out;
 }
 
+// "0.87 [0.82, 0.93]": a ratio and its 95 % interval.
+std::string Interval(const RatioInterval& r) {
+  if (!std::isfinite(r.ratio)) return "–";
+  if (!std::isfinite(r.low) || !std::isfinite(r.high)) return FormatSignificant(r.ratio, 3);
+  return FormatSignificant(r.ratio, 3) + " [" + FormatSignificant(r.low, 3) + ", " +
+         FormatSignificant(r.high, 3) + "]";
+}
+
+// The two terms of a group with the largest ratio on the test bank, e.g. "ise_u ×1.31, iae_u
+// ×1.12".
+std::string WorstRatios(const PairedRatios& q, bool comfort) {
+  std::vector<int> terms;
+  for (int i = 0; i < kNumTerms; ++i) {
+    if (IsComfortTerm(i) == comfort && std::isfinite(q.terms[static_cast<std::size_t>(i)].ratio)) {
+      terms.push_back(i);
+    }
+  }
+  std::sort(terms.begin(), terms.end(), [&](int a, int b) {
+    return q.terms[static_cast<std::size_t>(a)].ratio > q.terms[static_cast<std::size_t>(b)].ratio;
+  });
+  std::string out;
+  for (std::size_t k = 0; k < terms.size() && k < 2; ++k) {
+    out += (k ? ", " : "") + std::string(TermName(terms[k])) + " ×" +
+           FormatSignificant(q.terms[static_cast<std::size_t>(terms[k])].ratio, 3);
+  }
+  return out;
+}
+
+// The test bank's section: the certification of the exported point against the paper's gains.
+std::string TestBankMarkdown(const CertificationOutcome& c) {
+  const CertificationResult& r = c.result;
+  const CertificationBank& bank = c.bank;
+  std::ostringstream md;
+  md << "Test bank (the export gate's certification, never used for a decision): "
+     << bank.runs.size()
+     << " runs over the generated scenario families, people sampled with their own seed, "
+     << (bank.phi_from_covariance ? "plants drawn from the identification covariance, "
+                                  : "the identified plant, ")
+     << "payload factors";
+  for (double f : bank.payload_factors) md << " ×" << FormatSignificant(f, 3);
+  md << ", 0–1 sample of controller latency (seed " << bank.seed << "; " << r.ratios.resamples
+     << " paired bootstrap resamples). Verdict: "
+     << (r.certified() ? "**certified**" : "**not certified**");
+  for (std::size_t i = 0; i < r.failures.size(); ++i) md << (i ? "; " : " — ") << r.failures[i];
+  md << ".\n\n";
+  md << "| on the test bank | paper | tuned | tuned / paper [95 %] |\n|---|---|---|---|\n";
+  for (int i = 0; i < kNumTerms; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    md << "| " << TermName(i) << (IsComfortTerm(i) ? " (C)" : " (E)") << " [" << TermUnit(i)
+       << "] | " << General(r.paper.cost.raw[k]) << " | " << General(r.candidate.cost.raw[k])
+       << " | " << Interval(r.ratios.terms[k]) << " |\n";
+  }
+  md << "| **comfort C** | 1 | " << Fixed(r.ratios.comfort.ratio) << " | "
+     << Interval(r.ratios.comfort) << " |\n";
+  md << "| **error E** | 1 | " << Fixed(r.ratios.error.ratio) << " | " << Interval(r.ratios.error)
+     << " |\n";
+  md << "| collisions (runs) | " << r.paper.collision_runs << " | " << r.candidate.collision_runs
+     << " | |\n";
+  md << "| goals reached (runs) | " << r.paper.goals_reached << " | " << r.candidate.goals_reached
+     << " | |\n";
+  md << "| min clearance [m] | " << Fixed(r.paper.min_clearance_m) << " | "
+     << Fixed(r.candidate.min_clearance_m) << " | |\n";
+  md << "| monitor limited, worst run [%] | " << Fixed(100.0 * r.paper.monitor_limited_fraction, 1)
+     << " | " << Fixed(100.0 * r.candidate.monitor_limited_fraction, 1) << " | |\n";
+  md << "| monitor limited beyond the paper's, worst run [%] | 0 | "
+     << Fixed(100.0 * r.candidate.cost.monitor_excess, 1) << " | |\n\n";
+  return md.str();
+}
+
 }  // namespace
 
-std::vector<TargetCheck> CheckTargets(const ProfileReport& r) {
+std::vector<TargetCheck> CheckTestBankTargets(const std::string& profile,
+                                              const CertificationOutcome& certification,
+                                              const CostOptions& cost) {
+  const CertificationResult& c = certification.result;
+  const PairedRatios& q = c.ratios;
+  const CertifiedController& paper = c.paper;
+  const CertifiedController& tuned = c.candidate;
+  const bool ran = q.pairs > 0;
   std::vector<TargetCheck> checks;
-  const CostBreakdown& best = r.summary.best;
-  const bool have_held_out = r.held_out.has_value();
-  auto held_out_improvement = [&](bool comfort) {
+  // A group cost's target: the ratio at most `limit`, and when `high` is finite also the upper
+  // end of its interval below `high`.
+  auto ratio_target = [&](const char* name, const RatioInterval& r, bool comfort, double limit,
+                          double high, const std::string& where) {
     TargetCheck t;
-    const char* what = comfort ? "comfort" : "error";
-    t.text = std::string("held-out ") + what + " improvement ≥ half the in-bank one";
-    if (!have_held_out) {
-      t.detail = "no held-out bank";
-      return t;
+    t.text =
+        std::string(name) + " ≤ " + FormatSignificant(limit, 3) +
+        (std::isfinite(high) ? " with the interval's upper end below " + FormatSignificant(high, 3)
+                             : std::string()) +
+        where;
+    t.met = ran && r.ratio <= limit && (!std::isfinite(high) || r.high < high);
+    t.detail = std::string(comfort ? "C" : "E") + " = " + Interval(r);
+    if (!t.met && std::isfinite(r.ratio)) {
+      if (r.ratio > limit) {
+        t.detail += ", " + FormatSignificant(r.ratio - limit, 2) + " above the target";
+      } else if (std::isfinite(high) && !(r.high < high)) {
+        t.detail += ", its upper end " + FormatSignificant(r.high - high, 2) + " above " +
+                    FormatSignificant(high, 3);
+      }
+      t.detail += " (largest ratios: " + WorstRatios(q, comfort) + ")";
     }
-    const double in_bank = 1.0 - (comfort ? best.comfort : best.error);
-    const CostBreakdown& h = r.held_out->candidate;
-    const double out = 1.0 - (comfort ? h.comfort : h.error);
-    t.met = in_bank > 0.0 && out >= 0.5 * in_bank && h.ok;
-    t.detail = std::string("in bank ") + Fixed(100.0 * in_bank, 1) + " %, held out " +
-               Fixed(100.0 * out, 1) + " %";
-    if (!t.met && in_bank <= 0.0) t.detail += " (no in-bank improvement to keep)";
-    if (h.ok && !h.feasible) t.detail += "; held-out constraints: " + h.message;
     return t;
   };
-  if (r.profile == "elderly") {
-    checks.push_back({"comfort cost down ≥ 20 % (C ≤ 0.80) on the tuning bank",
-                      best.ok && best.comfort <= 0.8, "C = " + Fixed(best.comfort)});
-    const int collisions =
-        best.collision_runs + (have_held_out ? r.held_out->candidate.collision_runs : 0);
-    checks.push_back({"no collision (tuning and held-out banks)", best.ok && collisions == 0,
-                      std::to_string(collisions) + " colliding runs"});
-    const double monitor =
-        std::max(best.monitor_limited_fraction,
-                 have_held_out ? r.held_out->candidate.monitor_limited_fraction : 0.0);
-    checks.push_back(
-        {"the collision monitor limits under a quarter of every run (tuning and "
-         "held-out banks): the gains do not lean on it",
-         best.ok && monitor < 0.25, "worst run " + Fixed(100.0 * monitor, 1) + " %"});
-    checks.push_back({"error cost at most 10 % worse (E ≤ 1.10) on the tuning bank",
-                      best.ok && best.error <= 1.1,
-                      "E = " + Fixed(best.error) + " (largest: " + WorstTerms(best, false) + ")"});
-    checks.push_back(held_out_improvement(true));
-    checks.push_back(
-        {"(stricter reading) error cost at most 10 % worse on the held-out bank too",
-         have_held_out && r.held_out->candidate.ok && r.held_out->candidate.error <= 1.1,
-         have_held_out ? "E = " + Fixed(r.held_out->candidate.error) +
-                             " (largest: " + WorstTerms(r.held_out->candidate, false) + ")"
-                       : "no held-out"});
-  } else if (r.profile == "healthy") {
-    checks.push_back({"error cost down (E < 1) on the tuning bank", best.ok && best.error < 1.0,
-                      "E = " + Fixed(best.error)});
-    checks.push_back({"comfort at most 10 % worse (C ≤ 1.10) on the tuning bank",
-                      best.ok && best.comfort <= 1.1,
-                      "C = " + Fixed(best.comfort) + " (largest: " + WorstTerms(best, true) + ")"});
-    checks.push_back(held_out_improvement(false));
-    checks.push_back(
-        {"(stricter reading) comfort at most 10 % worse on the held-out bank too",
-         have_held_out && r.held_out->candidate.ok && r.held_out->candidate.comfort <= 1.1,
-         have_held_out ? "C = " + Fixed(r.held_out->candidate.comfort) +
-                             " (largest: " + WorstTerms(r.held_out->candidate, true) + ")"
-                       : "no held-out"});
+  const double inf = std::numeric_limits<double>::infinity();
+  // Every profile.
+  checks.push_back(
+      {"no collision in any run", ran && tuned.collision_runs == 0,
+       std::to_string(tuned.collision_runs) + " of " + std::to_string(tuned.runs.size()) +
+           " runs collided (paper's gains: " + std::to_string(paper.collision_runs) + ")"});
+  checks.push_back({"goals reached at least as often as with the paper's gains",
+                    ran && tuned.goals_reached >= paper.goals_reached,
+                    std::to_string(tuned.goals_reached) + " against " +
+                        std::to_string(paper.goals_reached) + " of " +
+                        std::to_string(tuned.runs.size())});
+  if (profile == "healthy") {
+    checks.push_back(ratio_target("error E", q.error, false, 0.90, 1.0, ""));
+    checks.push_back(ratio_target("comfort C", q.comfort, true, 1.05, inf, ""));
+  } else if (profile == "elderly") {
+    checks.push_back(ratio_target("comfort C", q.comfort, true, 0.80, 0.90, ""));
+    checks.push_back(ratio_target("error E", q.error, false, 1.10, inf, ""));
+  } else if (profile == "visually_impaired") {
+    const double margin = ControllerConfig{}.monitor.margin;
+    checks.push_back({"clearance never below twice the default margin (" +
+                          FormatSignificant(2.0 * margin, 3) + " m)",
+                      ran && tuned.min_clearance_m >= 2.0 * margin,
+                      "minimum clearance " + FormatSignificant(tuned.min_clearance_m, 3) +
+                          " m (paper's gains: " + FormatSignificant(paper.min_clearance_m, 3) +
+                          " m)"});
+    checks.push_back(ratio_target("comfort C", q.comfort, true, 1.0, inf, ""));
+    checks.push_back(ratio_target("error E", q.error, false, 1.05, inf, ""));
+  } else if (profile == "load_carrying") {
+    for (double factor : {1.5, 2.5}) {
+      const std::string where = " on the runs at payload ×" + FormatSignificant(factor, 2);
+      const std::optional<PairedRatios> p = PairedRatiosOf(
+          certification, cost,
+          [factor](const CertificationRun& run) { return run.payload_factor == factor; });
+      if (!p) {
+        checks.push_back({"error E ≤ 0.85" + where, false, "the test bank has no such run"});
+        continue;
+      }
+      TargetCheck t = ratio_target("error E", p->error, false, 0.85, inf, where);
+      t.detail += " over " + std::to_string(p->pairs) + " runs";
+      checks.push_back(std::move(t));
+    }
+    checks.push_back(ratio_target("comfort C", q.comfort, true, 1.0, inf, ""));
+  } else {
+    return {};
   }
   return checks;
+}
+
+std::vector<TargetCheck> CheckTargets(const ProfileReport& r) {
+  if (!r.certification) return {};
+  return CheckTestBankTargets(r.profile, *r.certification, r.spec.cost);
 }
 
 std::string TuningReportMarkdown(const std::vector<ProfileReport>& reports,
@@ -148,8 +240,8 @@ std::string TuningReportMarkdown(const std::vector<ProfileReport>& reports,
 
   md << "## Summary\n\n";
   md << "| profile | evaluations | C bank | E bank | J bank | C held-out | E held-out | "
-        "feasible (bank / held-out) | targets |\n";
-  md << "|---|---|---|---|---|---|---|---|---|\n";
+        "feasible (bank / held-out) | C test [95 %] | E test [95 %] | certified | targets |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const ProfileReport& r : reports) {
     const CostBreakdown& b = r.summary.best;
     const auto checks = CheckTargets(r);
@@ -161,6 +253,9 @@ std::string TuningReportMarkdown(const std::vector<ProfileReport>& reports,
        << (r.held_out ? Fixed(r.held_out->candidate.error) : "–") << " | "
        << (b.feasible ? "yes" : "no") << " / "
        << (r.held_out ? (r.held_out->candidate.feasible ? "yes" : "no") : "–") << " | "
+       << (r.certification ? Interval(r.certification->result.ratios.comfort) : "–") << " | "
+       << (r.certification ? Interval(r.certification->result.ratios.error) : "–") << " | "
+       << (r.certification ? (r.certification->result.certified() ? "yes" : "no") : "–") << " | "
        << (checks.empty() ? "none set"
                           : std::to_string(met) + " of " + std::to_string(checks.size()) + " met")
        << " |\n";
@@ -302,12 +397,14 @@ std::string TuningReportMarkdown(const std::vector<ProfileReport>& reports,
     }
     md << "\n";
 
+    if (r.certification) md << TestBankMarkdown(*r.certification);
     const auto checks = CheckTargets(r);
     if (checks.empty()) {
       md << "Targets: none are set for this profile; the numbers above are the "
             "evidence.\n\n";
     } else {
-      md << "Targets:\n\n";
+      md << "Targets, on the test bank against the paper's gains on the same runs (a missed one "
+            "says by how much, and which terms weigh most):\n\n";
       for (const TargetCheck& c : checks) {
         md << "- " << (c.met ? "**met**" : "**NOT met**") << " — " << c.text << ": " << c.detail
            << "\n";

@@ -174,4 +174,22 @@ std::string TuningSession::CheckpointContextJson() const {
   return j.dump();
 }
 
+CertificationOutcome TuningSession::Certify(const ControllerConfig& candidate,
+                                            CertificationOptions options) const {
+  if (options.threads <= 0) options.threads = threads_;
+  world::Footprint footprint;
+  footprint.length = base_.monitor.footprint_length;
+  footprint.width = base_.monitor.footprint_width;
+  footprint.offset = base_.monitor.footprint_offset;
+  CertificationOutcome out{
+      options,
+      MakeCertificationBank(spec_, base_.robot, identification_.covariance, footprint, options),
+      {}};
+  BankEvaluator evaluator(out.bank.simulation->runs,
+                          SimulationEvaluatorFactory(out.bank.simulation), options.threads);
+  out.result = tuning::Certify(evaluator, problem_->baseline_config(), candidate, spec_.cost,
+                               options.bootstrap);
+  return out;
+}
+
 }  // namespace phri::tuning

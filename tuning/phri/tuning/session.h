@@ -10,6 +10,7 @@
 #include "phri/config/config_io.h"
 #include "phri/config/controller_config.h"
 #include "phri/tuning/bank_evaluator.h"
+#include "phri/tuning/certification.h"
 #include "phri/tuning/export.h"
 #include "phri/tuning/sim_evaluator.h"
 #include "phri/tuning/tuning_problem.h"
@@ -79,6 +80,12 @@ class TuningSession {
   ValidationResult Validate(const std::vector<EvaluationRecord>& history);
   /// The sensitivity table at x on the validation bank.
   std::vector<SensitivityRow> SensitivityAt(std::span<const double> x);
+
+  /// `candidate` and the paper's gains on a certification bank (certification.h) drawn for this
+  /// session: the spec's people, payloads and constraints, the robot's φ̂ and identification
+  /// covariance, the base configuration's footprint. `options.threads` ≤ 0 takes the session's.
+  CertificationOutcome Certify(const ControllerConfig& candidate,
+                               CertificationOptions options) const;
 
   /// Context for the checkpoint's "extra" field (profile, spec and robot files).
   std::string CheckpointContextJson() const;

@@ -1,6 +1,7 @@
 #include "phri/tuning/sim_evaluator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -56,21 +57,75 @@ std::uint64_t CombineSeed(std::uint64_t seed, std::initializer_list<std::uint64_
   return h;
 }
 
+const PersonCorrelation& SampledPersonCorrelation() {
+  // In log space, in the order of kSampledPersonParameters. Assumed, after what studies of older
+  // adults report: gait speed correlates moderately with grip and leg strength (r ≈ 0.3–0.5) and
+  // slower walkers react more slowly; push and pull come from the same arms; a person who pushes
+  // harder for a speed deficit also pushes harder ahead of it. The bar-angle gain is independent.
+  static const PersonCorrelation kCorrelation = {{
+      // speed  gain   ffwd   push   pull   react  heading
+      {1.0, 0.2, 0.2, 0.4, 0.4, -0.3, 0.0},    // preferred_speed
+      {0.2, 1.0, 0.5, 0.3, 0.3, 0.0, 0.0},     // speed_gain
+      {0.2, 0.5, 1.0, 0.3, 0.3, 0.0, 0.0},     // feedforward
+      {0.4, 0.3, 0.3, 1.0, 0.7, -0.2, 0.0},    // push_strength
+      {0.4, 0.3, 0.3, 0.7, 1.0, -0.2, 0.0},    // pull_strength
+      {-0.3, 0.0, 0.0, -0.2, -0.2, 1.0, 0.0},  // reaction_time
+      {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0},     // heading_gain
+  }};
+  return kCorrelation;
+}
+
+namespace {
+
+// The lower Cholesky factor L of the correlation (L Lᵀ = R), once.
+const PersonCorrelation& CorrelationFactor() {
+  static const PersonCorrelation kFactor = [] {
+    const PersonCorrelation& r = SampledPersonCorrelation();
+    PersonCorrelation l{};
+    for (std::size_t i = 0; i < kSampledPersonParameters; ++i) {
+      for (std::size_t j = 0; j <= i; ++j) {
+        double sum = r[i][j];
+        for (std::size_t k = 0; k < j; ++k) sum -= l[i][k] * l[j][k];
+        if (i == j) {
+          if (!(sum > 0.0))
+            throw std::logic_error("the person correlation is not positive definite");
+          l[i][i] = std::sqrt(sum);
+        } else {
+          l[i][j] = sum / l[j][j];
+        }
+      }
+    }
+    return l;
+  }();
+  return kFactor;
+}
+
+}  // namespace
+
 sim::OperatorProfile SampleOperator(const sim::OperatorProfile& profile, double spread,
                                     std::uint64_t seed, int operator_index, int sample) {
   if (sample == 0 || spread == 0.0) return profile;
   sim::Random rng(CombineSeed(seed, {0x6f70ull, static_cast<std::uint64_t>(operator_index),
                                      static_cast<std::uint64_t>(sample)}),
                   /*stream=*/21);
-  auto factor = [&] { return std::exp(spread * std::clamp(rng.Gaussian(), -2.5, 2.5)); };
+  std::array<double, kSampledPersonParameters> g{};
+  for (double& v : g) v = rng.Gaussian();
+  // z = L g: correlated standard normals, each clipped to ±2.5 (no implausible person).
+  const PersonCorrelation& l = CorrelationFactor();
+  std::array<double, kSampledPersonParameters> factor{};
+  for (std::size_t i = 0; i < kSampledPersonParameters; ++i) {
+    double z = 0.0;
+    for (std::size_t k = 0; k <= i; ++k) z += l[i][k] * g[k];
+    factor[i] = std::exp(spread * std::clamp(z, -2.5, 2.5));
+  }
   sim::OperatorProfile p = profile;
-  p.preferred_speed *= factor();
-  p.speed_gain *= factor();
-  p.feedforward *= factor();
-  p.push_strength *= factor();
-  p.pull_strength *= factor();
-  p.reaction_time *= factor();
-  p.heading_gain *= factor();
+  p.preferred_speed *= factor[0];
+  p.speed_gain *= factor[1];
+  p.feedforward *= factor[2];
+  p.push_strength *= factor[3];
+  p.pull_strength *= factor[4];
+  p.reaction_time *= factor[5];
+  p.heading_gain *= factor[6];
   p.name = profile.name + "#" + std::to_string(sample);
   return p;
 }
@@ -106,8 +161,13 @@ RunMetrics MetricsFromSimulation(const sim::SimulationSummary& summary,
   if (log && log->size() > 0) {
     std::vector<double> deltas;
     deltas.reserve(log->size());
+    // Eq. 26 bounds the compensation's tracking of the kinematic reference v_C; while the
+    // collision monitor scales the command, the robot follows the monitor, not v_C, and that
+    // deliberate gap is not a tracking error.
+    const bool have_scale = log->monitor_scale.size() == log->size();
     for (std::size_t k = 0; k < log->size(); ++k) {
       if (log->t[k] < person_start_time) continue;
+      if (have_scale && log->monitor_scale[k] < 1.0) continue;
       const double d = std::abs(log->u_rc[k] - log->u[k]);
       if (std::isfinite(d)) deltas.push_back(d);
     }

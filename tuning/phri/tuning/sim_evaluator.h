@@ -28,6 +28,8 @@
 // measured (and make the candidate infeasible).
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <initializer_list>
 #include <memory>
@@ -66,7 +68,17 @@ double HeaviestPlantLagFactor(const RobotParams& controller_phi, const Simulatio
 /// runs.
 std::uint64_t CombineSeed(std::uint64_t seed, std::initializer_list<std::uint64_t> parts);
 
-/// The sampled person (sample 0 = `profile`).
+/// The person parameters SampleOperator varies, in this order: preferred_speed, speed_gain,
+/// feedforward, push_strength, pull_strength, reaction_time, heading_gain.
+inline constexpr std::size_t kSampledPersonParameters = 7;
+using PersonCorrelation =
+    std::array<std::array<double, kSampledPersonParameters>, kSampledPersonParameters>;
+/// Their correlation in log space (docs/tuning-method.md, "People").
+const PersonCorrelation& SampledPersonCorrelation();
+
+/// The sampled person (sample 0 = `profile`): each parameter of kSampledPersonParameters times
+/// exp(spread · z_i), z = L g with g ~ N(0, I), L the Cholesky factor of
+/// SampledPersonCorrelation(), each z_i clipped to ±2.5.
 sim::OperatorProfile SampleOperator(const sim::OperatorProfile& profile, double spread,
                                     std::uint64_t seed, int operator_index, int sample);
 

@@ -61,8 +61,9 @@ TuningProblem::TuningProblem(DecisionSpace space, ControllerConfig base, Control
         "normalise the cost by:" +
         failures);
   }
-  cost_model_ = std::make_unique<CostModel>(cost_.weights, cost_.constraints, cost_.aggregation,
-                                            AggregateTerms(runs, cost_.aggregation));
+  cost_model_ =
+      std::make_unique<CostModel>(cost_.weights, cost_.constraints, cost_.aggregation,
+                                  AggregateTerms(runs, cost_.aggregation), MonitorFractions(runs));
   baseline_ = cost_model_->Evaluate(runs, baseline_config_);
 
   std::string text = "phri.tuning.problem/1;";
@@ -80,8 +81,9 @@ TuningProblem::TuningProblem(DecisionSpace space, ControllerConfig base, Control
   const ConstraintOptions& c = cost_.constraints;
   text += std::to_string(c.no_collision) + std::to_string(c.goal_in_time) +
           std::to_string(c.design_condition) + ";";
-  for (double v : {c.min_clearance_m, c.max_speed, c.max_comfort_ratio, c.max_error_ratio,
-                   c.k_n_rho, c.penalty, c.failure_penalty}) {
+  for (double v :
+       {c.min_clearance_m, c.max_speed, c.max_monitor_fraction, c.max_monitor_excess,
+        c.max_comfort_ratio, c.max_error_ratio, c.k_n_rho, c.penalty, c.failure_penalty}) {
     AppendDouble(v, &text);
   }
   text += ToString(cost_.aggregation.mode);
@@ -118,7 +120,7 @@ BankComparison CompareOnBank(BankEvaluator& bank, const ControllerConfig& baseli
                              const ControllerConfig& candidate, const CostOptions& cost) {
   const std::vector<RunMetrics> base_runs = bank.EvaluateAll(baseline);
   const CostModel model(cost.weights, cost.constraints, cost.aggregation,
-                        AggregateTerms(base_runs, cost.aggregation));
+                        AggregateTerms(base_runs, cost.aggregation), MonitorFractions(base_runs));
   BankComparison out;
   out.baseline = model.Evaluate(base_runs, baseline);
   out.candidate = model.Evaluate(bank.EvaluateAll(candidate), candidate);

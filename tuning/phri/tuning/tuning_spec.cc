@@ -334,9 +334,10 @@ TuningSpec DefaultTuningSpec() {
   spec.bank.scenarios = {"paper_corridor"};
   spec.bank.operators = {"healthy"};
   spec.cost.constraints.min_clearance_m = 0.03;
-  // The shipped routes' deliberate push into an obstacle keeps the monitor busy for about a tenth
-  // of a run; gains that need it for more than a quarter lean on the backstop.
-  spec.cost.constraints.max_monitor_fraction = 0.25;
+  // A narrow door or a deliberate push into an obstacle keeps the monitor busy with any gains
+  // (with the paper's, for up to two thirds of a generated door scene), so the limit is paired:
+  // gains the monitor limits for 10 % more of a run than the paper's lean on the backstop.
+  spec.cost.constraints.max_monitor_excess = 0.10;
   spec.cost.constraints.max_speed = 0.7;
   return spec;
 }
@@ -400,8 +401,8 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
   if (const YAML::Node c = root["constraints"]) {
     r.CheckKeys(c, "constraints",
                 {"no_collision", "goal_in_time", "min_clearance_m", "max_speed",
-                 "max_monitor_fraction", "max_comfort_ratio", "max_error_ratio", "design_condition",
-                 "k_n_rho", "penalty", "failure_penalty"});
+                 "max_monitor_fraction", "max_monitor_excess", "max_comfort_ratio",
+                 "max_error_ratio", "design_condition", "k_n_rho", "penalty", "failure_penalty"});
     ConstraintOptions& k = s.cost.constraints;
     if (c["no_collision"]) k.no_collision = r.Bool(c["no_collision"], "constraints.no_collision");
     if (c["goal_in_time"]) k.goal_in_time = r.Bool(c["goal_in_time"], "constraints.goal_in_time");
@@ -412,6 +413,9 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
     if (c["max_monitor_fraction"]) {
       k.max_monitor_fraction =
           r.Number(c["max_monitor_fraction"], "constraints.max_monitor_fraction");
+    }
+    if (c["max_monitor_excess"]) {
+      k.max_monitor_excess = r.Number(c["max_monitor_excess"], "constraints.max_monitor_excess");
     }
     if (c["max_comfort_ratio"]) {
       k.max_comfort_ratio = r.Number(c["max_comfort_ratio"], "constraints.max_comfort_ratio");
@@ -525,6 +529,7 @@ std::string TuningSpecToJson(const TuningSpec& spec) {
         {"min_clearance_m", c.min_clearance_m},
         {"max_speed", c.max_speed},
         {"max_monitor_fraction", c.max_monitor_fraction},
+        {"max_monitor_excess", c.max_monitor_excess},
         {"max_comfort_ratio", c.max_comfort_ratio},
         {"max_error_ratio", c.max_error_ratio},
         {"design_condition", c.design_condition},
