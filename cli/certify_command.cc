@@ -110,8 +110,7 @@ bool Run(const CertifyOptions& o) {
 
   const tuning::PairedRatios& r = result.ratios;
   auto line = [](const char* name, const tuning::RatioInterval& t) {
-    std::cout << "  " << name << " " << Shown(t.ratio) << " [" << Shown(t.low) << ", "
-              << Shown(t.high) << "]\n";
+    std::cout << "  " << name << " " << tuning::FormatInterval(t) << "\n";
   };
   std::cout << "ratios to the paper's gains (95 % paired bootstrap interval, " << r.resamples
             << " resamples):\n";

@@ -124,24 +124,11 @@ void Certify(const TuneOptions& o, const tuning::TuningSession& session,
   const tuning::CertificationOutcome c = session.Certify(chosen, options);
   const tuning::CertificationBank& bank = c.bank;
   const tuning::CertificationResult& result = c.result;
-  tuning::CertificationReportInput report;
-  report.profile = session.profile();
-  report.spec_sources = session.spec().sources;
-  report.config_file = o.out;
-  report.identification_report = session.identification().report_file;
-  report.bank = &bank;
-  report.result = &result;
-  report.cost = &session.spec().cost;
-  report.bootstrap = options.bootstrap;
-  in->certification_json = tuning::CertificationSummaryJson(report);
+  in->certification_json = session.CertificationSummary(c, o.out);
 
-  auto shown = [](const tuning::RatioInterval& r) {
-    return FormatSignificant(r.ratio, 4) + " [" + FormatSignificant(r.low, 4) + ", " +
-           FormatSignificant(r.high, 4) + "]";
-  };
   std::cout << "certification (" << bank.runs.size() << " runs, seed " << bank.seed
-            << "), chosen / paper: comfort " << shown(result.ratios.comfort) << ", error "
-            << shown(result.ratios.error) << ": "
+            << "), chosen / paper: comfort " << tuning::FormatInterval(result.ratios.comfort)
+            << ", error " << tuning::FormatInterval(result.ratios.error) << ": "
             << (result.certified() ? "certified" : "not certified") << "\n";
   if (result.certified()) return;
   for (const std::string& f : result.failures) {

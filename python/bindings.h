@@ -32,6 +32,11 @@ void RegisterController(py::module_& m);
 sim::Scenario ScenarioFromPython(const py::handle& value);
 sim::OperatorProfile OperatorFromPython(const py::handle& value);
 
+/// A JSON text (a report, a manifest's part) as Python objects (json.loads).
+inline py::object Json(const std::string& text) {
+  return py::module_::import("json").attr("loads")(text);
+}
+
 /// Runs `f` and turns every std::exception it throws into ValueError with the same message: for
 /// the loaders and option checks, whose failures are bad input (a missing file, a bad key, an
 /// out-of-bounds value), whatever exception type the C++ code uses for them.

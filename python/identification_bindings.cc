@@ -171,8 +171,6 @@ py::dict Statistics(const FitStatistics& s) {
   return d;
 }
 
-py::object Json(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
-
 ApparentAdmittanceOptions DefaultAdmittance() { return {}; }
 
 py::dict Admittance(const ApparentAdmittance& a) {

@@ -15,9 +15,11 @@
 #include <vector>
 
 #include "bindings.h"
+#include "phri/tuning/certification.h"
 #include "phri/tuning/export.h"
 #include "phri/tuning/session.h"
 #include "phri/tuning/tuner.h"
+#include "phri/tuning/validation.h"
 
 namespace phri::python {
 namespace {
@@ -51,6 +53,7 @@ py::dict Cost(const tuning::CostBreakdown& c) {
   d["min_clearance_m"] = c.min_clearance_m;
   d["max_speed"] = c.max_speed;
   d["monitor_limited_fraction"] = c.monitor_limited_fraction;
+  d["monitor_excess"] = c.monitor_excess;
   return d;
 }
 
@@ -157,9 +160,45 @@ every evaluation, and export() for the ROS 2 parameter file and manifest of phri
       .def("report", [](const TuningResult& r) { return r.summary.FullReport(); })
       .def("brief", [](const TuningResult& r) { return r.summary.BriefReport(); })
       .def(
+          "validate",
+          [](const TuningResult& r) {
+            if (!r.session->has_validation()) {
+              throw py::value_error("the spec's validation bank is off (validation.runs: 0)");
+            }
+            if (!r.summary.usable()) throw py::value_error("the search has no usable candidate");
+            tuning::ValidationResult v;
+            {
+              py::gil_scoped_release release;
+              v = r.session->Validate(r.summary.history);
+            }
+            return Json(tuning::ValidationJson(v));
+          },
+          "The search's best candidates and Pareto points re-scored on the validation bank, and "
+          "the pick (as phri tune picks the point it exports).")
+      .def(
+          "certify",
+          [](const TuningResult& r, std::optional<int> id, int runs, std::uint64_t seed) {
+            const tuning::EvaluationRecord& record = Record(r, id ? *id : r.summary.best_id);
+            tuning::CertificationOptions options;
+            options.runs = runs;
+            options.seed = seed;
+            const ControllerConfig config = r.session->problem().ConfigAt(record.x);
+            tuning::CertificationOutcome c;
+            {
+              py::gil_scoped_release release;
+              c = InputBoundary([&] { return r.session->Certify(config, options); });
+            }
+            return Json(r.session->CertificationSummary(c, ""));
+          },
+          py::arg("id") = py::none(), py::arg("runs") = tuning::CertificationOptions{}.runs,
+          py::arg("seed") = tuning::CertificationOptions{}.seed,
+          "Evaluation `id` (default: the best) and the paper's gains on the certification bank, "
+          "as phri certify: ratios with 95 % intervals, safety figures, constraints, verdict.")
+      .def(
           "export",
           [](const TuningResult& r, const std::string& controller_file,
-             const std::string& manifest_file, std::optional<int> pick, bool held_out) {
+             const std::string& manifest_file, std::optional<int> pick, bool held_out,
+             int certify_runs, std::uint64_t certify_seed, bool allow_uncertified) {
             tuning::ExportInput in;
             in.profile = r.session->profile();
             in.spec = &r.session->spec();
@@ -174,17 +213,42 @@ every evaluation, and export() for the ROS 2 parameter file and manifest of phri
                                     " is not feasible (" + record.cost.message +
                                     "); nothing exported");
             }
-            if (held_out && r.session->has_held_out()) {
+            const ControllerConfig chosen = r.session->problem().ConfigAt(record.x);
+            tuning::CertificationOptions options;
+            options.runs = certify_runs;
+            options.seed = certify_seed;
+            tuning::CertificationOutcome certification;
+            {
               py::gil_scoped_release release;
-              in.held_out = r.session->CompareHeldOut(r.session->problem().ConfigAt(record.x));
-              in.held_out_labels = r.session->HeldOutLabels();
+              certification = InputBoundary([&] { return r.session->Certify(chosen, options); });
+              if (held_out && r.session->has_held_out()) {
+                in.held_out = r.session->CompareHeldOut(chosen);
+                in.held_out_labels = r.session->HeldOutLabels();
+              }
             }
+            // The export gate, as phri tune's: gains that do not certify are not written.
+            if (!certification.result.certified() && !allow_uncertified) {
+              std::string failures;
+              for (const std::string& f : certification.result.failures) failures += "; " + f;
+              throw py::value_error("evaluation #" + std::to_string(record.id) +
+                                    " does not certify on " +
+                                    std::to_string(certification.bank.runs.size()) +
+                                    " runs nobody tuned for" + failures +
+                                    "; nothing exported (allow_uncertified=True exports it marked "
+                                    "\"certified\": false)");
+            }
+            in.certification_json = r.session->CertificationSummary(certification, controller_file);
             tuning::ExportTuningResult(in, controller_file, manifest_file);
           },
           py::arg("controller_file"), py::arg("manifest_file"), py::arg("pick") = py::none(),
-          py::arg("held_out") = true,
+          py::arg("held_out") = true, py::arg("certify_runs") = tuning::CertificationOptions{}.runs,
+          py::arg("certify_seed") = tuning::CertificationOptions{}.seed,
+          py::arg("allow_uncertified") = false,
           "Writes the chosen gains (ROS 2 YAML, or JSON by extension) and the manifest, as "
-          "phri tune does; held_out also simulates the spec's held-out bank for the manifest.")
+          "phri tune does: only when they certify on certify_runs runs nobody tuned for (else "
+          "ValueError and nothing written, unless allow_uncertified, which writes them with "
+          "\"certified\": false in the manifest); held_out also simulates the spec's held-out "
+          "bank for the manifest.")
       .def("__repr__", [](const TuningResult& r) {
         return "<phri.TuningResult " + r.summary.BriefReport() + ">";
       });

@@ -1,6 +1,7 @@
 """Tuning through the module with a tiny budget: the progress callback, Ctrl-C and exceptions
 in the callback stop the search, the export writes what the search found."""
 
+import json
 import os
 import signal
 
@@ -44,9 +45,42 @@ def test_tune_reports_progress_and_exports(spec, tmp_path):
     assert best == result.config_at(result.best_id)
     assert min(h["total"] for h in result.history) == result.best["total"]
     out, manifest = tmp_path / "tuned.yaml", tmp_path / "manifest.json"
-    result.export(str(out), str(manifest))
+    result.export(str(out), str(manifest), certify_runs=12)
     assert phri.load_config(str(out)) == best
     assert '"chosen_id"' in manifest.read_text()
+    assert '"certified": true' in manifest.read_text()
+
+
+def test_export_is_gated_by_certification(tmp_path):
+    # Feasible on the tuning bank (the door's clearance is 0.195 m), but the generated scenes of
+    # the certification bank pass closer than 0.15 m: the gains must not leave phri unmarked.
+    path = tmp_path / "strict.yaml"
+    path.write_text(SPEC + "constraints: {min_clearance_m: 0.15}\n")
+    result = phri.tune(spec=path, max_evaluations=6)
+    assert result.best["feasible"], result.best["message"]
+    verdict = result.certify(runs=12)
+    assert verdict["certified"] is False
+    assert verdict["bank"]["runs"] == 12
+    assert any(f.startswith("min_clearance_m") for f in verdict["failures"]), verdict["failures"]
+    assert verdict == result.certify(runs=12)  # the same bank and statistics, bit for bit
+
+    out, manifest = tmp_path / "tuned.yaml", tmp_path / "manifest.json"
+    with pytest.raises(ValueError, match="does not certify on 12 runs.*min_clearance_m"):
+        result.export(str(out), str(manifest), certify_runs=12)
+    assert not out.exists() and not manifest.exists()
+
+    result.export(str(out), str(manifest), certify_runs=12, allow_uncertified=True)
+    written = json.loads(manifest.read_text())
+    assert written["certified"] is False
+    assert written["certification"]["failures"] == verdict["failures"]
+
+
+def test_validation_picks_among_the_best_candidates(spec):
+    result = phri.tune(spec=spec, max_evaluations=6)
+    v = result.validate()
+    ids = [h["id"] for h in result.history]
+    assert v["pick"] in ids
+    assert v["runs"] == 30  # the default validation bank
 
 
 def test_an_exception_in_the_callback_stops_the_search(spec):

@@ -181,6 +181,13 @@ std::string Shown(double v) { return std::isfinite(v) ? FormatSignificant(v, 4) 
 
 }  // namespace
 
+std::string FormatInterval(const RatioInterval& r, int digits) {
+  if (!std::isfinite(r.ratio)) return "–";
+  if (!std::isfinite(r.low) || !std::isfinite(r.high)) return FormatSignificant(r.ratio, digits);
+  return FormatSignificant(r.ratio, digits) + " [" + FormatSignificant(r.low, digits) + ", " +
+         FormatSignificant(r.high, digits) + "]";
+}
+
 bool BootstrapOptions::IsValid(std::string* error) const {
   if (resamples < 1 || resamples > 1000000) {
     if (error) *error = "bootstrap resamples must be in [1, 1000000]";
@@ -448,8 +455,8 @@ std::optional<PairedRatios> PairedRatiosOf(
     const std::function<bool(const CertificationRun&)>& keep) {
   const CertificationResult& r = outcome.result;
   std::vector<TermArray> paper, candidate;
-  for (std::size_t i = 0; i < outcome.bank.runs.size() && i < r.paper.runs.size() &&
-                          i < r.candidate.runs.size();
+  for (std::size_t i = 0;
+       i < outcome.bank.runs.size() && i < r.paper.runs.size() && i < r.candidate.runs.size();
        ++i) {
     if (!keep(outcome.bank.runs[i])) continue;
     if (!IsUsableRun(r.paper.runs[i]) || !IsUsableRun(r.candidate.runs[i])) continue;

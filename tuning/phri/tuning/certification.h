@@ -112,6 +112,10 @@ struct RatioInterval {
   double high = 1.0;
 };
 
+/// "0.8713 [0.8201, 0.9302]" with `digits` significant digits; "–" for an undefined ratio, the
+/// ratio alone when its interval is undefined. For people: reports keep every digit.
+std::string FormatInterval(const RatioInterval& r, int digits = 4);
+
 struct PairedRatios {
   std::array<RatioInterval, kNumTerms> terms{};
   RatioInterval comfort, error, total;  // C, E, J of the candidate normalised by the paper
@@ -166,9 +170,9 @@ struct CertificationOutcome {
 
 /// The paired ratios over the runs of `outcome`'s bank that `keep` selects (and both controllers
 /// completed), e.g. the runs with one payload; unset when no such run exists.
-std::optional<PairedRatios> PairedRatiosOf(const CertificationOutcome& outcome,
-                                           const CostOptions& cost,
-                                           const std::function<bool(const CertificationRun&)>& keep);
+std::optional<PairedRatios> PairedRatiosOf(
+    const CertificationOutcome& outcome, const CostOptions& cost,
+    const std::function<bool(const CertificationRun&)>& keep);
 
 /// What the report says besides the result.
 struct CertificationReportInput {

@@ -203,40 +203,38 @@ std::vector<ConstraintCheck> CheckConstraints(const CostBreakdown& b,
           "minimum clearance " + Measured(b.min_clearance_m, constraints.min_clearance_m) +
               " m < " + Num(constraints.min_clearance_m) + " m");
   }
+  // An upper limit: v = (value − limit) / limit.
+  auto at_most = [&](const char* name, double value, double limit, const std::string& text) {
+    check(name, value, limit, (value - limit) / limit, text);
+  };
   if (constraints.max_speed > 0.0) {
-    check("max_speed", b.max_speed, constraints.max_speed,
-          (b.max_speed - constraints.max_speed) / constraints.max_speed,
-          "speed " + Measured(b.max_speed, constraints.max_speed) + " m/s > limit " +
-              Num(constraints.max_speed) + " m/s");
+    at_most("max_speed", b.max_speed, constraints.max_speed,
+            "speed " + Measured(b.max_speed, constraints.max_speed) + " m/s > limit " +
+                Num(constraints.max_speed) + " m/s");
   }
   if (constraints.max_monitor_fraction > 0.0) {
-    check(
+    at_most(
         "max_monitor_fraction", b.monitor_limited_fraction, constraints.max_monitor_fraction,
-        (b.monitor_limited_fraction - constraints.max_monitor_fraction) /
-            constraints.max_monitor_fraction,
         "the collision monitor limited " +
             Measured(100.0 * b.monitor_limited_fraction, 100.0 * constraints.max_monitor_fraction) +
             " % of a run > " + Num(100.0 * constraints.max_monitor_fraction) + " %");
   }
   if (constraints.max_monitor_excess > 0.0) {
-    check("max_monitor_excess", b.monitor_excess, constraints.max_monitor_excess,
-          (b.monitor_excess - constraints.max_monitor_excess) / constraints.max_monitor_excess,
-          "the collision monitor limited " +
-              Measured(100.0 * b.monitor_excess, 100.0 * constraints.max_monitor_excess) +
-              " % more of a run than with the paper's gains > " +
-              Num(100.0 * constraints.max_monitor_excess) + " %");
+    at_most("max_monitor_excess", b.monitor_excess, constraints.max_monitor_excess,
+            "the collision monitor limited " +
+                Measured(100.0 * b.monitor_excess, 100.0 * constraints.max_monitor_excess) +
+                " % more of a run than with the paper's gains > " +
+                Num(100.0 * constraints.max_monitor_excess) + " %");
   }
   if (constraints.max_comfort_ratio > 0.0) {
-    check("max_comfort_ratio", b.comfort, constraints.max_comfort_ratio,
-          (b.comfort - constraints.max_comfort_ratio) / constraints.max_comfort_ratio,
-          "comfort cost " + Measured(b.comfort, constraints.max_comfort_ratio) + " > " +
-              Num(constraints.max_comfort_ratio) + " x the paper's");
+    at_most("max_comfort_ratio", b.comfort, constraints.max_comfort_ratio,
+            "comfort cost " + Measured(b.comfort, constraints.max_comfort_ratio) + " > " +
+                Num(constraints.max_comfort_ratio) + " x the paper's");
   }
   if (constraints.max_error_ratio > 0.0) {
-    check("max_error_ratio", b.error, constraints.max_error_ratio,
-          (b.error - constraints.max_error_ratio) / constraints.max_error_ratio,
-          "error cost " + Measured(b.error, constraints.max_error_ratio) + " > " +
-              Num(constraints.max_error_ratio) + " x the paper's");
+    at_most("max_error_ratio", b.error, constraints.max_error_ratio,
+            "error cost " + Measured(b.error, constraints.max_error_ratio) + " > " +
+                Num(constraints.max_error_ratio) + " x the paper's");
   }
   const double q_l = DesignBound(config, constraints);  // q_ρL (eq. 25)
   if (constraints.design_condition && std::isfinite(b.tracking_error_u)) {

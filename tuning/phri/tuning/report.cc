@@ -62,13 +62,7 @@ std::string WorstTerms(const CostBreakdown& b, bool comfort) {
   return out;
 }
 
-// "0.87 [0.82, 0.93]": a ratio and its 95 % interval.
-std::string Interval(const RatioInterval& r) {
-  if (!std::isfinite(r.ratio)) return "–";
-  if (!std::isfinite(r.low) || !std::isfinite(r.high)) return FormatSignificant(r.ratio, 3);
-  return FormatSignificant(r.ratio, 3) + " [" + FormatSignificant(r.low, 3) + ", " +
-         FormatSignificant(r.high, 3) + "]";
-}
+std::string Interval(const RatioInterval& r) { return FormatInterval(r, 3); }
 
 // The two terms of a group with the largest ratio on the test bank, e.g. "ise_u ×1.31, iae_u
 // ×1.12".

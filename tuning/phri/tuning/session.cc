@@ -192,4 +192,18 @@ CertificationOutcome TuningSession::Certify(const ControllerConfig& candidate,
   return out;
 }
 
+std::string TuningSession::CertificationSummary(const CertificationOutcome& certification,
+                                                const std::string& config_file) const {
+  CertificationReportInput report;
+  report.profile = profile_;
+  report.spec_sources = spec_.sources;
+  report.config_file = config_file;
+  report.identification_report = identification_.report_file;
+  report.bank = &certification.bank;
+  report.result = &certification.result;
+  report.cost = &spec_.cost;
+  report.bootstrap = certification.options.bootstrap;
+  return CertificationSummaryJson(report);
+}
+
 }  // namespace phri::tuning

@@ -86,6 +86,9 @@ class TuningSession {
   /// covariance, the base configuration's footprint. `options.threads` ≤ 0 takes the session's.
   CertificationOutcome Certify(const ControllerConfig& candidate,
                                CertificationOptions options) const;
+  /// Its summary for a manifest (CertificationSummaryJson); `config_file` is the file exported.
+  std::string CertificationSummary(const CertificationOutcome& certification,
+                                   const std::string& config_file) const;
 
   /// Context for the checkpoint's "extra" field (profile, spec and robot files).
   std::string CheckpointContextJson() const;
