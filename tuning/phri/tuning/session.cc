@@ -12,6 +12,9 @@
 
 namespace phri::tuning {
 
+// Tags the tuning bank's seed for its generated runs ("train").
+constexpr std::uint64_t kTrainingTag = 0x747261696eull;
+
 std::string ResolveProfileFile(const std::string& name_or_path) {
   return ResolveShareFile(name_or_path, "tuning/profiles", ".yaml", CurrentExecutablePath());
 }
@@ -65,6 +68,32 @@ ControllerConfig PaperBaseline(const ControllerConfig& base, const TuningSpec& s
   return baseline;
 }
 
+SimulationBank TuningSession::MakeTrainingBank() const {
+  SimulationBank bank = MakeSimulationBank(spec_.bank, plants_);
+  if (spec_.bank.generated_runs <= 0) return bank;
+  // Generated scenes of every family, drawn as the certification bank's are (people, payloads,
+  // φ draws, latency) from the tuning bank's seed tagged for training: the search sees the kinds
+  // of scene the validation and test banks hold, never their instances.
+  CertificationOptions options;
+  options.runs = spec_.bank.generated_runs;
+  options.seed = CombineSeed(spec_.bank.seed, {kTrainingTag});
+  options.threads = threads_;
+  const CertificationBank generated = MakeCertificationBank(
+      spec_, base_.robot, identification_.covariance, MonitorFootprint(base_), options);
+  const SimulationBank& g = *generated.simulation;
+  const int scenario_offset = static_cast<int>(bank.scenarios.size());
+  bank.scenarios.insert(bank.scenarios.end(), g.scenarios.begin(), g.scenarios.end());
+  for (std::size_t r = 0; r < g.runs.size(); ++r) {
+    RunSpec run = g.runs[r];
+    run.index = static_cast<int>(bank.runs.size());
+    run.scenario += scenario_offset;
+    run.plant_variant = 0;  // the generated scenario carries its plant
+    bank.runs.push_back(std::move(run));
+    bank.run_operators.push_back(g.run_operators[r]);
+  }
+  return bank;
+}
+
 TuningSession::TuningSession(const TuningSessionOptions& options) {
   spec_ = LoadTuningSpec(options.profile, options.spec_file);
   profile_ = options.profile.empty() ? spec_.name : options.profile;
@@ -86,7 +115,7 @@ TuningSession::TuningSession(const TuningSessionOptions& options) {
     identification_.notes.push_back("no robot file: the paper's Pioneer 3AT φ");
   }
   plants_ = MakePlantVariants(base_.robot, identification_.covariance, spec_.robustness);
-  bank_ = std::make_shared<const SimulationBank>(MakeSimulationBank(spec_.bank, plants_));
+  bank_ = std::make_shared<const SimulationBank>(MakeTrainingBank());
   if (has_held_out()) {
     held_out_bank_ =
         std::make_shared<const SimulationBank>(MakeSimulationBank(spec_.held_out, plants_));
@@ -177,14 +206,10 @@ std::string TuningSession::CheckpointContextJson() const {
 CertificationOutcome TuningSession::Certify(const ControllerConfig& candidate,
                                             CertificationOptions options) const {
   if (options.threads <= 0) options.threads = threads_;
-  world::Footprint footprint;
-  footprint.length = base_.monitor.footprint_length;
-  footprint.width = base_.monitor.footprint_width;
-  footprint.offset = base_.monitor.footprint_offset;
-  CertificationOutcome out{
-      options,
-      MakeCertificationBank(spec_, base_.robot, identification_.covariance, footprint, options),
-      {}};
+  CertificationOutcome out{options,
+                           MakeCertificationBank(spec_, base_.robot, identification_.covariance,
+                                                 MonitorFootprint(base_), options),
+                           {}};
   BankEvaluator evaluator(out.bank.simulation->runs,
                           SimulationEvaluatorFactory(out.bank.simulation), options.threads);
   out.result = tuning::Certify(evaluator, problem_->baseline_config(), candidate, spec_.cost,

@@ -94,6 +94,9 @@ class TuningSession {
   std::string CheckpointContextJson() const;
 
  private:
+  // The spec's tuning bank: its scenario runs, then bank.generated_runs generated ones.
+  SimulationBank MakeTrainingBank() const;
+
   TuningSpec spec_;
   std::string profile_;
   ControllerConfig base_;

@@ -181,9 +181,18 @@ void ApplyVariables(const Reader& r, const YAML::Node& node, bool only_listed,
 }
 
 void ApplyBank(const Reader& r, const YAML::Node& node, const std::string& key, BankSpec* bank) {
-  r.CheckKeys(node, key,
-              {"scenarios", "operators", "operator_samples", "include_nominal", "operator_spread",
-               "seed", "duration_s"});
+  if (key == "bank") {  // generated_runs is the tuning bank's own
+    r.CheckKeys(node, key,
+                {"scenarios", "operators", "operator_samples", "include_nominal", "operator_spread",
+                 "seed", "duration_s", "generated_runs"});
+  } else {
+    r.CheckKeys(node, key,
+                {"scenarios", "operators", "operator_samples", "include_nominal", "operator_spread",
+                 "seed", "duration_s"});
+  }
+  if (node["generated_runs"]) {
+    bank->generated_runs = r.Int(node["generated_runs"], key + ".generated_runs");
+  }
   if (node["scenarios"]) bank->scenarios = r.Strings(node["scenarios"], key + ".scenarios");
   if (node["operators"]) bank->operators = r.Strings(node["operators"], key + ".operators");
   if (node["operator_samples"]) {
@@ -229,7 +238,8 @@ nlohmann::json BankToJson(const BankSpec& b) {
           {"include_nominal", b.include_nominal},
           {"operator_spread", b.operator_spread},
           {"seed", b.seed},
-          {"duration_s", b.duration_s}};
+          {"duration_s", b.duration_s},
+          {"generated_runs", b.generated_runs}};
 }
 
 }  // namespace
@@ -246,6 +256,9 @@ bool BankSpec::IsValid(std::string* error) const {
     return fail("operator_spread must be in [0, 1)");
   }
   if (!(duration_s >= 0.0) || !std::isfinite(duration_s)) return fail("duration_s must be ≥ 0");
+  if (generated_runs < 0 || generated_runs > 100000) {
+    return fail("generated_runs must be in [0, 100000]");
+  }
   return true;
 }
 

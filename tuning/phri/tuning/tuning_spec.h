@@ -69,6 +69,11 @@ struct BankSpec {
   double operator_spread = 0.15;       // relative σ of a sampled person's parameters, [0, 1)
   std::uint64_t seed = 1;              // of the sampled people and the sensor noise
   double duration_s = 0.0;             // > 0 overrides the scenarios' time limits
+  /// Tuning bank only: runs on generated scenes of every scenario family added to the scenario
+  /// runs, drawn as the certification bank draws (people, payloads, φ, latency) from this bank's
+  /// seed tagged for training, so they are other scenes and people than the validation and test
+  /// banks' (0: none).
+  int generated_runs = 0;
 
   bool empty() const { return scenarios.empty() || operators.empty(); }
   bool IsValid(std::string* error = nullptr) const;
