@@ -10,11 +10,13 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "common/temp_files.h"
 #include "phri/sim/scenario_family.h"
 #include "phri/tuning/pareto.h"
 #include "phri/tuning/session.h"
@@ -110,6 +112,60 @@ TEST(Validation, BankSharesNoSceneNoPersonAndNoSeedWithTheOtherBanks) {
   off.validation.runs = 0;
   EXPECT_THROW(MakeValidationBank(off, PaperPreset().robot, std::nullopt, footprint, 1),
                std::invalid_argument);
+}
+
+// The tuning bank's generated runs: scenes of the same families as the validation and test
+// banks' but other instances, other people and other noise; only the tuning bank takes them.
+TEST(Validation, GeneratedTrainingRunsShareNoSceneWithTheValidationAndTestBanks) {
+  const phri::test::ScopedTempDir dir("generated_training");
+  const std::filesystem::path spec_file = dir.Write(
+      "spec.yaml",
+      "bank: {scenarios: [door], operators: [healthy], operator_samples: 1, generated_runs: 6}\n"
+      "validation: {runs: 6}\n");
+  TuningSessionOptions options;
+  options.profile = "healthy";
+  options.spec_file = spec_file.string();
+  options.threads = 1;
+  const TuningSession session(options);
+  const SimulationBank& tuning = session.bank();
+  ASSERT_EQ(tuning.runs.size(), 7u);  // door/healthy, then the six generated runs
+  EXPECT_EQ(tuning.runs[0].label, "door/healthy");
+  std::set<std::string> families;
+  for (std::size_t i = 1; i < tuning.runs.size(); ++i) {
+    EXPECT_EQ(tuning.runs[i].index, static_cast<int>(i));
+    families.insert(tuning.runs[i].label.substr(0, tuning.runs[i].label.find('_')));
+  }
+  EXPECT_EQ(families.size(), 6u);  // one scene of every family
+
+  const world::Footprint footprint = MonitorFootprint(session.base());
+  const CertificationBank validation =
+      MakeValidationBank(session.spec(), session.base().robot, std::nullopt, footprint, 1);
+  CertificationOptions test_options;
+  test_options.runs = 6;
+  const CertificationBank test = MakeCertificationBank(session.spec(), session.base().robot,
+                                                       std::nullopt, footprint, test_options);
+  std::set<double> probes;
+  std::set<std::uint64_t> seeds;
+  std::set<double> speed_gains;
+  for (const CertificationBank* b : {&validation, &test}) {
+    for (const sim::Scenario& s : b->simulation->scenarios) probes.insert(Probe(s));
+    for (const RunSpec& r : b->simulation->runs) seeds.insert(r.seed);
+    for (const sim::OperatorProfile& p : b->simulation->run_operators) {
+      speed_gains.insert(p.speed_gain);
+    }
+  }
+  for (std::size_t i = 1; i < tuning.runs.size(); ++i) {
+    SCOPED_TRACE(tuning.runs[i].label);
+    const RunSpec& r = tuning.runs[i];
+    EXPECT_EQ(probes.count(Probe(tuning.scenarios[static_cast<std::size_t>(r.scenario)])), 0u);
+    EXPECT_EQ(seeds.count(r.seed), 0u);
+    EXPECT_EQ(speed_gains.count(tuning.run_operators[i].speed_gain), 0u);
+  }
+
+  TuningSpec spec = DefaultTuningSpec();
+  EXPECT_THROW(ApplyTuningSpecYaml(&spec, "held_out: {generated_runs: 3}\n", "test.yaml"),
+               SpecError);
+  EXPECT_THROW(ApplyTuningSpecYaml(&spec, "bank: {generated_runs: -1}\n", "test.yaml"), SpecError);
 }
 
 TEST(Validation, SpecKeysAreReadStrictly) {
