@@ -70,6 +70,8 @@ bank:
   operator_spread: 0.15
   seed: 1
   duration_s: 0.0          # > 0 overrides each scenario's time limit
+  generated_runs: 0        # + runs on generated scenes of every family (people, payloads,
+                           # latency drawn as the test bank's, from this seed): 0 = none
 
 # Scenarios and people the optimiser never sees, for the report (empty = none).
 held_out:

@@ -24,6 +24,9 @@ bank:                       # 2 scenarios x 3 people x 2 plants = 12 runs per ca
   operator_samples: 3
   operator_spread: 0.15
   seed: 1
+  generated_runs: 12        # + 12 generated scenes of every family (other instances than
+                            # the validation and test banks'), so the gains are tried on the
+                            # kinds of scene they will meet
 
 held_out:
   scenarios: [door, open_floor_load]

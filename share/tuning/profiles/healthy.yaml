@@ -20,6 +20,9 @@ bank:                       # 2 scenarios x 3 people = 6 runs per candidate
   operator_samples: 3       # the healthy profile as written + 2 people sampled around it
   operator_spread: 0.15
   seed: 1
+  generated_runs: 12        # + 12 generated scenes of every family (other instances than
+                            # the validation and test banks'), so the gains are tried on the
+                            # kinds of scene they will meet
 
 held_out:                   # never seen by the optimiser: other scenarios, other people
   scenarios: [door, cluttered]

@@ -21,6 +21,9 @@ bank:                       # open_floor_load has its own loaded plant; l_turn x
   operator_samples: 2
   operator_spread: 0.15
   seed: 1
+  generated_runs: 12        # + 12 generated scenes of every family (other instances than
+                            # the validation and test banks'), so the gains are tried on the
+                            # kinds of scene they will meet
 
 held_out:
   scenarios: [door, paper_corridor]

@@ -27,6 +27,9 @@ bank:
   operator_samples: 3
   operator_spread: 0.15
   seed: 1
+  generated_runs: 12        # + 12 generated scenes of every family (other instances than
+                            # the validation and test banks'), so the gains are tried on the
+                            # kinds of scene they will meet
 
 held_out:
   scenarios: [door, l_turn]
