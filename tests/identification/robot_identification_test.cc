@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "common/test_data.h"
+#include "phri/config/config_io.h"
 #include "phri/identification/equation_error.h"
 #include "phri/io/dataset_loader.h"
 #include "phri/model/robot_log_generator.h"
@@ -192,6 +194,35 @@ TEST(RobotIdentificationTest, FixedParametersStayFixedAndBoundsHold) {
   EXPECT_TRUE(std::isnan(s.uncertainty.stddev[2]));
   EXPECT_FALSE(RobotIdentificationOptions::ParseFixed("phi7", &options.fixed, &error));
   EXPECT_NE(error.find("phi7"), std::string::npos);
+}
+
+// The default bounds are the model's range of φ, the one a controller configuration accepts:
+// a log that pulls φ beyond it (commands 500 times what moved the robot) gives a φ at the bound
+// that the export takes, never one it refuses.
+TEST(RobotIdentificationTest, IdentifiedPhiIsAlwaysOneTheExportAccepts) {
+  const RobotIdentificationOptions defaults;
+  ControllerConfig bounds;
+  VisitConfigFields(bounds, [&](const char* key, auto&, const auto&, auto min, auto max,
+                                const char*, const char*) {
+    for (int i = 0; i < RobotParams::kSize; ++i) {
+      if (std::string(key) != "robot." + std::string(RobotParams::kNames[i])) continue;
+      EXPECT_EQ(defaults.lower_bounds[i], static_cast<double>(min)) << key;
+      EXPECT_EQ(defaults.upper_bounds[i], static_cast<double>(max)) << key;
+    }
+  });
+  RobotExperiment data = Synthetic(ExcitationType::kSteps, 5, 0.005, 0.01, 0.0, 30.0);
+  for (double& c : data.u_ref) c *= 500.0;
+  for (double& c : data.omega_ref) c *= 500.0;
+  const std::vector<RobotExperiment> experiments = {data};
+  const RobotIdentificationSummary s = IdentifyRobot(experiments, defaults);
+  EXPECT_TRUE(s.phi.IsValid()) << s.FullReport();
+  EXPECT_TRUE(std::any_of(s.uncertainty.at_bound.begin(), s.uncertainty.at_bound.end(),
+                          [](bool b) { return b; }))
+      << s.FullReport();
+  ControllerConfig config = PaperPreset();
+  config.robot = s.phi;
+  EXPECT_TRUE(FindConfigProblems(config).empty()) << s.FullReport();
+  EXPECT_NO_THROW(ConfigFileText("robot.yaml", config));
 }
 
 TEST(RobotIdentificationTest, SeveralExperimentsWithEstimatedInitialStates) {

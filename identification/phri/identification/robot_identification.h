@@ -49,10 +49,11 @@ struct RobotIdentificationOptions {
 
   /// Parameters held at their start value (Ceres SubsetManifold).
   std::array<bool, RobotParams::kSize> fixed{};
-  /// Bounds per parameter. φ1, φ2 > 0: they divide in eq. 33; 1e-3 s is also the lower bound a
-  /// controller configuration accepts. Infinite = none.
-  std::array<double, RobotParams::kSize> lower_bounds = {1e-3, 1e-3, -kInf, -kInf, -kInf, -kInf};
-  std::array<double, RobotParams::kSize> upper_bounds = {kInf, kInf, kInf, kInf, kInf, kInf};
+  /// Bounds per parameter (infinite = none). The defaults are the model's range of φ
+  /// (RobotParams::kLowerBounds/kUpperBounds), the one a controller configuration accepts, so the
+  /// identified φ can always be exported; φ1, φ2 > 0 in any case (they divide in eq. 33).
+  std::array<double, RobotParams::kSize> lower_bounds = RobotParams::kLowerBounds;
+  std::array<double, RobotParams::kSize> upper_bounds = RobotParams::kUpperBounds;
 
   /// Command delay [s]: used as given, or the start of nothing when estimate_delay.
   double delay = 0.0;

@@ -25,6 +25,7 @@
 #include <utility>
 #include <vector>
 
+#include "phri/config/number_grammar.h"
 #include "phri/util/atomic_file.h"
 #include "phri/util/number_format.h"
 #include "phri/util/yaml_scan.h"
@@ -38,16 +39,7 @@ using DoublePair = std::array<double, 2>;
 // ---------------------------------------------------------------------------------------------
 // A parsed file as a format-neutral tree, so YAML and JSON share every check below.
 
-// Forms of a scalar that ROS 2 types differently from what a reader of the file would expect
-// (or that ROS 2 handles differently between releases): each is refused, whatever the field.
-enum class Caveat {
-  kNone,
-  kLeadingZero,  // 010 (ROS 2: octal, the integer 8), 0181 and 08 (not octal: a double)
-  kBoolWord,     // yes/no/on/off/y/n...: a bool to ROS 2, a string to YAML 1.2
-  kIntOverflow,  // an integer literal beyond int64: a double to ROS 2
-  kOutOfRange,   // a number beyond a double's range: strtod reports ERANGE, ROS 2 a string
-  kTag,          // !!float 1 etc.: ROS 2 ignores tags (Jazzy honours !!str, Humble not even it)
-};
+using Caveat = ScalarCaveat;
 
 struct RawNode {
   // Defined out of line: clang (with libstdc++) rejects the implicit constructor of a struct that
@@ -151,119 +143,30 @@ class Problems {
   std::vector<std::string> lines_;
 };
 
-// The integer value strtoll(text, &end, 0) gives when it consumes the whole text without
-// overflow (optional sign, then 0x/0X hexadecimal, a leading 0 octal, else decimal).
-std::optional<std::int64_t> StrtollWhole(std::string_view text) {
-  bool negative = false;
-  if (!text.empty() && (text[0] == '+' || text[0] == '-')) {
-    negative = text[0] == '-';
-    text.remove_prefix(1);
-  }
-  int base = 10;
-  if (text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X')) {
-    base = 16;
-    text.remove_prefix(2);
-  } else if (text.size() > 1 && text[0] == '0') {
-    base = 8;
-  }
-  if (text.empty() || text[0] == '+' || text[0] == '-') return std::nullopt;
-  std::uint64_t magnitude = 0;
-  const char* end = text.data() + text.size();
-  const auto result = std::from_chars(text.data(), end, magnitude, base);
-  if (result.ec != std::errc() || result.ptr != end) return std::nullopt;
-  constexpr std::uint64_t kMaxPositive = std::numeric_limits<std::int64_t>::max();
-  if (magnitude > kMaxPositive + (negative ? 1u : 0u)) return std::nullopt;
-  if (negative)
-    return magnitude == kMaxPositive + 1 ? std::numeric_limits<std::int64_t>::min()
-                                         : -static_cast<std::int64_t>(magnitude);
-  return static_cast<std::int64_t>(magnitude);
-}
-
-// What strtod(text, &end) gives when it consumes the whole text (decimal or 0x hexadecimal,
-// inf, infinity, nan in any case), written with from_chars so the C locale does not matter.
-// `out_of_range` is set when strtod would report ERANGE.
-std::optional<double> StrtodWhole(std::string_view text, bool* out_of_range) {
-  *out_of_range = false;
-  bool negative = false;
-  if (!text.empty() && (text[0] == '+' || text[0] == '-')) {
-    negative = text[0] == '-';
-    text.remove_prefix(1);
-  }
-  auto format = std::chars_format::general;
-  if (text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X')) {
-    format = std::chars_format::hex;
-    text.remove_prefix(2);
-  }
-  if (text.empty() || text[0] == '+' || text[0] == '-') return std::nullopt;
-  double value = 0.0;
-  const char* end = text.data() + text.size();
-  const auto result = std::from_chars(text.data(), end, value, format);
-  if (result.ptr != end) return std::nullopt;
-  if (result.ec == std::errc::result_out_of_range) {
-    *out_of_range = true;
-    return std::nullopt;
-  }
-  if (result.ec != std::errc()) return std::nullopt;
-  return negative ? -value : value;
-}
-
-// Types a plain (unquoted, untagged) YAML scalar exactly as ROS 2's parameter parser does
-// (rcl_yaml_param_parser, get_value), in its order: bool words, then an integer when strtoll
-// with base 0 reads the whole text, then a double when strtod does (or YAML's .inf/.nan forms),
-// else a string. This is the one place phri types a parameter file's scalars; `caveat` marks
-// the forms the reader refuses although ROS 2 reads them.
+// Types a plain (unquoted, untagged) YAML scalar with the one number grammar
+// (number_grammar.h: ROS 2's parameter parser's rules); `caveat` marks the forms every reader
+// refuses although ROS 2 reads them.
 void TypeRosScalar(const std::string& text, RawNode* node) {
+  const TypedScalar typed = phri::TypeRosScalar(text);
   node->text = text;
-  static constexpr std::array<std::string_view, 11> kTrue = {
-      "true", "True", "TRUE", "yes", "Yes", "YES", "y", "Y", "on", "On", "ON"};
-  static constexpr std::array<std::string_view, 11> kFalse = {
-      "false", "False", "FALSE", "no", "No", "NO", "n", "N", "off", "Off", "OFF"};
-  const bool is_true = std::find(kTrue.begin(), kTrue.end(), text) != kTrue.end();
-  if (is_true || std::find(kFalse.begin(), kFalse.end(), text) != kFalse.end()) {
-    node->kind = RawNode::Kind::kBool;
-    node->boolean = is_true;
-    // true/false in YAML 1.2's three spellings mean the same to every reader.
-    static constexpr std::array<std::string_view, 6> kCore = {"true",  "True",  "TRUE",
-                                                              "false", "False", "FALSE"};
-    const bool core = std::find(kCore.begin(), kCore.end(), text) != kCore.end();
-    if (!core) node->caveat = Caveat::kBoolWord;
-    return;
+  node->number = typed.number;
+  node->integer = typed.integer;
+  node->boolean = typed.boolean;
+  node->caveat = typed.caveat;
+  switch (typed.kind) {
+    case TypedScalar::Kind::kBool:
+      node->kind = RawNode::Kind::kBool;
+      break;
+    case TypedScalar::Kind::kInt:
+      node->kind = RawNode::Kind::kInt;
+      break;
+    case TypedScalar::Kind::kDouble:
+      node->kind = RawNode::Kind::kDouble;
+      break;
+    case TypedScalar::Kind::kString:
+      node->kind = RawNode::Kind::kString;
+      break;
   }
-  std::string_view digits(text);
-  if (!digits.empty() && (digits[0] == '+' || digits[0] == '-')) digits.remove_prefix(1);
-  const bool all_digits = !digits.empty() && std::all_of(digits.begin(), digits.end(), [](char c) {
-    return std::isdigit(static_cast<unsigned char>(c));
-  });
-  if (all_digits && digits.size() > 1 && digits[0] == '0') node->caveat = Caveat::kLeadingZero;
-  if (const auto integer = StrtollWhole(text)) {
-    node->kind = RawNode::Kind::kInt;
-    node->integer = *integer;
-    node->number = static_cast<double>(*integer);
-    return;
-  }
-  if (all_digits && node->caveat == Caveat::kNone) node->caveat = Caveat::kIntOverflow;
-  static constexpr std::array<std::string_view, 9> kYamlInf = {
-      ".inf", ".Inf", ".INF", "+.inf", "+.Inf", "+.INF", "-.inf", "-.Inf", "-.INF"};
-  static constexpr std::array<std::string_view, 3> kYamlNan = {".nan", ".NaN", ".NAN"};
-  if (std::find(kYamlInf.begin(), kYamlInf.end(), text) != kYamlInf.end()) {
-    node->kind = RawNode::Kind::kDouble;
-    node->number = text[0] == '-' ? -std::numeric_limits<double>::infinity()
-                                  : std::numeric_limits<double>::infinity();
-    return;
-  }
-  if (std::find(kYamlNan.begin(), kYamlNan.end(), text) != kYamlNan.end()) {
-    node->kind = RawNode::Kind::kDouble;
-    node->number = std::numeric_limits<double>::quiet_NaN();
-    return;
-  }
-  bool out_of_range = false;
-  if (const auto value = StrtodWhole(text, &out_of_range)) {
-    node->kind = RawNode::Kind::kDouble;
-    node->number = *value;
-    return;
-  }
-  node->kind = RawNode::Kind::kString;
-  if (out_of_range) node->caveat = Caveat::kOutOfRange;
 }
 
 // yaml-cpp reads `~` and `null` as null, which ROS 2 reads as strings (only an empty value is

@@ -151,13 +151,14 @@ struct ControllerConfig {
 template <class Config, class Visitor>
 void VisitConfigFields(Config& c, Visitor&& visit) {
   const ControllerConfig d;  // defaults
+  constexpr auto kPhiMin = RobotParams::kLowerBounds, kPhiMax = RobotParams::kUpperBounds;
   visit("sample_time", c.sample_time, d.sample_time, 1e-3, 1.0, "s", "Controller sample time T.");
-  visit("robot.phi1", c.robot.phi[0], d.robot.phi[0], 1e-3, 100.0, "s", "φ1: linear inertia term (eq. 36).");
-  visit("robot.phi2", c.robot.phi[1], d.robot.phi[1], 1e-3, 100.0, "s", "φ2: angular inertia term (eq. 36).");
-  visit("robot.phi3", c.robot.phi[2], d.robot.phi[2], -10.0, 10.0, "s·m/rad²", "φ3: centripetal term in u̇ (eq. 34).");
-  visit("robot.phi4", c.robot.phi[3], d.robot.phi[3], 1e-3, 100.0, "1", "φ4: linear damping (eq. 34).");
-  visit("robot.phi5", c.robot.phi[4], d.robot.phi[4], -10.0, 10.0, "s/m", "φ5: coupling term in ω̇ (eq. 34).");
-  visit("robot.phi6", c.robot.phi[5], d.robot.phi[5], 1e-3, 100.0, "1", "φ6: angular damping (eq. 34).");
+  visit("robot.phi1", c.robot.phi[0], d.robot.phi[0], kPhiMin[0], kPhiMax[0], "s", "φ1: linear inertia term (eq. 36).");
+  visit("robot.phi2", c.robot.phi[1], d.robot.phi[1], kPhiMin[1], kPhiMax[1], "s", "φ2: angular inertia term (eq. 36).");
+  visit("robot.phi3", c.robot.phi[2], d.robot.phi[2], kPhiMin[2], kPhiMax[2], "s·m/rad²", "φ3: centripetal term in u̇ (eq. 34).");
+  visit("robot.phi4", c.robot.phi[3], d.robot.phi[3], kPhiMin[3], kPhiMax[3], "1", "φ4: linear damping (eq. 34).");
+  visit("robot.phi5", c.robot.phi[4], d.robot.phi[4], kPhiMin[4], kPhiMax[4], "s/m", "φ5: coupling term in ω̇ (eq. 34).");
+  visit("robot.phi6", c.robot.phi[5], d.robot.phi[5], kPhiMin[5], kPhiMax[5], "1", "φ6: angular damping (eq. 34).");
   visit("human.mass", c.human.mass, d.human.mass, 1e-3, 10.0, "s", "M_h of eq. 1 (normalised force); SI mass = M_h·force_scale kg.");
   visit("human.damping", c.human.damping, d.human.damping, 1e-2, 100.0, "1", "D_h of eq. 1; SI damping = D_h·force_scale N·s/m.");
   visit("human.force_scale", c.human.force_scale, d.human.force_scale, 1.0, 1000.0, "N", "Force that maps to 1 unit in eq. 1 (the sensor range).");

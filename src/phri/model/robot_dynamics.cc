@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "phri/util/number_format.h"
+
 namespace phri {
 
 RobotParams RobotParams::Pioneer3AT() {
@@ -31,6 +33,15 @@ bool RobotParams::IsValid(std::string* error) const {
       if (error) {
         *error = std::string(kNames[i]) + " must be > 0 (it is an inertia), got " +
                  std::to_string(phi[i]);
+      }
+      return false;
+    }
+  }
+  for (int i = 0; i < kSize; ++i) {
+    if (!(phi[i] >= kLowerBounds[i] && phi[i] <= kUpperBounds[i])) {
+      if (error) {
+        *error = std::string(kNames[i]) + " = " + FormatShortest(phi[i]) + " is out of bounds [" +
+                 FormatShortest(kLowerBounds[i]) + ", " + FormatShortest(kUpperBounds[i]) + "]";
       }
       return false;
     }

@@ -26,13 +26,22 @@ struct RobotParams {
   static constexpr std::array<std::string_view, kSize> kNames = {"phi1", "phi2", "phi3",
                                                                  "phi4", "phi5", "phi6"};
 
+  /// The range of each φ, stated once: RobotParams::IsValid, the controller configuration's
+  /// bounds (VisitConfigFields), scenario plants and the default bounds of robot identification
+  /// all use it, so an identified φ is always one a configuration accepts. Inclusive. φ1, φ2 > 0
+  /// (they divide in eq. 33), φ4, φ6 > 0 (damping); φ3, φ5 (the coupling terms of eq. 34) of
+  /// either sign.
+  static constexpr std::array<double, kSize> kLowerBounds = {1e-3, 1e-3, -10.0, 1e-3, -10.0, 1e-3};
+  static constexpr std::array<double, kSize> kUpperBounds = {100.0, 100.0, 10.0,
+                                                             100.0, 10.0,  100.0};
+
   /// The Pioneer 3AT values identified in the paper (section 4.2).
   static RobotParams Pioneer3AT();
 
   Eigen::Matrix<double, kSize, 1> ToVector() const;
   static RobotParams FromVector(const Eigen::Matrix<double, kSize, 1>& vector);
 
-  /// φ1 and φ2 (the inertia terms) must be finite and positive; the rest finite.
+  /// Every φ finite and within [kLowerBounds, kUpperBounds].
   bool IsValid(std::string* error = nullptr) const;
 
   bool operator==(const RobotParams&) const = default;

@@ -4,8 +4,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
+#include "phri/config/number_grammar.h"
 #include "phri/util/number_format.h"
 #include "phri/util/yaml_scan.h"
 
@@ -15,17 +17,13 @@ namespace {
 
 std::string Shorten(const std::string& s) { return s.size() > 40 ? s.substr(0, 40) + "..." : s; }
 
-// Parses a plain scalar as a double: the whole text must be a number (no trailing junk).
-bool ParseDouble(const std::string& text, double* value) {
-  if (text.empty()) return false;
-  std::istringstream in(text);
-  in.imbue(std::locale::classic());
-  double v = 0.0;
-  in >> v;
-  if (in.fail()) return false;
-  in >> std::ws;
-  if (!in.eof()) return false;
-  *value = v;
+// A plain scalar's number by the one number grammar (number_grammar.h); a quoted or tagged
+// scalar is never a number.
+bool ParseDouble(const YAML::Node& node, double* value) {
+  if (!node.IsScalar() || node.Tag() != "?") return false;
+  const std::optional<double> number = ParseNumber(node.Scalar());
+  if (!number) return false;
+  *value = *number;
   return true;
 }
 
@@ -141,7 +139,7 @@ void YamlField::CheckKeys(std::initializer_list<const char*> allowed) const {
 
 double YamlField::Number() const {
   double v = 0.0;
-  if (!node_->IsScalar() || !ParseDouble(node_->Scalar(), &v) || !std::isfinite(v)) {
+  if (!ParseDouble(*node_, &v) || !std::isfinite(v)) {
     Fail("a finite number");
   }
   return v;
@@ -151,7 +149,7 @@ double YamlField::NumberIn(double lo, double hi, bool lo_open) const {
   double v = 0.0;
   const std::string range =
       (lo_open ? "(" : "[") + FormatShortest(lo) + ", " + FormatShortest(hi) + "]";
-  if (!node_->IsScalar() || !ParseDouble(node_->Scalar(), &v) || !std::isfinite(v) ||
+  if (!ParseDouble(*node_, &v) || !std::isfinite(v) ||
       (lo_open ? !(v > lo) : !(v >= lo)) || !(v <= hi)) {
     Fail("a number in " + range);
   }
@@ -159,10 +157,8 @@ double YamlField::NumberIn(double lo, double hi, bool lo_open) const {
 }
 
 bool YamlField::Bool() const {
-  if (node_->IsScalar()) {
-    const std::string& s = node_->Scalar();
-    if (s == "true") return true;
-    if (s == "false") return false;
+  if (node_->IsScalar() && node_->Tag() == "?") {
+    if (const std::optional<bool> value = ParseBool(node_->Scalar())) return *value;
   }
   Fail("true or false");
 }

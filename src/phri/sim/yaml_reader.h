@@ -1,7 +1,8 @@
 // Strict reading of the simulator's small YAML files (scenarios, operator profiles): every
 // problem is reported as "<file>:<line>: <key>: expected <what>, got <what was there>", unknown
-// keys are errors (a typo must not silently fall back to a default), and numbers may be written
-// as integers or decimals (these are not ROS parameter files).
+// keys are errors (a typo must not silently fall back to a default), and numbers follow the one
+// number grammar of every phri file (phri/config/number_grammar.h), where a double may also be
+// written as an integer (these are not ROS parameter files).
 #pragma once
 
 #include <initializer_list>

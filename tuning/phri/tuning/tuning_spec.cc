@@ -7,8 +7,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
+#include "phri/config/number_grammar.h"
 #include "phri/util/number_format.h"
 #include "phri/util/yaml_scan.h"
 
@@ -55,41 +57,34 @@ class Reader {
     return a.empty() ? b : a + "." + b;
   }
 
+  // Numbers and bools follow the one number grammar (phri/config/number_grammar.h); a quoted
+  // or tagged scalar is neither.
+  static bool IsPlain(const YAML::Node& node) { return node.IsScalar() && node.Tag() == "?"; }
+
   double Number(const YAML::Node& node, const std::string& key) const {
     if (!node.IsScalar()) Fail(node, key, "a number");
-    const std::string& s = node.Scalar();
-    try {
-      std::size_t used = 0;
-      const double v = std::stod(s, &used);
-      if (used == s.size() && std::isfinite(v)) return v;
-    } catch (const std::exception&) {
-    }
-    Fail(node, key, "a finite number");
+    const std::optional<double> v = IsPlain(node) ? ParseNumber(node.Scalar()) : std::nullopt;
+    if (!v || !std::isfinite(*v)) Fail(node, key, "a finite number");
+    return *v;
   }
 
   int Int(const YAML::Node& node, const std::string& key) const {
-    const double v = Number(node, key);
-    if (v != std::floor(v) || std::abs(v) > 1e9) Fail(node, key, "an integer");
-    return static_cast<int>(v);
+    Number(node, key);
+    const std::optional<std::int64_t> v = ParseInteger(node.Scalar());
+    if (!v || *v < -1000000000 || *v > 1000000000) Fail(node, key, "an integer");
+    return static_cast<int>(*v);
   }
 
   std::uint64_t Seed(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(node, key, "a non-negative integer");
-    const std::string& s = node.Scalar();
-    if (s.empty() ||
-        !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-      Fail(node, key, "a non-negative integer");
-    }
-    try {
-      return std::stoull(s);
-    } catch (const std::exception&) {
-      Fail(node, key, "an integer below 2^64");
-    }
+    const std::optional<std::int64_t> v =
+        IsPlain(node) ? ParseInteger(node.Scalar()) : std::nullopt;
+    if (!v || *v < 0) Fail(node, key, "a non-negative integer");
+    return static_cast<std::uint64_t>(*v);
   }
 
   bool Bool(const YAML::Node& node, const std::string& key) const {
-    if (node.IsScalar() && (node.Scalar() == "true" || node.Scalar() == "false")) {
-      return node.Scalar() == "true";
+    if (IsPlain(node)) {
+      if (const std::optional<bool> value = ParseBool(node.Scalar())) return *value;
     }
     Fail(node, key, "true or false");
   }

@@ -1,0 +1,122 @@
+// The one number grammar (phri/config/number_grammar.h) over every kind of file phri reads: the
+// same written scalar is the same number, or refused, in a controller configuration, a scenario,
+// an operator profile and a tuning spec. (A controller file adds ROS 2's own rule on top: a
+// double parameter must be written as a double, so `6` is refused there and read elsewhere.)
+#include "phri/config/number_grammar.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "phri/config/config_io.h"
+#include "phri/sim/operator_profile.h"
+#include "phri/sim/scenario.h"
+#include "phri/sim/yaml_reader.h"
+#include "phri/tuning/tuning_spec.h"
+
+namespace phri {
+namespace {
+
+struct Form {
+  const char* written;
+  std::optional<double> value;  // the number every file reads; nullopt: refused everywhere
+  bool is_integer = false;      // written as an integer (a controller file's double refuses it)
+};
+
+void PrintTo(const Form& form, std::ostream* os) { *os << form.written; }
+
+// One value, 6, written in every form: the files read it as 6 or refuse it.
+const Form kForms[] = {
+    {"6", 6.0, true},        {"+6", 6.0, true},         {"0x6", 6.0, true},
+    {"6.0", 6.0},            {"+6.0", 6.0},             {"6.", 6.0},
+    {".6e1", 6.0},           {"6e0", 6.0},              {"6E0", 6.0},
+    {"600e-2", 6.0},         {"06.0", 6.0},             {"0x1.8p2", 6.0},
+    {"06", std::nullopt},    {"0o6", std::nullopt},     {"6_0", std::nullopt},
+    {"6,0", std::nullopt},   {"'6.0'", std::nullopt},   {"\"6.0\"", std::nullopt},
+    {"!!float 6.0", std::nullopt}, {"six", std::nullopt}, {"6 m", std::nullopt},
+    {"inf", std::nullopt},   {".inf", std::nullopt},    {"-.inf", std::nullopt},
+    {"nan", std::nullopt},   {".nan", std::nullopt},    {"1e999", std::nullopt},
+    {"yes", std::nullopt},   {"99999999999999999999", std::nullopt},
+};
+
+class NumberGrammar : public ::testing::TestWithParam<Form> {};
+
+TEST_P(NumberGrammar, TheFunctionDecides) {
+  const Form& f = GetParam();
+  const std::string text = f.written;
+  const bool plain = text[0] != '\'' && text[0] != '"' && text[0] != '!';
+  if (!plain) return;  // quoted or tagged: the readers see the form, not the function
+  const std::optional<double> n = ParseNumber(text);
+  if (f.value) {
+    ASSERT_TRUE(n.has_value()) << text;
+    EXPECT_EQ(*n, *f.value);
+    EXPECT_EQ(ParseInteger(text).has_value(), f.is_integer);
+  } else {
+    EXPECT_TRUE(!n || !std::isfinite(*n)) << text << " → " << *n;
+  }
+}
+
+TEST_P(NumberGrammar, ControllerConfiguration) {
+  const Form& f = GetParam();
+  ControllerConfig config = PaperPreset();
+  const std::string text = std::string("phri_controller:\n  ros__parameters:\n    robot:\n") +
+                           "      phi3: " + f.written + "\n";
+  if (f.value && !f.is_integer) {
+    ASSERT_NO_THROW(ApplyConfigOverlayYaml(config, text, "c.yaml")) << text;
+    EXPECT_EQ(config.robot.phi[2], *f.value);
+  } else {
+    EXPECT_THROW(ApplyConfigOverlayYaml(config, text, "c.yaml"), ConfigError) << text;
+  }
+}
+
+TEST_P(NumberGrammar, OperatorProfile) {
+  const Form& f = GetParam();
+  const std::string text = std::string("name: p\npush_strength: ") + f.written + "\n";
+  if (f.value) {
+    sim::OperatorProfile p;
+    ASSERT_NO_THROW(p = sim::ParseOperatorProfileYaml(text, "p.yaml")) << text;
+    EXPECT_EQ(p.push_strength, *f.value);
+  } else {
+    EXPECT_THROW(sim::ParseOperatorProfileYaml(text, "p.yaml"), sim::LoadError) << text;
+  }
+}
+
+TEST_P(NumberGrammar, Scenario) {
+  const Form& f = GetParam();
+  const std::string text = std::string("name: s\nduration: ") + f.written +
+                           "\nstart: {x: 0, y: 0}\nroute: [[1.0, 0.0]]\n";
+  if (f.value) {
+    sim::Scenario s;
+    ASSERT_NO_THROW(s = sim::ParseScenarioYaml(text, "s.yaml")) << text;
+    EXPECT_EQ(s.duration, *f.value);
+  } else {
+    EXPECT_THROW(sim::ParseScenarioYaml(text, "s.yaml"), sim::LoadError) << text;
+  }
+}
+
+TEST_P(NumberGrammar, TuningSpec) {
+  const Form& f = GetParam();
+  tuning::TuningSpec spec = tuning::DefaultTuningSpec();
+  const std::string kappa = std::string("cost: {kappa: ") + f.written + "}\n";
+  const std::string runs = std::string("validation: {runs: ") + f.written + "}\n";
+  if (f.value) {
+    ASSERT_NO_THROW(tuning::ApplyTuningSpecYaml(&spec, kappa, "t.yaml")) << kappa;
+    EXPECT_EQ(spec.cost.aggregation.kappa, *f.value);
+  } else {
+    EXPECT_THROW(tuning::ApplyTuningSpecYaml(&spec, kappa, "t.yaml"), tuning::SpecError) << kappa;
+  }
+  // An integer field takes the integer forms only.
+  if (f.value && f.is_integer) {
+    ASSERT_NO_THROW(tuning::ApplyTuningSpecYaml(&spec, runs, "t.yaml")) << runs;
+    EXPECT_EQ(spec.validation.runs, static_cast<int>(*f.value));
+  } else {
+    EXPECT_THROW(tuning::ApplyTuningSpecYaml(&spec, runs, "t.yaml"), tuning::SpecError) << runs;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryFileKind, NumberGrammar, ::testing::ValuesIn(kForms));
+
+}  // namespace
+}  // namespace phri
