@@ -24,8 +24,6 @@
 namespace phri::cli {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-
 struct IdentifyPersonOptions {
   std::string data;
   DatasetSource source;
@@ -39,34 +37,6 @@ struct IdentifyPersonOptions {
   std::string out, report, simulated;
   bool quiet = false;
 };
-
-// The profile as YAML in the format of share/operators/*.yaml (LoadOperatorProfile).
-std::string ProfileYaml(const sim::OperatorProfile& p, const std::string& header) {
-  std::ostringstream out;
-  std::istringstream lines(header);
-  for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
-  auto number = [](double v) { return FormatShortest(v); };
-  out << "name: " << p.name << "\n";
-  out << "description: \"" << p.description << "\"\n";
-  out << "preferred_speed: " << number(p.preferred_speed) << "       # [m/s]\n";
-  out << "acceleration_time: " << number(p.acceleration_time) << "     # [s]\n";
-  out << "speed_gain: " << number(p.speed_gain) << "            # [N s/m]\n";
-  out << "feedforward: " << number(p.feedforward) << "           # [N s/m]\n";
-  out << "push_strength: " << number(p.push_strength) << "         # [N]\n";
-  out << "pull_strength: " << number(p.pull_strength) << "         # [N]\n";
-  out << "reaction_time: " << number(p.reaction_time) << "         # [s]\n";
-  out << "heading_gain: " << number(p.heading_gain) << "\n";
-  out << "max_bar_angle_deg: " << number(p.max_bar_angle * kRadToDeg) << "\n";
-  out << "waypoint_radius: " << number(p.waypoint_radius) << "       # [m]\n";
-  out << "patience: " << number(p.patience) << "              # [s]\n";
-  out << "step_back_after: " << number(p.step_back_after) << "       # [s]\n";
-  out << "step_back_distance: " << number(p.step_back_distance) << "    # [m]\n";
-  out << "step_back_speed: " << number(p.step_back_speed) << "       # [m/s]\n";
-  out << "force_noise_std: " << number(p.force_noise_std)
-      << "       # [N] the fit's rms residual\n";
-  out << "bar_angle_noise_std_deg: " << number(p.bar_angle_noise_std * kRadToDeg) << "\n";
-  return out.str();
-}
 
 std::string Header(const IdentifyPersonOptions& o, const PersonIdentificationSummary& s) {
   std::ostringstream out;
@@ -155,7 +125,7 @@ void Run(const IdentifyPersonOptions& o) {
   // Everything is built and checked before the first file is written.
   std::vector<std::pair<std::string, std::string>> files;
   if (!o.out.empty()) {
-    const std::string yaml = ProfileYaml(s.profile, Header(o, s));
+    const std::string yaml = sim::OperatorProfileToYaml(s.profile, Header(o, s));
     sim::ParseOperatorProfileYaml(yaml, o.out);  // throws if phri could not load it back
     files.emplace_back(o.out, yaml);
   }

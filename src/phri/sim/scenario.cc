@@ -1,15 +1,26 @@
 #include "phri/sim/scenario.h"
 
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <vector>
 #include <stdexcept>
 
 #include "phri/sim/yaml_reader.h"
+#include "phri/util/number_format.h"
 
 namespace phri::sim {
 
 namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+std::string Range(const NumberBounds& b) {
+  return (b.lo_open ? "(" : "[") + FormatShortest(b.lo) + ", " + FormatShortest(b.hi) + "]";
+}
 
 std::string OptionalName(const YamlField& item) {
   const auto name = item.Optional("name");
@@ -84,72 +95,116 @@ bool Scenario::IsValid(std::string* error) const {
     return false;
   };
   if (route.empty()) return fail("the route needs at least one waypoint");
-  if (!(duration > 0.0) || !std::isfinite(duration)) return fail("duration must be > 0");
-  if (!(person_start_time >= 0.0) || !std::isfinite(person_start_time)) {
-    return fail("person_start_time must be >= 0");
-  }
-  if (!(goal.radius > 0.0) || !std::isfinite(goal.radius)) return fail("goal radius must be > 0");
-  if (!(goal.stop_speed > 0.0) || !std::isfinite(goal.stop_speed)) {
-    return fail("goal stop_speed must be > 0");
-  }
-  if (!std::isfinite(start.x) || !std::isfinite(start.y) || !std::isfinite(start.psi)) {
-    return fail("start pose must be finite");
-  }
+  std::string problem;
+  VisitScenarioFields(*this, [&](const char* key, const auto& field, const NumberBounds& b,
+                                 double scale, bool, const char* unit, const char*) {
+    if constexpr (!std::is_same_v<std::decay_t<decltype(field)>, bool>) {
+      const double v = field / scale;
+      const bool inside = std::isfinite(v) && (b.lo_open ? v > b.lo : v >= b.lo) && v <= b.hi;
+      if (problem.empty() && !inside) {
+        problem = std::string(key) + " = " + FormatShortest(v) +
+                  (b.bounded() ? " is out of bounds " + Range(b) + " " + unit : " is not finite");
+      }
+    }
+  });
+  if (!problem.empty()) return fail(problem);
   std::string sub;
   if (!footprint.IsValid(&sub)) return fail(sub);
   if (plant_params && !plant_params->IsValid(&sub)) return fail("robot.phi: " + sub);
-  if (!(laser_noise_std >= 0.0) || !std::isfinite(laser_noise_std)) {
-    return fail("laser_noise_std must be >= 0");
-  }
   return true;
 }
 
+namespace {
+
+// The section of `root` a dotted key lies in (nullopt when the file has no such section) and
+// the key's last part.
+std::optional<YamlField> SectionOf(const YamlField& root, const std::string& key,
+                                   std::string* leaf) {
+  std::optional<YamlField> section = root;
+  std::size_t start = 0;
+  for (auto dot = key.find('.'); dot != std::string::npos; dot = key.find('.', start)) {
+    section = section->Optional(key.substr(start, dot - start));
+    if (!section) return std::nullopt;
+    start = dot + 1;
+  }
+  *leaf = key.substr(start);
+  return section;
+}
+
+// The declared keys directly inside the section `prefix` ("" for the top), in declaration
+// order, then `extra`; a key of a subsection gives the subsection's name once.
+template <class Declaration>
+std::vector<std::string> KeysIn(Declaration&& declaration, const std::string& prefix,
+                                std::initializer_list<const char*> extra) {
+  std::vector<std::string> keys;
+  declaration([&](const char* key, auto&&...) {
+    const std::string k(key);
+    if (!prefix.empty() && k.rfind(prefix + ".", 0) != 0) return;
+    const std::string rest = prefix.empty() ? k : k.substr(prefix.size() + 1);
+    const std::string name = rest.substr(0, rest.find('.'));
+    if (std::find(keys.begin(), keys.end(), name) == keys.end()) keys.push_back(name);
+  });
+  keys.insert(keys.end(), extra.begin(), extra.end());
+  return keys;
+}
+
+// Reads the declared keys found in the file (a required one must be there when its section is).
+template <class Declaration>
+void ReadDeclared(const YamlField& root, Declaration&& declaration) {
+  declaration([&](const char* key, auto& field, const NumberBounds& b, double scale,
+                  bool required, const char*, const char*) {
+    std::string leaf;
+    const std::optional<YamlField> section = SectionOf(root, key, &leaf);
+    if (!section) return;
+    const std::optional<YamlField> value =
+        required ? std::optional<YamlField>(section->Child(leaf)) : section->Optional(leaf);
+    if (!value) return;
+    if constexpr (std::is_same_v<std::decay_t<decltype(field)>, bool>) {
+      field = value->Bool();
+    } else {
+      field = (b.bounded() ? value->NumberIn(b.lo, b.hi, b.lo_open) : value->Number()) * scale;
+    }
+  });
+}
+
+}  // namespace
+
 static Scenario FromYaml(const YamlField& root) {
   const std::string& source = root.source();
-  root.CheckKeys({"name", "description", "duration", "start", "goal", "person_start_time", "map",
-                  "route", "robot", "sensors"});
   Scenario s;
+  const auto fields = [&](auto&& visit) { VisitScenarioFields(s, visit); };
+  root.CheckKeys(KeysIn(fields, "", {"name", "description", "map", "route"}));
   s.source = source;
   s.name = root.Child("name").String();
   if (auto d = root.Optional("description")) s.description = d->String();
-  s.duration = root.Child("duration").NumberIn(0.0, 1e6, true);
-  if (auto t = root.Optional("person_start_time")) s.person_start_time = t->NumberIn(0.0, 1e6);
-
-  const YamlField start = root.Child("start");
-  start.CheckKeys({"x", "y", "heading_deg"});
-  s.start.x = start.Child("x").Number();
-  s.start.y = start.Child("y").Number();
-  if (auto h = start.Optional("heading_deg")) s.start.psi = h->Number() * kDegToRad;
+  root.Child("start").CheckKeys(KeysIn(fields, "start", {}));
+  if (auto goal = root.Optional("goal")) goal->CheckKeys(KeysIn(fields, "goal", {}));
+  if (auto robot = root.Optional("robot")) {
+    robot->CheckKeys(KeysIn(fields, "robot", {"phi"}));
+    if (auto fp = robot->Optional("footprint")) fp->CheckKeys(KeysIn(fields, "robot.footprint", {}));
+  }
+  if (auto sensors = root.Optional("sensors")) sensors->CheckKeys(KeysIn(fields, "sensors", {}));
+  ReadDeclared(root, fields);
 
   const YamlField route = root.Child("route");
   for (const YamlField& item : route.Sequence()) {
     Waypoint w;
     if (item.IsMap()) {
-      item.CheckKeys({"point", "steer_into", "radius"});
+      const auto waypoint = [&](auto&& visit) { VisitWaypointFields(w, visit); };
+      item.CheckKeys(KeysIn(waypoint, "", {"point"}));
       w.point = item.Child("point").Point();
-      if (auto steer = item.Optional("steer_into")) w.steer_into = steer->Bool();
-      if (auto r = item.Optional("radius")) w.radius = r->NumberIn(0.0, 100.0, true);
+      ReadDeclared(item, waypoint);
     } else {
       w.point = item.Point();
     }
     s.route.push_back(w);
   }
   if (s.route.empty()) route.Fail("at least one waypoint");
-
-  if (auto goal = root.Optional("goal")) {
-    goal->CheckKeys({"x", "y", "radius", "stop", "stop_speed"});
-    s.goal.centre = {goal->Child("x").Number(), goal->Child("y").Number()};
-    if (auto r = goal->Optional("radius")) s.goal.radius = r->NumberIn(0.0, 1e3, true);
-    if (auto v = goal->Optional("stop")) s.goal.stop = v->Bool();
-    if (auto v = goal->Optional("stop_speed")) s.goal.stop_speed = v->NumberIn(0.0, 10.0, true);
-  } else {
-    s.goal.centre = s.route.back().point;  // default: around the last waypoint
-  }
+  if (!root.Has("goal")) s.goal.centre = s.route.back().point;  // default: the last waypoint
 
   if (auto map = root.Optional("map")) ReadMap(*map, &s.map);
 
   if (auto robot = root.Optional("robot")) {
-    robot->CheckKeys({"phi", "footprint"});
     if (auto phi = robot->Optional("phi")) {
       const std::vector<double> values = phi->Numbers(RobotParams::kSize);
       RobotParams p;
@@ -158,16 +213,6 @@ static Scenario FromYaml(const YamlField& root) {
       if (!p.IsValid(&error)) phi->Fail("valid robot parameters φ1..φ6 (" + error + ")");
       s.plant_params = p;
     }
-    if (auto fp = robot->Optional("footprint")) {
-      fp->CheckKeys({"length", "width", "offset"});
-      if (auto v = fp->Optional("length")) s.footprint.length = v->NumberIn(0.0, 100.0, true);
-      if (auto v = fp->Optional("width")) s.footprint.width = v->NumberIn(0.0, 100.0, true);
-      if (auto v = fp->Optional("offset")) s.footprint.offset = v->Number();
-    }
-  }
-  if (auto sensors = root.Optional("sensors")) {
-    sensors->CheckKeys({"laser_noise_std"});
-    if (auto v = sensors->Optional("laser_noise_std")) s.laser_noise_std = v->NumberIn(0.0, 10.0);
   }
 
   std::string error;

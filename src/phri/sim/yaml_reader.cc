@@ -121,14 +121,18 @@ std::optional<YamlField> YamlField::Optional(const std::string& key) const {
 }
 
 void YamlField::CheckKeys(std::initializer_list<const char*> allowed) const {
+  CheckKeys(std::vector<std::string>(allowed.begin(), allowed.end()));
+}
+
+void YamlField::CheckKeys(const std::vector<std::string>& allowed) const {
   if (!node_->IsMap()) Fail("a map");
   for (const auto& entry : *node_) {
     const std::string key = entry.first.Scalar();
     bool ok = false;
-    for (const char* a : allowed) ok = ok || key == a;
+    for (const std::string& a : allowed) ok = ok || key == a;
     if (!ok) {
       std::string list;
-      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+      for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
       const int l = entry.first.Mark().line;
       throw LoadError(*source_ + (l >= 0 ? ":" + std::to_string(l + 1) : std::string()) +
                       ": unknown key '" + (path_.empty() ? key : path_ + "." + key) +

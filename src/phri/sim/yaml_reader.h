@@ -46,6 +46,7 @@ class YamlField {
   std::optional<YamlField> Optional(const std::string& key) const;
   /// Throws LoadError if this is not a map or holds a key outside `allowed`.
   void CheckKeys(std::initializer_list<const char*> allowed) const;
+  void CheckKeys(const std::vector<std::string>& allowed) const;
 
   double Number() const;
   /// A number in [lo, hi]; `lo_open` makes the lower bound exclusive.

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <optional>
 #include <sstream>
+#include <type_traits>
 
 #include "phri/config/number_grammar.h"
 #include "phri/util/number_format.h"
@@ -42,15 +43,46 @@ class Reader {
 
   void CheckKeys(const YAML::Node& node, const std::string& key,
                  std::initializer_list<const char*> allowed) const {
+    CheckKeys(node, key, std::vector<std::string>(allowed.begin(), allowed.end()));
+  }
+
+  void CheckKeys(const YAML::Node& node, const std::string& key,
+                 const std::vector<std::string>& allowed) const {
     if (!node.IsMap()) Fail(node, key, "a map");
     for (const auto& item : node) {
       const std::string k = item.first.Scalar();
-      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return k == a; })) {
+      if (std::none_of(allowed.begin(), allowed.end(), [&](const std::string& a) { return k == a; })) {
         std::string list;
-        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
         Fail(item.first, Join(key, k), "one of the keys " + list);
       }
     }
+  }
+
+  // A declared field's value, by the field's type.
+  void Read(const YAML::Node& node, const std::string& key, double* out) const {
+    *out = Number(node, key);
+  }
+  void Read(const YAML::Node& node, const std::string& key, std::optional<double>* out) const {
+    *out = Number(node, key);
+  }
+  void Read(const YAML::Node& node, const std::string& key, int* out) const {
+    *out = Int(node, key);
+  }
+  void Read(const YAML::Node& node, const std::string& key, std::uint64_t* out) const {
+    *out = Seed(node, key);
+  }
+  void Read(const YAML::Node& node, const std::string& key, bool* out) const {
+    *out = Bool(node, key);
+  }
+  void Read(const YAML::Node& node, const std::string& key, std::string* out) const {
+    *out = String(node, key);
+  }
+  void Read(const YAML::Node& node, const std::string& key, std::vector<std::string>* out) const {
+    *out = Strings(node, key);
+  }
+  void Read(const YAML::Node& node, const std::string& key, std::vector<double>* out) const {
+    *out = Numbers(node, key);
   }
 
   static std::string Join(const std::string& a, const std::string& b) {
@@ -175,81 +207,147 @@ void ApplyVariables(const Reader& r, const YAML::Node& node, bool only_listed,
   }
 }
 
+// clang-format off
+// The single declarations of the other sections' keys, as VisitBankFields (their bounds are the
+// IsValid of the options they fill). Each drives reading and the spec's JSON.
+template <class Constraints, class Visitor>
+void VisitConstraintFields(Constraints& k, Visitor&& visit) {
+  visit("no_collision", k.no_collision, SpecBounds{}, "a run with a collision is infeasible");
+  visit("goal_in_time", k.goal_in_time, SpecBounds{}, "a run that misses the goal is infeasible");
+  visit("min_clearance_m", k.min_clearance_m, SpecBounds{}, "[m] ≤ 0: not checked");
+  visit("max_speed", k.max_speed, SpecBounds{}, "[m/s] ≤ 0: not checked");
+  visit("max_monitor_fraction", k.max_monitor_fraction, SpecBounds{}, "share of a run the collision monitor may limit");
+  visit("max_comfort_ratio", k.max_comfort_ratio, SpecBounds{}, "ε-constraint, 0 = off");
+  visit("max_error_ratio", k.max_error_ratio, SpecBounds{}, "ε-constraint, 0 = off");
+  visit("design_condition", k.design_condition, SpecBounds{}, "eq. 26");
+  visit("k_n_rho", k.k_n_rho, SpecBounds{}, "k_Nρ of eq. 25–26");
+  visit("penalty", k.penalty, SpecBounds{}, "added to an infeasible candidate");
+  visit("failure_penalty", k.failure_penalty, SpecBounds{}, "cost of a failed evaluation");
+}
+
+template <class Robustness, class Visitor>
+void VisitRobustnessFields(Robustness& b, Visitor&& visit) {
+  visit("enabled", b.enabled, SpecBounds{}, "score every candidate on the plant variants too");
+  visit("phi_samples", b.phi_samples, SpecBounds{}, "draws of φ from the covariance");
+  visit("payload_factors", b.payload_factors, SpecBounds{}, "φ1, φ2 × each factor");
+  visit("seed", b.seed, SpecBounds{}, "of the φ draws");
+  visit("covariance_scale", b.covariance_scale, SpecBounds{}, "Σ × this");
+}
+
+template <class Stage, class Visitor>
+void VisitStageFields(Stage& s, Visitor&& visit) {
+  visit("label", s.label, SpecBounds{}, "name in reports");
+  visit("algorithm", s.algorithm, SpecBounds{}, "NLopt name");
+  visit("max_evaluations", s.max_evaluations, SpecBounds{}, "evaluation budget");
+  visit("max_time_s", s.max_time_s, SpecBounds{}, "[s] 0: none");
+  visit("xtol_rel", s.xtol_rel, SpecBounds{}, "local algorithms only");
+  visit("ftol_rel", s.ftol_rel, SpecBounds{}, "local algorithms only");
+  visit("initial_step", s.initial_step, SpecBounds{}, "local algorithms: initial step in log units");
+  visit("population", s.population, SpecBounds{}, "CRS2 / ISRES population");
+  visit("comfort_share", s.comfort_share, SpecBounds{}, "s of this stage instead of the problem's");
+}
+
+template <class Pareto, class Visitor>
+void VisitParetoFields(Pareto& p, Visitor&& visit) {
+  visit("comfort_shares", p.comfort_shares, SpecBounds{}, "one extra local stage per share");
+  visit("evaluations", p.evaluations, SpecBounds{}, "per share");
+  visit("algorithm", p.algorithm, SpecBounds{}, "NLopt name");
+}
+
+// The optimizer section's scalar keys (its stages are a list of VisitStageFields maps).
+template <class Spec, class Visitor>
+void VisitOptimizerFields(Spec& s, Visitor&& visit) {
+  visit("seed", s.seed, SpecBounds{}, "of the search");
+  visit("threads", s.threads, SpecBounds{}, "0: one per core");
+  visit("checkpoint_every", s.checkpoint_every, SpecBounds{}, "evaluations between checkpoints");
+}
+// clang-format on
+
+// The keys a declaration names, then `extra` (keys read by hand).
+template <class Declaration>
+std::vector<std::string> DeclaredKeys(Declaration&& declaration,
+                                      std::initializer_list<const char*> extra = {}) {
+  std::vector<std::string> keys;
+  declaration([&](const char* key, auto&, const SpecBounds&, const char*) { keys.push_back(key); });
+  keys.insert(keys.end(), extra.begin(), extra.end());
+  return keys;
+}
+
+// Reads the declared keys of a section map (its keys already checked).
+template <class Declaration>
+void ReadDeclared(const Reader& r, const YAML::Node& node, const std::string& section,
+                  Declaration&& declaration) {
+  declaration([&](const char* key, auto& field, const SpecBounds&, const char*) {
+    if (const YAML::Node value = node[key]) r.Read(value, section + "." + key, &field);
+  });
+}
+
+// A section that holds declared keys only.
+template <class Declaration>
+void ReadSection(const Reader& r, const YAML::Node& node, const std::string& section,
+                 Declaration&& declaration) {
+  r.CheckKeys(node, section, DeclaredKeys(declaration));
+  ReadDeclared(r, node, section, declaration);
+}
+
+// The declared keys as JSON.
+template <class Declaration>
+nlohmann::json DeclaredToJson(Declaration&& declaration) {
+  nlohmann::json j = nlohmann::json::object();
+  declaration([&](const char* key, const auto& field, const SpecBounds&, const char*) {
+    j[key] = field;
+  });
+  return j;
+}
+
+// The first declared numeric field outside its bounds, as a message ("" when none).
+template <class Declaration>
+std::string BoundsProblem(Declaration&& declaration) {
+  std::string problem;
+  declaration([&](const char* key, const auto& field, const SpecBounds& b, const char*) {
+    using T = std::decay_t<decltype(field)>;
+    if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+      const double v = static_cast<double>(field);
+      if (problem.empty() && !(std::isfinite(v) && b.Contains(v))) {
+        problem = std::string(key) + " = " + Num(v) +
+                  (std::isfinite(b.hi) ? " must be in [" + Num(b.lo) + ", " + Num(b.hi) +
+                                             (b.hi_open ? ")" : "]")
+                                       : " must be ≥ " + Num(b.lo));
+      }
+    }
+  });
+  return problem;
+}
+
 void ApplyBank(const Reader& r, const YAML::Node& node, const std::string& key, BankSpec* bank) {
-  r.CheckKeys(node, key,
-              {"scenarios", "operators", "operator_samples", "include_nominal", "operator_spread",
-               "seed", "duration_s"});
-  if (node["scenarios"]) bank->scenarios = r.Strings(node["scenarios"], key + ".scenarios");
-  if (node["operators"]) bank->operators = r.Strings(node["operators"], key + ".operators");
-  if (node["operator_samples"]) {
-    bank->operator_samples = r.Int(node["operator_samples"], key + ".operator_samples");
-  }
-  if (node["include_nominal"]) {
-    bank->include_nominal = r.Bool(node["include_nominal"], key + ".include_nominal");
-  }
-  if (node["operator_spread"]) {
-    bank->operator_spread = r.Number(node["operator_spread"], key + ".operator_spread");
-  }
-  if (node["seed"]) bank->seed = r.Seed(node["seed"], key + ".seed");
-  if (node["duration_s"]) bank->duration_s = r.Number(node["duration_s"], key + ".duration_s");
+  ReadSection(r, node, key, [&](auto&& visit) { VisitBankFields(*bank, visit); });
 }
 
 StageOptions ReadStage(const Reader& r, const YAML::Node& node, const std::string& key) {
-  r.CheckKeys(node, key,
-              {"label", "algorithm", "max_evaluations", "max_time_s", "xtol_rel", "ftol_rel",
-               "initial_step", "population", "comfort_share"});
   StageOptions s;
-  if (node["label"]) s.label = r.String(node["label"], key + ".label");
-  if (node["algorithm"]) s.algorithm = r.String(node["algorithm"], key + ".algorithm");
-  if (node["max_evaluations"]) {
-    s.max_evaluations = r.Int(node["max_evaluations"], key + ".max_evaluations");
-  }
-  if (node["max_time_s"]) s.max_time_s = r.Number(node["max_time_s"], key + ".max_time_s");
-  if (node["xtol_rel"]) s.xtol_rel = r.Number(node["xtol_rel"], key + ".xtol_rel");
-  if (node["ftol_rel"]) s.ftol_rel = r.Number(node["ftol_rel"], key + ".ftol_rel");
-  if (node["initial_step"]) s.initial_step = r.Number(node["initial_step"], key + ".initial_step");
-  if (node["population"]) s.population = r.Int(node["population"], key + ".population");
-  if (node["comfort_share"]) {
-    s.comfort_share = r.Number(node["comfort_share"], key + ".comfort_share");
-  }
+  ReadSection(r, node, key, [&](auto&& visit) { VisitStageFields(s, visit); });
   std::string error;
   if (!s.IsValid(&error)) r.Fail(node, key, "a valid stage (" + error + ")");
   return s;
 }
 
 nlohmann::json BankToJson(const BankSpec& b) {
-  return {{"scenarios", b.scenarios},
-          {"operators", b.operators},
-          {"operator_samples", b.operator_samples},
-          {"include_nominal", b.include_nominal},
-          {"operator_spread", b.operator_spread},
-          {"seed", b.seed},
-          {"duration_s", b.duration_s}};
+  return DeclaredToJson([&](auto&& visit) { VisitBankFields(b, visit); });
 }
 
 }  // namespace
 
 bool BankSpec::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (operator_samples < 1 || operator_samples > 1000) {
-    return fail("operator_samples must be in [1, 1000]");
-  }
-  if (!(operator_spread >= 0.0 && operator_spread < 1.0)) {
-    return fail("operator_spread must be in [0, 1)");
-  }
-  if (!(duration_s >= 0.0) || !std::isfinite(duration_s)) return fail("duration_s must be ≥ 0");
-  return true;
+  const std::string problem = BoundsProblem([&](auto&& visit) { VisitBankFields(*this, visit); });
+  if (!problem.empty() && error) *error = problem;
+  return problem.empty();
 }
 
 bool ValidationSpec::IsValid(std::string* error) const {
-  if (runs < 0 || runs > 100000) {
-    if (error) *error = "runs must be in [0, 100000]";
-    return false;
-  }
-  return true;
+  const std::string problem =
+      BoundsProblem([&](auto&& visit) { VisitValidationFields(*this, visit); });
+  if (!problem.empty() && error) *error = problem;
+  return problem.empty();
 }
 
 bool TuningSpec::IsValid(std::string* error) const {
@@ -393,65 +491,21 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
     if (c["kappa"]) s.cost.aggregation.kappa = r.Number(c["kappa"], "cost.kappa");
   }
   if (const YAML::Node c = root["constraints"]) {
-    r.CheckKeys(c, "constraints",
-                {"no_collision", "goal_in_time", "min_clearance_m", "max_speed",
-                 "max_monitor_fraction", "max_comfort_ratio", "max_error_ratio", "design_condition",
-                 "k_n_rho", "penalty", "failure_penalty"});
-    ConstraintOptions& k = s.cost.constraints;
-    if (c["no_collision"]) k.no_collision = r.Bool(c["no_collision"], "constraints.no_collision");
-    if (c["goal_in_time"]) k.goal_in_time = r.Bool(c["goal_in_time"], "constraints.goal_in_time");
-    if (c["min_clearance_m"]) {
-      k.min_clearance_m = r.Number(c["min_clearance_m"], "constraints.min_clearance_m");
-    }
-    if (c["max_speed"]) k.max_speed = r.Number(c["max_speed"], "constraints.max_speed");
-    if (c["max_monitor_fraction"]) {
-      k.max_monitor_fraction =
-          r.Number(c["max_monitor_fraction"], "constraints.max_monitor_fraction");
-    }
-    if (c["max_comfort_ratio"]) {
-      k.max_comfort_ratio = r.Number(c["max_comfort_ratio"], "constraints.max_comfort_ratio");
-    }
-    if (c["max_error_ratio"]) {
-      k.max_error_ratio = r.Number(c["max_error_ratio"], "constraints.max_error_ratio");
-    }
-    if (c["design_condition"]) {
-      k.design_condition = r.Bool(c["design_condition"], "constraints.design_condition");
-    }
-    if (c["k_n_rho"]) k.k_n_rho = r.Number(c["k_n_rho"], "constraints.k_n_rho");
-    if (c["penalty"]) k.penalty = r.Number(c["penalty"], "constraints.penalty");
-    if (c["failure_penalty"]) {
-      k.failure_penalty = r.Number(c["failure_penalty"], "constraints.failure_penalty");
-    }
+    ReadSection(r, c, "constraints",
+                [&](auto&& visit) { VisitConstraintFields(s.cost.constraints, visit); });
   }
   if (root["bank"]) ApplyBank(r, root["bank"], "bank", &s.bank);
   if (root["held_out"]) ApplyBank(r, root["held_out"], "held_out", &s.held_out);
   if (const YAML::Node v = root["validation"]) {
-    r.CheckKeys(v, "validation", {"runs", "seed"});
-    if (v["runs"]) s.validation.runs = r.Int(v["runs"], "validation.runs");
-    if (v["seed"]) s.validation.seed = r.Seed(v["seed"], "validation.seed");
+    ReadSection(r, v, "validation", [&](auto&& visit) { VisitValidationFields(s.validation, visit); });
   }
   if (const YAML::Node b = root["robustness"]) {
-    r.CheckKeys(b, "robustness",
-                {"enabled", "phi_samples", "payload_factors", "seed", "covariance_scale"});
-    if (b["enabled"]) s.robustness.enabled = r.Bool(b["enabled"], "robustness.enabled");
-    if (b["phi_samples"])
-      s.robustness.phi_samples = r.Int(b["phi_samples"], "robustness.phi_samples");
-    if (b["payload_factors"]) {
-      s.robustness.payload_factors = r.Numbers(b["payload_factors"], "robustness.payload_factors");
-    }
-    if (b["seed"]) s.robustness.seed = r.Seed(b["seed"], "robustness.seed");
-    if (b["covariance_scale"]) {
-      s.robustness.covariance_scale =
-          r.Number(b["covariance_scale"], "robustness.covariance_scale");
-    }
+    ReadSection(r, b, "robustness", [&](auto&& visit) { VisitRobustnessFields(s.robustness, visit); });
   }
   if (const YAML::Node o = root["optimizer"]) {
-    r.CheckKeys(o, "optimizer", {"seed", "threads", "checkpoint_every", "stages"});
-    if (o["seed"]) s.seed = r.Seed(o["seed"], "optimizer.seed");
-    if (o["threads"]) s.threads = r.Int(o["threads"], "optimizer.threads");
-    if (o["checkpoint_every"]) {
-      s.checkpoint_every = r.Int(o["checkpoint_every"], "optimizer.checkpoint_every");
-    }
+    const auto optimizer = [&](auto&& visit) { VisitOptimizerFields(s, visit); };
+    r.CheckKeys(o, "optimizer", DeclaredKeys(optimizer, {"stages"}));
+    ReadDeclared(r, o, "optimizer", optimizer);
     if (const YAML::Node st = o["stages"]) {
       if (!st.IsSequence() || st.size() == 0) r.Fail(st, "optimizer.stages", "a non-empty list");
       s.stages.clear();
@@ -461,12 +515,7 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
     }
   }
   if (const YAML::Node p = root["pareto"]) {
-    r.CheckKeys(p, "pareto", {"comfort_shares", "evaluations", "algorithm"});
-    if (p["comfort_shares"]) {
-      s.pareto.comfort_shares = r.Numbers(p["comfort_shares"], "pareto.comfort_shares");
-    }
-    if (p["evaluations"]) s.pareto.evaluations = r.Int(p["evaluations"], "pareto.evaluations");
-    if (p["algorithm"]) s.pareto.algorithm = r.String(p["algorithm"], "pareto.algorithm");
+    ReadSection(r, p, "pareto", [&](auto&& visit) { VisitParetoFields(s.pareto, visit); });
   }
   std::string error;
   if (!s.IsValid(&error)) throw SpecError(source + ": " + error);
@@ -494,7 +543,6 @@ std::string TuningSpecToJson(const TuningSpec& spec) {
   for (int i = 0; i < kNumTerms; ++i) {
     weights[TermName(i)] = spec.cost.weights.term[static_cast<std::size_t>(i)];
   }
-  const ConstraintOptions& c = spec.cost.constraints;
   json stages = json::array();
   for (const StageOptions& s : spec.AllStages()) {
     json j{{"label", s.label},
@@ -515,26 +563,13 @@ std::string TuningSpecToJson(const TuningSpec& spec) {
         {"aggregation", ToString(spec.cost.aggregation.mode)},
         {"kappa", spec.cost.aggregation.kappa}}},
       {"constraints",
-       {{"no_collision", c.no_collision},
-        {"goal_in_time", c.goal_in_time},
-        {"min_clearance_m", c.min_clearance_m},
-        {"max_speed", c.max_speed},
-        {"max_monitor_fraction", c.max_monitor_fraction},
-        {"max_comfort_ratio", c.max_comfort_ratio},
-        {"max_error_ratio", c.max_error_ratio},
-        {"design_condition", c.design_condition},
-        {"k_n_rho", c.k_n_rho},
-        {"penalty", c.penalty},
-        {"failure_penalty", c.failure_penalty}}},
+       DeclaredToJson([&](auto&& visit) { VisitConstraintFields(spec.cost.constraints, visit); })},
       {"bank", BankToJson(spec.bank)},
       {"held_out", BankToJson(spec.held_out)},
-      {"validation", {{"runs", spec.validation.runs}, {"seed", spec.validation.seed}}},
+      {"validation",
+       DeclaredToJson([&](auto&& visit) { VisitValidationFields(spec.validation, visit); })},
       {"robustness",
-       {{"enabled", spec.robustness.enabled},
-        {"phi_samples", spec.robustness.phi_samples},
-        {"payload_factors", spec.robustness.payload_factors},
-        {"seed", spec.robustness.seed},
-        {"covariance_scale", spec.robustness.covariance_scale}}},
+       DeclaredToJson([&](auto&& visit) { VisitRobustnessFields(spec.robustness, visit); })},
       {"optimizer",
        {{"seed", spec.seed},
         {"threads", spec.threads},

@@ -44,6 +44,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,14 @@ class SpecError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The bounds a spec key's value must lie in (inclusive unless open); none by default.
+struct SpecBounds {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool hi_open = false;
+  bool Contains(double v) const { return v >= lo && (hi_open ? v < hi : v <= hi); }
+};
+
 struct BankSpec {
   std::vector<std::string> scenarios;  // names in share/scenarios (without .yaml) or file paths
   std::vector<std::string> operators;  // names in share/operators or file paths
@@ -71,8 +80,24 @@ struct BankSpec {
   double duration_s = 0.0;             // > 0 overrides the scenarios' time limits
 
   bool empty() const { return scenarios.empty() || operators.empty(); }
+  /// Every field within its declared bounds (VisitBankFields).
   bool IsValid(std::string* error = nullptr) const;
 };
+
+// clang-format off
+/// The single declaration of a bank's keys: `visit(key, field, bounds, description)`, in file
+/// order. It drives reading, BankSpec::IsValid and the spec's JSON.
+template <class Bank, class Visitor>
+void VisitBankFields(Bank& b, Visitor&& visit) {
+  visit("scenarios", b.scenarios, SpecBounds{}, "names in share/scenarios or file paths");
+  visit("operators", b.operators, SpecBounds{}, "names in share/operators or file paths");
+  visit("operator_samples", b.operator_samples, SpecBounds{1, 1000}, "people per operator profile");
+  visit("include_nominal", b.include_nominal, SpecBounds{}, "the first person is the profile as written");
+  visit("operator_spread", b.operator_spread, SpecBounds{0, 1, /*hi_open=*/true}, "relative σ of a sampled person's parameters");
+  visit("seed", b.seed, SpecBounds{}, "of the sampled people and the sensor noise");
+  visit("duration_s", b.duration_s, SpecBounds{0}, "> 0 overrides the scenarios' time limits");
+}
+// clang-format on
 
 struct ParetoSpec {
   std::vector<double> comfort_shares;  // extra local stages, one per share; empty = front from
@@ -88,8 +113,16 @@ struct ValidationSpec {
   int runs = 30;           // 0: no validation (the best point on the tuning bank is exported)
   std::uint64_t seed = 1;  // tagged before use, so it never gives the certification bank's draws
 
+  /// Every field within its declared bounds (VisitValidationFields).
   bool IsValid(std::string* error = nullptr) const;
 };
+
+/// The single declaration of the validation section's keys (as VisitBankFields).
+template <class Validation, class Visitor>
+void VisitValidationFields(Validation& v, Visitor&& visit) {
+  visit("runs", v.runs, SpecBounds{0, 100000}, "generated runs (0: no validation)");
+  visit("seed", v.seed, SpecBounds{}, "of the validation bank");
+}
 
 struct TuningSpec {
   std::string name = "default";
