@@ -7,13 +7,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <exception>
 #include <optional>
 #include <string>
 
 #include "phri/config/config_io.h"
 #include "phri/sim/operator_profile.h"
 #include "phri/sim/scenario.h"
-#include "phri/sim/yaml_reader.h"
 #include "phri/tuning/tuning_spec.h"
 
 namespace phri {
@@ -117,6 +117,39 @@ TEST_P(NumberGrammar, TuningSpec) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryFileKind, NumberGrammar, ::testing::ValuesIn(kForms));
+
+// A misspelt key gets the same suggestion in every file kind.
+template <class F>
+std::string ErrorOf(F&& parse) {
+  try {
+    parse();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(UnknownKeys, EveryReaderSuggestsTheNearMiss) {
+  ControllerConfig config = PaperPreset();
+  EXPECT_NE(ErrorOf([&] {
+              ApplyConfigOverlayYaml(config,
+                                     "phri_controller:\n  ros__parameters:\n    human:\n"
+                                     "      dampin: 1.0\n",
+                                     "c.yaml");
+            }).find("(did you mean human.damping?)"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { sim::ParseOperatorProfileYaml("name: p\npatiense: 3\n", "p.yaml"); })
+                .find("(did you mean patience?)"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] {
+              sim::ParseScenarioYaml("name: s\nduraton: 6\nstart: {x: 0, y: 0}\n", "s.yaml");
+            }).find("(did you mean duration?)"),
+            std::string::npos);
+  tuning::TuningSpec spec = tuning::DefaultTuningSpec();
+  EXPECT_NE(ErrorOf([&] { tuning::ApplyTuningSpecYaml(&spec, "bank: {sed: 3}\n", "t.yaml"); })
+                .find("(did you mean seed?)"),
+            std::string::npos);
+}
 
 }  // namespace
 }  // namespace phri

@@ -7,6 +7,7 @@
 #include <optional>
 #include <sstream>
 
+#include "phri/config/document_tree.h"
 #include "phri/config/number_grammar.h"
 #include "phri/util/number_format.h"
 #include "phri/util/yaml_scan.h"
@@ -135,8 +136,8 @@ void YamlField::CheckKeys(const std::vector<std::string>& allowed) const {
       for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
       const int l = entry.first.Mark().line;
       throw LoadError(*source_ + (l >= 0 ? ":" + std::to_string(l + 1) : std::string()) +
-                      ": unknown key '" + (path_.empty() ? key : path_ + "." + key) +
-                      "', expected one of: " + list);
+                      ": unknown key '" + (path_.empty() ? key : path_ + "." + key) + "'" +
+                      config_internal::DidYouMean(key, allowed) + ", expected one of: " + list);
     }
   }
 }

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "phri/config/document_tree.h"
 #include "phri/config/number_grammar.h"
 #include "phri/util/number_format.h"
 #include "phri/util/yaml_scan.h"
@@ -54,7 +55,8 @@ class Reader {
       if (std::none_of(allowed.begin(), allowed.end(), [&](const std::string& a) { return k == a; })) {
         std::string list;
         for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        Fail(item.first, Join(key, k), "one of the keys " + list);
+        Fail(item.first, Join(key, k),
+             "one of the keys " + list + config_internal::DidYouMean(k, allowed));
       }
     }
   }
