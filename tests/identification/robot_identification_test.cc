@@ -216,9 +216,9 @@ TEST(RobotIdentificationTest, IdentifiedPhiIsAlwaysOneTheExportAccepts) {
   const std::vector<RobotExperiment> experiments = {data};
   const RobotIdentificationSummary s = IdentifyRobot(experiments, defaults);
   EXPECT_TRUE(s.phi.IsValid()) << s.FullReport();
-  EXPECT_TRUE(std::any_of(s.uncertainty.at_bound.begin(), s.uncertainty.at_bound.end(),
-                          [](bool b) { return b; }))
-      << s.FullReport();
+  EXPECT_TRUE(std::any_of(s.uncertainty.at_bound.begin(), s.uncertainty.at_bound.end(), [](bool b) {
+    return b;
+  })) << s.FullReport();
   ControllerConfig config = PaperPreset();
   config.robot = s.phi;
   EXPECT_TRUE(FindConfigProblems(config).empty()) << s.FullReport();

@@ -29,16 +29,35 @@ void PrintTo(const Form& form, std::ostream* os) { *os << form.written; }
 
 // One value, 6, written in every form: the files read it as 6 or refuse it.
 const Form kForms[] = {
-    {"6", 6.0, true},        {"+6", 6.0, true},         {"0x6", 6.0, true},
-    {"6.0", 6.0},            {"+6.0", 6.0},             {"6.", 6.0},
-    {".6e1", 6.0},           {"6e0", 6.0},              {"6E0", 6.0},
-    {"600e-2", 6.0},         {"06.0", 6.0},             {"0x1.8p2", 6.0},
-    {"06", std::nullopt},    {"0o6", std::nullopt},     {"6_0", std::nullopt},
-    {"6,0", std::nullopt},   {"'6.0'", std::nullopt},   {"\"6.0\"", std::nullopt},
-    {"!!float 6.0", std::nullopt}, {"six", std::nullopt}, {"6 m", std::nullopt},
-    {"inf", std::nullopt},   {".inf", std::nullopt},    {"-.inf", std::nullopt},
-    {"nan", std::nullopt},   {".nan", std::nullopt},    {"1e999", std::nullopt},
-    {"yes", std::nullopt},   {"99999999999999999999", std::nullopt},
+    {"6", 6.0, true},
+    {"+6", 6.0, true},
+    {"0x6", 6.0, true},
+    {"6.0", 6.0},
+    {"+6.0", 6.0},
+    {"6.", 6.0},
+    {".6e1", 6.0},
+    {"6e0", 6.0},
+    {"6E0", 6.0},
+    {"600e-2", 6.0},
+    {"06.0", 6.0},
+    {"0x1.8p2", 6.0},
+    {"06", std::nullopt},
+    {"0o6", std::nullopt},
+    {"6_0", std::nullopt},
+    {"6,0", std::nullopt},
+    {"'6.0'", std::nullopt},
+    {"\"6.0\"", std::nullopt},
+    {"!!float 6.0", std::nullopt},
+    {"six", std::nullopt},
+    {"6 m", std::nullopt},
+    {"inf", std::nullopt},
+    {".inf", std::nullopt},
+    {"-.inf", std::nullopt},
+    {"nan", std::nullopt},
+    {".nan", std::nullopt},
+    {"1e999", std::nullopt},
+    {"yes", std::nullopt},
+    {"99999999999999999999", std::nullopt},
 };
 
 class NumberGrammar : public ::testing::TestWithParam<Form> {};
@@ -138,16 +157,18 @@ TEST(UnknownKeys, EveryReaderSuggestsTheNearMiss) {
                                      "c.yaml");
             }).find("(did you mean human.damping?)"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([] { sim::ParseOperatorProfileYaml("name: p\npatiense: 3\n", "p.yaml"); })
-                .find("(did you mean patience?)"),
+  EXPECT_NE(ErrorOf([] {
+              sim::ParseOperatorProfileYaml("name: p\npatiense: 3\n", "p.yaml");
+            }).find("(did you mean patience?)"),
             std::string::npos);
   EXPECT_NE(ErrorOf([] {
               sim::ParseScenarioYaml("name: s\nduraton: 6\nstart: {x: 0, y: 0}\n", "s.yaml");
             }).find("(did you mean duration?)"),
             std::string::npos);
   tuning::TuningSpec spec = tuning::DefaultTuningSpec();
-  EXPECT_NE(ErrorOf([&] { tuning::ApplyTuningSpecYaml(&spec, "bank: {sed: 3}\n", "t.yaml"); })
-                .find("(did you mean seed?)"),
+  EXPECT_NE(ErrorOf([&] {
+              tuning::ApplyTuningSpecYaml(&spec, "bank: {sed: 3}\n", "t.yaml");
+            }).find("(did you mean seed?)"),
             std::string::npos);
 }
 

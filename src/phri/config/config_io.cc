@@ -30,9 +30,9 @@ using config_internal::CheckNodeName;
 using config_internal::Describe;
 using config_internal::DoublePair;
 using config_internal::FieldInfo;
+using config_internal::Fields;
 using config_internal::FieldType;
 using config_internal::FieldTypeOf;
-using config_internal::Fields;
 using config_internal::Format;
 using config_internal::FormatOf;
 using config_internal::ParseJsonTree;
@@ -463,7 +463,6 @@ std::string JoinLines(const std::vector<std::string>& lines) {
   }
   return text;
 }
-
 
 }  // namespace
 

@@ -37,9 +37,8 @@ OperatorProfile FromYaml(const YamlField& root) {
 
 bool OperatorProfile::IsValid(std::string* error) const {
   std::string problem;
-  VisitOperatorFields(*this, [&](const char* key, const double& field, double, double lo,
-                                 double hi, bool lo_open, double scale, const char* unit,
-                                 const char*) {
+  VisitOperatorFields(*this, [&](const char* key, const double& field, double, double lo, double hi,
+                                 bool lo_open, double scale, const char* unit, const char*) {
     const bool inside = std::isfinite(field) &&
                         (lo_open ? field > lo * scale : field >= lo * scale) && field <= hi * scale;
     if (problem.empty() && !inside) {

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <initializer_list>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
-#include <stdexcept>
 
 #include "phri/sim/yaml_reader.h"
 #include "phri/util/number_format.h"
@@ -151,8 +151,8 @@ std::vector<std::string> KeysIn(Declaration&& declaration, const std::string& pr
 // Reads the declared keys found in the file (a required one must be there when its section is).
 template <class Declaration>
 void ReadDeclared(const YamlField& root, Declaration&& declaration) {
-  declaration([&](const char* key, auto& field, const NumberBounds& b, double scale,
-                  bool required, const char*, const char*) {
+  declaration([&](const char* key, auto& field, const NumberBounds& b, double scale, bool required,
+                  const char*, const char*) {
     std::string leaf;
     const std::optional<YamlField> section = SectionOf(root, key, &leaf);
     if (!section) return;
@@ -181,7 +181,8 @@ static Scenario FromYaml(const YamlField& root) {
   if (auto goal = root.Optional("goal")) goal->CheckKeys(KeysIn(fields, "goal", {}));
   if (auto robot = root.Optional("robot")) {
     robot->CheckKeys(KeysIn(fields, "robot", {"phi"}));
-    if (auto fp = robot->Optional("footprint")) fp->CheckKeys(KeysIn(fields, "robot.footprint", {}));
+    if (auto fp = robot->Optional("footprint"))
+      fp->CheckKeys(KeysIn(fields, "robot.footprint", {}));
   }
   if (auto sensors = root.Optional("sensors")) sensors->CheckKeys(KeysIn(fields, "sensors", {}));
   ReadDeclared(root, fields);

@@ -154,8 +154,8 @@ double YamlField::NumberIn(double lo, double hi, bool lo_open) const {
   double v = 0.0;
   const std::string range =
       (lo_open ? "(" : "[") + FormatShortest(lo) + ", " + FormatShortest(hi) + "]";
-  if (!ParseDouble(*node_, &v) || !std::isfinite(v) ||
-      (lo_open ? !(v > lo) : !(v >= lo)) || !(v <= hi)) {
+  if (!ParseDouble(*node_, &v) || !std::isfinite(v) || (lo_open ? !(v > lo) : !(v >= lo)) ||
+      !(v <= hi)) {
     Fail("a number in " + range);
   }
   return v;

@@ -52,7 +52,8 @@ class Reader {
     if (!node.IsMap()) Fail(node, key, "a map");
     for (const auto& item : node) {
       const std::string k = item.first.Scalar();
-      if (std::none_of(allowed.begin(), allowed.end(), [&](const std::string& a) { return k == a; })) {
+      if (std::none_of(allowed.begin(), allowed.end(),
+                       [&](const std::string& a) { return k == a; })) {
         std::string list;
         for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
         Fail(item.first, Join(key, k),
@@ -296,9 +297,8 @@ void ReadSection(const Reader& r, const YAML::Node& node, const std::string& sec
 template <class Declaration>
 nlohmann::json DeclaredToJson(Declaration&& declaration) {
   nlohmann::json j = nlohmann::json::object();
-  declaration([&](const char* key, const auto& field, const SpecBounds&, const char*) {
-    j[key] = field;
-  });
+  declaration(
+      [&](const char* key, const auto& field, const SpecBounds&, const char*) { j[key] = field; });
   return j;
 }
 
@@ -312,9 +312,9 @@ std::string BoundsProblem(Declaration&& declaration) {
       const double v = static_cast<double>(field);
       if (problem.empty() && !(std::isfinite(v) && b.Contains(v))) {
         problem = std::string(key) + " = " + Num(v) +
-                  (std::isfinite(b.hi) ? " must be in [" + Num(b.lo) + ", " + Num(b.hi) +
-                                             (b.hi_open ? ")" : "]")
-                                       : " must be ≥ " + Num(b.lo));
+                  (std::isfinite(b.hi)
+                       ? " must be in [" + Num(b.lo) + ", " + Num(b.hi) + (b.hi_open ? ")" : "]")
+                       : " must be ≥ " + Num(b.lo));
       }
     }
   });
@@ -499,10 +499,12 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
   if (root["bank"]) ApplyBank(r, root["bank"], "bank", &s.bank);
   if (root["held_out"]) ApplyBank(r, root["held_out"], "held_out", &s.held_out);
   if (const YAML::Node v = root["validation"]) {
-    ReadSection(r, v, "validation", [&](auto&& visit) { VisitValidationFields(s.validation, visit); });
+    ReadSection(r, v, "validation",
+                [&](auto&& visit) { VisitValidationFields(s.validation, visit); });
   }
   if (const YAML::Node b = root["robustness"]) {
-    ReadSection(r, b, "robustness", [&](auto&& visit) { VisitRobustnessFields(s.robustness, visit); });
+    ReadSection(r, b, "robustness",
+                [&](auto&& visit) { VisitRobustnessFields(s.robustness, visit); });
   }
   if (const YAML::Node o = root["optimizer"]) {
     const auto optimizer = [&](auto&& visit) { VisitOptimizerFields(s, visit); };
