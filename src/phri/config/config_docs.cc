@@ -118,7 +118,8 @@ std::string ConfigDocsMarkdown() {
   md +=
       "One number grammar (`src/phri/config/number_grammar.h`) decides what a number is in "
       "every file phri reads: controller configurations, scenarios, operator profiles and "
-      "tuning specs, YAML and JSON. A plain scalar is typed as ROS 2's parameter parser types "
+      "tuning specs (a JSON file's numbers are JSON's, with the same integer / double "
+      "distinction). A plain YAML scalar is typed as ROS 2's parameter parser types "
       "it: an integer when `strtoll` (base 0) reads the whole text (`6`, `+6`, `-6`, `0x6`), "
       "else a double when `strtod` does (`6.0`, `6.`, `.6e1`, `6e0`, `6E0`, `0x1.8p2`, and "
       "the non-finite `inf`, `nan`, `.inf`, `-.inf`, `.nan`), else a string (`6_0`, `6,0`, "
