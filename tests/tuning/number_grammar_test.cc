@@ -14,6 +14,7 @@
 #include "phri/config/config_io.h"
 #include "phri/sim/operator_profile.h"
 #include "phri/sim/scenario.h"
+#include "phri/sim/yaml_reader.h"
 #include "phri/tuning/tuning_spec.h"
 
 namespace phri {
