@@ -29,19 +29,10 @@ bool RobotParams::IsValid(std::string* error) const {
     }
   }
   for (int i = 0; i < 2; ++i) {
-    if (!(phi[i] > 0.0)) {
+    if (!(phi[i] >= kLowerBounds[i])) {
       if (error) {
-        *error = std::string(kNames[i]) + " must be > 0 (it is an inertia), got " +
-                 std::to_string(phi[i]);
-      }
-      return false;
-    }
-  }
-  for (int i = 0; i < kSize; ++i) {
-    if (!(phi[i] >= kLowerBounds[i] && phi[i] <= kUpperBounds[i])) {
-      if (error) {
-        *error = std::string(kNames[i]) + " = " + FormatShortest(phi[i]) + " is out of bounds [" +
-                 FormatShortest(kLowerBounds[i]) + ", " + FormatShortest(kUpperBounds[i]) + "]";
+        *error = std::string(kNames[i]) + " must be >= " + FormatShortest(kLowerBounds[i]) +
+                 " (it is an inertia and divides in eq. 33), got " + FormatShortest(phi[i]);
       }
       return false;
     }

@@ -26,11 +26,11 @@ struct RobotParams {
   static constexpr std::array<std::string_view, kSize> kNames = {"phi1", "phi2", "phi3",
                                                                  "phi4", "phi5", "phi6"};
 
-  /// The range of each φ, stated once: RobotParams::IsValid, the controller configuration's
-  /// bounds (VisitConfigFields), scenario plants and the default bounds of robot identification
-  /// all use it, so an identified φ is always one a configuration accepts. Inclusive. φ1, φ2 > 0
-  /// (they divide in eq. 33), φ4, φ6 > 0 (damping); φ3, φ5 (the coupling terms of eq. 34) of
-  /// either sign.
+  /// The range of each φ a controller model takes, stated once: the controller configuration's
+  /// bounds (VisitConfigFields) and the default bounds of robot identification use it, so an
+  /// identified φ is always one a configuration accepts; IsValid takes its lower bound of φ1, φ2.
+  /// Inclusive. φ1, φ2 > 0 (they divide in eq. 33), φ4, φ6 > 0 (damping); φ3, φ5 (the coupling
+  /// terms of eq. 34) of either sign.
   static constexpr std::array<double, kSize> kLowerBounds = {1e-3, 1e-3, -10.0, 1e-3, -10.0, 1e-3};
   static constexpr std::array<double, kSize> kUpperBounds = {100.0, 100.0, 10.0,
                                                              100.0, 10.0,  100.0};
@@ -41,7 +41,9 @@ struct RobotParams {
   Eigen::Matrix<double, kSize, 1> ToVector() const;
   static RobotParams FromVector(const Eigen::Matrix<double, kSize, 1>& vector);
 
-  /// Every φ finite and within [kLowerBounds, kUpperBounds].
+  /// Every φ finite, φ1 and φ2 (the inertias, which divide in eq. 33) at least their lower bound
+  /// of kLowerBounds. A simulated plant may lie outside the controller's range (an unstable
+  /// robot with φ4 < 0, a heavy load), so the other bounds are not required here.
   bool IsValid(std::string* error = nullptr) const;
 
   bool operator==(const RobotParams&) const = default;
