@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "phri/util/number_format.h"
+
 namespace phri {
 
 RobotParams RobotParams::Pioneer3AT() {
@@ -27,10 +29,10 @@ bool RobotParams::IsValid(std::string* error) const {
     }
   }
   for (int i = 0; i < 2; ++i) {
-    if (!(phi[i] > 0.0)) {
+    if (!(phi[i] >= kLowerBounds[i])) {
       if (error) {
-        *error = std::string(kNames[i]) + " must be > 0 (it is an inertia), got " +
-                 std::to_string(phi[i]);
+        *error = std::string(kNames[i]) + " must be >= " + FormatShortest(kLowerBounds[i]) +
+                 " (it is an inertia and divides in eq. 33), got " + FormatShortest(phi[i]);
       }
       return false;
     }

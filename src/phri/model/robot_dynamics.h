@@ -26,13 +26,24 @@ struct RobotParams {
   static constexpr std::array<std::string_view, kSize> kNames = {"phi1", "phi2", "phi3",
                                                                  "phi4", "phi5", "phi6"};
 
+  /// The range of each φ a controller model takes, stated once: the controller configuration's
+  /// bounds (VisitConfigFields) and the default bounds of robot identification use it, so an
+  /// identified φ is always one a configuration accepts; IsValid takes its lower bound of φ1, φ2.
+  /// Inclusive. φ1, φ2 > 0 (they divide in eq. 33), φ4, φ6 > 0 (damping); φ3, φ5 (the coupling
+  /// terms of eq. 34) of either sign.
+  static constexpr std::array<double, kSize> kLowerBounds = {1e-3, 1e-3, -10.0, 1e-3, -10.0, 1e-3};
+  static constexpr std::array<double, kSize> kUpperBounds = {100.0, 100.0, 10.0,
+                                                             100.0, 10.0,  100.0};
+
   /// The Pioneer 3AT values identified in the paper (section 4.2).
   static RobotParams Pioneer3AT();
 
   Eigen::Matrix<double, kSize, 1> ToVector() const;
   static RobotParams FromVector(const Eigen::Matrix<double, kSize, 1>& vector);
 
-  /// φ1 and φ2 (the inertia terms) must be finite and positive; the rest finite.
+  /// Every φ finite, φ1 and φ2 (the inertias, which divide in eq. 33) at least their lower bound
+  /// of kLowerBounds. A simulated plant may lie outside the controller's range (an unstable
+  /// robot with φ4 < 0, a heavy load), so the other bounds are not required here.
   bool IsValid(std::string* error = nullptr) const;
 
   bool operator==(const RobotParams&) const = default;

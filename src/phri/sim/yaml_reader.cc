@@ -4,8 +4,11 @@
 
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
+#include "phri/config/document_tree.h"
+#include "phri/config/number_grammar.h"
 #include "phri/util/number_format.h"
 #include "phri/util/yaml_scan.h"
 
@@ -15,17 +18,13 @@ namespace {
 
 std::string Shorten(const std::string& s) { return s.size() > 40 ? s.substr(0, 40) + "..." : s; }
 
-// Parses a plain scalar as a double: the whole text must be a number (no trailing junk).
-bool ParseDouble(const std::string& text, double* value) {
-  if (text.empty()) return false;
-  std::istringstream in(text);
-  in.imbue(std::locale::classic());
-  double v = 0.0;
-  in >> v;
-  if (in.fail()) return false;
-  in >> std::ws;
-  if (!in.eof()) return false;
-  *value = v;
+// A plain scalar's number by the one number grammar (number_grammar.h); a quoted or tagged
+// scalar is never a number.
+bool ParseDouble(const YAML::Node& node, double* value) {
+  if (!node.IsScalar() || node.Tag() != "?") return false;
+  const std::optional<double> number = ParseNumber(node.Scalar());
+  if (!number) return false;
+  *value = *number;
   return true;
 }
 
@@ -123,25 +122,29 @@ std::optional<YamlField> YamlField::Optional(const std::string& key) const {
 }
 
 void YamlField::CheckKeys(std::initializer_list<const char*> allowed) const {
+  CheckKeys(std::vector<std::string>(allowed.begin(), allowed.end()));
+}
+
+void YamlField::CheckKeys(const std::vector<std::string>& allowed) const {
   if (!node_->IsMap()) Fail("a map");
   for (const auto& entry : *node_) {
     const std::string key = entry.first.Scalar();
     bool ok = false;
-    for (const char* a : allowed) ok = ok || key == a;
+    for (const std::string& a : allowed) ok = ok || key == a;
     if (!ok) {
       std::string list;
-      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+      for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
       const int l = entry.first.Mark().line;
       throw LoadError(*source_ + (l >= 0 ? ":" + std::to_string(l + 1) : std::string()) +
-                      ": unknown key '" + (path_.empty() ? key : path_ + "." + key) +
-                      "', expected one of: " + list);
+                      ": unknown key '" + (path_.empty() ? key : path_ + "." + key) + "'" +
+                      config_internal::DidYouMean(key, allowed) + ", expected one of: " + list);
     }
   }
 }
 
 double YamlField::Number() const {
   double v = 0.0;
-  if (!node_->IsScalar() || !ParseDouble(node_->Scalar(), &v) || !std::isfinite(v)) {
+  if (!ParseDouble(*node_, &v) || !std::isfinite(v)) {
     Fail("a finite number");
   }
   return v;
@@ -151,18 +154,16 @@ double YamlField::NumberIn(double lo, double hi, bool lo_open) const {
   double v = 0.0;
   const std::string range =
       (lo_open ? "(" : "[") + FormatShortest(lo) + ", " + FormatShortest(hi) + "]";
-  if (!node_->IsScalar() || !ParseDouble(node_->Scalar(), &v) || !std::isfinite(v) ||
-      (lo_open ? !(v > lo) : !(v >= lo)) || !(v <= hi)) {
+  if (!ParseDouble(*node_, &v) || !std::isfinite(v) || (lo_open ? !(v > lo) : !(v >= lo)) ||
+      !(v <= hi)) {
     Fail("a number in " + range);
   }
   return v;
 }
 
 bool YamlField::Bool() const {
-  if (node_->IsScalar()) {
-    const std::string& s = node_->Scalar();
-    if (s == "true") return true;
-    if (s == "false") return false;
+  if (node_->IsScalar() && node_->Tag() == "?") {
+    if (const std::optional<bool> value = ParseBool(node_->Scalar())) return *value;
   }
   Fail("true or false");
 }
