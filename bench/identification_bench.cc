@@ -15,7 +15,7 @@
 #include "phri/identification/robot_experiment.h"
 #include "phri/identification/robot_identification.h"
 #include "phri/io/dataset_loader.h"
-#include "phri/model/robot_log_generator.h"
+#include "phri/synthetic/robot_log_generator.h"
 
 namespace phri {
 namespace {

@@ -2,11 +2,14 @@
 // runtime controller cycle.
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <cmath>
 #include <vector>
 
 #include "bench_util.h"
 #include "phri/control/controller.h"
+#include "phri/model/dual.h"
+#include "phri/model/robot_dynamics.h"
 #include "phri/model/robot_simulation.h"
 
 namespace phri {
@@ -49,6 +52,45 @@ BENCHMARK(BM_RobotOpenLoop)
     ->Args({360000, 0})
     ->Args({360000, 1})
     ->Unit(benchmark::kMillisecond);
+
+// What the CVODES callbacks of identification evaluate at each right-hand side: v̇ (eq. 33) and
+// its Jacobians ∂v̇/∂v and ∂v̇/∂φ, on 64 states of the command log.
+void BM_RobotDynamicsAndJacobians(benchmark::State& state) {
+  const CommandLog log(64);
+  const RobotParams p = RobotParams::Pioneer3AT();
+  for (auto _ : state) {
+    for (size_t k = 0; k < log.t.size(); ++k) {
+      const Vector2 v(log.u[k], log.w[k]), v_d(log.w[k], log.u[k]);
+      benchmark::DoNotOptimize(RobotAcceleration(p, v, v_d));
+      benchmark::DoNotOptimize(RobotAccelerationJacobianVelocity(p, v));
+      benchmark::DoNotOptimize(RobotAccelerationJacobianParams(p, v, v_d));
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(log.t.size()));
+}
+BENCHMARK(BM_RobotDynamicsAndJacobians);
+
+// The same with both Jacobians as the Dual derivatives of the one definition of eq. 33–34
+// (RobotAccelerationOf): the cost the closed forms of robot_dynamics.cc save.
+void BM_RobotDynamicsAndJacobiansDual(benchmark::State& state) {
+  const CommandLog log(64);
+  const RobotParams p = RobotParams::Pioneer3AT();
+  using D2 = Dual<2>;
+  using D6 = Dual<RobotParams::kSize>;
+  for (auto _ : state) {
+    for (size_t k = 0; k < log.t.size(); ++k) {
+      const double u = log.u[k], w = log.w[k], u_d = log.w[k], w_d = log.u[k];
+      benchmark::DoNotOptimize(RobotAcceleration(p, Vector2(u, w), Vector2(u_d, w_d)));
+      benchmark::DoNotOptimize(
+          RobotAccelerationOf(p.phi, D2::Variable(u, 0), D2::Variable(w, 1), 0.0, 0.0));
+      std::array<D6, RobotParams::kSize> phi;
+      for (int j = 0; j < RobotParams::kSize; ++j) phi[j] = D6::Variable(p.phi[j], j);
+      benchmark::DoNotOptimize(RobotAccelerationOf(phi, u, w, u_d, w_d));
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(log.t.size()));
+}
+BENCHMARK(BM_RobotDynamicsAndJacobiansDual);
 
 // The integrator settings for identification, side by side: cost per sample, steps per sample and
 // the error against a reference run at rtol 1e-12 (velocity: max |Δv|; sensitivities: max |Δs|

@@ -10,7 +10,7 @@
 #include "config_source.h"
 #include "output_paths.h"
 #include "phri/io/dataset_loader.h"
-#include "phri/model/robot_log_generator.h"
+#include "phri/synthetic/robot_log_generator.h"
 #include "phri/util/atomic_file.h"
 #include "phri/version.h"
 

@@ -80,6 +80,18 @@ phri_add_data_skip_test(Identification phri_identification_tests
 phri_add_data_skip_test(Memory phri_memory_tests
                         "ReaderMemory.MatDatasetsOfTheDataFolderWithinBound")
 
+# The folders of src/phri include only from the layers below them (docs/architecture.md,
+# "Layers"): model/ from nothing but util/. The second test checks that the check catches a
+# model/ header including config/ (a fixture tree under tests/data/layers/).
+add_test(NAME IncludeLayers
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PHRI_SOURCE_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/include_layers_test.cmake)
+add_test(NAME IncludeLayersCatchesAModelHeaderIncludingConfig
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/data/layers/model_includes_config
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/include_layers_test.cmake)
+set_tests_properties(IncludeLayersCatchesAModelHeaderIncludingConfig PROPERTIES
+  PASS_REGULAR_EXPRESSION "src/phri/model/bad\\.h: #include \"phri/config/controller_config\\.h\"")
+
 # find_package(phri) works for a downstream robot program (an installable CMake package).
 if(TARGET phri)
   add_test(NAME InstallAndFindPackage

@@ -1,18 +1,15 @@
 // Counting global allocator for tests that assert "no allocation" (the runtime controller's
 // Update, repeated RobotSimulator calls): every operator new of the test binary goes through it.
 // Replacement allocation functions must be defined once per program, so include this header in
-// exactly one source file of a test executable.
+// exactly one source file of a test executable; the others read the count through
+// allocation_count.h.
 #pragma once
 
 #include <atomic>
 #include <cstdlib>
 #include <new>
 
-namespace phri::testing {
-inline std::atomic<long> g_allocations{0};
-/// Number of operator new calls so far in this process.
-inline long AllocationCount() { return g_allocations.load(std::memory_order_relaxed); }
-}  // namespace phri::testing
+#include "common/allocation_count.h"
 
 void* operator new(std::size_t size) {
   phri::testing::g_allocations.fetch_add(1, std::memory_order_relaxed);

@@ -10,8 +10,10 @@
 #include <vector>
 
 #include "core/test_scans.h"
+#include "phri/config/controller_config.h"
 #include "phri/model/abg_filter.h"
 #include "phri/model/admittance.h"
+#include "phri/model/dual.h"
 #include "phri/model/dynamic_compensation.h"
 #include "phri/model/kinematic_controller.h"
 #include "phri/model/obstacle_field.h"
@@ -127,6 +129,81 @@ TEST(RobotDynamics, RegressorReproducesTheCommand) {
   EXPECT_LT((RobotInertiaTimes(p, a) + RobotEta(p, v) - v_d).norm(), 1e-12);
 }
 
+TEST(RobotDynamics, HandWrittenJacobiansEqualTheDualDerivativesOfTheOneDefinition) {
+  // ∂v̇/∂v and ∂v̇/∂φ are written in closed form for speed; here they are compared, bit for bit,
+  // with the Dual derivatives of the templated eq. 33–34 (RobotAccelerationOf), and v̇ with its
+  // double instantiation. Y and the unicycle Jacobian come from the template; they are compared
+  // with the closed forms they replaced (in those forms' rounding).
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    RobotParams p = RobotParams::Pioneer3AT();
+    for (double& phi : p.phi) phi *= 1.0 + 0.5 * uni(rng);
+    const double u = uni(rng), w = 3 * uni(rng), psi = 4 * uni(rng);
+    const Vector2 v(u, w), v_d(uni(rng), 2 * uni(rng)), v_dot(uni(rng), 2 * uni(rng));
+    const auto a = RobotAccelerationOf(p.phi, u, w, v_d[0], v_d[1]);
+    EXPECT_EQ(RobotAcceleration(p, v, v_d), Vector2(a[0], a[1]));
+
+    using D2 = Dual<2>;
+    const auto dv =
+        RobotAccelerationOf(p.phi, D2::Variable(u, 0), D2::Variable(w, 1), v_d[0], v_d[1]);
+    const Eigen::Matrix2d J_v = RobotAccelerationJacobianVelocity(p, v);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(dv[i].v, a[i]);
+      for (int j = 0; j < 2; ++j) EXPECT_EQ(J_v(i, j), dv[i].d[j]) << "d v̇" << i << " / d v" << j;
+    }
+
+    using D6 = Dual<RobotParams::kSize>;
+    std::array<D6, RobotParams::kSize> phi;
+    for (int j = 0; j < RobotParams::kSize; ++j) phi[j] = D6::Variable(p.phi[j], j);
+    const auto dphi = RobotAccelerationOf(phi, u, w, v_d[0], v_d[1]);
+    const auto J_phi = RobotAccelerationJacobianParams(p, v, v_d);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(dphi[i].v, a[i]);
+      for (int j = 0; j < RobotParams::kSize; ++j) {
+        EXPECT_EQ(J_phi(i, j), dphi[i].d[j]) << "d v̇" << i << " / d " << RobotParams::kNames[j];
+      }
+    }
+
+    Eigen::Matrix<double, 2, RobotParams::kSize> Y;
+    Y << v_dot[0], 0.0, -w * w, u, 0.0, 0.0,  //
+        0.0, v_dot[1], 0.0, 0.0, u * w, w;
+    EXPECT_EQ(RobotRegressor(v, v_dot), Y);
+
+    const UnicycleJacobian ju = UnicycleRatesJacobian(u, psi);
+    EXPECT_EQ(ju.dx_du, std::cos(psi));
+    EXPECT_EQ(ju.dx_dpsi, -u * std::sin(psi));
+    EXPECT_EQ(ju.dy_du, std::sin(psi));
+    EXPECT_EQ(ju.dy_dpsi, u * std::cos(psi));
+  }
+}
+
+TEST(RobotDynamics, UnicycleJacobianMatchesCentralDifferences) {
+  const double h = 1e-6;
+  for (double psi : {-2.5, -0.3, 0.0, 0.7, 2.9}) {
+    for (double u : {-0.4, 0.0, 0.6}) {
+      auto rates = [](double uu, double pp) { return UnicycleRates({0, 0, pp}, {uu, 0.2}); };
+      const Eigen::Vector3d d_u = (rates(u + h, psi) - rates(u - h, psi)) / (2 * h);
+      const Eigen::Vector3d d_psi = (rates(u, psi + h) - rates(u, psi - h)) / (2 * h);
+      const UnicycleJacobian ju = UnicycleRatesJacobian(u, psi);
+      EXPECT_NEAR(ju.dx_du, d_u[0], 1e-8);
+      EXPECT_NEAR(ju.dy_du, d_u[1], 1e-8);
+      EXPECT_NEAR(ju.dx_dpsi, d_psi[0], 1e-8);
+      EXPECT_NEAR(ju.dy_dpsi, d_psi[1], 1e-8);
+    }
+  }
+}
+
+TEST(RobotDynamics, InverseDynamicsIsTheCompensationsFeedforward) {
+  // v_D = M v̇ + η(v) (eq. 33 solved for v_D) is what eq. 37 sends for σ = v̇.
+  const RobotParams p = RobotParams::Pioneer3AT();
+  const Vector2 v(0.4, -0.7), sigma(0.3, 0.2);
+  const auto v_d = RobotInverseDynamicsOf(p.phi, v[0], v[1], sigma[0], sigma[1]);
+  const Vector2 expected = RobotInertiaTimes(p, sigma) + RobotEta(p, v);
+  EXPECT_EQ(v_d[0], expected[0]);
+  EXPECT_EQ(v_d[1], expected[1]);
+}
+
 TEST(Kinematics, UnicycleRatesAndAngleWrapping) {
   const Eigen::Vector3d r = UnicycleRates({0, 0, testing::kPi / 2}, {2.0, 0.3});
   EXPECT_NEAR(r[0], 0.0, 1e-12);
@@ -185,6 +262,45 @@ TEST(Admittance, ContinuousRateMatchesTheDiscreteForm) {
   DiscreteAdmittance sideways(params, 0.1);
   for (int k = 0; k < 50; ++k) sideways.Step(50.0, testing::kPi / 2);
   EXPECT_NEAR(sideways.value(), 0.0, 1e-12);
+}
+
+TEST(Admittance, ZeroOrderHoldCoefficientsInvertAndDriveTheDiscreteForm) {
+  // The one zero-order-hold form of eq. 1: a, b from M_h, D_h and back (person identification
+  // fits a, b), and its free run is DiscreteAdmittance's response to the same input.
+  const AdmittanceParams params{0.3, 1.7, 80.0};
+  const double dt = 0.1;
+  const AdmittanceZoh zoh = AdmittanceZohCoefficients(params, dt);
+  EXPECT_EQ(zoh.a, AdmittanceZohDecay(params, dt));
+  const AdmittanceParams back = AdmittanceFromZoh(zoh, dt, params.force_scale);
+  EXPECT_NEAR(back.mass, params.mass, 1e-12);
+  EXPECT_NEAR(back.damping, params.damping, 1e-12);
+  EXPECT_EQ(back.force_scale, params.force_scale);
+
+  std::vector<double> force, angle, w;
+  for (int k = 0; k < 60; ++k) {
+    force.push_back(40.0 + 30.0 * std::sin(0.2 * k));
+    angle.push_back(0.4 * std::sin(0.05 * k));
+    w.push_back(force.back() * std::cos(angle.back()));
+  }
+  std::vector<double> free_run;
+  AdmittanceZohFreeRun(zoh, 0, w, 0.0, &free_run);
+  DiscreteAdmittance discrete(params, dt);
+  for (size_t k = 1; k < w.size(); ++k) {
+    EXPECT_NEAR(free_run[k], discrete.Step(force[k], angle[k]), 1e-14) << k;  // u_k sees w_k
+  }
+  // With a delay of d samples u_k sees w_{k−d} (w_0 before the log).
+  std::vector<double> delayed;
+  AdmittanceZohFreeRun(zoh, 2, w, 0.0, &delayed);
+  for (size_t k = 1; k < w.size(); ++k) {
+    const double held = w[k >= 2 ? k - 2 : 0];
+    EXPECT_EQ(delayed[k], AdmittanceZohStep(zoh.a, delayed[k - 1], zoh.b * held)) << k;
+  }
+}
+
+TEST(Admittance, HumanForceIsPushMinusPull) {
+  EXPECT_EQ(HumanForce(30.0, 0.0), 30.0);
+  EXPECT_EQ(HumanForce(0.0, 12.5), -12.5);
+  EXPECT_EQ(HumanForce(10.0, 4.0), 6.0);
 }
 
 // --- Obstacle field (eq. 2–8, Fig. 5, 16–17) -------------------------------------------------
@@ -290,6 +406,17 @@ TEST(ObstacleField, ClosingObstaclePushesHarderThanAStillOne) {
 }
 
 // --- Kinematic controller (eq. 9–17) ---------------------------------------------------------
+
+TEST(KinematicController, DesignConditionOfEq26) {
+  // δ_ρ = u_R − u_RC (eq. 18); q_ρL = q_ρ tanh(k_Nρ) (eq. 25); eq. 26 holds iff q_ρL > |δ_ρ|.
+  EXPECT_EQ(VelocityTrackingError(0.5, 0.45), 0.45 - 0.5);
+  EXPECT_EQ(KinematicDesignBound(0.4, 1.0), 0.4 * std::tanh(1.0));
+  EXPECT_EQ(KinematicDesignMargin(0.4, 1.0, 0.35), 0.4 * std::tanh(1.0) - 0.35);
+  EXPECT_EQ(KinematicDesignMargin(0.4, 1.0, -0.35), KinematicDesignMargin(0.4, 1.0, 0.35));
+  EXPECT_GT(KinematicDesignMargin(0.4, 1.0, 0.2), 0.0);   // 0.4 tanh(1) = 0.305 > 0.2
+  EXPECT_LT(KinematicDesignMargin(0.4, 1.0, 0.35), 0.0);  // < 0.35
+  EXPECT_TRUE(std::isnan(KinematicDesignMargin(0.4, 1.0, std::nan(""))));
+}
 
 TEST(KinematicController, LyapunovFunctionDecreasesUnderPerfectTracking) {
   // Eq. 17: with u_R ≡ u_RC, ω_R ≡ ω_RC, V = ρ̃²/2 + θ̃²/2 decreases along every trajectory,

@@ -14,7 +14,7 @@
 #include "common/test_data.h"
 #include "phri/identification/equation_error.h"
 #include "phri/io/dataset_loader.h"
-#include "phri/model/robot_log_generator.h"
+#include "phri/synthetic/robot_log_generator.h"
 
 namespace phri {
 namespace {

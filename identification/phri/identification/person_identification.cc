@@ -16,6 +16,7 @@
 #include "internal/fit_statistics.h"
 #include "internal/least_squares.h"
 #include "internal/uncertainty.h"
+#include "phri/model/admittance.h"
 #include "phri/model/robot_dynamics.h"
 #include "phri/sim/person.h"
 #include "phri/util/text.h"
@@ -108,17 +109,6 @@ nlohmann::ordered_json Number(double v) {
 // ---------------------------------------------------------------------------------------------
 // Apparent admittance
 
-// Free run of u_k = a u_{k−1} + b w_{k−d} from u_0 = y_0 (w before the log: w_0).
-void AdmittanceFreeRun(double a, double b, int d, const std::vector<double>& w, double y0,
-                       std::vector<double>* y_hat) {
-  const size_t n = w.size();
-  y_hat->assign(n, y0);
-  for (size_t k = 1; k < n; ++k) {
-    const long j = static_cast<long>(k) - d;
-    (*y_hat)[k] = a * (*y_hat)[k - 1] + b * w[static_cast<size_t>(std::max(0L, j))];
-  }
-}
-
 }  // namespace
 
 bool ApparentAdmittanceOptions::IsValid(std::string* error) const {
@@ -187,13 +177,13 @@ ApparentAdmittance FitApparentAdmittance(const std::vector<double>& t,
     const int num_residuals = static_cast<int>(n) - 1;
     const ResidualFunction residual = [&, d](const double* q, double* r) {
       std::vector<double> sim;
-      AdmittanceFreeRun(q[0], q[1], d, w, velocity[0], &sim);
+      AdmittanceZohFreeRun({q[0], q[1]}, d, w, velocity[0], &sim);  // eq. 1
       for (size_t k = 1; k < n; ++k) r[k - 1] = sim[k] - velocity[k];
       return true;
     };
     const FitResult fit = Minimise(residual, num_residuals, &p, {1e-9, 1e-12}, {1.0 - 1e-12, kInf},
                                    PersonSolverOptions(options.max_num_iterations, nullptr));
-    AdmittanceFreeRun(p[0], p[1], d, w, velocity[0], &y_hat);
+    AdmittanceZohFreeRun({p[0], p[1]}, d, w, velocity[0], &y_hat);
     const internal::ResidualSummary residuals = internal::SummariseResiduals(
         std::span(velocity).subspan(1), internal::Residuals(velocity, y_hat, 1));
     const double sse = residuals.sum_squared;
@@ -205,8 +195,9 @@ ApparentAdmittance FitApparentAdmittance(const std::vector<double>& t,
     result.force_scale = options.force_scale;
     result.num_samples = num_residuals;
     const double a = p[0], b = p[1], s = options.force_scale;
-    result.damping = (1.0 - a) / (b * s);
-    result.mass = -result.damping * T / std::log(a);
+    const AdmittanceParams felt = AdmittanceFromZoh({a, b}, T, s);  // eq. 1
+    result.damping = felt.damping;
+    result.mass = felt.mass;
     result.time_constant_s = result.mass / result.damping;
     result.rms_error = std::sqrt(residuals.mean_squared);
     result.fit_percent = residuals.fit_percent;
@@ -284,7 +275,7 @@ PersonLog PersonLogFromDataset(const Dataset& dataset, const std::string& force_
     const auto& push = dataset.Get("f_push");
     const auto& pull = dataset.Get("f_pull");
     log.force.resize(push.size());
-    for (size_t k = 0; k < push.size(); ++k) log.force[k] = push[k] - pull[k];
+    for (size_t k = 0; k < push.size(); ++k) log.force[k] = HumanForce(push[k], pull[k]);
     log.notes.push_back("person force: f_push - f_pull");
   } else {
     need("f_h");  // throws, naming the alternatives' first

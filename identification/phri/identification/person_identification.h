@@ -2,11 +2,12 @@
 //
 //  1. the apparent admittance: an effective M_h, D_h of eq. 1, M_h u̇ + D_h u = f_H cos θ̃ / scale,
 //     fitted from a force signal to a velocity signal by the exact zero-order-hold form of eq. 1
-//     (phri::DiscreteAdmittance), u_k = a u_{k−1} + (1 − a) w_{k−d} / (scale D_h), a = e^(−D_h
-//     T/M_h), w = f cos θ: a linear least-squares (ARX) start, then an output-error fit of the
-//     free-run response with Ceres. Against the admittance's own output u_VIFH (a phri simulate
-//     log) this returns the controller's M_h, D_h; against the measured u_R it is what the person
-//     felt, including the kinematic controller and the robot's dynamics;
+//     (AdmittanceZohFreeRun and AdmittanceFromZoh, model/admittance.h), u_k = a u_{k−1} + b
+//     w_{k−d}, a = e^(−D_h T/M_h), b = (1 − a) / (scale D_h), w = f cos θ: a linear least-squares
+//     (ARX) start on (a, b), then an output-error fit of the free-run response with Ceres. Against
+//     the admittance's own output u_VIFH (a phri simulate log) this returns the controller's M_h,
+//     D_h; against the measured u_R it is what the person felt, including the kinematic controller
+//     and the robot's dynamics;
 //  2. the simulated person (phri/sim/person.h): an output-error fit of the person's force. Along
 //     the logged pose and u_R the force is simulated through SimulatedPerson (wanted speed, clamp
 //     by strength, first-order lag; the same functions phri simulate integrates) and Ceres fits

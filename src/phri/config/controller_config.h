@@ -8,22 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "phri/model/abg_filter.h"
+#include "phri/model/admittance.h"
+#include "phri/model/dynamic_compensation.h"
+#include "phri/model/kinematic_controller.h"
+#include "phri/model/laser_scan.h"
+#include "phri/model/obstacle_field.h"
 #include "phri/model/robot_dynamics.h"
 
 namespace phri {
-
-/// α-β-γ filter gains (Kalata 1984), in the convention of abg_filter.h (a += 2γ r / T²).
-/// Defaults: α = 0.5, β = 2(2 − α) − 4√(1 − α) (Kalata's α–β relation) and γ = β² / (8α), a
-/// quarter of Kalata's γ = β²/(2α): with that smaller γ a step of the bar angle gives a rate
-/// estimate (ω_B) with poles 0.75, 0.75, 0.89 and no sustained ringing, where Kalata's γ rings
-/// for ~3 s (poles 0.93) and made the robot wobble after each turn of the bar.
-struct AbgGains {
-  double alpha = 0.5;
-  double beta = 0.17157287525381;
-  double gamma = 0.00735931288072;
-
-  bool operator==(const AbgGains&) const = default;
-};
 
 struct ControllerConfig {
   /// Controller sample time T [s]. ARIA's default cycle on a Pioneer is 100 ms.
@@ -32,66 +25,25 @@ struct ControllerConfig {
   /// Robot dynamic model φ1..φ6 (eq. 33–36).
   RobotParams robot = RobotParams::Pioneer3AT();
 
-  /// Human intention admittance (eq. 1): u_VIFH = (f_H / force_scale) cos θ̃ / (M_h s + D_h).
-  struct Human {
-    double mass = 0.1;            // M_h [s] in normalised units; SI: mass · force_scale kg.
-    double damping = 1.0;         // D_h [1]; SI: damping · force_scale N·s/m.
-    double force_scale = 100.0;   // [N], the force sensor range: a full-scale push → 1/D_h m/s.
-    bool operator==(const Human&) const = default;
-  } human;
+  /// Human intention admittance (eq. 1), model/admittance.h.
+  using Human = AdmittanceParams;
+  Human human;
 
-  /// Kinematic controller (eq. 13–14).
-  struct Kinematic {
-    double k_rho = 0.5;      // [1/s]
-    double q_rho = 0.4;      // [m/s] saturation of the ρ̃ correction
-    double k_omega = 0.6;    // [1/s]
-    double q_omega = 1.5;    // [rad/s] saturation of the θ̃ correction
-    double rho_limit = 1.0;  // [m] clamp on ρ̃ = ∫ũ dt (not in the paper)
-    // Conditional integration of ρ̃ (not in the paper): ũ is not integrated in the direction
-    // that would grow |ρ̃| while the command is held back by a limit, the obstacle field or the
-    // collision monitor. false: ρ̃ = ∫ũ dt as in eq. 11 (the paper's literal behaviour).
-    bool anti_windup = true;
-    bool operator==(const Kinematic&) const = default;
-  } kinematic;
+  /// Kinematic controller (eq. 13–14), model/kinematic_controller.h.
+  using Kinematic = KinematicGains;
+  Kinematic kinematic;
 
-  /// Dynamic compensation (eq. 37–38): diagonals of Q_D and K_D, [u, ω] order.
-  struct Dynamic {
-    bool enabled = true;
-    std::array<double, 2> q_d = {0.8, 0.8};
-    std::array<double, 2> k_d = {2.8, 1.8};
-    bool operator==(const Dynamic&) const = default;
-  } dynamic;
+  /// Dynamic compensation (eq. 37–38), model/dynamic_compensation.h.
+  using Dynamic = DynamicGains;
+  Dynamic dynamic;
 
-  /// Obstacle field from the laser scan (eq. 2–8).
-  struct Obstacle {
-    bool enabled = true;
-    bool gaussian_zone = true;  // eq. 6–7; false gives y_g ≡ 1 (the paper's Fig. 16–17 dashed)
-    double d_l = 1.0;           // [m] radius of the repulsion zone
-    double sigma_deg = 30.0;    // [deg] width of the Gaussian zone (eq. 7)
-    double m_m = 0.01;          // M_m [s²] (eq. 8)
-    double d_m = 0.1;           // D_m [s]
-    double k_m = 1.0;           // K_m [1]
-    double f_n_max = 50.0;      // f_Nmax [m], normalisation of eq. 2
-    double f_t_max = 5.0;       // f_Tmax [m], normalisation of eq. 3 (steers; docs/model.md)
-    double d_n = 0.5;           // D_N [1]: u_obj = f_N / D_N (eq. 4)
-    double k_psi = 1.0;         // k_ψ [rad/s]: ω_obj = k_ψ tanh(f_T) (eq. 5)
-    bool brake_only = true;     // u_obj ≤ the forward command: obstacles stop, never reverse
-    // With brake_only, u_obj may cancel the whole forward command of eq. 13 (u_VIFH plus the ρ̃
-    // term), not only u_VIFH. false: u_obj ≤ max(u_VIFH, 0).
-    bool full_authority = true;
-    bool operator==(const Obstacle&) const = default;
-  } obstacle;
+  /// Obstacle field from the laser scan (eq. 2–8), model/obstacle_field.h.
+  using Obstacle = ObstacleParams;
+  Obstacle obstacle;
 
-  /// Laser scanner geometry and validity range.
-  struct Laser {
-    int num_beams = 181;          // beams spread evenly over angle_min…angle_max
-    double angle_min_deg = 0.0;   // [deg] first beam (0° right, 90° ahead, 180° left)
-    double angle_max_deg = 180.0;  // [deg] last beam
-    double min_range = 0.02;      // [m] readings below are sensor faults
-    double max_range = 8.0;       // [m] readings above (other than +inf, "no return") are faults
-    double mount_offset = 0.25;   // [m] laser ahead of the robot's centre (front edge of a P3AT)
-    bool operator==(const Laser&) const = default;
-  } laser;
+  /// Laser scanner geometry and validity range, model/laser_scan.h.
+  using Laser = LaserParams;
+  Laser laser;
 
   /// Collision monitor (not in the paper): the last stage before the command leaves. From the
   /// scan and the footprint it scales (u_D, ω_D) down so that the robot can always stop before
@@ -132,7 +84,7 @@ struct ControllerConfig {
     bool operator==(const Limits&) const = default;
   } limits;
 
-  /// α-β-γ filters for the force, the bar angle and ω_B.
+  /// α-β-γ filters for the force, the bar angle and ω_B (gains: model/abg_filter.h).
   struct Filters {
     AbgGains force;
     AbgGains bar_angle;
@@ -255,13 +207,5 @@ ControllerConfig PaperPreset();
 /// safety additions off (no anti-windup, u_obj ≤ u_VIFH, no collision monitor) and the earlier
 /// f_Tmax = f_Nmax = 50.
 ControllerConfig PaperLiteralPreset();
-
-/// Angle [rad] of beam i of the configured scan (0 right, π/2 ahead, π left).
-inline double LaserBeamAngle(const ControllerConfig::Laser& laser, int i) {
-  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-  if (laser.num_beams < 2) return 0.5 * (laser.angle_min_deg + laser.angle_max_deg) * kDegToRad;
-  const double increment = (laser.angle_max_deg - laser.angle_min_deg) / (laser.num_beams - 1);
-  return (laser.angle_min_deg + increment * i) * kDegToRad;
-}
 
 }  // namespace phri

@@ -129,7 +129,7 @@ ControlOutput Controller::Update(const SensorFrame& frame, double now) noexcept 
 
   ControlOutput out;
   // Filtered force and bar angle (α-β-γ, section 5).
-  force_filter_.Update(frame.f_push - frame.f_pull);
+  force_filter_.Update(HumanForce(frame.f_push, frame.f_pull));  // f_H of eq. 1
   bar_angle_filter_.Update(frame.bar_angle);
   out.f_h = force_filter_.position();
   out.theta_err = bar_angle_filter_.position();

@@ -22,6 +22,7 @@
 #include "phri/io/bag/bag_dataset.h"
 #include "phri/io/bag/ros_message.h"
 #include "phri/io/mat_layout.h"
+#include "phri/model/admittance.h"
 #include "phri/util/atomic_file.h"
 
 namespace phri {
@@ -1125,7 +1126,7 @@ void DeriveHumanForce(Dataset* dataset) {
   const auto& push = dataset->signals.at("f_push");
   const auto& pull = dataset->signals.at("f_pull");
   std::vector<double> f_h(push.size());
-  for (size_t k = 0; k < push.size(); ++k) f_h[k] = push[k] - pull[k];
+  for (size_t k = 0; k < push.size(); ++k) f_h[k] = HumanForce(push[k], pull[k]);
   dataset->signals["f_h"] = std::move(f_h);
   dataset->notes.push_back("f_h derived as f_push - f_pull");
 }

@@ -7,9 +7,20 @@
 // a constant-acceleration input is tracked with zero steady-state error.
 #pragma once
 
-#include "phri/config/controller_config.h"
-
 namespace phri {
+
+/// α-β-γ filter gains (Kalata 1984), in the convention above (a += 2γ r / T²).
+/// Defaults: α = 0.5, β = 2(2 − α) − 4√(1 − α) (Kalata's α–β relation) and γ = β² / (8α), a
+/// quarter of Kalata's γ = β²/(2α): with that smaller γ a step of the bar angle gives a rate
+/// estimate (ω_B) with poles 0.75, 0.75, 0.89 and no sustained ringing, where Kalata's γ rings
+/// for ~3 s (poles 0.93) and made the robot wobble after each turn of the bar.
+struct AbgGains {
+  double alpha = 0.5;
+  double beta = 0.17157287525381;
+  double gamma = 0.00735931288072;
+
+  bool operator==(const AbgGains&) const = default;
+};
 
 class AbgFilter {
  public:

@@ -11,7 +11,8 @@ Vector2 DynamicCompensationLaw(const RobotParams& robot, const DynamicGains& g, 
   for (int i = 0; i < 2; ++i) {
     sigma[i] = v_c_dot[i] + g.q_d[i] * std::tanh(g.k_d[i] * v_err[i] / g.q_d[i]);  // eq. 38
   }
-  return RobotInertiaTimes(robot, sigma) + RobotEta(robot, v);  // eq. 37
+  const auto v_d = RobotInverseDynamicsOf(robot.phi, v[0], v[1], sigma[0], sigma[1]);  // eq. 37
+  return {v_d[0], v_d[1]};
 }
 
 Vector2 DynamicCompensator::Update(const Vector2& v_c, const Vector2& v) noexcept {

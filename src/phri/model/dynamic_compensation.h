@@ -4,12 +4,19 @@
 // ṽ̇ + Q_D tanh(Q_D⁻¹ K_D ṽ) = 0, so ṽ → 0.
 #pragma once
 
-#include "phri/config/controller_config.h"
+#include <array>
+
 #include "phri/model/robot_dynamics.h"
 
 namespace phri {
 
-using DynamicGains = ControllerConfig::Dynamic;
+/// Dynamic compensation (eq. 37–38): diagonals of Q_D and K_D, [u, ω] order.
+struct DynamicGains {
+  bool enabled = true;
+  std::array<double, 2> q_d = {0.8, 0.8};
+  std::array<double, 2> k_d = {2.8, 1.8};
+  bool operator==(const DynamicGains&) const = default;
+};
 
 /// v_D of eq. 37 for the reference v_C with derivative v̇_C and the measured velocity v.
 Vector2 DynamicCompensationLaw(const RobotParams& robot, const DynamicGains& gains,

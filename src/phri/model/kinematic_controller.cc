@@ -16,6 +16,14 @@ Vector2 KinematicErrorRates(const KinematicReferences& r, const Vector2& v) {
   return {r.u_vifh - v[0] - r.u_obj, r.omega_b - v[1] - r.omega_obj};  // eq. 11–12
 }
 
+double KinematicDesignBound(double q_rho, double k_n_rho) {
+  return q_rho * std::tanh(k_n_rho);  // eq. 25
+}
+
+double KinematicDesignMargin(double q_rho, double k_n_rho, double delta_rho) {
+  return KinematicDesignBound(q_rho, k_n_rho) - std::abs(delta_rho);  // eq. 26
+}
+
 Vector2 KinematicController::Update(const KinematicReferences& refs, const Vector2& velocity,
                                     double theta_err, IntegrationHold hold,
                                     double* u_err) noexcept {

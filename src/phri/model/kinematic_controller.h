@@ -5,12 +5,23 @@
 //   ω_RC = ω_B + q_ω tanh(k_ω θ̃ / q_ω) − ω_obj         (eq. 14)
 #pragma once
 
-#include "phri/config/controller_config.h"
 #include "phri/model/robot_dynamics.h"
 
 namespace phri {
 
-using KinematicGains = ControllerConfig::Kinematic;
+/// Gains of the kinematic controller (eq. 13–14).
+struct KinematicGains {
+  double k_rho = 0.5;      // [1/s]
+  double q_rho = 0.4;      // [m/s] saturation of the ρ̃ correction
+  double k_omega = 0.6;    // [1/s]
+  double q_omega = 1.5;    // [rad/s] saturation of the θ̃ correction
+  double rho_limit = 1.0;  // [m] clamp on ρ̃ = ∫ũ dt (not in the paper)
+  // Conditional integration of ρ̃ (not in the paper): ũ is not integrated in the direction
+  // that would grow |ρ̃| while the command is held back by a limit, the obstacle field or the
+  // collision monitor. false: ρ̃ = ∫ũ dt as in eq. 11 (the paper's literal behaviour).
+  bool anti_windup = true;
+  bool operator==(const KinematicGains&) const = default;
+};
 
 struct KinematicReferences {
   double u_vifh = 0.0;     // [m/s]
@@ -30,6 +41,17 @@ Vector2 KinematicErrorRates(const KinematicReferences& refs, const Vector2& velo
 inline double KinematicLyapunov(double rho_err, double theta_err) {
   return 0.5 * (rho_err * rho_err + theta_err * theta_err);
 }
+
+/// δ_ρ = u_R − u_RC, the linear part of δ = v − v_C (eq. 18–19): the velocity tracking error that
+/// perturbs the closed loop, ρ̇̃ = −q_ρ tanh(k_ρ ρ̃ / q_ρ) + δ_ρ.
+inline double VelocityTrackingError(double u_rc, double u_r) { return u_r - u_rc; }
+
+/// q_ρL = q_ρ tanh(k_Nρ) (eq. 25), k_Nρ > 0: the largest |δ_ρ| the design condition allows.
+double KinematicDesignBound(double q_rho, double k_n_rho);
+
+/// Design condition eq. 26, q_ρ > |δ_ρ| / tanh(k_Nρ), as a margin: q_ρ tanh(k_Nρ) − |δ_ρ|, which
+/// is > 0 iff the condition holds (NaN when δ_ρ is).
+double KinematicDesignMargin(double q_rho, double k_n_rho, double delta_rho);
 
 /// Which directions of ρ̃'s growth are held back this sample (conditional integration).
 struct IntegrationHold {

@@ -9,7 +9,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 }
 
-ObstacleField::ObstacleField(const ObstacleParams& params, const ControllerConfig::Laser& laser,
+ObstacleField::ObstacleField(const ObstacleParams& params, const LaserParams& laser,
                              double sample_time)
     : params_(params),
       dt_(sample_time),

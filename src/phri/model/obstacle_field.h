@@ -22,11 +22,29 @@
 #include <span>
 #include <vector>
 
-#include "phri/config/controller_config.h"
+#include "phri/model/laser_scan.h"
 
 namespace phri {
 
-using ObstacleParams = ControllerConfig::Obstacle;
+/// Obstacle field from the laser scan (eq. 2–8).
+struct ObstacleParams {
+  bool enabled = true;
+  bool gaussian_zone = true;  // eq. 6–7; false gives y_g ≡ 1 (the paper's Fig. 16–17 dashed)
+  double d_l = 1.0;           // [m] radius of the repulsion zone
+  double sigma_deg = 30.0;    // [deg] width of the Gaussian zone (eq. 7)
+  double m_m = 0.01;          // M_m [s²] (eq. 8)
+  double d_m = 0.1;           // D_m [s]
+  double k_m = 1.0;           // K_m [1]
+  double f_n_max = 50.0;      // f_Nmax [m], normalisation of eq. 2
+  double f_t_max = 5.0;       // f_Tmax [m], normalisation of eq. 3 (steers; docs/model.md)
+  double d_n = 0.5;           // D_N [1]: u_obj = f_N / D_N (eq. 4)
+  double k_psi = 1.0;         // k_ψ [rad/s]: ω_obj = k_ψ tanh(f_T) (eq. 5)
+  bool brake_only = true;     // u_obj ≤ the forward command: obstacles stop, never reverse
+  // With brake_only, u_obj may cancel the whole forward command of eq. 13 (u_VIFH plus the ρ̃
+  // term), not only u_VIFH. false: u_obj ≤ max(u_VIFH, 0).
+  bool full_authority = true;
+  bool operator==(const ObstacleParams&) const = default;
+};
 
 struct ObstacleForces {
   double f_n = 0.0;        // normal force f_N (eq. 2), normalised
@@ -39,8 +57,7 @@ class ObstacleField {
  public:
   ObstacleField() = default;
   /// Preallocates the per-beam state for the beams of `laser`.
-  ObstacleField(const ObstacleParams& params, const ControllerConfig::Laser& laser,
-                double sample_time);
+  ObstacleField(const ObstacleParams& params, const LaserParams& laser, double sample_time);
 
   /// One scan (ranges.size() must equal num_beams; +inf means no return). Never allocates.
   ObstacleForces Compute(std::span<const double> ranges) noexcept;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "phri/model/dual.h"
+
 namespace phri {
 
 RobotParams RobotParams::Pioneer3AT() {
@@ -39,19 +41,25 @@ bool RobotParams::IsValid(std::string* error) const {
 }
 
 Vector2 RobotEta(const RobotParams& p, const Vector2& v) {
-  const double u = v[0], w = v[1];
-  return {-p.phi[2] * w * w + p.phi[3] * u, p.phi[4] * u * w + p.phi[5] * w};
+  const auto eta = RobotEtaOf(p.phi, v[0], v[1]);
+  return {eta[0], eta[1]};
 }
 
 Vector2 RobotInertiaTimes(const RobotParams& p, const Vector2& a) {
-  return {p.phi[0] * a[0], p.phi[1] * a[1]};
+  return {p.phi[0] * a[0], p.phi[1] * a[1]};  // M of eq. 36
 }
 
 Vector2 RobotAcceleration(const RobotParams& p, const Vector2& v, const Vector2& v_d) {
-  const Vector2 rhs = v_d - RobotEta(p, v);
-  return {rhs[0] / p.phi[0], rhs[1] / p.phi[1]};
+  const auto a = RobotAccelerationOf(p.phi, v[0], v[1], v_d[0], v_d[1]);
+  return {a[0], a[1]};
 }
 
+// The two Jacobians of v̇ are the one place eq. 33–34 is also written out by hand: they are on the
+// sensitivity equations' hot path (every right-hand side of identification), where the Dual
+// derivatives of RobotAccelerationOf cost more (BM_RobotDynamicsAndJacobians against
+// BM_RobotDynamicsAndJacobiansDual: about 1.2× inlined, 5× out of line). The test
+// RobotDynamics.HandWrittenJacobiansEqualTheDualDerivativesOfTheOneDefinition checks them, bit
+// for bit, against those Dual derivatives.
 Eigen::Matrix2d RobotAccelerationJacobianVelocity(const RobotParams& p, const Vector2& v) {
   const double u = v[0], w = v[1];
   Eigen::Matrix2d J;
@@ -78,15 +86,27 @@ Eigen::Matrix<double, 2, RobotParams::kSize> RobotAccelerationJacobianParams(con
 }
 
 Eigen::Matrix<double, 2, RobotParams::kSize> RobotRegressor(const Vector2& v, const Vector2& a) {
-  const double u = v[0], w = v[1];
+  using D = Dual<RobotParams::kSize>;
+  std::array<D, RobotParams::kSize> phi;  // the value of φ does not enter Y
+  for (int i = 0; i < RobotParams::kSize; ++i) phi[i] = D::Variable(0.0, i);
+  const auto v_d = RobotInverseDynamicsOf(phi, v[0], v[1], a[0], a[1]);
   Eigen::Matrix<double, 2, RobotParams::kSize> Y;
-  Y << a[0], 0.0, -w * w, u, 0.0, 0.0,  //
-      0.0, a[1], 0.0, 0.0, u * w, w;
+  for (int i = 0; i < RobotParams::kSize; ++i) {
+    Y(0, i) = v_d[0].d[i];
+    Y(1, i) = v_d[1].d[i];
+  }
   return Y;
 }
 
 Eigen::Vector3d UnicycleRates(const Pose2& pose, const Vector2& v) {
-  return {v[0] * std::cos(pose.psi), v[0] * std::sin(pose.psi), v[1]};
+  const auto r = UnicycleRatesOf(v[0], v[1], pose.psi);
+  return {r[0], r[1], r[2]};
+}
+
+UnicycleJacobian UnicycleRatesJacobian(double u, double psi) {
+  using D = Dual<2>;  // directions u, ψ (ω enters ψ̇ = ω only)
+  const auto r = UnicycleRatesOf(D::Variable(u, 0), D(0.0), D::Variable(psi, 1));
+  return {r[0].d[0], r[0].d[1], r[1].d[0], r[1].d[1]};
 }
 
 double WrapAngle(double angle) {

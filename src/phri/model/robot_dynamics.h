@@ -40,6 +40,43 @@ struct RobotParams {
 
 using Vector2 = Eigen::Vector2d;
 
+// The one definition of eq. 33–34 (M of eq. 36), on scalar templates: P is the scalar of φ, V that
+// of the velocity and C that of the command or the acceleration (double for the values, Dual of
+// model/dual.h for the Jacobians and the regressor). Every function below is built on these.
+
+/// η(v) = [−φ3 ω² + φ4 u,  φ5 u ω + φ6 ω] (eq. 34).
+template <class P, class V>
+auto RobotEtaOf(const std::array<P, RobotParams::kSize>& phi, const V& u, const V& w) {
+  using S = decltype(phi[0] * u);
+  return std::array<S, 2>{-phi[2] * w * w + phi[3] * u, phi[4] * u * w + phi[5] * w};
+}
+
+/// v̇ = M⁻¹ (v_D − η(v)) (eq. 33, M = diag(φ1, φ2)).
+template <class P, class V, class C>
+auto RobotAccelerationOf(const std::array<P, RobotParams::kSize>& phi, const V& u, const V& w,
+                         const C& u_d, const C& w_d) {
+  const auto eta = RobotEtaOf(phi, u, w);
+  using S = decltype((u_d - eta[0]) / phi[0]);
+  return std::array<S, 2>{(u_d - eta[0]) / phi[0], (w_d - eta[1]) / phi[1]};
+}
+
+/// v_D = M v̇ + η(v) (eq. 33 solved for the command: the inverse dynamics).
+template <class P, class V, class C>
+auto RobotInverseDynamicsOf(const std::array<P, RobotParams::kSize>& phi, const V& u, const V& w,
+                            const C& u_dot, const C& w_dot) {
+  const auto eta = RobotEtaOf(phi, u, w);
+  using S = decltype(phi[0] * u_dot + eta[0]);
+  return std::array<S, 2>{phi[0] * u_dot + eta[0], phi[1] * w_dot + eta[1]};
+}
+
+/// Unicycle kinematics [ẋ, ẏ, ψ̇] = [u cos ψ, u sin ψ, ω].
+template <class S>
+std::array<S, 3> UnicycleRatesOf(const S& u, const S& w, const S& psi) {
+  using std::cos;
+  using std::sin;
+  return {u * cos(psi), u * sin(psi), w};
+}
+
 /// η(v) of eq. 34: the velocity-dependent terms of the model.
 Vector2 RobotEta(const RobotParams& params, const Vector2& velocity);
 
@@ -50,16 +87,19 @@ Vector2 RobotInertiaTimes(const RobotParams& params, const Vector2& acceleration
 Vector2 RobotAcceleration(const RobotParams& params, const Vector2& velocity,
                           const Vector2& command);
 
-/// ∂v̇/∂v (2×2), for the sensitivity equations of identification.
+/// ∂v̇/∂v (2×2), for the sensitivity equations of identification: the derivative of
+/// RobotAccelerationOf in closed form (a tested fast path, see robot_dynamics.cc).
 Eigen::Matrix2d RobotAccelerationJacobianVelocity(const RobotParams& params,
                                                   const Vector2& velocity);
 
-/// ∂v̇/∂φ (2×6), for the sensitivity equations of identification.
+/// ∂v̇/∂φ (2×6), for the sensitivity equations of identification: the derivative of
+/// RobotAccelerationOf in closed form (a tested fast path, see robot_dynamics.cc).
 Eigen::Matrix<double, 2, RobotParams::kSize> RobotAccelerationJacobianParams(
     const RobotParams& params, const Vector2& velocity, const Vector2& command);
 
 /// The regressor of the linear-in-φ form (eq. 33–34): v_D = Y(v, v̇) φ, used by the
-/// equation-error least-squares start.
+/// equation-error least-squares start. Y = ∂v_D/∂φ of RobotInverseDynamicsOf (exact: v_D is linear
+/// in φ).
 Eigen::Matrix<double, 2, RobotParams::kSize> RobotRegressor(const Vector2& velocity,
                                                             const Vector2& acceleration);
 
@@ -70,8 +110,15 @@ struct Pose2 {
   double psi = 0.0;
 };
 
-/// Unicycle kinematics: ẋ = u cos ψ, ẏ = u sin ψ, ψ̇ = ω.
+/// Unicycle kinematics: ẋ = u cos ψ, ẏ = u sin ψ, ψ̇ = ω (UnicycleRatesOf).
 Eigen::Vector3d UnicycleRates(const Pose2& pose, const Vector2& velocity);
+
+/// The non-zero entries of ∂[ẋ ẏ ψ̇]/∂[u ω ψ] of UnicycleRatesOf (Dual numbers): ∂ẋ/∂u, ∂ẋ/∂ψ,
+/// ∂ẏ/∂u, ∂ẏ/∂ψ (∂ψ̇/∂ω = 1, the rest 0).
+struct UnicycleJacobian {
+  double dx_du, dx_dpsi, dy_du, dy_dpsi;
+};
+UnicycleJacobian UnicycleRatesJacobian(double u, double psi);
 
 /// Wraps an angle to (−π, π].
 double WrapAngle(double angle);

@@ -72,8 +72,8 @@ int Rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
   return Finite(a) ? 0 : 1;  // > 0: recoverable, CVODES retries with a smaller step
 }
 
-// Fills the full state Jacobian ∂f/∂y (2×2 velocity block from the model; the pose rows are the
-// derivative of the unicycle kinematics ẋ = u cos ψ, ẏ = u sin ψ, ψ̇ = ω).
+// Fills the full state Jacobian ∂f/∂y (2×2 velocity block from the model; the pose rows from the
+// unicycle kinematics ẋ = u cos ψ, ẏ = u sin ψ, ψ̇ = ω). Only the non-zero entries are set.
 template <class Setter>
 void StateJacobian(const OdeContext& c, const double* s, Setter&& set) {
   const Eigen::Matrix2d jv = RobotAccelerationJacobianVelocity(c.params, Vector2(s[0], s[1]));
@@ -82,11 +82,11 @@ void StateJacobian(const OdeContext& c, const double* s, Setter&& set) {
   set(1, 0, jv(1, 0));
   set(1, 1, jv(1, 1));
   if (c.pose) {
-    const double u = s[0], psi = s[4];
-    set(2, 0, std::cos(psi));
-    set(2, 4, -u * std::sin(psi));
-    set(3, 0, std::sin(psi));
-    set(3, 4, u * std::cos(psi));
+    const UnicycleJacobian ju = UnicycleRatesJacobian(s[0], s[4]);
+    set(2, 0, ju.dx_du);
+    set(2, 4, ju.dx_dpsi);
+    set(3, 0, ju.dy_du);
+    set(3, 4, ju.dy_dpsi);
     set(4, 1, 1.0);
   }
 }

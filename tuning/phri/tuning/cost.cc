@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "phri/model/kinematic_controller.h"
 #include "phri/util/number_format.h"
 
 namespace phri::tuning {
@@ -29,7 +30,7 @@ std::string Measured(double value, double limit) {
 
 // q_ρ tanh(k_Nρ): the largest velocity tracking error eq. 26 allows.
 double DesignBound(const ControllerConfig& config, const ConstraintOptions& constraints) {
-  return config.kinematic.q_rho * std::tanh(constraints.k_n_rho);
+  return KinematicDesignBound(config.kinematic.q_rho, constraints.k_n_rho);  // eq. 25
 }
 
 bool AllFinite(const TermArray& a) {
@@ -326,7 +327,8 @@ CostBreakdown CostModel::Evaluate(std::span<const RunMetrics> runs,
   }
 
   // Hard constraints.
-  b.design_margin = DesignBound(config, constraints_) - b.tracking_error_u;  // NaN when unmeasured
+  b.design_margin = KinematicDesignMargin(config.kinematic.q_rho, constraints_.k_n_rho,
+                                          b.tracking_error_u);  // eq. 26; NaN when unmeasured
   double violation = 0.0;
   std::string words;
   for (const ConstraintCheck& c : CheckConstraints(b, config, constraints_)) {

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "phri/model/kinematic_controller.h"
 #include "phri/sim/random.h"
 #include "phri/util/share_path.h"
 
@@ -108,7 +109,7 @@ RunMetrics MetricsFromSimulation(const sim::SimulationSummary& summary,
     deltas.reserve(log->size());
     for (std::size_t k = 0; k < log->size(); ++k) {
       if (log->t[k] < person_start_time) continue;
-      const double d = std::abs(log->u_rc[k] - log->u[k]);
+      const double d = std::abs(VelocityTrackingError(log->u_rc[k], log->u[k]));  // eq. 18
       if (std::isfinite(d)) deltas.push_back(d);
     }
     if (!deltas.empty()) {

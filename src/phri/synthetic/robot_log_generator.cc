@@ -1,4 +1,4 @@
-#include "phri/model/robot_log_generator.h"
+#include "phri/synthetic/robot_log_generator.h"
 
 #include <algorithm>
 #include <cmath>

@@ -10,8 +10,8 @@
 #include <new>
 #include <vector>
 
-// RobotSimulator / Controller::Update must not allocate on repeated calls.
-#include "common/counting_allocator.h"  // the one file of this binary that includes it
+// RobotSimulator must not allocate on repeated calls (the allocator: controller_test.cc).
+#include "common/allocation_count.h"
 
 namespace phri {
 namespace {

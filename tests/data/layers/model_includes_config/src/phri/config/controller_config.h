@@ -1,0 +1,4 @@
+// config/ may include model/.
+#pragma once
+
+#include "phri/model/bad.h"
