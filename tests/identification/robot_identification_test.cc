@@ -16,7 +16,7 @@
 #include "phri/config/config_io.h"
 #include "phri/identification/equation_error.h"
 #include "phri/io/dataset_loader.h"
-#include "phri/model/robot_log_generator.h"
+#include "phri/synthetic/robot_log_generator.h"
 
 namespace phri {
 namespace {

@@ -435,8 +435,8 @@ TuningSpec DefaultTuningSpec() {
   spec.bank.operators = {"healthy"};
   spec.cost.constraints.min_clearance_m = 0.03;
   // A narrow door or a deliberate push into an obstacle keeps the monitor busy with any gains
-  // (with the paper's, for up to two thirds of a generated door scene), so the limit is paired:
-  // gains the monitor limits for 10 % more of a run than the paper's lean on the backstop.
+  // (the paper's, too), so the limit is paired: gains the monitor limits for 10 % more of a run
+  // than the paper's on the same run lean on the backstop.
   spec.cost.constraints.max_monitor_excess = 0.10;
   spec.cost.constraints.max_speed = 0.7;
   return spec;
