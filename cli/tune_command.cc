@@ -236,6 +236,10 @@ void Run(const TuneOptions& o) {
       summary.termination == tuning::TuningTermination::kInvalidInput) {
     throw std::runtime_error(summary.message);
   }
+  if (summary.termination == tuning::TuningTermination::kFault) {
+    throw std::runtime_error(summary.message + "; nothing exported. The checkpoint in " + dir +
+                             " holds the evaluations before it: continue with --resume " + dir);
+  }
 
   // The pick: the search's best candidates re-scored on the validation bank (validation.h),
   // unless --pick names one or Ctrl-C asked to stop (the best point on the tuning bank then).

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -244,6 +245,9 @@ every evaluation, and export() for the ROS 2 parameter file and manifest of phri
         if (result->summary.termination == tuning::TuningTermination::kInvalidInput ||
             result->summary.termination == tuning::TuningTermination::kResumeMismatch) {
           throw py::value_error(result->summary.message);
+        }
+        if (result->summary.termination == tuning::TuningTermination::kFault) {
+          throw std::runtime_error(result->summary.message);
         }
         return result;
       },

@@ -2,7 +2,11 @@
 # `mpirun -np N phri tune|certify` writes the same files as the single-process command, byte for
 # byte, for N = 1, 2, 3; a bad input ends every rank with the same status, without hanging; and
 # an input that only one rank cannot read ends the job (abort) instead of hanging it.
-# Usage: tests/mpi/mpi_test.sh certify|tune|bad-input|interrupt|diverged PHRI_BINARY WITH_MPI(ON|OFF)
+# A run that faults on one rank ends the job with a message naming the rank and the run, and
+# --resume on another number of ranks completes it; `tune-starts` checks a local stage with
+# several starts in lock-step the same way as `tune`.
+# Usage: tests/mpi/mpi_test.sh certify|tune|tune-starts|bad-input|interrupt|diverged|fault
+#        PHRI_BINARY WITH_MPI(ON|OFF)
 # Exits 77 (ctest: skipped) when phri is built without MPI or mpirun is missing.
 # The manifest is compared without "created_utc" and "time_s" (clock readings, which differ
 # between any two runs); every other file is compared whole. The ranks are printed on stdout and
@@ -47,8 +51,9 @@ certify)
   done
   echo "mpi_test: certify with 1, 2 and 3 ranks wrote the single-process report"
   ;;
-tune)
-  cat > "$tmp/tiny.yaml" <<'SPEC'
+tune|tune-starts)
+  starts=1; [ "$mode" = tune-starts ] && starts=3
+  cat > "$tmp/tiny.yaml" <<SPEC
 name: tiny
 variables:
   human.mass: free
@@ -61,16 +66,24 @@ optimizer:
   threads: 1
   stages:
     - {label: global, algorithm: GN_DIRECT_L, max_evaluations: 24}
-    - {label: local, algorithm: LN_BOBYQA, max_evaluations: 12}
+    - {label: local, algorithm: LN_BOBYQA, max_evaluations: 12, starts: $starts}
 SPEC
   tune() {  # tune DIR [mpirun -np N]: in $tmp/run (the files name their paths), then to DIR
     local d=$1; shift; rm -rf "$tmp/run"; mkdir -p "$tmp/run"
     "$@" "$phri" tune --spec "$tmp/tiny.yaml" --no-progress --certify-runs 2 --allow-uncertified \
-      --out "$tmp/run/c.yaml" --manifest "$tmp/run/m.json" > "$tmp/run/out" 2> "$tmp/run/err" ||
+      --out "$tmp/run/c.yaml" --manifest "$tmp/run/m.json" ${threads:+--threads "$threads"} \
+      > "$tmp/run/out" 2> "$tmp/run/err" ||
       { cat "$tmp/run/err"; fail "$* tune failed"; }
     mv "$tmp/run" "$d"
   }
   tune "$tmp/ref"
+  if [ "$starts" -gt 1 ]; then  # a second thread count: the same files
+    threads=2 tune "$tmp/ref2"
+    for f in c.yaml c.tuning/checkpoint.json c.tuning/pareto.csv; do
+      same "$tmp/ref/$f" "$tmp/ref2/$f"
+    done
+    grep -q '"start": 2' "$tmp/ref/c.tuning/checkpoint.json" || fail "no evaluation of start 2"
+  fi
   for n in 1 2 3; do
     tune "$tmp/np$n" mpi "$n"
     for f in c.yaml c.tuning/checkpoint.json c.tuning/pareto.csv; do
@@ -81,7 +94,7 @@ SPEC
     [ "$(grep -c '^profile ' "$tmp/np$n/out")" -eq 1 ] || fail "-np $n: printed more than once"
     [ "$n" -gt 1 ] && cat "$tmp/np$n/err"
   done
-  echo "mpi_test: tune with 1, 2 and 3 ranks wrote the single-process files"
+  echo "mpi_test: tune (starts: $starts) with 1, 2 and 3 ranks wrote the single-process files"
   ;;
 bad-input)
   printf 'kinematic: {k_rho: [oops\n' > "$tmp/bad.yaml"
@@ -161,6 +174,48 @@ diverged)
   grep -q "phri: rank 1 of 2 ended with status 2 but the other ranks went on" "$tmp/out" ||
     fail "rank 1 did not say why it aborted the job"
   echo "mpi_test: a rank that failed alone aborted the job after $((SECONDS - start)) s"
+  ;;
+fault)
+  # The first run rank 1 executes in its 6th bank evaluation throws (PHRI_INJECT_FAULT, a fault
+  # of that process): the job ends with a status other than 0 and a message naming rank 1 and
+  # the run, the checkpoint holds the evaluations before it, and --resume on 3 ranks ends with
+  # the checkpoint of an uninterrupted single-process run.
+  cat > "$tmp/tiny.yaml" <<'SPEC'
+name: tiny
+variables:
+  human.mass: free
+  human.damping: free
+  kinematic.k_rho: free
+only_listed_variables: true
+bank: {scenarios: [door, cluttered], operators: [healthy], operator_samples: 1}
+validation: {runs: 0}
+optimizer:
+  threads: 1
+  stages:
+    - {label: global, algorithm: GN_DIRECT_L, max_evaluations: 20}
+SPEC
+  cd "$tmp"
+  args=(tune --spec tiny.yaml --no-progress --certify-runs 2 --allow-uncertified --out c.yaml
+        --manifest m.json)
+  "$phri" "${args[@]}" > out 2>&1 || { cat out; fail "the single-process run failed"; }
+  mkdir ref && mv c.yaml m.json c.tuning ref/
+  status=0
+  PHRI_INJECT_FAULT=1:6 mpi 2 -x PHRI_INJECT_FAULT "$phri" "${args[@]}" > out 2> err ||
+    status=$?
+  cat err
+  [ "$status" -ne 124 ] || fail "mpirun timed out (a rank hung)"
+  [ "$status" -ne 0 ] || fail "mpirun exited 0 although a run faulted on rank 1"
+  named='^phri: error: evaluation [0-9]*: rank 1 of 2: run [0-9]* (.*, seed [0-9]*): injected'
+  grep -q "$named" err ||
+    fail "rank 0 did not name the rank and the run"
+  grep -q "^phri: rank 1 of 2: run [0-9]* (" err || fail "rank 1 did not say it on its own stderr"
+  [ ! -e c.yaml ] || fail "a controller was exported after a fault"
+  python3 -c 'import json,sys; c=json.load(open("c.tuning/checkpoint.json"))
+sys.exit(0 if c["termination"] == "fault" and 0 < len(c["evaluations"]) < 20 else 1)' ||
+    fail "the checkpoint is not that of a search ended by a fault"
+  mpi 3 "$phri" "${args[@]}" --resume c.tuning > out 2> err || { cat err; fail "the resumed job failed"; }
+  same ref/c.tuning/checkpoint.json c.tuning/checkpoint.json
+  echo "mpi_test: a fault on rank 1 named the rank and the run; resumed on 3 ranks: the same checkpoint"
   ;;
 *) fail "unknown mode $mode" ;;
 esac

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -134,6 +135,61 @@ TEST(RunExecutor, RunOnRootReportsTheWritersError) {
   EXPECT_EQ(RunOnRoot([] {}), "");
   EXPECT_EQ(RunOnRoot([] { throw std::runtime_error("out.yaml: disk full"); }),
             "out.yaml: disk full");
+}
+
+TEST(RunExecutor, ARunThatThrowsIsAFaultNamingTheRun) {
+  LocalExecutor executor;
+  std::atomic<int> calls{0};
+  try {
+    executor.Execute(40, 2, [&](std::size_t i, int) {
+      ++calls;
+      if (i == 3) throw std::runtime_error("node out of scratch space");
+      return RunMetrics{};
+    });
+    FAIL() << "no RunFault";
+  } catch (const RunFault& e) {
+    EXPECT_STREQ(e.what(), "run 3: node out of scratch space");
+  }
+  EXPECT_LT(calls.load(), 40);  // after the fault the threads only drain the queue
+  EXPECT_EQ(executor.stats().evaluations, 1);
+}
+
+TEST(BankEvaluator, OutOfMemoryIsAFaultNotAFailedRun) {
+  testing::SyntheticOptions s;
+  s.bad_alloc_above_damping = 2.0;
+  BankEvaluator bank(SyntheticRuns(3), SyntheticFactory(s), 2);
+  ControllerConfig c = PaperPreset();
+  c.human.damping = 3.0;
+  try {
+    bank.EvaluateAll(c);
+    FAIL() << "no RunFault";
+  } catch (const RunFault& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("run ", 0), 0u) << what;
+    EXPECT_NE(what.find(" (" + bank.runs()[0].label.substr(0, 3)), std::string::npos) << what;
+    EXPECT_NE(what.find(", seed "), std::string::npos) << what;
+    EXPECT_NE(what.find("out of memory"), std::string::npos) << what;
+  }
+}
+
+TEST(BankEvaluator, ManyCandidatesInOneBatchGiveEachItsOwnResults) {
+  std::vector<ControllerConfig> configs(3, PaperPreset());
+  configs[1].human.damping = 1.7;
+  configs[2].kinematic.k_rho = 0.9;
+  BankEvaluator one(SyntheticRuns(7), SyntheticFactory(), 1);
+  ExecutorGuard guard;
+  auto backwards = std::make_shared<BackwardsExecutor>();
+  SetRunExecutor(backwards);
+  BankEvaluator bank(SyntheticRuns(7), SyntheticFactory(), 2);
+  const std::vector<std::vector<RunMetrics>> got = bank.EvaluateMany(configs);
+  EXPECT_EQ(backwards->calls, 1);  // one batch of 3 × 7 runs
+  ASSERT_EQ(got.size(), configs.size());
+  SetRunExecutor(nullptr);
+  for (std::size_t k = 0; k < configs.size(); ++k) {
+    const std::vector<RunMetrics> expected = one.EvaluateAll(configs[k]);
+    ASSERT_EQ(got[k].size(), expected.size());
+    for (std::size_t i = 0; i < expected.size(); ++i) ExpectSameBits(got[k][i], expected[i]);
+  }
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -28,6 +29,8 @@ struct SyntheticOptions {
   /// damping above this throws; mass below this returns NaN terms (failure injection).
   double throw_above_damping = std::numeric_limits<double>::infinity();
   double nan_below_mass = 0.0;
+  /// damping above this throws std::bad_alloc (a fault of the process, not of the candidate).
+  double bad_alloc_above_damping = std::numeric_limits<double>::infinity();
   /// k_rho above this collides (constraint).
   double collide_above_k_rho = std::numeric_limits<double>::infinity();
 };
@@ -40,6 +43,7 @@ class SyntheticEvaluator : public RunEvaluator {
     ++calls_;  // per-thread state that must not leak into the result
     const double d = config.human.damping;
     if (d > options_.throw_above_damping) throw std::runtime_error("synthetic divergence");
+    if (d > options_.bad_alloc_above_damping) throw std::bad_alloc();
     RunMetrics m;
     double bowl = 0.0;
     for (const auto& [key, best] : options_.optimum) {

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <string>
 
 #include "phri/tuning/bank_evaluator.h"
@@ -450,6 +451,113 @@ TEST(Checkpoint, ResumeRefusesAnotherProblemOrADivergingLog) {
   EXPECT_EQ(s.termination, TuningTermination::kResumeMismatch);
   EXPECT_NE(s.message.find("evaluation 5"), std::string::npos);
   EXPECT_EQ(s.evaluations, 5);
+}
+
+// --- several starts per round -------------------------------------------------------------------
+
+TunerOptions ThreeStarts() {
+  TunerOptions o;
+  o.stages = {Stage("global", "GN_DIRECT_L", 30), Stage("local", "LN_BOBYQA", 25)};
+  o.stages[1].starts = 3;
+  return o;
+}
+
+TEST(MultiStart, SameResultWhateverTheThreadCountAndTiming) {
+  const TuningSummary a = Tune(MakeProblem(1), ThreeStarts());
+  const TuningSummary b = Tune(MakeProblem(2), ThreeStarts());
+  const TuningSummary c = Tune(MakeProblem(3), ThreeStarts());
+  ASSERT_EQ(a.termination, TuningTermination::kCompleted) << a.FullReport();
+  ExpectSameHistory(a, b);
+  ExpectSameHistory(a, c);
+  for (std::size_t i = 0; i < a.history.size(); ++i) {
+    EXPECT_EQ(a.history[i].start, b.history[i].start) << i;
+  }
+  std::set<int> starts;
+  for (const EvaluationRecord& r : a.history) {
+    if (r.stage == 1) starts.insert(r.start);
+  }
+  EXPECT_EQ(starts, (std::set<int>{0, 1, 2}));
+  EXPECT_NE(a.stages[1].message.find("3 starts in lock-step"), std::string::npos);
+}
+
+TEST(MultiStart, SeveralStartsEndAtLeastAsLowAsOne) {
+  TunerOptions one = ThreeStarts();
+  one.stages[1].starts = 1;
+  const TuningSummary single = Tune(MakeProblem(2), one);
+  const TuningSummary multi = Tune(MakeProblem(2), ThreeStarts());
+  EXPECT_LE(multi.best.total, single.best.total);
+  // Start 0 asks for the points of the one-start stage, in the same order.
+  std::vector<const EvaluationRecord*> a, b;
+  for (const EvaluationRecord& r : single.history) {
+    if (r.stage == 1) a.push_back(&r);
+  }
+  for (const EvaluationRecord& r : multi.history) {
+    if (r.stage == 1 && r.start == 0) b.push_back(&r);
+  }
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(SameBits(a[i]->objective, b[i]->objective)) << i;
+  }
+}
+
+TEST(MultiStart, ResumeMidWayGivesTheUninterruptedResult) {
+  const TuningSummary full = Tune(MakeProblem(2), ThreeStarts());
+  std::atomic<bool> stop{false};
+  TunerOptions interrupted = ThreeStarts();
+  interrupted.checkpoint_path = TempPath("multistart.json");
+  std::remove(interrupted.checkpoint_path.c_str());
+  interrupted.checkpoint_every = 4;
+  interrupted.stop_requested = &stop;
+  interrupted.progress = [&](const TuningProgress& p) {
+    if (p.evaluations >= 50) stop = true;  // inside the lock-step stage
+  };
+  const TuningSummary first = Tune(MakeProblem(1), interrupted);
+  ASSERT_EQ(first.termination, TuningTermination::kInterrupted);
+  const Checkpoint c = LoadCheckpoint(interrupted.checkpoint_path);
+  ASSERT_EQ(c.stages.size(), 2u);
+  EXPECT_EQ(c.stages[1].starts, 3);
+  ASSERT_LT(c.evaluations.size(), full.history.size());
+  ASSERT_GT(c.evaluations.size(), 30u);
+
+  TunerOptions resumed = ThreeStarts();
+  resumed.resume_history = c.evaluations;
+  resumed.resume_fingerprint = c.fingerprint;
+  const TuningSummary second = Tune(MakeProblem(3), resumed);
+  EXPECT_EQ(second.termination, TuningTermination::kCompleted) << second.message;
+  EXPECT_EQ(second.replayed_evaluations, static_cast<int>(c.evaluations.size()));
+  ExpectSameHistory(full, second);
+}
+
+TEST(MultiStart, OnlyForDeterministicLocalAlgorithms) {
+  StageOptions s = Stage("g", "GN_DIRECT_L", 10);
+  s.starts = 2;
+  EXPECT_FALSE(s.IsValid());
+  s.algorithm = "LN_PRAXIS";
+  EXPECT_FALSE(s.IsValid());
+  s.algorithm = "LN_BOBYQA";
+  EXPECT_TRUE(s.IsValid());
+  s.max_time_s = 5;
+  EXPECT_FALSE(s.IsValid());
+  s.max_time_s = 0;
+  s.starts = 0;
+  EXPECT_FALSE(s.IsValid());
+}
+
+TEST(Tuner, AFaultEndsTheSearchWithTheCheckpointOfTheEvaluationsBefore) {
+  SyntheticOptions synthetic;
+  synthetic.bad_alloc_above_damping = 2.5;  // the baseline (the paper's damping) still runs
+  TunerOptions o = SmallBudget();
+  o.checkpoint_path = TempPath("fault.json");
+  std::remove(o.checkpoint_path.c_str());
+  const TuningSummary s = Tune(MakeProblem(2, synthetic), o);
+  ASSERT_EQ(s.termination, TuningTermination::kFault) << s.FullReport();
+  EXPECT_NE(s.message.find("out of memory"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find("evaluation " + std::to_string(s.evaluations)), std::string::npos)
+      << s.message;
+  const Checkpoint c = LoadCheckpoint(o.checkpoint_path);
+  EXPECT_EQ(c.termination, "fault");
+  EXPECT_FALSE(c.finished);
+  EXPECT_EQ(c.evaluations.size(), s.history.size());
 }
 
 // --- robustness and hashes ----------------------------------------------------------------------

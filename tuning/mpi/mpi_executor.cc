@@ -7,7 +7,12 @@
 // MPI completes passive-target atomics only when the target enters MPI, and rank 0 spends its
 // time simulating, so requests would wait for a whole run. The service thread polls (MPI_Test,
 // then a 0.2 ms sleep) instead of blocking in MPI_Recv, which in Open MPI spins a core that
-// rank 0's simulations need.
+// rank 0's simulations need. The threads' loop is RunShare (distributed.h), the one
+// LocalExecutor runs; only where the next index comes from differs.
+//
+// Faults: a rank whose run threw stops running the evaluation's runs but keeps asking until the
+// queue is empty (rank 0 serves every rank to the end), prints the fault on its own stderr, and
+// sends it ahead of its results in the gather; every rank then throws the same RunFault.
 //
 // Threads: only one thread of a process calls MPI at a time (rank 0: the service thread during
 // an evaluation, the main thread outside it; other ranks: a mutex), so MPI_THREAD_SERIALIZED is
@@ -65,10 +70,8 @@ class MpiExecutor final : public RunExecutor {
   std::vector<RunMetrics> Execute(std::size_t n, int num_workers,
                                   const std::function<RunMetrics(std::size_t, int)>& run) override {
     const double start = Now();
-    num_workers = std::max(1, num_workers);
     std::vector<RunMetrics> results(n);
     std::vector<char> mine(n, 0);
-    std::vector<double> busy(static_cast<std::size_t>(num_workers), 0.0);
 
     std::atomic<std::uint64_t> next{0};  // the queue (rank 0 only)
     std::mutex mpi_mutex;                // other ranks: one request in flight
@@ -83,14 +86,6 @@ class MpiExecutor final : public RunExecutor {
       MPI_Recv(&index, 1, MPI_UINT64_T, 0, kReplyTag, comm_, MPI_STATUS_IGNORE);
       exhausted = index >= n;
       return index;
-    };
-    auto work = [&](int worker) {
-      for (std::uint64_t i = fetch(); i < n; i = fetch()) {
-        const double t = Now();
-        results[i] = run(static_cast<std::size_t>(i), worker);
-        mine[i] = 1;
-        busy[static_cast<std::size_t>(worker)] += Now() - t;
-      }
     };
     // Rank 0 answers each other rank until it has told every one that the queue is empty.
     auto serve = [&] {
@@ -112,27 +107,29 @@ class MpiExecutor final : public RunExecutor {
 
     std::thread server;
     if (rank_ == 0 && size_ > 1) server = std::thread(serve);
-    std::vector<std::thread> threads;
-    for (int w = 1; w < num_workers; ++w) {
-      try {
-        threads.emplace_back(work, w);
-      } catch (const std::system_error&) {
-        break;  // fewer threads: same results, only slower
+    std::string fault = RunShare(n, num_workers, fetch, run, &results, &mine, &stats_);
+    if (server.joinable()) server.join();
+    if (!fault.empty()) {
+      fault = "rank " + std::to_string(rank_) + " of " + std::to_string(size_) + ": " + fault;
+      // Said at once on this rank's own stderr too: rank 0 prints the job's error only once
+      // every rank has come to the gather.
+      if (rank_ != 0 && own_stderr_ != nullptr) {
+        std::fprintf(own_stderr_, "phri: %s\n", fault.c_str());
+        std::fflush(own_stderr_);
       }
     }
-    work(0);
-    for (std::thread& t : threads) t.join();
-    if (server.joinable()) server.join();
 
-    Gather(mine, &results);
-    double total = 0.0;
-    for (double b : busy) total += b;
-    stats_.threads = num_workers;
-    stats_.busy_s += total / num_workers;
-    stats_.wall_s += Now() - start;
+    std::size_t bytes = 0;
+    const std::string faults = Gather(mine, fault, &results, &bytes);
+    const double end = Now();
+    stats_.wall_s += end - start;
     ++stats_.evaluations;
+    TraceEvaluation(rank_, size_, n, start, end, bytes);
+    if (!faults.empty()) throw RunFault(faults);
     return results;
   }
+
+  void set_own_stderr(FILE* f) { own_stderr_ = f; }
 
   bool AnyRank(bool local) override {
     int mine = local ? 1 : 0;
@@ -152,9 +149,15 @@ class MpiExecutor final : public RunExecutor {
   }
 
  private:
-  // Every rank's results (index, bytes) to every rank, each stored at its run's index.
-  void Gather(const std::vector<char>& mine, std::vector<RunMetrics>* results) const {
+  // Every rank's fault message and results (index, bytes) to every rank, each result stored at
+  // its run's index. Returns the ranks' faults joined in rank order ("" when there was none);
+  // then the results are incomplete and not checked.
+  std::string Gather(const std::vector<char>& mine, const std::string& fault,
+                     std::vector<RunMetrics>* results, std::size_t* bytes) const {
     std::string packed;
+    const std::uint64_t fault_length = fault.size();
+    packed.append(reinterpret_cast<const char*>(&fault_length), sizeof fault_length);
+    packed.append(fault);
     for (std::size_t i = 0; i < mine.size(); ++i) {
       if (!mine[i]) continue;
       const std::uint64_t index = i;
@@ -169,23 +172,38 @@ class MpiExecutor final : public RunExecutor {
     std::string all(static_cast<std::size_t>(offsets.back() + lengths.back()), '\0');
     MPI_Allgatherv(packed.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(),
                    MPI_CHAR, comm_);
+    *bytes = all.size();
+    std::string faults;
     std::size_t filled = 0;
-    for (std::size_t at = 0; at < all.size(); ++filled) {
-      std::uint64_t index = 0;
-      std::memcpy(&index, all.data() + at, sizeof index);
-      at += sizeof index;
-      if (index >= results->size()) throw std::runtime_error("MPI gather: bad run index");
-      (*results)[index] = ReadRunMetrics(all, &at);
+    for (int r = 0; r < size_; ++r) {
+      std::size_t at = static_cast<std::size_t>(offsets[r]);
+      const std::size_t end = at + static_cast<std::size_t>(lengths[r]);
+      std::uint64_t fl = 0;
+      std::memcpy(&fl, all.data() + at, sizeof fl);
+      at += sizeof fl;
+      if (fl > 0) faults += (faults.empty() ? "" : "; ") + all.substr(at, fl);
+      at += fl;
+      while (at < end) {
+        std::uint64_t index = 0;
+        std::memcpy(&index, all.data() + at, sizeof index);
+        at += sizeof index;
+        if (index >= results->size()) throw std::runtime_error("MPI gather: bad run index");
+        (*results)[index] = ReadRunMetrics(all, &at);
+        ++filled;
+      }
     }
+    if (!faults.empty()) return faults;
     if (filled != results->size()) {
       throw std::runtime_error("MPI gather: " + std::to_string(filled) + " results for " +
                                std::to_string(results->size()) + " runs");
     }
+    return "";
   }
 
   MPI_Comm comm_;
   int rank_ = 0;
   int size_ = 1;
+  FILE* own_stderr_ = nullptr;  // this rank's stderr (the others' stderr is /dev/null)
 };
 
 class MpiProcessGroup final : public ProcessGroup {
@@ -222,6 +240,7 @@ class MpiProcessGroup final : public ProcessGroup {
         close(null);
       }
     }
+    executor_->set_own_stderr(saved_stderr_);
   }
   ~MpiProcessGroup() override {
     SetRunExecutor(nullptr);

@@ -1,8 +1,12 @@
 #include "phri/tuning/bank_evaluator.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstddef>
+#include <cstdlib>
 #include <exception>
+#include <iterator>
 #include <new>
 #include <stdexcept>
 #include <thread>
@@ -26,22 +30,54 @@ RunMetrics FailedRun(const RunSpec& run, const std::string& why) {
   return m;
 }
 
+std::string DescribeRun(const RunSpec& run) {
+  return "run " + std::to_string(run.index) + " (" +
+         (run.label.empty() ? std::string("unlabelled") : run.label) + ", seed " +
+         std::to_string(run.seed) + ")";
+}
+
+// The fault PHRI_INJECT_FAULT=RANK:EVALUATION asks for (tests): the first run this process
+// executes on rank RANK in its EVALUATION-th bank evaluation or later (counted from 1 over all
+// banks) throws RunFault, once per process.
+struct InjectedFault {
+  int rank = -1;
+  long evaluation = 0;
+};
+
+const InjectedFault& FaultToInject() {
+  static const InjectedFault fault = [] {
+    InjectedFault f;
+    const char* text = std::getenv("PHRI_INJECT_FAULT");
+    if (text == nullptr) return f;
+    char* end = nullptr;
+    const long rank = std::strtol(text, &end, 10);
+    if (end == text || *end != ':') return f;
+    const char* second = end + 1;
+    f.evaluation = std::strtol(second, &end, 10);
+    if (end == second || *end != '\0' || f.evaluation < 1) return f;
+    f.rank = static_cast<int>(rank);
+    return f;
+  }();
+  return fault;
+}
+
+std::atomic<long> g_evaluations{0};
+std::atomic<bool> g_fault_injected{false};
+
 }  // namespace
 
 RunMetrics EvaluateRunSafely(RunEvaluator& evaluator, const ControllerConfig& config,
-                             const RunSpec& run) noexcept {
+                             const RunSpec& run) {
   try {
     RunMetrics m = evaluator.Evaluate(config, run);
     if (m.ok && !MetricsFinite(m)) return FailedRun(run, "non-finite metrics");
     return m;
+  } catch (const RunFault& e) {
+    throw RunFault(DescribeRun(run) + ": " + e.what());
   } catch (const std::bad_alloc&) {
-    try {
-      return FailedRun(run, "out of memory (std::bad_alloc)");
-    } catch (...) {
-      RunMetrics m;  // cannot even build the message
-      m.ok = false;
-      return m;
-    }
+    // Memory is the node's, not the candidate's: a penalty would make the result depend on
+    // where the run ran.
+    throw RunFault(DescribeRun(run) + ": out of memory (std::bad_alloc)");
   } catch (const std::exception& e) {
     try {
       return FailedRun(run, e.what());
@@ -79,11 +115,40 @@ BankEvaluator::BankEvaluator(std::vector<RunSpec> runs, const RunEvaluatorFactor
 BankEvaluator::~BankEvaluator() = default;
 
 std::vector<RunMetrics> BankEvaluator::EvaluateAll(const ControllerConfig& config) {
-  // This process's threads, or those of every MPI rank (distributed.h); in run order either way.
-  return CurrentRunExecutor().Execute(
-      runs_.size(), static_cast<int>(workers_.size()), [&](std::size_t i, int worker) {
-        return EvaluateRunSafely(*workers_[worker], config, runs_[i]);
+  const ControllerConfig* one[] = {&config};
+  return std::move(Evaluate(one)[0]);
+}
+
+std::vector<std::vector<RunMetrics>> BankEvaluator::EvaluateMany(
+    const std::vector<ControllerConfig>& configs) {
+  std::vector<const ControllerConfig*> pointers;
+  for (const ControllerConfig& c : configs) pointers.push_back(&c);
+  return Evaluate(pointers);
+}
+
+std::vector<std::vector<RunMetrics>> BankEvaluator::Evaluate(
+    std::span<const ControllerConfig* const> configs) {
+  RunExecutor& executor = CurrentRunExecutor();
+  const long evaluation = ++g_evaluations;
+  const InjectedFault& inject = FaultToInject();
+  const bool may_inject = inject.rank == executor.rank() && evaluation >= inject.evaluation;
+  const std::size_t n = runs_.size();
+  // This process's threads, or those of every MPI rank (distributed.h); in run order either way:
+  // run i of the batch is run i % n of candidate i / n.
+  std::vector<RunMetrics> all = executor.Execute(
+      n * configs.size(), static_cast<int>(workers_.size()), [&](std::size_t i, int worker) {
+        const RunSpec& run = runs_[i % n];
+        if (may_inject && !g_fault_injected.exchange(true)) {
+          throw RunFault(DescribeRun(run) + ": injected fault (PHRI_INJECT_FAULT)");
+        }
+        return EvaluateRunSafely(*workers_[worker], *configs[i / n], run);
       });
+  std::vector<std::vector<RunMetrics>> out(configs.size());
+  for (std::size_t k = 0; k < configs.size(); ++k) {
+    out[k].assign(std::make_move_iterator(all.begin() + static_cast<std::ptrdiff_t>(k * n)),
+                  std::make_move_iterator(all.begin() + static_cast<std::ptrdiff_t>((k + 1) * n)));
+  }
+  return out;
 }
 
 }  // namespace phri::tuning

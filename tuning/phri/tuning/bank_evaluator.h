@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -38,7 +39,7 @@ struct RunSpec {
 };
 
 /// Per-thread evaluator of single runs. May throw; BankEvaluator turns exceptions and
-/// non-finite metrics into failed runs.
+/// non-finite metrics into failed runs (a RunFault or std::bad_alloc ends the evaluation).
 class RunEvaluator {
  public:
   virtual ~RunEvaluator() = default;
@@ -57,21 +58,30 @@ class BankEvaluator {
   BankEvaluator(const BankEvaluator&) = delete;
   BankEvaluator& operator=(const BankEvaluator&) = delete;
 
-  /// Every run of the bank for `config`, in run order. An exception of a run (std::bad_alloc
-  /// included) becomes a failed RunMetrics with the message; only the allocation of the result
-  /// vector itself can throw.
+  /// Every run of the bank for `config`, in run order. An exception of a run becomes a failed
+  /// RunMetrics with the message, except a fault of the process (RunFault, std::bad_alloc:
+  /// distributed.h), which ends the evaluation with RunFault naming the rank and the run.
+  /// PHRI_INJECT_FAULT=RANK:EVALUATION (tests) makes the first run of rank RANK's
+  /// EVALUATION-th bank evaluation or later (counted from 1 in this process) such a fault.
   std::vector<RunMetrics> EvaluateAll(const ControllerConfig& config);
+  /// EvaluateAll of each configuration, as ONE batch of K × N runs for the executor (so that
+  /// K candidates keep K times as many ranks busy); each result is what EvaluateAll gives.
+  std::vector<std::vector<RunMetrics>> EvaluateMany(const std::vector<ControllerConfig>& configs);
 
   const std::vector<RunSpec>& runs() const { return runs_; }
   int num_threads() const { return static_cast<int>(workers_.size()); }
 
  private:
+  std::vector<std::vector<RunMetrics>> Evaluate(std::span<const ControllerConfig* const> configs);
+
   std::vector<RunSpec> runs_;
   std::vector<std::unique_ptr<RunEvaluator>> workers_;
 };
 
-/// Evaluates one run, catching everything (what BankEvaluator does for each run).
+/// Evaluates one run (what BankEvaluator does for each run): whatever the run throws becomes a
+/// failed run, except RunFault and std::bad_alloc, thrown again as RunFault with the run's
+/// index, label and seed ("run 3 (door/healthy#1, seed 42): …").
 RunMetrics EvaluateRunSafely(RunEvaluator& evaluator, const ControllerConfig& config,
-                             const RunSpec& run) noexcept;
+                             const RunSpec& run);
 
 }  // namespace phri::tuning

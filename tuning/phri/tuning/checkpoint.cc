@@ -81,36 +81,39 @@ json RecordToJson(const EvaluationRecord& r) {
     bits.push_back(DoubleBitsHex(v));
   }
   const CostBreakdown& c = r.cost;
-  return json{{"id", r.id},
-              {"stage", r.stage},
-              {"x", x},
-              {"x_bits", bits},
-              {"objective", Number(r.objective)},
-              {"objective_bits", DoubleBitsHex(r.objective)},
-              {"ok", c.ok},
-              {"feasible", c.feasible},
-              {"message", c.message},
-              {"total", Number(c.total)},
-              {"comfort", Number(c.comfort)},
-              {"error", Number(c.error)},
-              {"penalty", Number(c.penalty)},
-              {"raw", TermsToJson(c.raw)},
-              {"normalised", TermsToJson(c.normalised)},
-              {"min_clearance_m", Number(c.min_clearance_m)},
-              {"max_speed", Number(c.max_speed)},
-              {"monitor_limited_fraction", Number(c.monitor_limited_fraction)},
-              {"tracking_error_u", Number(c.tracking_error_u)},
-              {"design_margin", Number(c.design_margin)},
-              {"num_runs", c.num_runs},
-              {"failed_runs", c.failed_runs},
-              {"collision_runs", c.collision_runs},
-              {"goal_missed_runs", c.goal_missed_runs}};
+  json j{{"id", r.id},
+         {"stage", r.stage},
+         {"x", x},
+         {"x_bits", bits},
+         {"objective", Number(r.objective)},
+         {"objective_bits", DoubleBitsHex(r.objective)},
+         {"ok", c.ok},
+         {"feasible", c.feasible},
+         {"message", c.message},
+         {"total", Number(c.total)},
+         {"comfort", Number(c.comfort)},
+         {"error", Number(c.error)},
+         {"penalty", Number(c.penalty)},
+         {"raw", TermsToJson(c.raw)},
+         {"normalised", TermsToJson(c.normalised)},
+         {"min_clearance_m", Number(c.min_clearance_m)},
+         {"max_speed", Number(c.max_speed)},
+         {"monitor_limited_fraction", Number(c.monitor_limited_fraction)},
+         {"tracking_error_u", Number(c.tracking_error_u)},
+         {"design_margin", Number(c.design_margin)},
+         {"num_runs", c.num_runs},
+         {"failed_runs", c.failed_runs},
+         {"collision_runs", c.collision_runs},
+         {"goal_missed_runs", c.goal_missed_runs}};
+  if (r.start != 0) j["start"] = r.start;  // a stage with starts > 1
+  return j;
 }
 
 EvaluationRecord RecordFromJson(const json& j, const std::string& where) {
   EvaluationRecord r;
   r.id = Require(j, "id", where).get<int>();
   r.stage = Require(j, "stage", where).get<int>();
+  if (j.contains("start")) r.start = j["start"].get<int>();
   for (const json& b : Require(j, "x_bits", where)) {
     r.x.push_back(BitsToDouble(b.get<std::string>(), where + ".x_bits"));
   }
@@ -151,6 +154,7 @@ json StageToJson(const StageOptions& s) {
          {"initial_step", s.initial_step},
          {"population", s.population}};
   j["comfort_share"] = s.comfort_share ? json(*s.comfort_share) : json(nullptr);
+  if (s.starts != 1) j["starts"] = s.starts;
   return j;
 }
 
@@ -166,6 +170,7 @@ StageOptions StageFromJson(const json& j, const std::string& where) {
   s.population = Require(j, "population", where).get<int>();
   const json& share = Require(j, "comfort_share", where);
   if (!share.is_null()) s.comfort_share = share.get<double>();
+  if (j.contains("starts")) s.starts = j["starts"].get<int>();
   return s;
 }
 

@@ -4,12 +4,15 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <mutex>
 #include <stdexcept>
 #include <system_error>
 #include <thread>
+#include <vector>
 
 namespace phri::tuning {
 namespace {
@@ -35,7 +38,94 @@ T ReadPod(const std::string& in, std::size_t* offset) {
   return v;
 }
 
+// The timing trace (PHRI_TIMING_TRACE): kept in memory, written once at exit.
+struct TraceRun {
+  long evaluation;
+  std::size_t index;
+  int worker;
+  double start, wall, sim_s;
+};
+struct TraceEvaluationRow {
+  long evaluation;
+  std::size_t n;
+  double start, end;
+  std::size_t bytes;
+};
+
+class TimingTrace {
+ public:
+  TimingTrace() {
+    const char* path = std::getenv("PHRI_TIMING_TRACE");
+    if (path != nullptr && path[0] != '\0') path_ = path;
+    origin_ = Now();
+  }
+  ~TimingTrace() { Write(); }
+  bool enabled() const { return !path_.empty(); }
+  void AddRun(std::size_t index, int worker, double start, double wall, double sim_s) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    runs_.push_back({evaluation_, index, worker, start - origin_, wall, sim_s});
+  }
+  void AddEvaluation(int rank, int size, std::size_t n, double start, double end,
+                     std::size_t bytes) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    rank_ = rank;
+    size_ = size;
+    evaluations_.push_back({evaluation_, n, start - origin_, end - origin_, bytes});
+    ++evaluation_;
+  }
+  void SetThreads(int threads) { threads_ = threads; }
+
+ private:
+  void Write() {
+    if (!enabled()) return;
+    const std::string path = size_ > 1 ? path_ + "." + std::to_string(rank_) : path_;
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    if (f == nullptr) return;
+    std::fprintf(f,
+                 "{\"schema\": \"phri.timing_trace/1\", \"rank\": %d, \"ranks\": %d, "
+                 "\"threads\": %d, \"total_s\": %.6f,\n \"evaluations\": [",
+                 rank_, size_, threads_, Now() - origin_);
+    for (std::size_t i = 0; i < evaluations_.size(); ++i) {
+      const TraceEvaluationRow& e = evaluations_[i];
+      std::fprintf(f, "%s\n  [%ld, %zu, %.6f, %.6f, %zu]", i ? "," : "", e.evaluation, e.n, e.start,
+                   e.end, e.bytes);
+    }
+    std::fprintf(f,
+                 "],\n \"evaluation_columns\": [\"evaluation\", \"runs\", \"start_s\", "
+                 "\"end_s\", \"bytes_gathered\"],\n \"runs\": [");
+    for (std::size_t i = 0; i < runs_.size(); ++i) {
+      const TraceRun& r = runs_[i];
+      std::fprintf(f, "%s\n  [%ld, %zu, %d, %.6f, %.6f, %.3f]", i ? "," : "", r.evaluation, r.index,
+                   r.worker, r.start, r.wall, r.sim_s);
+    }
+    std::fprintf(f,
+                 "],\n \"run_columns\": [\"evaluation\", \"index\", \"worker\", "
+                 "\"start_s\", \"wall_s\", \"simulated_s\"]}\n");
+    std::fclose(f);
+  }
+
+  std::string path_;
+  double origin_ = 0.0;
+  std::mutex mutex_;
+  long evaluation_ = 0;  // the evaluation the runs being recorded belong to
+  int rank_ = 0, size_ = 1, threads_ = 0;
+  std::vector<TraceRun> runs_;
+  std::vector<TraceEvaluationRow> evaluations_;
+};
+
+TimingTrace& Trace() {
+  static TimingTrace trace;
+  return trace;
+}
+
 }  // namespace
+
+bool TimingTraceEnabled() { return Trace().enabled(); }
+
+void TraceEvaluation(int rank, int size, std::size_t n, double start, double end,
+                     std::size_t bytes) {
+  if (Trace().enabled()) Trace().AddEvaluation(rank, size, n, start, end, bytes);
+}
 
 std::string RunExecutor::RunOnRoot(const std::function<void()>& write) {
   try {
@@ -48,17 +138,46 @@ std::string RunExecutor::RunOnRoot(const std::function<void()>& write) {
   }
 }
 
-std::vector<RunMetrics> LocalExecutor::Execute(
-    std::size_t n, int num_workers, const std::function<RunMetrics(std::size_t, int)>& run) {
-  const double start = Now();
-  std::vector<RunMetrics> results(n);
-  std::atomic<std::size_t> next{0};
-  std::vector<double> busy(static_cast<std::size_t>(std::max(1, num_workers)), 0.0);
+std::string RunShare(std::size_t n, int num_workers, const std::function<std::uint64_t()>& fetch,
+                     const std::function<RunMetrics(std::size_t, int)>& run,
+                     std::vector<RunMetrics>* results, std::vector<char>* done,
+                     ExecutorStats* stats) {
+  num_workers = std::max(1, num_workers);
+  std::vector<double> busy(static_cast<std::size_t>(num_workers), 0.0);
+  std::mutex fault_mutex;
+  std::size_t fault_index = n;  // the lowest faulted run of this process
+  std::string fault;
+  std::atomic<bool> faulted{false};
+  const bool tracing = Trace().enabled();
+  if (tracing) Trace().SetThreads(num_workers);
   auto work = [&](int worker) {
-    for (std::size_t i = next.fetch_add(1); i < n; i = next.fetch_add(1)) {
+    for (std::uint64_t i = fetch(); i < n; i = fetch()) {
+      if (faulted.load()) continue;  // drain the queue: the other ranks wait for its end
       const double t = Now();
-      results[i] = run(i, worker);
-      busy[static_cast<std::size_t>(worker)] += Now() - t;
+      std::string what;
+      try {
+        (*results)[i] = run(static_cast<std::size_t>(i), worker);
+        (*done)[i] = 1;
+      } catch (const std::exception& e) {
+        what = e.what()[0] ? e.what() : "unknown error";
+      } catch (...) {
+        what = "unknown exception";
+      }
+      const double wall = Now() - t;
+      busy[static_cast<std::size_t>(worker)] += wall;
+      if (tracing && what.empty()) {
+        const RunMetrics& m = (*results)[i];
+        Trace().AddRun(static_cast<std::size_t>(i), worker, t, wall,
+                       m.ok ? m.terms[static_cast<std::size_t>(Term::kTimeToGoal)] : 0.0);
+      }
+      if (!what.empty()) {
+        std::lock_guard<std::mutex> lock(fault_mutex);
+        if (i < fault_index) {
+          fault_index = static_cast<std::size_t>(i);
+          fault = std::move(what);
+        }
+        faulted = true;
+      }
     }
   };
   std::vector<std::thread> threads;
@@ -73,10 +192,26 @@ std::vector<RunMetrics> LocalExecutor::Execute(
   for (std::thread& t : threads) t.join();
   double total = 0.0;
   for (double b : busy) total += b;
-  stats_.threads = static_cast<int>(busy.size());
-  stats_.busy_s += total / static_cast<double>(busy.size());
-  stats_.wall_s += Now() - start;
+  stats->threads = num_workers;
+  stats->busy_s += total / static_cast<double>(num_workers);
+  if (fault_index == n) return "";
+  // The message of a run that names itself ("run I (label, seed S): …") is kept as it is.
+  return fault.rfind("run ", 0) == 0 ? fault : "run " + std::to_string(fault_index) + ": " + fault;
+}
+
+std::vector<RunMetrics> LocalExecutor::Execute(
+    std::size_t n, int num_workers, const std::function<RunMetrics(std::size_t, int)>& run) {
+  const double start = Now();
+  std::vector<RunMetrics> results(n);
+  std::vector<char> done(n, 0);
+  std::atomic<std::uint64_t> next{0};
+  const std::string fault = RunShare(
+      n, num_workers, [&] { return next.fetch_add(1); }, run, &results, &done, &stats_);
+  const double end = Now();
+  stats_.wall_s += end - start;
   ++stats_.evaluations;
+  TraceEvaluation(0, 1, n, start, end, 0);
+  if (!fault.empty()) throw RunFault(fault);
   return results;
 }
 

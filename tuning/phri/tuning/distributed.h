@@ -13,8 +13,10 @@
 
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -32,13 +34,25 @@ struct ExecutorStats {
   int evaluations = 0;
 };
 
+/// A fault of the process that executed a run, not of the candidate: the run could not be
+/// executed here (out of memory, an injected fault), so its result would depend on where it ran.
+/// A bank evaluation with a fault ends on every rank with this exception, whose message names
+/// the rank(s) and the run(s); the search stops there (checkpoint written, `--resume` goes on).
+class RunFault : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 class RunExecutor {
  public:
   virtual ~RunExecutor() = default;
 
   /// Evaluates runs 0..n-1: `run(i, worker)` is called once for each index this process is
   /// given, from `num_workers` threads (worker w in [0, num_workers) uses only its own state).
-  /// Returns the n results in run order, the same on every process. `run` must not throw.
+  /// Returns the n results in run order, the same on every process. A `run` that throws is a
+  /// fault: this process runs no further run of the evaluation, and once every process has
+  /// ended it, Execute throws RunFault on every process, with the same message (each fault as
+  /// "rank R of N: " + what the run threw, ordered by rank).
   virtual std::vector<RunMetrics> Execute(
       std::size_t n, int num_workers,
       const std::function<RunMetrics(std::size_t index, int worker)>& run) = 0;
@@ -63,6 +77,27 @@ class LocalExecutor final : public RunExecutor {
   std::vector<RunMetrics> Execute(std::size_t n, int num_workers,
                                   const std::function<RunMetrics(std::size_t, int)>& run) override;
 };
+
+/// The run loop of every executor: `num_workers` threads (fewer if the system refuses more) each
+/// take the next index from `fetch` (an index ≥ n: none left; `fetch` is called until it says
+/// so, also after a fault) and store `run(index, worker)` at `(*results)[index]`, marking
+/// `(*done)[index]`. Returns the first fault of this process ("run I: what"; "" without), after
+/// which its threads only drain `fetch`. Adds to `stats`.
+std::string RunShare(std::size_t n, int num_workers, const std::function<std::uint64_t()>& fetch,
+                     const std::function<RunMetrics(std::size_t, int)>& run,
+                     std::vector<RunMetrics>* results, std::vector<char>* done,
+                     ExecutorStats* stats);
+
+/// Timing trace of the bank evaluations for the scaling model (bench/scaling_model.py), on when
+/// PHRI_TIMING_TRACE=FILE is set: every run (its evaluation, index, worker, start and wall time,
+/// simulated time) and every evaluation (its runs, start, end, the bytes gathered) of this
+/// process, written as JSON at exit to FILE (one process) or FILE.R (rank R of an MPI job).
+/// Clock readings only: the trace never changes a result.
+bool TimingTraceEnabled();
+/// Called by the executors: one evaluation of `n` runs from `start` to `end` (steady clock, s)
+/// that gathered `bytes` (0 in one process).
+void TraceEvaluation(int rank, int size, std::size_t n, double start, double end,
+                     std::size_t bytes);
 
 /// The executor bank evaluations use: a LocalExecutor unless SetRunExecutor installed another
 /// (the `phri` program does under an MPI launcher).

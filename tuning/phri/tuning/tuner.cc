@@ -5,12 +5,15 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <exception>
+#include <mutex>
 #include <new>
 #include <nlopt.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "phri/tuning/checkpoint.h"
 #include "phri/tuning/distributed.h"
@@ -92,8 +95,12 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
+// A multi-start stage's starts are at least this far apart (a share of each variable's range,
+// max norm) while the history has such points.
+constexpr double kStartSeparation = 0.1;
+
 // Thrown through NLopt (as nlopt::forced_stop) when the run must stop; the reason is kept here.
-enum class StopReason { kNone, kInterrupted, kMismatch };
+enum class StopReason { kNone, kInterrupted, kMismatch, kFault };
 
 class Driver {
  public:
@@ -193,6 +200,14 @@ class Driver {
       return;
     }
     const AlgorithmInfo* info = FindAlgorithm(options.algorithm);
+    if (options.starts > 1) {
+      RunStarts(options, *info, x, &out);
+      out.evaluations = stage_evaluations_;
+      out.best_objective = std::isfinite(stage_best_) ? stage_best_ : 0.0;
+      out.time_s = Seconds(start);
+      WriteCheckpoint(false, "running");
+      return;
+    }
     try {
       nlopt::opt opt(info->algorithm, static_cast<unsigned>(n));
       opt.set_lower_bounds(problem_.space().lower());
@@ -201,18 +216,7 @@ class Driver {
       opt.set_maxeval(options.max_evaluations);
       if (options.max_time_s > 0.0) opt.set_maxtime(options.max_time_s);
       if (options.population > 0) opt.set_population(static_cast<unsigned>(options.population));
-      if (!info->global) {
-        opt.set_xtol_rel(options.xtol_rel);
-        opt.set_ftol_rel(options.ftol_rel);
-        std::vector<double> step(static_cast<std::size_t>(n));
-        for (int i = 0; i < n; ++i) {
-          const auto k = static_cast<std::size_t>(i);
-          const double range = problem_.space().upper()[k] - problem_.space().lower()[k];
-          const double wanted = options.initial_step > 0.0 ? options.initial_step : 0.3;
-          step[k] = std::min(wanted, 0.25 * range);  // BOBYQA: ub − lb ≥ 2 × step
-        }
-        opt.set_initial_step(step);
-      }
+      if (!info->global) SetLocalOptions(options, &opt);
       double f = 0.0;
       const nlopt::result r = opt.optimize(x, f);
       out.result = ResultName(r);
@@ -243,6 +247,255 @@ class Driver {
     out.best_objective = std::isfinite(stage_best_) ? stage_best_ : 0.0;
     out.time_s = Seconds(start);
     WriteCheckpoint(false, "running");
+  }
+
+  void SetLocalOptions(const StageOptions& options, nlopt::opt* opt) const {
+    const int n = problem_.space().num_free();
+    opt->set_xtol_rel(options.xtol_rel);
+    opt->set_ftol_rel(options.ftol_rel);
+    std::vector<double> step(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const double range = problem_.space().upper()[k] - problem_.space().lower()[k];
+      const double wanted = options.initial_step > 0.0 ? options.initial_step : 0.3;
+      step[k] = std::min(wanted, 0.25 * range);  // BOBYQA: ub − lb ≥ 2 × step
+    }
+    opt->set_initial_step(step);
+  }
+
+  // The start points of a stage with `starts` K > 1: `first` (the best point so far), then the
+  // best points of the history under the stage's share (ties: the earliest) that lie at least
+  // kStartSeparation of every range (max norm) from those already taken, then, to make up K,
+  // the next best distinct points. Fewer than K when the history has fewer distinct points.
+  std::vector<std::vector<double>> StartPoints(const std::vector<double>& first, int k) const {
+    const DecisionSpace& space = problem_.space();
+    std::vector<const EvaluationRecord*> order;
+    for (const EvaluationRecord& r : summary_.history) order.push_back(&r);
+    std::stable_sort(order.begin(), order.end(), [&](const auto* a, const auto* b) {
+      return problem_.cost_model().TotalWithShare(a->cost, share_) <
+             problem_.cost_model().TotalWithShare(b->cost, share_);
+    });
+    std::vector<std::vector<double>> out{first};
+    auto distance = [&](const std::vector<double>& a, const std::vector<double>& b) {
+      double d = 0.0;
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        const double range = space.upper()[i] - space.lower()[i];
+        d = std::max(d, range > 0.0 ? std::abs(a[i] - b[i]) / range : 0.0);
+      }
+      return d;
+    };
+    for (const double separation : {kStartSeparation, 0.0}) {
+      for (const EvaluationRecord* r : order) {
+        if (static_cast<int>(out.size()) >= k) break;
+        bool far = true;
+        for (const std::vector<double>& p : out) {
+          far = far && (separation > 0.0 ? distance(p, r->x) >= separation : !SameBits(p, r->x));
+        }
+        if (far) out.push_back(r->x);
+      }
+    }
+    return out;
+  }
+
+  // A local stage with K starts in lock-step (see tuner.h): each start's optimiser runs in its
+  // own thread against an objective that waits for the round; this thread gathers the round's
+  // points in start order, evaluates them as one batch and hands each start its value.
+  void RunStarts(const StageOptions& options, const AlgorithmInfo& info,
+                 const std::vector<double>& first, StageSummary* out) {
+    const std::vector<std::vector<double>> starts = StartPoints(first, options.starts);
+    const std::size_t k = starts.size();
+    struct Slot {
+      std::vector<double> x;
+      bool asking = false;    // x waits for its value
+      bool answered = false;  // value is set
+      bool finished = false;  // the optimiser returned
+      double value = 0.0;
+      std::string result;
+      std::string message;
+      bool failed = false;
+    };
+    std::vector<Slot> slots(k);
+    std::mutex mutex;
+    std::condition_variable changed;
+    bool stop = false;
+    struct Context {
+      Slot* slot;
+      std::mutex* mutex;
+      std::condition_variable* changed;
+      bool* stop;
+    };
+    std::vector<Context> contexts;
+    for (Slot& slot : slots) contexts.push_back({&slot, &mutex, &changed, &stop});
+    auto objective = [](unsigned n, const double* x, double*, void* data) -> double {
+      Context& c = *static_cast<Context*>(data);
+      std::unique_lock<std::mutex> lock(*c.mutex);
+      c.slot->x.assign(x, x + n);
+      c.slot->asking = true;
+      c.slot->answered = false;
+      c.changed->notify_all();
+      c.changed->wait(lock, [&] { return c.slot->answered || *c.stop; });
+      c.slot->asking = false;
+      if (!c.slot->answered) throw nlopt::forced_stop();
+      return c.slot->value;
+    };
+    auto run = [&](std::size_t s) {
+      Slot& slot = slots[s];
+      try {
+        nlopt::opt opt(info.algorithm, static_cast<unsigned>(problem_.space().num_free()));
+        opt.set_lower_bounds(problem_.space().lower());
+        opt.set_upper_bounds(problem_.space().upper());
+        opt.set_min_objective(+objective, &contexts[s]);
+        opt.set_maxeval(options.max_evaluations);
+        SetLocalOptions(options, &opt);
+        std::vector<double> x = starts[s];
+        double f = 0.0;
+        slot.result = ResultName(opt.optimize(x, f));
+      } catch (const nlopt::roundoff_limited&) {
+        slot.result = "ROUNDOFF_LIMITED";
+      } catch (const nlopt::forced_stop&) {
+        slot.result = "FORCED_STOP";
+      } catch (const std::bad_alloc&) {
+        slot.result = "OUT_OF_MEMORY";
+        slot.failed = true;
+      } catch (const std::invalid_argument& e) {
+        slot.result = "INVALID_ARGS";
+        slot.message = e.what();
+        slot.failed = true;
+      } catch (const std::exception& e) {
+        slot.result = "FAILURE";
+        slot.message = e.what();
+        slot.failed = true;
+      } catch (...) {
+        slot.result = "FAILURE";
+        slot.failed = true;
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      slot.finished = true;
+      changed.notify_all();
+    };
+    std::vector<std::thread> threads;
+    for (std::size_t s = 0; s < k; ++s) threads.emplace_back(run, s);
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      for (;;) {
+        // A round: every start that has not finished asks for a point.
+        changed.wait(lock, [&] {
+          for (const Slot& slot : slots) {
+            if (!slot.finished && !(slot.asking && !slot.answered)) return false;
+          }
+          return true;
+        });
+        std::vector<std::size_t> asking;
+        for (std::size_t s = 0; s < k; ++s) {
+          if (!slots[s].finished) asking.push_back(s);
+        }
+        if (asking.empty()) break;
+        if (stop) {  // the waiting starts throw nlopt::forced_stop
+          changed.notify_all();
+          changed.wait(lock, [&] {
+            for (const Slot& slot : slots) {
+              if (!slot.finished) return false;
+            }
+            return true;
+          });
+          break;
+        }
+        std::vector<std::vector<double>> xs;
+        for (std::size_t s : asking) xs.push_back(slots[s].x);
+        lock.unlock();
+        std::vector<double> values;
+        const bool go_on = EvaluateRound(xs, asking, &values);
+        lock.lock();
+        if (!go_on) {
+          stop = true;
+        } else {
+          for (std::size_t j = 0; j < asking.size(); ++j) {
+            slots[asking[j]].value = values[j];
+            slots[asking[j]].answered = true;
+          }
+        }
+        changed.notify_all();
+      }
+    }
+    for (std::thread& t : threads) t.join();
+    out->result = stop ? "FORCED_STOP" : slots[0].result;
+    std::string results;
+    for (std::size_t s = 0; s < k; ++s) {
+      results += (s ? ", " : "") + std::to_string(s) + " " + slots[s].result;
+      if (!slots[s].message.empty()) results += " (" + slots[s].message + ")";
+      stage_failed_ = stage_failed_ || slots[s].failed;
+    }
+    out->message = (stop && stop_ != StopReason::kNone ? stop_message_ + "; " : std::string()) +
+                   std::to_string(k) + " starts in lock-step: " + results;
+  }
+
+  // One round of a multi-start stage: the points of the starts `which` (in start order), the
+  // logged ones replayed, the others evaluated as one batch. False when the search must stop
+  // (stop request, resume mismatch, fault): then nothing of the round is kept.
+  bool EvaluateRound(const std::vector<std::vector<double>>& xs,
+                     const std::vector<std::size_t>& which, std::vector<double>* values) {
+    if (StopRequestedOnAnyRank(options_.stop_requested)) {
+      stop_ = StopReason::kInterrupted;
+      stop_message_ =
+          "stopped on request after " + std::to_string(summary_.history.size()) + " evaluations";
+      return false;
+    }
+    std::vector<EvaluationRecord> records(xs.size());
+    std::vector<std::vector<double>> fresh_x;
+    std::vector<std::size_t> fresh;
+    for (std::size_t j = 0; j < xs.size(); ++j) {
+      EvaluationRecord& record = records[j];
+      const std::size_t id = summary_.history.size() + j;
+      record.id = static_cast<int>(id);
+      record.stage = stage_;
+      record.start = static_cast<int>(which[j]);
+      record.x = problem_.space().Clamp(xs[j]);
+      if (id < options_.resume_history.size()) {
+        const EvaluationRecord& logged = options_.resume_history[id];
+        if (logged.stage != stage_ || logged.start != record.start ||
+            !SameBits(logged.x, record.x)) {
+          stop_ = StopReason::kMismatch;
+          stop_message_ = "the resume log diverges at evaluation " + std::to_string(id) +
+                          ": the optimiser asked for another point than the one logged (was the "
+                          "spec, the seed or the program changed?)";
+          return false;
+        }
+        record = logged;
+        record.replayed = true;
+      } else {
+        fresh_x.push_back(record.x);
+        fresh.push_back(j);
+      }
+    }
+    if (!fresh.empty()) {
+      const auto t0 = std::chrono::steady_clock::now();
+      std::vector<CostBreakdown> costs;
+      try {
+        costs = problem_.EvaluateMany(fresh_x);
+      } catch (const RunFault& e) {
+        stop_ = StopReason::kFault;
+        stop_message_ = "evaluations " + std::to_string(records[fresh[0]].id) + "–" +
+                        std::to_string(records[fresh.back()].id) + ": " + e.what();
+        return false;
+      } catch (const std::exception& e) {
+        costs.assign(fresh.size(),
+                     problem_.cost_model().Failure(std::string("evaluation failed: ") + e.what()));
+      }
+      fresh_time_ += Seconds(t0);
+      for (std::size_t f = 0; f < fresh.size(); ++f) {
+        EvaluationRecord& record = records[fresh[f]];
+        record.cost = costs[f];
+        record.objective = problem_.cost_model().TotalWithShare(record.cost, share_);
+        ++fresh_count_;
+      }
+    }
+    values->clear();
+    for (EvaluationRecord& record : records) {
+      const bool replayed = record.replayed;
+      if (replayed) ++summary_.replayed_evaluations;
+      values->push_back(Commit(std::move(record), !replayed));
+    }
+    return true;
   }
 
   static double Objective(unsigned n, const double* x, double* /*grad*/, void* data) {
@@ -286,16 +539,26 @@ class Driver {
       }
     } catch (const nlopt::forced_stop&) {
       throw;
+    } catch (const RunFault& e) {
+      // Not the candidate's cost: the evaluation is not logged, and --resume runs it again.
+      stop_ = StopReason::kFault;
+      stop_message_ = "evaluation " + std::to_string(summary_.history.size()) + ": " + e.what();
+      throw nlopt::forced_stop();
     } catch (const std::exception& e) {
       record.cost = problem_.cost_model().Failure(std::string("evaluation failed: ") + e.what());
       record.objective = record.cost.total;
       fresh = true;
     }
+    return Commit(std::move(record), fresh);
+  }
+
+  // Appends an evaluated (or replayed) record to the history, then the checkpoint and progress.
+  double Commit(EvaluationRecord record, bool fresh) {
     if (!std::isfinite(record.objective)) {  // never hand NLopt a NaN
       record.cost = problem_.cost_model().Failure("non-finite objective");
       record.objective = record.cost.total;
     }
-    summary_.history.push_back(record);
+    summary_.history.push_back(std::move(record));
     const EvaluationRecord& r = summary_.history.back();
     if (!r.cost.ok) ++summary_.failed_evaluations;
     if (r.cost.ok && !r.cost.feasible) ++summary_.infeasible_evaluations;
@@ -375,6 +638,21 @@ bool StageOptions::IsValid(std::string* error) const {
     return fail("initial_step must be ≥ 0");
   }
   if (population < 0) return fail("population must be ≥ 0");
+  if (starts < 1 || starts > kMaxStarts) {
+    return fail("starts must be in [1, " + std::to_string(kMaxStarts) + "]");
+  }
+  if (starts > 1) {
+    // Each start's optimiser runs in a thread of its own: only deterministic local algorithms
+    // (PRAXIS draws random numbers), and no clock.
+    const AlgorithmInfo* info = FindAlgorithm(algorithm);
+    if (info->global || algorithm == "LN_PRAXIS") {
+      return fail(
+          "starts > 1 needs a deterministic local algorithm (LN_BOBYQA, LN_SBPLX, "
+          "LN_COBYLA, LN_NELDERMEAD, LN_NEWUOA_BOUND), not " +
+          algorithm);
+    }
+    if (max_time_s > 0.0) return fail("starts > 1 needs an evaluation budget, not max_time_s");
+  }
   if (comfort_share && !(*comfort_share >= 0.0 && *comfort_share <= 1.0)) {
     return fail("comfort_share must be in [0, 1]");
   }
@@ -430,6 +708,8 @@ const char* ToString(TuningTermination termination) {
       return "resume_mismatch";
     case TuningTermination::kInvalidInput:
       return "invalid_input";
+    case TuningTermination::kFault:
+      return "fault";
   }
   return "?";
 }
@@ -472,6 +752,10 @@ TuningSummary Tune(const TuningProblem& problem, const TunerOptions& options) {
       summary.termination = TuningTermination::kResumeMismatch;
       summary.message = driver.stop_message();
       break;
+    case StopReason::kFault:
+      summary.termination = TuningTermination::kFault;
+      summary.message = driver.stop_message();
+      break;
     case StopReason::kNone:
       summary.termination = driver.any_stage_failed() ? TuningTermination::kStageFailed
                                                       : TuningTermination::kCompleted;
@@ -480,7 +764,8 @@ TuningSummary Tune(const TuningProblem& problem, const TunerOptions& options) {
   }
   if (summary.replayed_evaluations < static_cast<int>(options.resume_history.size()) &&
       summary.termination != TuningTermination::kResumeMismatch &&
-      summary.termination != TuningTermination::kInterrupted) {
+      summary.termination != TuningTermination::kInterrupted &&
+      summary.termination != TuningTermination::kFault) {
     summary.message += (summary.message.empty() ? "" : "; ") +
                        std::string("the resume log had more evaluations than the run used");
   }

@@ -19,6 +19,17 @@
 // uninterrupted one would (same evaluations, same best point), and the RNG state needs no
 // saving: it is reproduced by the replay. (A `max_time_s` that triggers makes the end
 // time-dependent; resume still replays the log, but the continuation then depends on the clock.)
+//
+// Several candidates per round. DIRECT-L and BOBYQA ask for one point at a time, so a bank of N
+// runs keeps at most N ranks × threads busy. A local stage with `starts` K > 1 runs K optimisers
+// in lock-step: start 0 from the best point so far (the stage of `starts` 1), the others from
+// the next best points of the history that are at least a tenth of each range apart. Each runs
+// in its own thread against an objective that waits for the round; once every start still
+// running has asked for its point, the K points (in start order) are evaluated as one batch of
+// K × N runs (TuningProblem::EvaluateMany) and each start gets its value. The records of a round
+// are logged in start order, with their start, so the log — and with it resume — does not
+// depend on thread timing. Start 0 asks for exactly the points of the one-start stage, so K
+// starts end at least as low on the tuning bank as one; each start has the stage's budget.
 #pragma once
 
 #include <atomic>
@@ -34,6 +45,9 @@
 
 namespace phri::tuning {
 
+/// The most starts a stage may run in lock-step (one thread each).
+inline constexpr int kMaxStarts = 64;
+
 struct StageOptions {
   std::string label;                      // "global", "local", "pareto s=0.25"; "" → algorithm
   std::string algorithm = "GN_DIRECT_L";  // NLopt name (derivative-free ones, see IsValid)
@@ -45,6 +59,9 @@ struct StageOptions {
   /// quarter of each variable's range (BOBYQA needs ub − lb ≥ 2 × step).
   double initial_step = 0.0;
   int population = 0;  // CRS2 / ISRES population; 0 = NLopt's default
+  /// Local algorithms: K starts run in lock-step, each with this stage's budget (see the header
+  /// comment); 1 = one start from the best point so far.
+  int starts = 1;
   /// Optimise s C + (1 − s) E with this s instead of the problem's (Pareto sweep stages).
   std::optional<double> comfort_share;
 
@@ -60,6 +77,7 @@ std::vector<std::string> SupportedAlgorithms();
 struct EvaluationRecord {
   int id = 0;              // 0, 1, … in the order NLopt asked
   int stage = 0;           // index into TunerOptions::stages
+  int start = 0;           // which start of a stage with `starts` > 1 asked for it
   std::vector<double> x;   // decision vector (log space, clamped into the bounds)
   double objective = 0.0;  // what the stage's optimiser was given
   CostBreakdown cost;      // cost.total is J under the problem's own weights
@@ -111,6 +129,8 @@ enum class TuningTermination {
                     // failure); later stages still ran; see the stage messages
   kResumeMismatch,  // the checkpoint does not belong to this problem or diverged from it
   kInvalidInput,    // options invalid: nothing was evaluated
+  kFault,           // a run could not be executed (RunFault: a rank's fault, not the candidate's);
+                    // the checkpoint holds every evaluation before it, --resume goes on
 };
 const char* ToString(TuningTermination termination);
 

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "phri/tuning/distributed.h"
 #include "phri/tuning/hash.h"
 
 namespace phri::tuning {
@@ -99,6 +100,8 @@ CostBreakdown TuningProblem::EvaluateConfig(const ControllerConfig& config) cons
     }
     const std::vector<RunMetrics> runs = bank_->EvaluateAll(config);
     return cost_model_->Evaluate(runs, config);
+  } catch (const RunFault&) {
+    throw;  // the process's fault, not the candidate's: it ends the search
   } catch (const std::exception& e) {
     return cost_model_->Failure(std::string("evaluation failed: ") + e.what());
   } catch (...) {
@@ -109,9 +112,46 @@ CostBreakdown TuningProblem::EvaluateConfig(const ControllerConfig& config) cons
 CostBreakdown TuningProblem::Evaluate(std::span<const double> x) const {
   try {
     return EvaluateConfig(space_.ToConfig(x, base_));
+  } catch (const RunFault&) {
+    throw;
   } catch (const std::exception& e) {
     return cost_model_->Failure(std::string("evaluation failed: ") + e.what());
   }
+}
+
+std::vector<CostBreakdown> TuningProblem::EvaluateMany(
+    const std::vector<std::vector<double>>& xs) const {
+  std::vector<CostBreakdown> out(xs.size());
+  std::vector<ControllerConfig> configs;
+  std::vector<std::size_t> valid;  // which of xs the configs are
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    try {
+      ControllerConfig c = space_.ToConfig(xs[k], base_);
+      std::string error;
+      if (!ValidateConfig(c, &error)) {
+        out[k] = cost_model_->Failure("invalid configuration: " + error);
+        continue;
+      }
+      configs.push_back(std::move(c));
+      valid.push_back(k);
+    } catch (const std::exception& e) {
+      out[k] = cost_model_->Failure(std::string("evaluation failed: ") + e.what());
+    }
+  }
+  if (configs.empty()) return out;
+  try {
+    const std::vector<std::vector<RunMetrics>> runs = bank_->EvaluateMany(configs);
+    for (std::size_t j = 0; j < valid.size(); ++j) {
+      out[valid[j]] = cost_model_->Evaluate(runs[j], configs[j]);
+    }
+  } catch (const RunFault&) {
+    throw;
+  } catch (const std::exception& e) {
+    for (std::size_t k : valid) {
+      out[k] = cost_model_->Failure(std::string("evaluation failed: ") + e.what());
+    }
+  }
+  return out;
 }
 
 BankComparison CompareOnBank(BankEvaluator& bank, const ControllerConfig& baseline,

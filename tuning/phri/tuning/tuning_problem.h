@@ -34,9 +34,13 @@ class TuningProblem {
   TuningProblem(DecisionSpace space, ControllerConfig base, ControllerConfig baseline,
                 std::shared_ptr<BankEvaluator> bank, CostOptions cost);
 
-  /// The cost of the candidate at x. Never throws: an invalid configuration or a failing run
-  /// gives a failed breakdown (failure_penalty).
+  /// The cost of the candidate at x. An invalid configuration or a failing run gives a failed
+  /// breakdown (failure_penalty); only a fault of the process that ran a run (RunFault,
+  /// distributed.h) is thrown.
   CostBreakdown Evaluate(std::span<const double> x) const;
+  /// Evaluate of each point, their runs as one batch (BankEvaluator::EvaluateMany): the same
+  /// breakdowns, bit for bit, as one Evaluate after the other.
+  std::vector<CostBreakdown> EvaluateMany(const std::vector<std::vector<double>>& xs) const;
   /// The cost of an explicit configuration on the bank (the same normalisers).
   CostBreakdown EvaluateConfig(const ControllerConfig& config) const;
 

@@ -202,7 +202,7 @@ void ApplyBank(const Reader& r, const YAML::Node& node, const std::string& key, 
 StageOptions ReadStage(const Reader& r, const YAML::Node& node, const std::string& key) {
   r.CheckKeys(node, key,
               {"label", "algorithm", "max_evaluations", "max_time_s", "xtol_rel", "ftol_rel",
-               "initial_step", "population", "comfort_share"});
+               "initial_step", "population", "comfort_share", "starts"});
   StageOptions s;
   if (node["label"]) s.label = r.String(node["label"], key + ".label");
   if (node["algorithm"]) s.algorithm = r.String(node["algorithm"], key + ".algorithm");
@@ -214,6 +214,7 @@ StageOptions ReadStage(const Reader& r, const YAML::Node& node, const std::strin
   if (node["ftol_rel"]) s.ftol_rel = r.Number(node["ftol_rel"], key + ".ftol_rel");
   if (node["initial_step"]) s.initial_step = r.Number(node["initial_step"], key + ".initial_step");
   if (node["population"]) s.population = r.Int(node["population"], key + ".population");
+  if (node["starts"]) s.starts = r.Int(node["starts"], key + ".starts");
   if (node["comfort_share"]) {
     s.comfort_share = r.Number(node["comfort_share"], key + ".comfort_share");
   }
@@ -507,6 +508,7 @@ std::string TuningSpecToJson(const TuningSpec& spec) {
            {"max_evaluations", s.max_evaluations},
            {"max_time_s", s.max_time_s}};
     j["comfort_share"] = s.comfort_share ? json(*s.comfort_share) : json(nullptr);
+    if (s.starts != 1) j["starts"] = s.starts;
     stages.push_back(j);
   }
   const json j{

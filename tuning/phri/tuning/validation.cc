@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "phri/tuning/pareto.h"
 #include "phri/tuning/sim_evaluator.h"
@@ -98,6 +99,18 @@ std::vector<int> ValidationCandidates(const std::vector<EvaluationRecord>& histo
     }
     chosen.push_back(r);
   };
+  // A stage with several starts: each start's best first (by_cost order: the first record of
+  // each (stage, start) is its best), so the validation bank chooses among the starts.
+  std::set<int> multi_start_stages;
+  for (const EvaluationRecord& r : history) {
+    if (r.start > 0) multi_start_stages.insert(r.stage);
+  }
+  std::set<std::pair<int, int>> seen_starts;
+  for (const EvaluationRecord* r : by_cost) {
+    if (multi_start_stages.count(r->stage) && seen_starts.insert({r->stage, r->start}).second) {
+      add(r);
+    }
+  }
   for (const EvaluationRecord* r : by_cost) {
     if (static_cast<int>(chosen.size()) >= std::min(kValidationBestByCost, max_candidates)) break;
     add(r);
@@ -124,14 +137,23 @@ ValidationResult ValidateCandidates(const TuningProblem& validation,
   out.baseline = validation.baseline();
   const std::vector<int> front_ids = ParetoFront(history);
   double best = std::numeric_limits<double>::infinity();
-  for (const int id : ValidationCandidates(history, max_candidates)) {
-    const auto it = std::find_if(history.begin(), history.end(),
-                                 [id](const EvaluationRecord& r) { return r.id == id; });
+  // The candidates' runs as one batch: as many ranks busy as candidates × runs.
+  const std::vector<int> ids = ValidationCandidates(history, max_candidates);
+  std::vector<const EvaluationRecord*> records;
+  std::vector<std::vector<double>> xs;
+  for (const int id : ids) {
+    records.push_back(&*std::find_if(history.begin(), history.end(),
+                                     [id](const EvaluationRecord& r) { return r.id == id; }));
+    xs.push_back(records.back()->x);
+  }
+  std::vector<CostBreakdown> costs = validation.EvaluateMany(xs);
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const int id = ids[i];
     ValidatedCandidate c;
     c.id = id;
     c.on_front = std::find(front_ids.begin(), front_ids.end(), id) != front_ids.end();
-    c.tuning = it->cost;
-    c.validation = validation.Evaluate(it->x);
+    c.tuning = records[i]->cost;
+    c.validation = std::move(costs[i]);
     if (c.validation.total < best) {  // strict: a tie keeps the better tuning J (listed first)
       best = c.validation.total;
       out.pick = id;
