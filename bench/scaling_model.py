@@ -32,24 +32,38 @@ import random
 import numpy as np
 
 
-def load(path):
+def load(path, clock):
+    """The trace's evaluations, with their run times and the sequential part before each.
+
+    clock "cpu": each run's thread CPU time and the process's CPU time between evaluations (what
+    they cost on cores of their own: the prediction for an idle machine; needs a 1-thread
+    trace); "wall": the wall times as measured (on a loaded machine, inflated by the load)."""
     with open(path) as f:
         t = json.load(f)
-    evals = t["evaluations"]
     runs = {}
-    for e, index, worker, start, wall, sim in t["runs"]:
-        runs.setdefault(e, []).append((index, wall, sim))
+    for row in t["runs"]:
+        e, index, worker, start, wall, cpu, sim = row
+        runs.setdefault(e, []).append((index, cpu if clock == "cpu" else wall, sim))
     out = []
     previous_end = 0.0
-    for e, n, start, end, nbytes in evals:
+    previous_cpu = 0.0
+    for e, n, start, end, nbytes, cpu_end in t["evaluations"]:
         rs = sorted(runs.get(e, []))
-        walls = [w for _, w, _ in rs]
+        times = [w for _, w, _ in rs]
         sims = [s for _, _, s in rs]
-        out.append({"n": n, "gap": start - previous_end, "span": end - start, "walls": walls,
-                    "sims": sims, "bytes": nbytes})
+        if clock == "cpu":
+            # The process's CPU time since the last evaluation, less this one's runs.
+            gap = max(0.0, cpu_end - previous_cpu - sum(times))
+        else:
+            gap = start - previous_end
+        out.append({"n": n, "gap": gap, "span": end - start, "walls": times, "sims": sims,
+                    "bytes": nbytes})
         previous_end = end
-    tail = t["total_s"] - previous_end
-    return t, out, tail
+        previous_cpu = cpu_end
+    total = t["total_cpu_s"] if clock == "cpu" else t["total_s"]
+    tail = total - (previous_cpu if clock == "cpu" else previous_end)
+    t["total"] = total
+    return t, out, max(0.0, tail)
 
 
 def evaluation_span(walls, ranks, threads, params, rng):
@@ -109,6 +123,8 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("trace")
     p.add_argument("--threads", type=int, default=1, help="threads per rank in the model")
+    p.add_argument("--clock", choices=["cpu", "wall"], default="cpu",
+                   help="run times: thread CPU time (idle cores) or wall time as measured")
     p.add_argument("--starts", type=int, nargs="*", default=[4, 16], help="K of mode (b)")
     p.add_argument("--rtt", type=float, default=50e-6, help="request round trip [s]")
     p.add_argument("--latency", type=float, default=20e-6, help="collective latency per step [s]")
@@ -121,28 +137,29 @@ def main():
     a = p.parse_args()
     params = {"rtt": a.rtt, "poll": 200e-6, "latency": a.latency, "bandwidth": a.bandwidth}
 
-    trace, evals, tail = load(a.trace)
+    trace, evals, tail = load(a.trace, a.clock)
     walls = np.array([w for e in evals for w in e["walls"]])
     sims = np.array([s for e in evals for s in e["sims"]])
     sizes = sorted({e["n"] for e in evals})
     gaps = np.array([e["gap"] for e in evals])
     spans = np.array([e["span"] for e in evals])
     print(f"trace: {a.trace}: {len(evals)} bank evaluations, {walls.size} runs, "
-          f"{trace['total_s']:.2f} s in all ({trace['ranks']} rank(s) x {trace['threads']} "
-          f"thread(s))")
+          f"{trace['total_s']:.2f} s wall, {trace['total_cpu_s']:.2f} s CPU "
+          f"({trace['ranks']} rank(s) x {trace['threads']} thread(s)); model clock: {a.clock}")
     print(f"bank sizes (runs per evaluation): {sizes}")
     ok = sims > 0
     if ok.sum() >= 2:
         b, c = np.polyfit(sims[ok], walls[ok], 1)
-        print(f"run wall time vs simulated time: {c * 1e3:.2f} ms + {b * 1e3:.3f} ms per "
+        print(f"run {a.clock} time vs simulated time: {c * 1e3:.2f} ms + {b * 1e3:.3f} ms per "
               f"simulated s (simulated {sims[ok].min():.1f}-{sims[ok].max():.1f} s, wall "
               f"{walls.min() * 1e3:.1f}-{walls.max() * 1e3:.1f} ms, median "
               f"{np.median(walls) * 1e3:.1f} ms, longest / mean {walls.max() / walls.mean():.2f})")
     per_run = [e["bytes"] / e["n"] for e in evals if e["bytes"]]
     msg = f"{np.mean(per_run):.0f} B per run (measured)" if per_run else "~80 B per run (assumed)"
     print(f"messages: a request and a reply of 4 and 8 B per run; the gather {msg}")
-    print(f"sequential part: {gaps.sum() + tail:.2f} s of {trace['total_s']:.2f} s "
-          f"({100 * (gaps.sum() + tail) / trace['total_s']:.1f} %), evaluations {spans.sum():.2f} s")
+    runs_total = sum(sum(e["walls"]) for e in evals)
+    print(f"sequential part: {gaps.sum() + tail:.2f} s of {trace['total']:.2f} s "
+          f"({100 * (gaps.sum() + tail) / trace['total']:.1f} %), runs {runs_total:.2f} s")
 
     ranks = [1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024]
     modes = [(a.first_label, 1)] + [
@@ -158,7 +175,7 @@ def main():
         print(f"{label}\n  s   " + " ".join(f"{x:8.2f}" for x in t))
         print("  S   " + " ".join(f"{base / x:8.2f}" for x in t))
     seq = gaps.sum() + tail
-    print(f"Amdahl bound (sequential part alone): speed-up <= {trace['total_s'] / seq:.1f}")
+    print(f"Amdahl bound (sequential part alone): speed-up <= {base / seq:.1f}")
 
     measured = []
     for m in a.measured:

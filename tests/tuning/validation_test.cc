@@ -149,6 +149,38 @@ TEST(Validation, CandidatesAreDistinctFeasiblePointsWithTheBestAndTheFront) {
   EXPECT_EQ(ValidationCandidates(summary.history, 2).size(), 2u);
 }
 
+TEST(Validation, EachStartsBestIsACandidate) {
+  // A local stage with 3 starts (stage 1): each start's best is a candidate even where the
+  // other starts' points are all better on the tuning bank.
+  std::vector<EvaluationRecord> history;
+  auto add = [&](int stage, int start, double total, double comfort) {
+    EvaluationRecord r;
+    r.id = static_cast<int>(history.size());
+    r.stage = stage;
+    r.start = start;
+    r.x = {0.01 * r.id, 0.0, 0.0};
+    r.cost.ok = true;
+    r.cost.feasible = true;
+    r.cost.total = total;
+    r.objective = total;
+    r.cost.comfort = comfort;
+    r.cost.error = total - comfort;
+    history.push_back(r);
+  };
+  for (int i = 0; i < 10; ++i) add(0, 0, 1.0 + 0.01 * i, 0.5);
+  for (int i = 0; i < 6; ++i) add(1, 0, 0.50 + 0.001 * i, 0.25);  // start 0: the best points
+  for (int i = 0; i < 3; ++i) add(1, 1, 0.90 + 0.01 * i, 0.45);
+  for (int i = 0; i < 3; ++i) add(1, 2, 0.95 + 0.01 * i, 0.47);
+  const std::vector<int> ids = ValidationCandidates(history, 4);
+  ASSERT_EQ(ids.size(), 4u);
+  EXPECT_NE(std::find(ids.begin(), ids.end(), 16), ids.end());  // start 1's best
+  EXPECT_NE(std::find(ids.begin(), ids.end(), 19), ids.end());  // start 2's best
+  EXPECT_EQ(ids.front(), 10);                                   // start 0's best, lowest J
+  // Without starts the same costs give the 4 best by J: all from start 0.
+  for (EvaluationRecord& r : history) r.start = 0;
+  EXPECT_EQ(ValidationCandidates(history, 4), (std::vector<int>{10, 11, 12, 13}));
+}
+
 TEST(Validation, PicksTheLowestValidationCostAndAgreesWhenTheBanksDo) {
   const TuningProblem problem = Problem(1);
   const TuningSummary summary = SmallSearch(problem);

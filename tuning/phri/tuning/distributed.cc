@@ -1,5 +1,7 @@
 #include "phri/tuning/distributed.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -24,6 +26,20 @@ double Now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+// CPU time of the calling thread [s]: what a run costs on a core of its own (the trace keeps
+// it beside the wall time, which a loaded machine inflates).
+double ThreadCpuNow() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+double ProcessCpuNow() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 template <typename T>
 void AppendPod(const T& v, std::string* out) {
   out->append(reinterpret_cast<const char*>(&v), sizeof v);
@@ -43,13 +59,14 @@ struct TraceRun {
   long evaluation;
   std::size_t index;
   int worker;
-  double start, wall, sim_s;
+  double start, wall, cpu, sim_s;
 };
 struct TraceEvaluationRow {
   long evaluation;
   std::size_t n;
   double start, end;
   std::size_t bytes;
+  double cpu_end;  // the process's CPU time at the end
 };
 
 class TimingTrace {
@@ -58,19 +75,21 @@ class TimingTrace {
     const char* path = std::getenv("PHRI_TIMING_TRACE");
     if (path != nullptr && path[0] != '\0') path_ = path;
     origin_ = Now();
+    cpu_origin_ = ProcessCpuNow();
   }
   ~TimingTrace() { Write(); }
   bool enabled() const { return !path_.empty(); }
-  void AddRun(std::size_t index, int worker, double start, double wall, double sim_s) {
+  void AddRun(std::size_t index, int worker, double start, double wall, double cpu, double sim_s) {
     std::lock_guard<std::mutex> lock(mutex_);
-    runs_.push_back({evaluation_, index, worker, start - origin_, wall, sim_s});
+    runs_.push_back({evaluation_, index, worker, start - origin_, wall, cpu, sim_s});
   }
   void AddEvaluation(int rank, int size, std::size_t n, double start, double end,
                      std::size_t bytes) {
     std::lock_guard<std::mutex> lock(mutex_);
     rank_ = rank;
     size_ = size;
-    evaluations_.push_back({evaluation_, n, start - origin_, end - origin_, bytes});
+    evaluations_.push_back(
+        {evaluation_, n, start - origin_, end - origin_, bytes, ProcessCpuNow() - cpu_origin_});
     ++evaluation_;
   }
   void SetThreads(int threads) { threads_ = threads; }
@@ -83,8 +102,8 @@ class TimingTrace {
     if (f == nullptr) return;
     std::fprintf(f,
                  "{\"schema\": \"phri.timing_trace/1\", \"rank\": %d, \"ranks\": %d, "
-                 "\"threads\": %d, \"total_s\": %.6f,\n \"evaluations\": [",
-                 rank_, size_, threads_, Now() - origin_);
+                 "\"threads\": %d, \"total_s\": %.6f, \"total_cpu_s\": %.6f,\n \"evaluations\": [",
+                 rank_, size_, threads_, Now() - origin_, ProcessCpuNow() - cpu_origin_);
     for (std::size_t i = 0; i < evaluations_.size(); ++i) {
       const TraceEvaluationRow& e = evaluations_[i];
       std::fprintf(f, "%s\n  [%ld, %zu, %.6f, %.6f, %zu]", i ? "," : "", e.evaluation, e.n, e.start,
@@ -92,7 +111,7 @@ class TimingTrace {
     }
     std::fprintf(f,
                  "],\n \"evaluation_columns\": [\"evaluation\", \"runs\", \"start_s\", "
-                 "\"end_s\", \"bytes_gathered\"],\n \"runs\": [");
+                 "\"end_s\", \"bytes_gathered\", \"process_cpu_s\"],\n \"runs\": [");
     for (std::size_t i = 0; i < runs_.size(); ++i) {
       const TraceRun& r = runs_[i];
       std::fprintf(f, "%s\n  [%ld, %zu, %d, %.6f, %.6f, %.3f]", i ? "," : "", r.evaluation, r.index,
@@ -100,12 +119,13 @@ class TimingTrace {
     }
     std::fprintf(f,
                  "],\n \"run_columns\": [\"evaluation\", \"index\", \"worker\", "
-                 "\"start_s\", \"wall_s\", \"simulated_s\"]}\n");
+                 "\"start_s\", \"wall_s\", \"cpu_s\", \"simulated_s\"]}\n");
     std::fclose(f);
   }
 
   std::string path_;
   double origin_ = 0.0;
+  double cpu_origin_ = 0.0;
   std::mutex mutex_;
   long evaluation_ = 0;  // the evaluation the runs being recorded belong to
   int rank_ = 0, size_ = 1, threads_ = 0;
@@ -154,6 +174,7 @@ std::string RunShare(std::size_t n, int num_workers, const std::function<std::ui
     for (std::uint64_t i = fetch(); i < n; i = fetch()) {
       if (faulted.load()) continue;  // drain the queue: the other ranks wait for its end
       const double t = Now();
+      const double cpu = tracing ? ThreadCpuNow() : 0.0;
       std::string what;
       try {
         (*results)[i] = run(static_cast<std::size_t>(i), worker);
@@ -167,7 +188,7 @@ std::string RunShare(std::size_t n, int num_workers, const std::function<std::ui
       busy[static_cast<std::size_t>(worker)] += wall;
       if (tracing && what.empty()) {
         const RunMetrics& m = (*results)[i];
-        Trace().AddRun(static_cast<std::size_t>(i), worker, t, wall,
+        Trace().AddRun(static_cast<std::size_t>(i), worker, t, wall, ThreadCpuNow() - cpu,
                        m.ok ? m.terms[static_cast<std::size_t>(Term::kTimeToGoal)] : 0.0);
       }
       if (!what.empty()) {
