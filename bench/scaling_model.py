@@ -9,7 +9,8 @@ Input: the timing trace of a real run (PHRI_TIMING_TRACE=FILE phri tune ...; doc
   from the trace and stays sequential: every rank does it;
 - within an evaluation, rank 0's threads take the next run index from the queue at no cost; a
   thread of another rank asks rank 0 (one request in flight per rank, answered by rank 0's
-  service thread, which polls every 0.2 ms) and pays a round trip;
+  service thread, which polls every 0.2 ms while idle and answers queued requests one after
+  the other) and pays a round trip;
 - when every run is done, the results are gathered on every rank (MPI_Allgatherv of the bytes
   the trace measured): latency x ceil(log2 P) + bytes / bandwidth;
 - (b) K candidates per round: K consecutive evaluations of the trace go as one batch of K x N
@@ -86,7 +87,11 @@ def evaluation_span(walls, ranks, threads, params, rng):
         else:
             ask = max(t, rank_free[rank])
             arrive = ask + rtt / 2
-            served = max(arrive, server_free) + rng.uniform(0.0, poll)
+            if arrive >= server_free:  # the service thread is asleep between two polls
+                served = arrive + rng.uniform(0.0, poll)
+            else:  # queued behind other requests: answered right after them
+                served = server_free
+            served += params["service"]
             server_free = served
             got = served + rtt / 2
             rank_free[rank] = got
@@ -127,6 +132,8 @@ def main():
                    help="run times: thread CPU time (idle cores) or wall time as measured")
     p.add_argument("--starts", type=int, nargs="*", default=[4, 16], help="K of mode (b)")
     p.add_argument("--rtt", type=float, default=50e-6, help="request round trip [s]")
+    p.add_argument("--service", type=float, default=5e-6,
+                   help="rank 0's time to answer one request [s]")
     p.add_argument("--latency", type=float, default=20e-6, help="collective latency per step [s]")
     p.add_argument("--bandwidth", type=float, default=1e9, help="gather bandwidth [B/s]")
     p.add_argument("--measured", nargs="*", default=[],
@@ -135,7 +142,8 @@ def main():
     p.add_argument("--first-label", default="(a) one candidate per round",
                    help="label of the rounds as traced")
     a = p.parse_args()
-    params = {"rtt": a.rtt, "poll": 200e-6, "latency": a.latency, "bandwidth": a.bandwidth}
+    params = {"rtt": a.rtt, "poll": 200e-6, "service": a.service, "latency": a.latency,
+              "bandwidth": a.bandwidth}
 
     trace, evals, tail = load(a.trace, a.clock)
     walls = np.array([w for e in evals for w in e["walls"]])
@@ -195,11 +203,16 @@ def main():
             ax1.loglog(ranks, base / t, marker="o", ms=3, label=label)
             ax2.semilogx(ranks, base / t / np.array(ranks), marker="o", ms=3, label=label)
         ax1.loglog(ranks, ranks, "k:", lw=0.8, label="ideal")
+        # Measured speed-ups are relative to the measured 1 x 1 time (same machine, same load).
+        one = [s for r, th, s, _ in measured if r * th == 1]
         for r, th, s, _ in measured:
-            ax1.plot([r * th], [base / s], "k^", ms=6)
-            ax2.plot([r * th], [base / s / (r * th)], "k^", ms=6)
-        if measured:
-            ax1.plot([], [], "k^", label="measured here (cores = ranks x threads)")
+            if one:
+                marker = "k^" if th == 1 else "kv"
+                ax1.plot([r * th], [one[0] / s], marker, ms=6)
+                ax2.plot([r * th], [one[0] / s / (r * th)], marker, ms=6)
+        if one:
+            ax1.plot([], [], "k^", label="measured here: ranks x 1 thread")
+            ax1.plot([], [], "kv", label="measured here: 1 rank x threads")
         ax1.set_xlabel("ranks (1 thread each)")
         ax1.set_ylabel("speed-up over 1 rank")
         ax2.set_xlabel("ranks (1 thread each)")

@@ -138,20 +138,24 @@ TEST(RunExecutor, RunOnRootReportsTheWritersError) {
 }
 
 TEST(RunExecutor, ARunThatThrowsIsAFaultNamingTheRun) {
-  LocalExecutor executor;
-  std::atomic<int> calls{0};
-  try {
-    executor.Execute(40, 2, [&](std::size_t i, int) {
-      ++calls;
-      if (i == 3) throw std::runtime_error("node out of scratch space");
-      return RunMetrics{};
-    });
-    FAIL() << "no RunFault";
-  } catch (const RunFault& e) {
-    EXPECT_STREQ(e.what(), "run 3: node out of scratch space");
+  for (const int threads : {1, 2}) {
+    LocalExecutor executor;
+    std::atomic<int> calls{0};
+    try {
+      executor.Execute(40, threads, [&](std::size_t i, int) {
+        ++calls;
+        if (i == 3) throw std::runtime_error("node out of scratch space");
+        return RunMetrics{};
+      });
+      FAIL() << "no RunFault";
+    } catch (const RunFault& e) {
+      EXPECT_STREQ(e.what(), "run 3: node out of scratch space");
+    }
+    // After the fault the threads only drain the queue (with two, the other thread may have
+    // run the rest while run 3 was under way).
+    if (threads == 1) EXPECT_EQ(calls.load(), 4);
+    EXPECT_EQ(executor.stats().evaluations, 1);
   }
-  EXPECT_LT(calls.load(), 40);  // after the fault the threads only drain the queue
-  EXPECT_EQ(executor.stats().evaluations, 1);
 }
 
 TEST(BankEvaluator, OutOfMemoryIsAFaultNotAFailedRun) {

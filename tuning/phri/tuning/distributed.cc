@@ -106,16 +106,16 @@ class TimingTrace {
                  rank_, size_, threads_, Now() - origin_, ProcessCpuNow() - cpu_origin_);
     for (std::size_t i = 0; i < evaluations_.size(); ++i) {
       const TraceEvaluationRow& e = evaluations_[i];
-      std::fprintf(f, "%s\n  [%ld, %zu, %.6f, %.6f, %zu]", i ? "," : "", e.evaluation, e.n, e.start,
-                   e.end, e.bytes);
+      std::fprintf(f, "%s\n  [%ld, %zu, %.6f, %.6f, %zu, %.6f]", i ? "," : "", e.evaluation, e.n,
+                   e.start, e.end, e.bytes, e.cpu_end);
     }
     std::fprintf(f,
                  "],\n \"evaluation_columns\": [\"evaluation\", \"runs\", \"start_s\", "
                  "\"end_s\", \"bytes_gathered\", \"process_cpu_s\"],\n \"runs\": [");
     for (std::size_t i = 0; i < runs_.size(); ++i) {
       const TraceRun& r = runs_[i];
-      std::fprintf(f, "%s\n  [%ld, %zu, %d, %.6f, %.6f, %.3f]", i ? "," : "", r.evaluation, r.index,
-                   r.worker, r.start, r.wall, r.sim_s);
+      std::fprintf(f, "%s\n  [%ld, %zu, %d, %.6f, %.6f, %.6f, %.3f]", i ? "," : "", r.evaluation,
+                   r.index, r.worker, r.start, r.wall, r.cpu, r.sim_s);
     }
     std::fprintf(f,
                  "],\n \"run_columns\": [\"evaluation\", \"index\", \"worker\", "
