@@ -249,6 +249,7 @@ void VisitStageFields(Stage& s, Visitor&& visit) {
   visit("initial_step", s.initial_step, SpecBounds{}, "local algorithms: initial step in log units");
   visit("population", s.population, SpecBounds{}, "CRS2 / ISRES population");
   visit("comfort_share", s.comfort_share, SpecBounds{}, "s of this stage instead of the problem's");
+  visit("starts", s.starts, SpecBounds{}, "local stages: optimisers in lock-step, one batch per round");
 }
 
 template <class Pareto, class Visitor>
@@ -560,6 +561,7 @@ std::string TuningSpecToJson(const TuningSpec& spec) {
            {"max_evaluations", s.max_evaluations},
            {"max_time_s", s.max_time_s}};
     j["comfort_share"] = s.comfort_share ? json(*s.comfort_share) : json(nullptr);
+    if (s.starts != 1) j["starts"] = s.starts;
     stages.push_back(j);
   }
   const json j{
