@@ -15,6 +15,7 @@
 #include "phri/identification/robot_experiment.h"
 #include "phri/identification/robot_identification.h"
 #include "phri/io/dataset_loader.h"
+#include "phri/io/typed_logs.h"
 #include "phri/model/robot_log_generator.h"
 
 namespace phri {
@@ -40,7 +41,8 @@ void BM_IdentifyWall3(benchmark::State& state) {
   }
   DatasetLoadOptions load;
   load.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
-  const std::vector<RobotExperiment> data = {ExperimentFromDataset(LoadDataset(wall3, load))};
+  const std::vector<RobotExperiment> data = {
+      ExperimentFromLog(RobotLogFromDataset(LoadDataset(wall3, load)))};
   const RobotIdentificationOptions options;
   RobotIdentificationSummary summary;
   for (auto _ : state) {
@@ -63,7 +65,8 @@ void BM_IdentifySynthetic100Hz(benchmark::State& state) {
   log.noise_u = 0.005;
   log.noise_omega = 0.01;
   log.seed = 1;
-  const std::vector<RobotExperiment> data = {ExperimentFromDataset(GenerateRobotLog(log))};
+  const std::vector<RobotExperiment> data = {
+      ExperimentFromLog(RobotLogFromDataset(GenerateRobotLog(log)))};
   const RobotIdentificationOptions options;
   RobotIdentificationSummary summary;
   for (auto _ : state) {

@@ -9,7 +9,7 @@
 #include "commands.h"
 #include "config_source.h"
 #include "output_paths.h"
-#include "phri/io/dataset_loader.h"
+#include "phri/io/csv_writer.h"
 #include "phri/model/robot_log_generator.h"
 #include "phri/util/atomic_file.h"
 #include "phri/version.h"

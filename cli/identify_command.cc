@@ -74,7 +74,7 @@ std::vector<RobotExperiment> LoadExperiments(const std::vector<std::string>& pat
   for (const std::string& path : paths) {
     const Dataset dataset = LoadDataset(path, load);
     for (const std::string& note : dataset.notes) std::cerr << path << ": " << note << "\n";
-    experiments.push_back(ExperimentFromDataset(dataset));
+    experiments.push_back(ExperimentFromLog(RobotLogFromDataset(dataset)));
   }
   return experiments;
 }

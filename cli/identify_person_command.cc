@@ -135,7 +135,7 @@ void Run(const IdentifyPersonOptions& o) {
 
   const Dataset dataset = LoadDataset(o.data, o.source.Options(LogKind::kAny));
   for (const std::string& note : dataset.notes) std::cerr << o.data << ": " << note << "\n";
-  const PersonLog log = PersonLogFromDataset(dataset, o.force_column);
+  const InteractionLog log = InteractionLogFromDataset(dataset, o.force_column);
   for (const std::string& note : log.notes) std::cerr << o.data << ": " << note << "\n";
 
   PersonIdentificationSummary s = IdentifyPerson(log, options);

@@ -15,7 +15,9 @@
 #include "phri/config/presets.h"
 #include "phri/identification/person_identification.h"
 #include "phri/identification/robot_identification.h"
+#include "phri/io/csv_writer.h"
 #include "phri/io/dataset_loader.h"
+#include "phri/io/typed_logs.h"
 #include "phri/model/robot_log_generator.h"
 
 namespace phri::python {
@@ -117,7 +119,8 @@ std::vector<RobotExperiment> ToExperiments(const py::handle& items, const Datase
   }
   for (const py::handle item : list) {
     const Dataset dataset = ToDataset(item, load, notes);
-    experiments.push_back(InputBoundary([&] { return ExperimentFromDataset(dataset); }));
+    experiments.push_back(
+        InputBoundary([&] { return ExperimentFromLog(RobotLogFromDataset(dataset)); }));
   }
   return experiments;
 }
@@ -604,8 +607,8 @@ standard deviation, the apparent admittance and the fit of the force (docs/ident
         const DatasetLoadOptions load = LoadOptions(map, sample_time, segment, LogKind::kAny);
         std::vector<std::string> notes;
         const Dataset dataset = ToDataset(data, load, &notes);
-        const PersonLog log =
-            InputBoundary([&] { return PersonLogFromDataset(dataset, force_column); });
+        const InteractionLog log =
+            InputBoundary([&] { return InteractionLogFromDataset(dataset, force_column); });
         auto summary = std::make_shared<S>();
         *summary =
             RunInterruptible(&options.interruption, [&] { return IdentifyPerson(log, options); });

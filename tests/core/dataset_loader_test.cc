@@ -21,6 +21,7 @@
 
 #include "common/temp_files.h"
 #include "common/test_data.h"
+#include "phri/io/csv_writer.h"
 #include "phri/io/mat_layout.h"
 
 namespace phri {

@@ -29,8 +29,8 @@ sim::OperatorProfile Operator(const std::string& name) {
   return sim::LoadOperatorProfile(kShare + "/operators/" + name + ".yaml");
 }
 
-// The PersonLog of a simulated run, as PersonLogFromDataset builds it from the CSV.
-PersonLog ToPersonLog(const sim::SimulationLog& log) {
+// The InteractionLog of a simulated run, as InteractionLogFromDataset builds it from the CSV.
+InteractionLog ToInteractionLog(const sim::SimulationLog& log) {
   Dataset d;
   d.source = "simulated";
   d.t = log.t;
@@ -43,7 +43,7 @@ PersonLog ToPersonLog(const sim::SimulationLog& log) {
                {"u_vifh", log.u_vifh},
                {"f_human", log.f_human},
                {"bar_angle", log.bar_angle}};
-  return PersonLogFromDataset(d);
+  return InteractionLogFromDataset(d);
 }
 
 struct SimRun {
@@ -106,7 +106,7 @@ TEST(PersonIdentificationTest, ReplayReproducesTheSimulatedForce) {
   // The fit's force model is the simulator's person along the logged pose and u_R: with the
   // true parameters it must reproduce f_human up to the linear interpolation of the inputs.
   const SimRun run = Simulate("paper_corridor", "healthy", false);
-  const PersonLog log = ToPersonLog(run.log);
+  const InteractionLog log = ToInteractionLog(run.log);
   const std::vector<double> f = SimulatePersonForce(log, run.person, run.scenario, 0.0);
   double max_error = 0.0, max_force = 0.0;
   for (size_t k = 0; k < f.size(); ++k) {
@@ -123,7 +123,7 @@ TEST(PersonIdentificationTest, ForceIsLinearInTheGainsSoCentralDifferencesAreExa
   // relative step must equal the secant over a large step; in reaction_time it is smooth, so
   // the central difference must agree with a Richardson-extrapolated one.
   const SimRun run = Simulate("paper_corridor", "healthy", false);
-  const PersonLog log = ToPersonLog(run.log);
+  const InteractionLog log = ToInteractionLog(run.log);
   sim::OperatorProfile p = run.person;
   p.push_strength = 1e4;
   p.pull_strength = 1e4;
@@ -173,7 +173,7 @@ TEST(PersonIdentificationTest, AdmittanceOfTheControllerComesBackExactly) {
   // preset must come back; with noise on, the force and bar angle are the noisy filtered ones
   // the controller saw, so this holds with noise too.
   const SimRun run = Simulate("paper_corridor", "healthy", true);
-  const PersonLog log = ToPersonLog(run.log);
+  const InteractionLog log = ToInteractionLog(run.log);
   const ApparentAdmittance a =
       FitApparentAdmittance(log.t, log.admittance_force, log.admittance_angle, log.u_vifh);
   ASSERT_TRUE(a.ok) << a.message;
@@ -190,7 +190,7 @@ TEST(PersonIdentificationTest, AdmittanceOfTheControllerComesBackExactly) {
   // the bin, which no admittance explains (fit a few %); on the open floor the robot and the
   // kinematic controller follow u_VIFH with a lag: the apparent admittance is slower and later.
   const SimRun open = Simulate("open_floor_load", "healthy", true);
-  const PersonLog open_log = ToPersonLog(open.log);
+  const InteractionLog open_log = ToInteractionLog(open.log);
   const ApparentAdmittance felt =
       FitApparentAdmittance(open_log.t, open_log.force, open_log.bar_angle, open_log.u);
   ASSERT_TRUE(felt.ok) << felt.message;
@@ -209,7 +209,7 @@ TEST(PersonIdentificationTest, HealthyParametersRecoveredFromANoiseFreeLog) {
   PersonIdentificationOptions options;
   options.initial = Perturbed(run.person);
   options.scenario = run.scenario;
-  const PersonIdentificationSummary s = IdentifyPerson(ToPersonLog(run.log), options);
+  const PersonIdentificationSummary s = IdentifyPerson(ToInteractionLog(run.log), options);
   Print("healthy, no noise", s, run.person);
   ASSERT_TRUE(s.success) << s.termination << ": " << s.message;
   EXPECT_LT(Relative(s.value[kSpeedGain], run.person.speed_gain), 0.02);
@@ -242,7 +242,7 @@ TEST(PersonIdentificationTest, AStopRequestEndsTheFitAtTheNextIteration) {
     ++iterations_seen;
     stop = true;
   };
-  EXPECT_THROW(IdentifyPerson(ToPersonLog(run.log), options), FitInterrupted);
+  EXPECT_THROW(IdentifyPerson(ToInteractionLog(run.log), options), FitInterrupted);
   EXPECT_EQ(iterations_seen, 1);
 }
 
@@ -251,7 +251,7 @@ TEST(PersonIdentificationTest, ElderlyParametersRecoveredWithForceNoise) {
   // different path past the bin and this noise draw puts reaction_time 10.4 % off (1.5 σ), just
   // outside the 10 % bound below, which is kept as it is.
   SimRun run = Simulate("paper_corridor", "elderly", true, PaperLiteralPreset());
-  PersonLog log = ToPersonLog(run.log);
+  InteractionLog log = ToInteractionLog(run.log);
   std::mt19937 random(7);
   std::normal_distribution<double> noise(0.0, 1.0);  // the elderly profile's 1 N sensor noise
   for (double& f : log.force) f += noise(random);
@@ -284,7 +284,7 @@ TEST(PersonIdentificationTest, StrengthNeverReachedIsReportedAsALowerBound) {
   PersonIdentificationOptions options;
   options.initial = Perturbed(run.person);
   options.scenario = run.scenario;
-  const PersonIdentificationSummary s = IdentifyPerson(ToPersonLog(run.log), options);
+  const PersonIdentificationSummary s = IdentifyPerson(ToInteractionLog(run.log), options);
   Print("open floor", s, run.person);
   ASSERT_TRUE(s.success) << s.message;
   // The goal requires a stop here, so feedforward and preferred speed separate.
@@ -311,7 +311,7 @@ TEST(PersonIdentificationTest, WithoutAScenarioTheRouteAndStartTimeComeFromTheLo
   const SimRun run = Simulate("paper_corridor", "healthy", false);
   PersonIdentificationOptions options;
   options.initial = Perturbed(run.person);
-  const PersonIdentificationSummary s = IdentifyPerson(ToPersonLog(run.log), options);
+  const PersonIdentificationSummary s = IdentifyPerson(ToInteractionLog(run.log), options);
   Print("healthy, route from the log", s, run.person);
   ASSERT_TRUE(s.success) << s.message;
   EXPECT_TRUE(s.estimated[kStartTime]);
@@ -329,7 +329,7 @@ TEST(PersonIdentificationTest, BadInputIsReportedNotCrashed) {
   d.t = {0.0, 0.1};
   d.signals = {{"u", {0.0, 0.0}}, {"omega", {0.0, 0.0}}};
   try {
-    PersonLogFromDataset(d);
+    InteractionLogFromDataset(d);
     FAIL() << "no exception";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("robot_only.csv"), std::string::npos) << e.what();

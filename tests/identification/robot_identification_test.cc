@@ -14,6 +14,7 @@
 #include "common/test_data.h"
 #include "phri/identification/equation_error.h"
 #include "phri/io/dataset_loader.h"
+#include "phri/io/typed_logs.h"
 #include "phri/model/robot_log_generator.h"
 
 namespace phri {
@@ -33,7 +34,7 @@ RobotExperiment Synthetic(ExcitationType type, std::uint64_t seed, double noise_
   options.noise_u = noise_u;
   options.noise_omega = noise_omega;
   options.seed = seed;
-  return ExperimentFromDataset(GenerateRobotLog(options));
+  return ExperimentFromLog(RobotLogFromDataset(GenerateRobotLog(options)));
 }
 
 double RelativeError(double estimate, double truth) {
@@ -154,7 +155,8 @@ TEST(RobotIdentificationTest, OmegaNeverExcitedIsReportedNotIdentifiable) {
   gen.excitation.omega_amplitude = 0.0;
   gen.excitation.duration_s = 30.0;
   gen.noise_u = 0.005;
-  const std::vector<RobotExperiment> data = {ExperimentFromDataset(GenerateRobotLog(gen))};
+  const std::vector<RobotExperiment> data = {
+      ExperimentFromLog(RobotLogFromDataset(GenerateRobotLog(gen)))};
   const RobotIdentificationSummary s = IdentifyRobot(data, RobotIdentificationOptions{});
   ASSERT_TRUE(s.success) << s.FullReport();
   const auto& ni = s.uncertainty.not_identifiable;
@@ -205,7 +207,7 @@ TEST(RobotIdentificationTest, SeveralExperimentsWithEstimatedInitialStates) {
     gen.seed = 20 + i;
     gen.initial_velocity = Vector2(0.2 * i, -0.3 * i);  // not at rest
     gen.excitation.type = i == 0 ? ExcitationType::kSteps : ExcitationType::kChirp;
-    data.push_back(ExperimentFromDataset(GenerateRobotLog(gen)));
+    data.push_back(ExperimentFromLog(RobotLogFromDataset(GenerateRobotLog(gen))));
   }
   RobotIdentificationOptions options;
   options.initial_state = InitialStateMode::kEstimated;
@@ -228,7 +230,8 @@ TEST(RobotIdentificationTest, Wall3BeatsPublishedParameters) {
   const std::string path = wall3.string();
   DatasetLoadOptions load;
   load.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
-  const std::vector<RobotExperiment> data = {ExperimentFromDataset(LoadDataset(path, load))};
+  const std::vector<RobotExperiment> data = {
+      ExperimentFromLog(RobotLogFromDataset(LoadDataset(path, load)))};
   ASSERT_EQ(data[0].size(), 502u);
   RobotIdentificationOptions options;
   options.baselines = {{"author", RobotParams{{0.2048, 0.1495, 0.00056, 0.9991, 0.4137, 0.9704}}},
@@ -280,13 +283,13 @@ TEST(RobotIdentificationTest, BagsGiveTheCsvPhi) {
   PHRI_DATA_FILE_OR_SKIP(csv_file, "datasets/rosbag2/robot/robot.csv");
   const std::filesystem::path dir = csv_file.parent_path();
   const std::vector<RobotExperiment> csv_data = {
-      ExperimentFromDataset(LoadDataset((dir / "robot.csv").string()))};
+      ExperimentFromLog(RobotLogFromDataset(LoadDataset((dir / "robot.csv").string())))};
   const RobotIdentificationSummary csv = IdentifyRobot(csv_data, {});
   ASSERT_TRUE(csv.success) << csv.message;
   for (const char* name :
        {"robot_mcap", "robot_sqlite3", "robot_humble_sqlite3", "robot_humble_mcap"}) {
     const std::vector<RobotExperiment> bag_data = {
-        ExperimentFromDataset(LoadDataset((dir / name).string()))};
+        ExperimentFromLog(RobotLogFromDataset(LoadDataset((dir / name).string())))};
     const RobotIdentificationSummary bag = IdentifyRobot(bag_data, {});
     ASSERT_TRUE(bag.success) << name << ": " << bag.message;
     const double tolerance = std::string(name) == "robot_humble_mcap" ? 0.015 : 1e-9;

@@ -249,61 +249,7 @@ const char* PersonParameterName(int index) {
   return index >= 0 && index < kNumPersonParameters ? kNames[index] : "?";
 }
 
-PersonLog PersonLogFromDataset(const Dataset& dataset, const std::string& force_column) {
-  PersonLog log;
-  log.source = dataset.source;
-  log.t = dataset.t;
-  auto need = [&](const std::string& name) -> const std::vector<double>& {
-    if (!dataset.Has(name)) {
-      std::string have;
-      for (const auto& [key, values] : dataset.signals) have += (have.empty() ? "" : ", ") + key;
-      throw std::runtime_error(dataset.source + ": signal '" + name +
-                               "' missing (the person fit needs t, u, x, y, psi, bar_angle and a "
-                               "force; the log has: " +
-                               have + ")");
-    }
-    return dataset.Get(name);
-  };
-  log.u = need("u");
-  log.x = need("x");
-  log.y = need("y");
-  log.psi = need("psi");
-  log.bar_angle = need("bar_angle");
-  if (!force_column.empty()) {
-    log.force = need(force_column);
-    log.notes.push_back("person force: column '" + force_column + "' (--force-column)");
-  } else if (dataset.Has("f_human")) {
-    log.force = dataset.Get("f_human");
-    log.notes.push_back(
-        "person force: column 'f_human' (a phri simulate log: the force before the sensor "
-        "filter)");
-  } else if (dataset.Has("f_h")) {
-    log.force = dataset.Get("f_h");
-    log.notes.push_back("person force: column 'f_h'");
-  } else if (dataset.Has("f_push") && dataset.Has("f_pull")) {
-    const auto& push = dataset.Get("f_push");
-    const auto& pull = dataset.Get("f_pull");
-    log.force.resize(push.size());
-    for (size_t k = 0; k < push.size(); ++k) log.force[k] = push[k] - pull[k];
-    log.notes.push_back("person force: f_push - f_pull");
-  } else {
-    need("f_h");  // throws, naming the alternatives' first
-  }
-  if (dataset.Has("u_vifh") && dataset.Has("theta_err") && dataset.Has("f_h")) {
-    log.u_vifh = dataset.Get("u_vifh");
-    log.admittance_angle = dataset.Get("theta_err");
-    log.admittance_force = dataset.Get("f_h");
-    log.notes.push_back(
-        "admittance output: u_vifh from f_h cos theta_err (the controller's own signals)");
-  }
-  if (log.size() < 20) {
-    throw std::runtime_error(dataset.source + ": " + std::to_string(log.size()) +
-                             " samples; the person fit needs at least 20");
-  }
-  return log;
-}
-
-sim::Scenario RouteFromLog(const PersonLog& log, double spacing) {
+sim::Scenario RouteFromLog(const InteractionLog& log, double spacing) {
   sim::Scenario scenario;
   scenario.name = "route_from_log";
   scenario.source = log.source;
@@ -337,7 +283,8 @@ sim::Scenario RouteFromLog(const PersonLog& log, double spacing) {
   return scenario;
 }
 
-std::vector<double> SimulatePersonForce(const PersonLog& log, const sim::OperatorProfile& profile,
+std::vector<double> SimulatePersonForce(const InteractionLog& log,
+                                        const sim::OperatorProfile& profile,
                                         const sim::Scenario& scenario, double initial_force,
                                         int substeps, int* push_clamped, int* pull_clamped) {
   const size_t n = log.size();
@@ -453,7 +400,7 @@ void FromArray(const ParameterArray& x, sim::OperatorProfile* p, sim::Scenario* 
 }
 
 // Refuses options or a log the fit cannot use (false, with termination and message).
-bool CheckPersonInputs(const PersonLog& log, const PersonIdentificationOptions& options,
+bool CheckPersonInputs(const InteractionLog& log, const PersonIdentificationOptions& options,
                        PersonIdentificationSummary* s) {
   s->termination = "invalid_input";
   if (!options.IsValid(&s->message)) return false;
@@ -474,7 +421,7 @@ bool CheckPersonInputs(const PersonLog& log, const PersonIdentificationOptions& 
 }
 
 // The apparent admittances first: they need nothing of the person model.
-void FitAdmittances(const PersonLog& log, const PersonIdentificationOptions& options,
+void FitAdmittances(const InteractionLog& log, const PersonIdentificationOptions& options,
                     PersonIdentificationSummary* s) {
   if (!log.u_vifh.empty()) {
     s->admittance_output = FitApparentAdmittance(log.t, log.admittance_force, log.admittance_angle,
@@ -495,7 +442,7 @@ void FitAdmittances(const PersonLog& log, const PersonIdentificationOptions& opt
 
 // The largest push and pull (the start values of the strengths) into the summary; returns the
 // largest |f|.
-double RecordObservedForces(const PersonLog& log, PersonIdentificationSummary* s) {
+double RecordObservedForces(const InteractionLog& log, PersonIdentificationSummary* s) {
   double max_push = 0.0, max_pull = 0.0, max_abs = 0.0;
   for (double f : log.force) {
     max_push = std::max(max_push, f);
@@ -510,7 +457,7 @@ double RecordObservedForces(const PersonLog& log, PersonIdentificationSummary* s
 
 // The route and person_start_time: the scenario given, or the logged path with the start time
 // from the first clear force, less the slow beginning of the minimum-jerk ramp.
-sim::Scenario PersonScenario(const PersonLog& log, const PersonIdentificationOptions& options,
+sim::Scenario PersonScenario(const InteractionLog& log, const PersonIdentificationOptions& options,
                              double max_abs_force) {
   if (options.scenario) return *options.scenario;
   sim::Scenario scenario = RouteFromLog(log);
@@ -540,7 +487,7 @@ ParameterArray PersonStart(const PersonIdentificationOptions& options,
 // which are fixed and where the free ones start.
 class PersonForceFit {
  public:
-  PersonForceFit(const PersonLog& log, const PersonIdentificationOptions& options,
+  PersonForceFit(const InteractionLog& log, const PersonIdentificationOptions& options,
                  const sim::Scenario& scenario, const ParameterArray& x0)
       : log_(log),
         options_(options),
@@ -730,7 +677,7 @@ class PersonForceFit {
     }
   }
 
-  const PersonLog& log_;
+  const InteractionLog& log_;
   const PersonIdentificationOptions& options_;
   const sim::Scenario scenario_;  // the route; person_start_time comes from the parameters
   const ParameterArray x0_;
@@ -765,7 +712,7 @@ void RecordValues(const ParameterArray& x, sim::Scenario* scenario,
 
 // The fitted model's force along the log, its fit and rms residual into the summary; returns
 // Σ r².
-double EvaluateForceFit(const PersonLog& log, const PersonIdentificationOptions& options,
+double EvaluateForceFit(const InteractionLog& log, const PersonIdentificationOptions& options,
                         const sim::Scenario& scenario, PersonIdentificationSummary* s) {
   s->simulated_force =
       SimulatePersonForce(log, s->profile, scenario, log.force.front(), options.substeps,
@@ -783,7 +730,7 @@ struct StrengthsIdentified {
 
 // Strength: determined only where the clamp was active. Otherwise report the smallest strength
 // consistent with the fit (the model's largest unclamped target), a lower bound, in `x`.
-StrengthsIdentified BoundUnsaturatedStrengths(const PersonLog& log,
+StrengthsIdentified BoundUnsaturatedStrengths(const InteractionLog& log,
                                               const PersonIdentificationOptions& options,
                                               const sim::Scenario& scenario, ParameterArray* x,
                                               PersonIdentificationSummary* s) {
@@ -926,7 +873,7 @@ void NoteIdentifiability(PersonIdentificationSummary* s) {
 
 }  // namespace
 
-PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
+PersonIdentificationSummary IdentifyPerson(const InteractionLog& log,
                                            const PersonIdentificationOptions& options) {
   PersonIdentificationSummary s;
   s.profile = options.initial;

@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "phri/identification/interruption.h"
-#include "phri/io/dataset.h"
+#include "phri/io/typed_logs.h"
 #include "phri/sim/operator_profile.h"
 #include "phri/sim/scenario.h"
 
@@ -86,29 +86,9 @@ enum PersonParameter : int {
 /// "speed_gain", …, "pull_strength".
 const char* PersonParameterName(int index);
 
-/// What the person fit reads from an interaction log (each signal the length of t).
-struct PersonLog {
-  std::string source;
-  std::vector<double> t;
-  std::vector<double> x, y, psi;  // robot pose [m, m, rad]
-  std::vector<double> u;          // measured u_R [m/s]
-  std::vector<double> force;      // the person's force f_H [N] (sensor, > 0 push)
-  std::vector<double> bar_angle;  // [rad]
-  // Present in a phri simulate log: the admittance's input and output (eq. 1).
-  std::vector<double> admittance_force, admittance_angle, u_vifh;
-  std::vector<std::string> notes;  // which column was used for what
-
-  size_t size() const { return t.size(); }
-};
-
-/// Builds a PersonLog: needs t, u, x, y, psi, bar_angle and a force — `force_column` if not empty,
-/// else f_human (a phri simulate log: the person's force before the sensor filter), else f_h,
-/// else f_push − f_pull. Throws std::runtime_error naming the source and the missing signal.
-PersonLog PersonLogFromDataset(const Dataset& dataset, const std::string& force_column = "");
-
 /// A scenario for the person's route when none is given: start at the first logged pose, a
 /// waypoint about every `spacing` m along the logged path, the last at the final position.
-sim::Scenario RouteFromLog(const PersonLog& log, double spacing = 1.0);
+sim::Scenario RouteFromLog(const InteractionLog& log, double spacing = 1.0);
 
 struct PersonIdentificationOptions {
   /// Start values, and the values of everything not fitted (waypoint_radius, patience, ...).
@@ -185,12 +165,13 @@ struct PersonIdentificationSummary {
 /// The person's force along the log for `profile` and `scenario` (route, person_start_time),
 /// starting from `initial_force`; `push_clamped`/`pull_clamped` (optional) count the samples
 /// whose target was clamped. Uses sim::SimulatedPerson, replaying its discrete decisions.
-std::vector<double> SimulatePersonForce(const PersonLog& log, const sim::OperatorProfile& profile,
+std::vector<double> SimulatePersonForce(const InteractionLog& log,
+                                        const sim::OperatorProfile& profile,
                                         const sim::Scenario& scenario, double initial_force,
                                         int substeps = 4, int* push_clamped = nullptr,
                                         int* pull_clamped = nullptr);
 
-PersonIdentificationSummary IdentifyPerson(const PersonLog& log,
+PersonIdentificationSummary IdentifyPerson(const InteractionLog& log,
                                            const PersonIdentificationOptions& options = {});
 
 }  // namespace phri

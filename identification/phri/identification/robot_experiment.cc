@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace phri {
 
@@ -44,24 +45,14 @@ RobotSimulationInput RobotExperiment::SimulationInput(const Vector2& initial_vel
   return input;
 }
 
-RobotExperiment ExperimentFromDataset(const Dataset& dataset) {
+RobotExperiment ExperimentFromLog(RobotLog log) {
   RobotExperiment e;
-  e.name = dataset.source;
-  try {
-    e.t = dataset.t;
-    e.u = dataset.Get("u");
-    e.omega = dataset.Get("omega");
-    e.u_ref = dataset.Get("u_ref");
-    e.omega_ref = dataset.Get("omega_ref");
-  } catch (const std::out_of_range& error) {
-    throw std::invalid_argument(std::string(error.what()) +
-                                " (robot identification needs u_ref, omega_ref, u, omega)");
-  }
-  const size_t commands = dataset.CommandCount();
-  if (commands < e.u_ref.size()) {
-    e.u_ref.resize(commands);
-    e.omega_ref.resize(commands);
-  }
+  e.name = std::move(log.source);
+  e.t = std::move(log.t);
+  e.u_ref = std::move(log.u_ref);
+  e.omega_ref = std::move(log.omega_ref);
+  e.u = std::move(log.u);
+  e.omega = std::move(log.omega);
   std::string error;
   if (!e.IsValid(&error)) throw std::invalid_argument(error);
   return e;

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "phri/io/dataset.h"
+#include "phri/io/typed_logs.h"
 #include "phri/model/robot_simulation.h"
 
 namespace phri {
@@ -27,9 +27,8 @@ struct RobotExperiment {
   Vector2 FirstMeasurement() const { return {u.front(), omega.front()}; }
 };
 
-/// Takes t, u_ref, omega_ref, u, omega from a loaded dataset (the commands that are padding, if
-/// Dataset::LastCommandPadded(), are dropped). Throws std::invalid_argument naming the source if
-/// a signal is missing or the result is invalid.
-RobotExperiment ExperimentFromDataset(const Dataset& dataset);
+/// The experiment of a robot log (RobotLogFromDataset: its padded command, if any, already
+/// dropped). Throws std::invalid_argument naming the source if the result is invalid.
+RobotExperiment ExperimentFromLog(RobotLog log);
 
 }  // namespace phri

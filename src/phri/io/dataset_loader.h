@@ -1,10 +1,12 @@
-// Dataset import (CSV with a header, MATLAB .mat through libmatio) and CSV export.
+// Dataset import: CSV with a header, MATLAB .mat through libmatio, ROS 2 bags.
 //
 // Every command that reads a log goes through LoadDataset, which either returns a Dataset that
 // satisfies Dataset::IsValid (SI units checked for plausibility, strictly increasing time,
 // required signals present) or throws std::runtime_error with a message that names the file
-// and the line (CSV) or variable (MAT) at fault. Formats, alignment and mapping rules:
-// docs/datasets.md.
+// and the line (CSV), variable (MAT) or topic (bag) at fault. LoadDataset reads the file with
+// its format's reader (csv_reader.h, mat_reader.h, bag/bag_dataset.h), then applies the steps
+// every format shares (assemble_dataset.h). Export: csv_writer.h. Typed views for
+// identification: typed_logs.h. Formats, alignment and mapping rules: docs/datasets.md.
 #pragma once
 
 #include <map>
@@ -104,19 +106,10 @@ struct DatasetLoadOptions {
 /// True when `source` names a bag topic ("/topic" or "/topic:field.path").
 inline bool IsTopicSource(std::string_view source) { return !source.empty() && source[0] == '/'; }
 
-/// Loads a CSV or MAT log (chosen by content: a "MATLAB" header or a .mat extension means MAT;
-/// a bag directory, or an SQLite or MCAP file, is a ROS 2 bag; anything else must be text CSV). Throws std::invalid_argument for invalid options and
-/// std::runtime_error for unreadable or bad data, naming the file and line/variable.
+/// Loads a CSV, MAT or bag log (chosen by content: a bag directory, or an SQLite or MCAP file,
+/// is a ROS 2 bag; a "MATLAB" header or a .mat extension means MAT; anything else must be text
+/// CSV). Throws std::invalid_argument for invalid options and std::runtime_error for unreadable
+/// or bad data, naming the file and line/variable/topic.
 Dataset LoadDataset(const std::string& path, const DatasetLoadOptions& options = {});
-
-/// Writes `dataset` as CSV (t first, then canonical signals, then others by name) with the
-/// shortest digits that read back to exactly the same doubles, atomically (temp + rename).
-/// A padded last command is recorded in a "# phri: num_commands=N" comment that LoadDataset
-/// honours, so the round trip is exact. Throws std::invalid_argument if !dataset.IsValid(),
-/// std::runtime_error naming the path if writing fails.
-void WriteDatasetCsv(const std::string& path, const Dataset& dataset);
-
-/// The text WriteDatasetCsv writes (`path` only names the file in messages); throws as it does.
-std::string DatasetToCsv(const std::string& path, const Dataset& dataset);
 
 }  // namespace phri

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include "phri/io/bag/ros_message.h"
+#include "phri/io/load_util.h"
 
 namespace phri::bag {
 namespace {
@@ -370,6 +372,68 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
   }
   for (const auto& s : plan) table.origin[s.name] = s.Describe();
   return table;
+}
+
+namespace {
+
+class BagLogReader final : public LogReader {
+ public:
+  BagLogReader(const std::string& path, const DatasetLoadOptions& options)
+      : path_(path),
+        options_(options),
+        bag_(Bag::Open(path)),
+        plan_(PlanBagSignals(bag_, options)) {}
+
+  std::set<std::string> Signals() const override {
+    std::set<std::string> have;
+    for (const auto& source : plan_) have.insert(source.name);
+    return have;
+  }
+  std::string MissingSignalsError(const std::vector<std::string>& missing) const override {
+    std::string topics;
+    for (const auto& topic : bag_.topics()) {
+      topics += (topics.empty() ? "" : ", ") + topic.name + " (" + topic.type +
+                (FindRosMessageType(topic.type) == nullptr ? ", which phri cannot decode" : "") +
+                ")";
+    }
+    return path_ + ": no topic for " + io_detail::Join(missing) + " (the bag has " +
+           (topics.empty() ? std::string("no topics") : topics) +
+           "); map them with --map NAME=/topic:field, e.g. "
+           "--map u=/odom:twist.twist.linear.x";
+  }
+  RawLog Read() override {
+    BagTable table = ReadBagSignals(bag_, plan_, options_);
+    RawLog raw;
+    raw.path = path_;
+    raw.time = RawColumn{"t", "", std::move(table.t)};
+    for (auto& [name, values] : table.signals) {
+      raw.columns.push_back(RawColumn{name, table.origin.at(name), std::move(values)});
+    }
+    for (const auto& note : bag_.notes()) raw.notes.push_back(note);
+    for (auto& note : table.notes) raw.notes.push_back(std::move(note));
+    return raw;
+  }
+
+  std::string Element(const RawColumn& column, size_t k,
+                      const std::vector<double>& t) const override {
+    return path_ + ": " + column.source + " (for '" + column.name +
+           "') at t = " + io_detail::Num(t[k]) + " s";
+  }
+  std::string TimeNotIncreasing(const RawColumn& /*time*/, size_t k) const override {
+    return path_ + ": the message times are not strictly increasing at row " + std::to_string(k);
+  }
+
+ private:
+  std::string path_;
+  const DatasetLoadOptions& options_;
+  Bag bag_;
+  std::vector<BagSignalSource> plan_;
+};
+
+}  // namespace
+
+std::unique_ptr<LogReader> OpenBagLog(const std::string& path, const DatasetLoadOptions& options) {
+  return std::make_unique<BagLogReader>(path, options);
 }
 
 }  // namespace phri::bag

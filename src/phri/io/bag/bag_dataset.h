@@ -1,16 +1,18 @@
 // From a ROS 2 bag to dataset columns: which topic and field gives each signal (the mapping,
 // else defaults for the usual topics), the time of each message, and the resampling of every
-// topic onto one time base (commands held, measurements interpolated, gaps refused). The
-// Dataset itself, its required signals and plausibility checks, are LoadDataset's
-// (dataset_loader.cc), as for CSV and MAT. Rules: docs/datasets.md, "ROS 2 bags".
+// topic onto one time base (commands held, measurements interpolated, gaps refused): the bag's
+// format reader (OpenBagLog). The Dataset itself, its required signals and plausibility checks,
+// are AssembleDataset's, as for CSV and MAT. Rules: docs/datasets.md, "ROS 2 bags".
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "phri/io/bag/rosbag.h"
 #include "phri/io/dataset_loader.h"
+#include "phri/io/log_reader.h"
 
 namespace phri::bag {
 
@@ -39,5 +41,9 @@ struct BagTable {
 /// Reads and decodes the planned topics and puts them on one time base (docs/datasets.md).
 BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
                         const DatasetLoadOptions& options);
+
+/// The bag as a format reader: opens it and plans its signals (PlanBagSignals); Read() decodes
+/// and resamples them (ReadBagSignals). Errors name the bag and the topic.
+std::unique_ptr<LogReader> OpenBagLog(const std::string& path, const DatasetLoadOptions& options);
 
 }  // namespace phri::bag
