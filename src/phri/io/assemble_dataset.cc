@@ -138,6 +138,9 @@ Dataset AssembleDataset(LogReader& reader, const DatasetLoadOptions& options) {
     throw std::runtime_error(reader.MissingSignalsError(missing));
   }
   RawLog raw = reader.Read();
+  if (!raw.time && !raw.sample_time) {
+    throw std::logic_error(raw.path + ": the reader gave neither a time nor a sample time");
+  }
   std::optional<size_t> command_length;
   const size_t rows = CheckLengths(raw, &command_length);
 

@@ -332,6 +332,9 @@ RawLog CsvReader::Read() {
   }
   raw.num_commands = num_commands_comment_;
   raw.notes = std::move(notes_);
+  // The text is no longer needed (messages use the line numbers): free it before assembly.
+  lines_ = {};
+  content_ = {};
   return raw;
 }
 

@@ -43,7 +43,8 @@ class LogReader {
   /// The error for the required signals `missing` (Signals() lacks them): what the file has and
   /// how to map it.
   virtual std::string MissingSignalsError(const std::vector<std::string>& missing) const = 0;
-  /// Reads the columns. Throws std::runtime_error naming the file and the place at fault.
+  /// Reads the columns, once (the reader may close its file then; the messages below still
+  /// work). Throws std::runtime_error naming the file and the place at fault.
   virtual RawLog Read() = 0;
 
   /// Where element k of `column` is, for a message ("log.csv:12: column 'u'"); `t` is the

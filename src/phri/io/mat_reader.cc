@@ -431,14 +431,14 @@ RawColumn ExtractSignal(MatFile& reader, const std::string& name, const std::str
 class MatLogReader final : public LogReader {
  public:
   MatLogReader(const std::string& path, const DatasetLoadOptions& options)
-      : path_(path), options_(options), file_(path) {
+      : path_(path), options_(options), file_(std::make_unique<MatFile>(path)) {
     // Which source gives each signal: the mapping, else a variable of the same canonical name.
     for (const auto& [name, source] : options.mapping) {
       if (name != "t" && name != "ts") sources_[name] = source;
     }
     for (const auto name : kCanonicalSignals) {
       const std::string n(name);
-      if (!sources_.count(n) && file_.Find(n) != nullptr) sources_[n] = n;
+      if (!sources_.count(n) && file_->Find(n) != nullptr) sources_[n] = n;
     }
   }
 
@@ -448,7 +448,7 @@ class MatLogReader final : public LogReader {
     return have;
   }
   std::string MissingSignalsError(const std::vector<std::string>& missing) const override {
-    return path_ + ": no variable for " + Join(missing) + " " + file_.Available() +
+    return path_ + ": no variable for " + Join(missing) + " " + file_->Available() +
            "; map them with --map NAME=VARIABLE or " + "--map NAME=VARIABLE:COLUMN";
   }
   RawLog Read() override;
@@ -469,14 +469,14 @@ class MatLogReader final : public LogReader {
  private:
   std::string path_;
   const DatasetLoadOptions& options_;
-  MatFile file_;
+  std::unique_ptr<MatFile> file_;               // closed (with its cache) once read
   std::map<std::string, std::string> sources_;  // our name -> "VAR" or "VAR:COL"
 };
 
 RawLog MatLogReader::Read() {
   const std::string& path = path_;
   const DatasetLoadOptions& options = options_;
-  MatFile& reader = file_;
+  MatFile& reader = *file_;
   RawLog raw;
   raw.path = path;
   std::vector<std::string>& notes = raw.notes;
@@ -543,6 +543,7 @@ RawLog MatLogReader::Read() {
     raw.sample_time = sample_time;
     raw.sample_time_note = "t_k = k * " + Num(*sample_time) + " s from " + time_origin;
   }
+  file_.reset();
   return raw;
 }
 

@@ -382,7 +382,7 @@ class BagLogReader final : public LogReader {
       : path_(path),
         options_(options),
         bag_(Bag::Open(path)),
-        plan_(PlanBagSignals(bag_, options)) {}
+        plan_(PlanBagSignals(*bag_, options)) {}
 
   std::set<std::string> Signals() const override {
     std::set<std::string> have;
@@ -391,7 +391,7 @@ class BagLogReader final : public LogReader {
   }
   std::string MissingSignalsError(const std::vector<std::string>& missing) const override {
     std::string topics;
-    for (const auto& topic : bag_.topics()) {
+    for (const auto& topic : bag_->topics()) {
       topics += (topics.empty() ? "" : ", ") + topic.name + " (" + topic.type +
                 (FindRosMessageType(topic.type) == nullptr ? ", which phri cannot decode" : "") +
                 ")";
@@ -402,15 +402,16 @@ class BagLogReader final : public LogReader {
            "--map u=/odom:twist.twist.linear.x";
   }
   RawLog Read() override {
-    BagTable table = ReadBagSignals(bag_, plan_, options_);
+    BagTable table = ReadBagSignals(*bag_, plan_, options_);
     RawLog raw;
     raw.path = path_;
     raw.time = RawColumn{"t", "", std::move(table.t)};
     for (auto& [name, values] : table.signals) {
       raw.columns.push_back(RawColumn{name, table.origin.at(name), std::move(values)});
     }
-    for (const auto& note : bag_.notes()) raw.notes.push_back(note);
+    for (const auto& note : bag_->notes()) raw.notes.push_back(note);
     for (auto& note : table.notes) raw.notes.push_back(std::move(note));
+    bag_.reset();  // closed once read
     return raw;
   }
 
@@ -426,7 +427,7 @@ class BagLogReader final : public LogReader {
  private:
   std::string path_;
   const DatasetLoadOptions& options_;
-  Bag bag_;
+  std::optional<Bag> bag_;
   std::vector<BagSignalSource> plan_;
 };
 
