@@ -102,6 +102,20 @@ TEST(InteractionLog, MissingSignalAndShortLogAreRefusedNamingTheSource) {
   }
 }
 
+TEST(InteractionLog, BadInputIsReportedNotCrashed) {
+  Dataset d;
+  d.source = "robot_only.csv";
+  d.t = {0.0, 0.1};
+  d.signals = {{"u", {0.0, 0.0}}, {"omega", {0.0, 0.0}}};
+  try {
+    InteractionLogFromDataset(d);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("robot_only.csv"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'x'"), std::string::npos) << e.what();
+  }
+}
+
 // A reader of columns in memory: what AssembleDataset asks of every format.
 class MemoryReader final : public LogReader {
  public:

@@ -323,18 +323,9 @@ TEST(PersonIdentificationTest, WithoutAScenarioTheRouteAndStartTimeComeFromTheLo
             0.02);
 }
 
-TEST(PersonIdentificationTest, BadInputIsReportedNotCrashed) {
-  Dataset d;
-  d.source = "robot_only.csv";
-  d.t = {0.0, 0.1};
-  d.signals = {{"u", {0.0, 0.0}}, {"omega", {0.0, 0.0}}};
-  try {
-    InteractionLogFromDataset(d);
-    FAIL() << "no exception";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("robot_only.csv"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("'x'"), std::string::npos) << e.what();
-  }
+// A log without the person's signals: InteractionLog.BadInputIsReportedNotCrashed
+// (tests/core/typed_logs_test.cc).
+TEST(PersonIdentificationTest, BadFixedNamesAreReported) {
   std::array<bool, kNumPersonParameters> fixed{};
   std::string error;
   EXPECT_FALSE(PersonIdentificationOptions::ParseFixed("speed_gain,strength", &fixed, &error));
