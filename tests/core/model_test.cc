@@ -410,8 +410,9 @@ TEST(ObstacleField, ClosingObstaclePushesHarderThanAStillOne) {
 TEST(KinematicController, DesignConditionOfEq26) {
   // δ_ρ = u_R − u_RC (eq. 18); q_ρL = q_ρ tanh(k_Nρ) (eq. 25); eq. 26 holds iff q_ρL > |δ_ρ|.
   EXPECT_EQ(VelocityTrackingError(0.5, 0.45), 0.45 - 0.5);
-  EXPECT_EQ(KinematicDesignBound(0.4, 1.0), 0.4 * std::tanh(1.0));
-  EXPECT_EQ(KinematicDesignMargin(0.4, 1.0, 0.35), 0.4 * std::tanh(1.0) - 0.35);
+  // To 4 ulp: a compiler may fold tanh(1) at compile time or fuse the multiply-subtract.
+  EXPECT_DOUBLE_EQ(KinematicDesignBound(0.4, 1.0), 0.4 * std::tanh(1.0));
+  EXPECT_DOUBLE_EQ(KinematicDesignMargin(0.4, 1.0, 0.35), 0.4 * std::tanh(1.0) - 0.35);
   EXPECT_EQ(KinematicDesignMargin(0.4, 1.0, -0.35), KinematicDesignMargin(0.4, 1.0, 0.35));
   EXPECT_GT(KinematicDesignMargin(0.4, 1.0, 0.2), 0.0);   // 0.4 tanh(1) = 0.305 > 0.2
   EXPECT_LT(KinematicDesignMargin(0.4, 1.0, 0.35), 0.0);  // < 0.35
