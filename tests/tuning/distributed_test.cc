@@ -153,7 +153,9 @@ TEST(RunExecutor, ARunThatThrowsIsAFaultNamingTheRun) {
     }
     // After the fault the threads only drain the queue (with two, the other thread may have
     // run the rest while run 3 was under way).
-    if (threads == 1) EXPECT_EQ(calls.load(), 4);
+    if (threads == 1) {
+      EXPECT_EQ(calls.load(), 4);
+    }
     EXPECT_EQ(executor.stats().evaluations, 1);
   }
 }
