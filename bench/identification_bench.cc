@@ -43,7 +43,8 @@ void BM_IdentifyWall3(benchmark::State& state) {
   load.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
   const std::vector<RobotExperiment> data = {
       ExperimentFromLog(RobotLogFromDataset(LoadDataset(wall3, load)))};
-  const RobotIdentificationOptions options;
+  RobotIdentificationOptions options;
+  if (state.range(0) != 0) options.integrator = RobotSimulationOptions::Integrator::kCvodes;
   RobotIdentificationSummary summary;
   for (auto _ : state) {
     summary = IdentifyRobot(data, options);
@@ -51,11 +52,13 @@ void BM_IdentifyWall3(benchmark::State& state) {
   }
   ReportIdentification(state, summary, data.front().size());
 }
-BENCHMARK(BM_IdentifyWall3)->Unit(benchmark::kMillisecond);
+// Argument 1: CVODES (Adams, fixed point) instead of the default integrator.
+BENCHMARK(BM_IdentifyWall3)->ArgName("cvodes")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // Synthetic log of state.range(0) seconds at 100 Hz (true φ: the Pioneer 3AT set), `phri
 // generate`'s default excitation (multi-level random steps held 0.5–3 s), or with the second
-// argument 1 a multisine, whose command changes at every sample (the integrator restarts at each).
+// argument 1 a multisine, whose command changes at every sample (CVODES restarts at each). A third
+// argument 1 identifies with CVODES (Adams, fixed point) instead of the default integrator.
 void BM_IdentifySynthetic100Hz(benchmark::State& state) {
   bench::ResetPeakMemory();
   RobotLogOptions log;
@@ -67,7 +70,8 @@ void BM_IdentifySynthetic100Hz(benchmark::State& state) {
   log.seed = 1;
   const std::vector<RobotExperiment> data = {
       ExperimentFromLog(RobotLogFromDataset(GenerateRobotLog(log)))};
-  const RobotIdentificationOptions options;
+  RobotIdentificationOptions options;
+  if (state.range(2) != 0) options.integrator = RobotSimulationOptions::Integrator::kCvodes;
   RobotIdentificationSummary summary;
   for (auto _ : state) {
     summary = IdentifyRobot(data, options);
@@ -83,13 +87,17 @@ void BM_IdentifySynthetic100Hz(benchmark::State& state) {
   state.counters["max_rel_phi_err"] = worst;
 }
 BENCHMARK(BM_IdentifySynthetic100Hz)
-    ->ArgNames({"seconds", "multisine"})
-    ->Args({10, 0})
-    ->Args({60, 0})
-    ->Args({600, 0})
-    ->Args({3600, 0})
-    ->Args({60, 1})
-    ->Args({3600, 1})
+    ->ArgNames({"seconds", "multisine", "cvodes"})
+    ->Args({10, 0, 0})
+    ->Args({60, 0, 0})
+    ->Args({600, 0, 0})
+    ->Args({3600, 0, 0})
+    ->Args({60, 1, 0})
+    ->Args({3600, 1, 0})
+    ->Args({60, 0, 1})
+    ->Args({3600, 0, 1})
+    ->Args({60, 1, 1})
+    ->Args({3600, 1, 1})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

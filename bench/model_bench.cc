@@ -95,9 +95,9 @@ BENCHMARK(BM_RobotDynamicsAndJacobiansDual);
 // The integrator settings for identification, side by side: cost per sample, steps per sample and
 // the error against a reference run at rtol 1e-12 (velocity: max |Δv|; sensitivities: max |Δs|
 // relative to max |s|). Args: sensitivities (0/1), solver (0 BDF + Newton, 1 Adams + Newton,
-// 2 Adams + fixed point), -log10(rtol), sensitivity error control (0/1, CVODES module only),
-// sensitivities as CVODES's module (1) or as an augmented system (0). 501 samples of the command
-// log at 10 Hz.
+// 2 Adams + fixed point, all CVODES; 3 Dormand–Prince 5(4)), -log10(rtol), sensitivity error
+// control (0/1, CVODES module only), sensitivities as CVODES's module (1) or as an augmented
+// system (0; the only way for Dormand–Prince). 501 samples of the command log at 10 Hz.
 void BM_RobotOpenLoopSettings(benchmark::State& state) {
   bench::ResetPeakMemory();
   const CommandLog log(501);
@@ -106,6 +106,7 @@ void BM_RobotOpenLoopSettings(benchmark::State& state) {
   const int solver = static_cast<int>(state.range(1));
   options.method = solver == 0 ? CvodesMethod::kBdf : CvodesMethod::kAdams;
   options.iteration = solver == 2 ? CvodesIteration::kFixedPoint : CvodesIteration::kNewton;
+  if (solver == 3) options.integrator = RobotSimulationOptions::Integrator::kDormandPrince;
   options.relative_tolerance = std::pow(10.0, -static_cast<double>(state.range(2)));
   options.absolute_tolerance = 1e-2 * options.relative_tolerance;
   options.sensitivity_error_control = state.range(3) != 0;
@@ -114,6 +115,7 @@ void BM_RobotOpenLoopSettings(benchmark::State& state) {
                           : RobotSimulationOptions::SensitivityIntegration::kAugmentedSystem;
 
   RobotSimulationOptions reference = options;
+  reference.integrator = RobotSimulationOptions::Integrator::kCvodes;
   reference.method = CvodesMethod::kBdf;
   reference.iteration = CvodesIteration::kNewton;
   reference.relative_tolerance = 1e-12;
@@ -146,6 +148,7 @@ BENCHMARK(BM_RobotOpenLoopSettings)
     ->ArgsProduct({{0}, {0, 1, 2}, {6, 8}, {1}, {0}})
     ->ArgsProduct({{1}, {0, 1, 2}, {6, 8}, {0, 1}, {1}})
     ->ArgsProduct({{1}, {0, 1, 2}, {6, 8}, {1}, {0}})
+    ->ArgsProduct({{0, 1}, {3}, {6, 8, 10}, {1}, {0}})
     ->Unit(benchmark::kMillisecond);
 
 void BM_ControllerUpdate(benchmark::State& state) {

@@ -17,14 +17,14 @@ fig="$repo/docs/figures"
 mkdir -p "$out" "$fig"
 
 if [[ $plot_only == 0 ]]; then
-  "$bench" --benchmark_filter='BM_IdentifySynthetic100Hz/seconds:[0-9]+/multisine:0$' \
+  "$bench" --benchmark_filter='BM_IdentifySynthetic100Hz/seconds:[0-9]+/multisine:0/cvodes:0$' \
     --benchmark_out="$out/identification_scaling.json" --benchmark_out_format=json
   "$bench" --benchmark_filter='BM_TuningBankEvaluation' \
     --benchmark_out="$out/tuning_threads.json" --benchmark_out_format=json
 fi
 
 # seconds  real_ms  cpu_ms  samples
-jq -rs '[.[].benchmarks[] | select(.name | test("BM_IdentifySynthetic100Hz/seconds:[0-9]+(/multisine:0)?$"))]
+jq -rs '[.[].benchmarks[] | select(.name | test("BM_IdentifySynthetic100Hz/seconds:[0-9]+(/multisine:0/cvodes:0)?$"))]
         | sort_by(.samples) | .[] | [(.name | capture("seconds:(?<s>[0-9]+)").s), .real_time,
         .cpu_time, .samples] | @tsv' "$out"/*.json > "$out/identification_scaling.dat"
 # threads  runs_per_s  real_ms  cpu_ms, one block (two blank lines apart) per result file

@@ -19,6 +19,6 @@ run() {  # run <file> <filter>
   "$bench" --benchmark_filter="$2" --benchmark_out="$out/$1" --benchmark_out_format=json
 }
 run sim_model.json 'BM_RobotOpenLoop|BM_ControllerUpdate|BM_ClosedLoop|BM_LaserScan'
-run wall3_tuning.json 'BM_IdentifyWall3|BM_TuningShortRun|BM_IdentifySynthetic100Hz/seconds:60/multisine:1'
+run wall3_tuning.json 'BM_IdentifyWall3|BM_TuningShortRun|BM_IdentifySynthetic100Hz/seconds:60/multisine:1/cvodes:0'
 "$here/perf_figures.sh" "$build"   # identification scaling and tuning threads, and the plots
 "$here/compare.sh" "$build" | tee "$out/compare.txt"

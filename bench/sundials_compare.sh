@@ -6,7 +6,7 @@
 #      alternating so that both see the same machine load;
 #   2. phri_bench: BM_IdentifyWall3 (in process), the open loop at the peer's tolerances,
 #      BM_ClosedLoopPaperCorridor (real-time factor) and, unless PHRI_COMPARE_LONG=0, the 1 h
-#      100 Hz multisine identification (BM_IdentifySynthetic100Hz/seconds:3600/multisine:1);
+#      100 Hz multisine identification (BM_IdentifySynthetic100Hz/seconds:3600/multisine:1/cvodes:0);
 #   3. bench/scipy_peer.py on Wall3 (once);
 # then a table of both builds, the speed-up, and the ratio to the peer. Exits non-zero if the
 # two builds' Wall3 fits differ (they must give the same answer) or a build links the wrong
@@ -67,9 +67,9 @@ for which in system bundled; do
   echo "$which: phi = $(jq -c '.phi' "$tmp/$which.json")"
 done
 
-filter='^(BM_IdentifyWall3|BM_ClosedLoopPaperCorridor'
+filter='^(BM_IdentifyWall3/cvodes:0|BM_ClosedLoopPaperCorridor'
 filter+='|BM_RobotOpenLoopSettings/sens:0/solver:2/rtol_exp:6/errcon:1/module:0'
-[[ "${PHRI_COMPARE_LONG:-1}" == 0 ]] || filter+='|BM_IdentifySynthetic100Hz/seconds:3600/multisine:1'
+[[ "${PHRI_COMPARE_LONG:-1}" == 0 ]] || filter+='|BM_IdentifySynthetic100Hz/seconds:3600/multisine:1/cvodes:0'
 filter+=')$'
 for which in system bundled; do
   echo "== phri_bench, $which SUNDIALS"

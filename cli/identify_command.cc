@@ -22,6 +22,14 @@
 namespace phri::cli {
 namespace {
 
+// --method: the integrator and, for CVODES, its method.
+std::string MethodName(const RobotIdentificationOptions& options) {
+  if (options.integrator == RobotSimulationOptions::Integrator::kDormandPrince) {
+    return "dormand-prince";
+  }
+  return options.method == CvodesMethod::kAdams ? "adams" : "bdf";
+}
+
 struct IdentifyOptions {
   std::vector<std::string> data;
   std::vector<std::string> validate;
@@ -34,8 +42,7 @@ struct IdentifyOptions {
   double sigma_u = 0.0, sigma_omega = 0.0;
   std::vector<std::string> compare;
   // Defaults are the library's (robot_identification.h says why).
-  std::string method =
-      RobotIdentificationOptions{}.method == CvodesMethod::kAdams ? "adams" : "bdf";
+  std::string method = MethodName(RobotIdentificationOptions{});
   double rtol = RobotIdentificationOptions{}.relative_tolerance;
   double atol = RobotIdentificationOptions{}.absolute_tolerance;
   int max_iterations = RobotIdentificationOptions{}.max_num_iterations;
@@ -153,7 +160,11 @@ void Run(const IdentifyOptions& o) {
     }
     options.baselines.push_back({c.substr(0, eq), ParsePhi(c.substr(eq + 1), "--compare"), 0.0});
   }
-  options.method = o.method == "adams" ? CvodesMethod::kAdams : CvodesMethod::kBdf;
+  options.integrator = o.method == "dormand-prince" ? RobotSimulationOptions::Integrator::kDormandPrince
+                                                    : RobotSimulationOptions::Integrator::kCvodes;
+  if (o.method != "dormand-prince") {
+    options.method = o.method == "adams" ? CvodesMethod::kAdams : CvodesMethod::kBdf;
+  }
   options.relative_tolerance = o.rtol;
   options.absolute_tolerance = o.atol;
   options.max_num_iterations = o.max_iterations;
@@ -263,9 +274,10 @@ void RegisterIdentifyCommand(CLI::App& app) {
                   "--compare paper=0.4072,0.2937,-0.0287,0.9979,-0.0004,0.9865 (repeatable)")
       ->type_name("NAME=LIST");
   cmd->add_option("--method", o->method,
-                  "ODE method of the simulation (CVODES): adams (Adams-Moulton, fixed-point "
-                  "iteration: the fast choice for this non-stiff model) or bdf (BDF, Newton)")
-      ->check(CLI::IsMember({"bdf", "adams"}))
+                  "ODE method of the simulation: dormand-prince (explicit Runge-Kutta 5(4): no "
+                  "restart at the command's switches), or CVODES with adams (Adams-Moulton, "
+                  "fixed-point iteration) or bdf (BDF, Newton, for stiff trial points)")
+      ->check(CLI::IsMember({"dormand-prince", "adams", "bdf"}))
       ->capture_default_str();
   cmd->add_option("--rtol", o->rtol, "Relative tolerance of the simulation")
       ->check(CLI::PositiveNumber)

@@ -480,12 +480,14 @@ The result of phri.identify(): the fields of the `phri identify --report` JSON
             options.baselines.push_back({label, ToPhi(phi, "baselines[" + label + "]"), 0.0});
           }
         }
-        if (method == "adams") {
-          options.method = CvodesMethod::kAdams;
-        } else if (method == "bdf") {
-          options.method = CvodesMethod::kBdf;
+        if (method == "dormand-prince") {
+          options.integrator = RobotSimulationOptions::Integrator::kDormandPrince;
+        } else if (method == "adams" || method == "bdf") {
+          options.integrator = RobotSimulationOptions::Integrator::kCvodes;
+          options.method = method == "adams" ? CvodesMethod::kAdams : CvodesMethod::kBdf;
         } else {
-          throw py::value_error("method: expected 'adams' or 'bdf', got '" + method + "'");
+          throw py::value_error("method: expected 'dormand-prince', 'adams' or 'bdf', got '" +
+                                method + "'");
         }
         options.relative_tolerance = rtol;
         options.absolute_tolerance = atol;
@@ -514,7 +516,7 @@ The result of phri.identify(): the fields of the `phri identify --report` JSON
       py::arg("delay_max") = RobotIdentificationOptions{}.delay_max, py::arg("fix") = py::none(),
       py::arg("start") = py::none(), py::arg("sigma") = py::none(),
       py::arg("initial_state") = "measured", py::arg("baselines") = py::none(),
-      py::arg("method") = "adams",
+      py::arg("method") = "dormand-prince",
       py::arg("rtol") = RobotIdentificationOptions{}.relative_tolerance,
       py::arg("atol") = RobotIdentificationOptions{}.absolute_tolerance,
       py::arg("max_iterations") = RobotIdentificationOptions{}.max_num_iterations,

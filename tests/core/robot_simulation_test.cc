@@ -1,5 +1,6 @@
 // Open-loop simulation (robot_simulation.h): golden values of anchors.md, ZOH on non-uniform
-// time, delays, and the forward sensitivities against central differences.
+// time, delays, and the forward sensitivities against central differences; each for CVODES and
+// for the Dormand–Prince integrator.
 #include "phri/model/robot_simulation.h"
 
 #include <gtest/gtest.h>
@@ -52,14 +53,30 @@ Log ExcitingLog(int n, double dt) {
   return log;
 }
 
+using Integrator = RobotSimulationOptions::Integrator;
+constexpr Integrator kIntegrators[] = {Integrator::kCvodes, Integrator::kDormandPrince};
+
+RobotSimulationOptions With(Integrator integrator, RobotSimulationOptions options = {}) {
+  options.integrator = integrator;
+  return options;
+}
+
+const char* Name(Integrator integrator) {
+  return integrator == Integrator::kCvodes ? "CVODES" : "Dormand-Prince";
+}
+
 TEST(RobotSimulationTest, GoldenValuesFromAnchors) {
   const Log log = ConstantLog(0.3, 0.5, 0.1, 5.0);
-  const RobotSimulationResult r = SimulateRobot(RobotParams::Pioneer3AT(), log.Input());
-  ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_NEAR(r.velocity(10, 0), 0.269645, 1e-5);
-  EXPECT_NEAR(r.velocity(10, 1), 0.489260, 1e-5);
-  EXPECT_NEAR(r.velocity(50, 0), 0.293240, 1e-5);
-  EXPECT_NEAR(r.velocity(50, 1), 0.506903, 1e-5);
+  for (Integrator integrator : kIntegrators) {
+    SCOPED_TRACE(Name(integrator));
+    const RobotSimulationResult r =
+        SimulateRobot(RobotParams::Pioneer3AT(), log.Input(), With(integrator));
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_NEAR(r.velocity(10, 0), 0.269645, 1e-5);
+    EXPECT_NEAR(r.velocity(10, 1), 0.489260, 1e-5);
+    EXPECT_NEAR(r.velocity(50, 0), 0.293240, 1e-5);
+    EXPECT_NEAR(r.velocity(50, 1), 0.506903, 1e-5);
+  }
 }
 
 TEST(RobotSimulationTest, PureLinearStepMatchesClosedForm) {
@@ -73,22 +90,30 @@ TEST(RobotSimulationTest, PureLinearStepMatchesClosedForm) {
     EXPECT_NEAR(r.velocity(10, 0), 0.45784222, 1e-6);
     EXPECT_EQ(r.velocity(10, 1), 0.0);
   }
+  const RobotSimulationResult r =
+      SimulateRobot(p, ConstantLog(0.5, 0.0, 0.1, 1.0).Input(), With(Integrator::kDormandPrince));
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_NEAR(r.velocity(10, 0), 0.45784222, 1e-6);
+  EXPECT_EQ(r.velocity(10, 1), 0.0);
 }
 
 TEST(RobotSimulationTest, DelayShiftsTheResponseAndSplitsIntervals) {
   const RobotParams p = RobotParams::Pioneer3AT();
   Log log = ConstantLog(0.0, 0.0, 0.1, 2.0);
   for (size_t k = 3; k < log.u_ref.size(); ++k) log.u_ref[k] = 0.5;  // step issued at 0.3 s
-  RobotSimulationOptions options;
-  options.delay = 0.25;  // applied from 0.55 s: between samples
-  const RobotSimulationResult r = SimulateRobot(p, log.Input(), options);
-  ASSERT_TRUE(r.ok()) << r.message;
-  for (int k = 0; k <= 5; ++k) EXPECT_EQ(r.velocity(k, 0), 0.0) << k;
   auto exact = [&](double time) {
     return time <= 0.55 ? 0.0
                         : 0.5 / p.phi[3] * (1.0 - std::exp(-p.phi[3] * (time - 0.55) / p.phi[0]));
   };
-  for (int k = 6; k < 21; ++k) EXPECT_NEAR(r.velocity(k, 0), exact(0.1 * k), 1e-7) << k;
+  for (Integrator integrator : kIntegrators) {
+    SCOPED_TRACE(Name(integrator));
+    RobotSimulationOptions options = With(integrator);
+    options.delay = 0.25;  // applied from 0.55 s: between samples
+    const RobotSimulationResult r = SimulateRobot(p, log.Input(), options);
+    ASSERT_TRUE(r.ok()) << r.message;
+    for (int k = 0; k <= 5; ++k) EXPECT_EQ(r.velocity(k, 0), 0.0) << k;
+    for (int k = 6; k < 21; ++k) EXPECT_NEAR(r.velocity(k, 0), exact(0.1 * k), 1e-7) << k;
+  }
 }
 
 TEST(RobotSimulationTest, IntegerDelayEqualsShiftedCommands) {
@@ -101,12 +126,15 @@ TEST(RobotSimulationTest, IntegerDelayEqualsShiftedCommands) {
     shifted.u_ref[k] = k >= 2 ? uniform.u_ref[k - 2] : 0.0;
     shifted.omega_ref[k] = k >= 2 ? uniform.omega_ref[k - 2] : 0.0;
   }
-  RobotSimulationOptions delayed;
-  delayed.delay = 0.2;
-  const RobotSimulationResult a = SimulateRobot(p, uniform.Input(), delayed);
-  const RobotSimulationResult b = SimulateRobot(p, shifted.Input());
-  ASSERT_TRUE(a.ok() && b.ok());
-  EXPECT_LT((a.velocity - b.velocity).cwiseAbs().maxCoeff(), 1e-7);
+  for (Integrator integrator : kIntegrators) {
+    SCOPED_TRACE(Name(integrator));
+    RobotSimulationOptions delayed = With(integrator);
+    delayed.delay = 0.2;
+    const RobotSimulationResult a = SimulateRobot(p, uniform.Input(), delayed);
+    const RobotSimulationResult b = SimulateRobot(p, shifted.Input(), With(integrator));
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_LT((a.velocity - b.velocity).cwiseAbs().maxCoeff(), 1e-7);
+  }
 }
 
 // Every way of integrating the sensitivities (robot_simulation.h) against central differences.
@@ -116,6 +144,7 @@ struct SensitivitySetup {
   CvodesIteration iteration;
   RobotSimulationOptions::SensitivityIntegration integration;
   CvodesSensitivityCorrector corrector;
+  Integrator integrator = Integrator::kCvodes;
 };
 
 class SensitivityTest : public ::testing::TestWithParam<SensitivitySetup> {};
@@ -129,6 +158,7 @@ TEST_P(SensitivityTest, MatchesCentralDifferences) {
   options.iteration = GetParam().iteration;
   options.sensitivity_integration = GetParam().integration;
   options.sensitivity_corrector = GetParam().corrector;
+  options.integrator = GetParam().integrator;
   options.param_sensitivities = true;
   options.initial_state_sensitivities = true;
   options.delay = 0.13;
@@ -183,7 +213,11 @@ INSTANTIATE_TEST_SUITE_P(
                                        CvodesSensitivityCorrector::kSimultaneous},
                       SensitivitySetup{"ModuleStaggeredAdamsFixedPoint", CvodesMethod::kAdams,
                                        CvodesIteration::kFixedPoint, Integration::kCvodesModule,
-                                       CvodesSensitivityCorrector::kStaggered}),
+                                       CvodesSensitivityCorrector::kStaggered},
+                      SensitivitySetup{"DormandPrince", CvodesMethod::kAdams,
+                                       CvodesIteration::kFixedPoint, Integration::kAugmentedSystem,
+                                       CvodesSensitivityCorrector::kStaggered,
+                                       Integrator::kDormandPrince}),
     [](const ::testing::TestParamInfo<SensitivitySetup>& info) { return info.param.name; });
 
 // The two sensitivity integrations and both solvers, reading the samples between input switches
@@ -222,6 +256,12 @@ TEST(RobotSimulationTest, SolversAndInterpolationAgree) {
                 1e-5 * reference.dvelocity_dphi.cwiseAbs().maxCoeff());
     }
   }
+  // The same bounds for Dormand–Prince, which reads the samples off its dense output.
+  ASSERT_TRUE(simulator.Simulate(p, steps.Input(), With(Integrator::kDormandPrince, options), &r))
+      << r.message;
+  EXPECT_LT((r.velocity - reference.velocity).cwiseAbs().maxCoeff(), 3e-7);
+  EXPECT_LT((r.dvelocity_dphi - reference.dvelocity_dphi).cwiseAbs().maxCoeff(),
+            1e-5 * reference.dvelocity_dphi.cwiseAbs().maxCoeff());
   // Interpolating takes fewer steps than ending one at every sample (here about half).
   RobotSimulationResult plain_steps, plain_every;
   options.param_sensitivities = false;
@@ -233,34 +273,40 @@ TEST(RobotSimulationTest, SolversAndInterpolationAgree) {
 
 TEST(RobotSimulationTest, RepeatedCallsDoNotAllocate) {
   const Log log = ExcitingLog(100, 0.1);
-  RobotSimulationOptions options;
-  options.param_sensitivities = true;
-  options.delay = 0.05;
-  RobotSimulator simulator;
-  RobotSimulationResult r;
-  RobotParams p = RobotParams::Pioneer3AT();
-  ASSERT_TRUE(simulator.Simulate(p, log.Input(), options, &r)) << r.message;
-  const long before = phri::testing::AllocationCount();
-  for (int i = 0; i < 5; ++i) {
-    p.phi[0] *= 1.01;  // other parameters, same sizes
+  for (Integrator integrator : kIntegrators) {
+    SCOPED_TRACE(Name(integrator));
+    RobotSimulationOptions options = With(integrator);
+    options.param_sensitivities = true;
+    options.delay = 0.05;
+    RobotSimulator simulator;
+    RobotSimulationResult r;
+    RobotParams p = RobotParams::Pioneer3AT();
     ASSERT_TRUE(simulator.Simulate(p, log.Input(), options, &r)) << r.message;
+    const long before = phri::testing::AllocationCount();
+    for (int i = 0; i < 5; ++i) {
+      p.phi[0] *= 1.01;  // other parameters, same sizes
+      ASSERT_TRUE(simulator.Simulate(p, log.Input(), options, &r)) << r.message;
+    }
+    EXPECT_EQ(phri::testing::AllocationCount(), before);
   }
-  EXPECT_EQ(phri::testing::AllocationCount(), before);
 }
 
 TEST(RobotSimulationTest, PoseIntegratesTheUnicycle) {
   const Log log = ConstantLog(0.3, 0.0, 0.1, 3.0);
-  RobotSimulationOptions options;
-  options.integrate_pose = true;
-  // Start in steady state, u = u_D / φ4, so the robot drives straight at constant speed.
-  RobotSimulationInput in = log.Input(Vector2(0.3 / 0.9979, 0.0));
-  in.initial_pose = Pose2{1.0, 2.0, 0.5};
-  const RobotSimulationResult r = SimulateRobot(RobotParams::Pioneer3AT(), in, options);
-  ASSERT_TRUE(r.ok()) << r.message;
-  const double dist = 0.3 / 0.9979 * 3.0;
-  EXPECT_NEAR(r.pose(30, 0), 1.0 + dist * std::cos(0.5), 1e-6);
-  EXPECT_NEAR(r.pose(30, 1), 2.0 + dist * std::sin(0.5), 1e-6);
-  EXPECT_NEAR(r.pose(30, 2), 0.5, 1e-9);
+  for (Integrator integrator : kIntegrators) {
+    SCOPED_TRACE(Name(integrator));
+    RobotSimulationOptions options = With(integrator);
+    options.integrate_pose = true;
+    // Start in steady state, u = u_D / φ4, so the robot drives straight at constant speed.
+    RobotSimulationInput in = log.Input(Vector2(0.3 / 0.9979, 0.0));
+    in.initial_pose = Pose2{1.0, 2.0, 0.5};
+    const RobotSimulationResult r = SimulateRobot(RobotParams::Pioneer3AT(), in, options);
+    ASSERT_TRUE(r.ok()) << r.message;
+    const double dist = 0.3 / 0.9979 * 3.0;
+    EXPECT_NEAR(r.pose(30, 0), 1.0 + dist * std::cos(0.5), 1e-6);
+    EXPECT_NEAR(r.pose(30, 1), 2.0 + dist * std::sin(0.5), 1e-6);
+    EXPECT_NEAR(r.pose(30, 2), 0.5, 1e-9);
+  }
 }
 
 TEST(RobotSimulationTest, BadInputIsReportedNotThrown) {
@@ -279,11 +325,73 @@ TEST(RobotSimulationTest, SolverFailureIsReported) {
   // φ5 huge and negative: ω̇ = (−φ5 u ω …) explodes; CVODES must fail with a message.
   RobotParams p{{0.4, 0.001, 0.0, 1.0, -1e6, 1.0}};
   const Log log = ConstantLog(1.0, 1.0, 0.1, 50.0);
-  RobotSimulationOptions options;
-  options.max_num_steps = 200;
-  const RobotSimulationResult r = SimulateRobot(p, log.Input(Vector2(1.0, 1.0)), options);
-  EXPECT_EQ(r.status, SimulationStatus::kSolverFailure);
-  EXPECT_FALSE(r.message.empty());
+  for (Integrator integrator : kIntegrators) {
+    SCOPED_TRACE(Name(integrator));
+    RobotSimulationOptions options = With(integrator);
+    options.max_num_steps = 200;
+    const RobotSimulationResult r = SimulateRobot(p, log.Input(Vector2(1.0, 1.0)), options);
+    EXPECT_EQ(r.status, SimulationStatus::kSolverFailure);
+    EXPECT_FALSE(r.message.empty());
+  }
+}
+
+// A right-hand side that overflows to inf/NaN is a solver failure with a message, never a throw
+// or a non-finite result marked ok.
+TEST(RobotSimulationTest, NonFiniteRightHandSideIsASolverFailure) {
+  RobotParams p{{0.4, 0.001, 0.0, 1.0, -1e300, 1.0}};
+  const Log log = ConstantLog(1.0, 1.0, 0.1, 5.0);
+  for (Integrator integrator : kIntegrators) {
+    SCOPED_TRACE(Name(integrator));
+    const RobotSimulationResult r =
+        SimulateRobot(p, log.Input(Vector2(1.0, 1.0)), With(integrator));
+    EXPECT_EQ(r.status, SimulationStatus::kSolverFailure);
+    EXPECT_FALSE(r.message.empty());
+  }
+}
+
+// Dormand–Prince against a tight CVODES run, on held steps and on a multisine whose command
+// changes at every 100 Hz sample (the case it exists for): at the identification's tolerance the
+// global error is a few 1e-8, and at a tight one the two integrators agree to ~1e-10.
+TEST(RobotSimulationTest, DormandPrinceMatchesTightCvodes) {
+  const RobotParams p = RobotParams::Pioneer3AT();
+  Log steps = ExcitingLog(400, 0.01);
+  for (size_t k = 0; k < steps.u_ref.size(); ++k) {
+    steps.u_ref[k] = steps.u_ref[k - k % 50];
+    steps.omega_ref[k] = steps.omega_ref[k - k % 50];
+  }
+  Log multisine;
+  for (int k = 0; k < 400; ++k) {
+    const double time = 0.01 * k;
+    multisine.t.push_back(time);
+    multisine.u_ref.push_back(0.3 + 0.15 * std::sin(2.1 * time) + 0.1 * std::sin(7.3 * time + 1));
+    multisine.omega_ref.push_back(0.5 * std::sin(1.3 * time) + 0.3 * std::sin(11.0 * time));
+  }
+  RobotSimulationOptions reference_options;
+  reference_options.param_sensitivities = reference_options.initial_state_sensitivities = true;
+  reference_options.relative_tolerance = 1e-12;
+  reference_options.absolute_tolerance = 1e-14;
+  RobotSimulator simulator;
+  for (const Log* log : {&steps, &multisine}) {
+    const Vector2 v0(0.1, -0.1);
+    RobotSimulationResult reference, r;
+    ASSERT_TRUE(simulator.Simulate(p, log->Input(v0), reference_options, &reference))
+        << reference.message;
+    const double sens_scale = reference.dvelocity_dphi.cwiseAbs().maxCoeff();
+    for (double rtol : {1e-8, 1e-12}) {
+      RobotSimulationOptions o = With(Integrator::kDormandPrince, reference_options);
+      o.relative_tolerance = rtol;
+      o.absolute_tolerance = 1e-2 * rtol;
+      ASSERT_TRUE(simulator.Simulate(p, log->Input(v0), o, &r)) << r.message;
+      const double velocity_bound = rtol == 1e-8 ? 3e-7 : 1e-10;
+      const double sens_bound = rtol == 1e-8 ? 1e-5 : 1e-9;
+      EXPECT_LT((r.velocity - reference.velocity).cwiseAbs().maxCoeff(), velocity_bound) << rtol;
+      EXPECT_LT((r.dvelocity_dphi - reference.dvelocity_dphi).cwiseAbs().maxCoeff(),
+                sens_bound * sens_scale)
+          << rtol;
+      EXPECT_LT((r.dvelocity_dv0 - reference.dvelocity_dv0).cwiseAbs().maxCoeff(), sens_bound)
+          << rtol;
+    }
+  }
 }
 
 }  // namespace

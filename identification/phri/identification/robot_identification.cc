@@ -23,6 +23,7 @@ namespace {
 // The free-run simulation every fit, statistic and baseline of one identification uses.
 RobotSimulationOptions SimulationOptionsFor(const RobotIdentificationOptions& options) {
   RobotSimulationOptions sim;
+  sim.integrator = options.integrator;
   sim.method = options.method;
   sim.iteration = options.method == CvodesMethod::kAdams ? CvodesIteration::kFixedPoint
                                                          : CvodesIteration::kNewton;

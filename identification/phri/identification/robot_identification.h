@@ -80,6 +80,10 @@ struct RobotIdentificationOptions {
   /// control makes the cost jitter by ~2e-6 relative between nearby φ, and Ceres spends ~4× the
   /// iterations chasing that jitter (Wall3: 45 iterations at 1e-6, 12 at 1e-8, the same φ within
   /// its σ), while each simulation costs only ~40 % more.
+  /// The integrator (robot_simulation.h). Dormand–Prince by default: the logged command switches
+  /// at (nearly) every sample, where CVODES restarts at order 1 and a one-step method only needs
+  /// a new first stage (docs/performance.md). `method` applies to kCvodes only.
+  RobotSimulationOptions::Integrator integrator = RobotSimulationOptions::Integrator::kDormandPrince;
   CvodesMethod method = CvodesMethod::kAdams;
   double relative_tolerance = 1e-8;
   double absolute_tolerance = 1e-10;

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "phri/util/dormand_prince.h"
+
 namespace phri {
 namespace {
 
@@ -49,10 +51,9 @@ void AugmentedSensitivityRates(const OdeContext& c, const double* y, double* dy)
   }
 }
 
-int Rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
-  const auto& c = *static_cast<const OdeContext*>(user_data);
-  const double* s = N_VGetArrayPointer(y);
-  double* ds = N_VGetArrayPointer(ydot);
+// y' = f(y) of the simulated system: eq. 33 for [u ω], the unicycle for the pose, and the
+// augmented sensitivities. False when the result is not finite.
+bool EvaluateRhs(const OdeContext& c, const double* s, double* ds) {
   const Vector2 v(s[0], s[1]);
   const Vector2 a = RobotAcceleration(c.params, v, c.command);  // eq. 33
   ds[0] = a[0];
@@ -66,10 +67,20 @@ int Rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
   if (c.num_augmented > 0) {
     AugmentedSensitivityRates(c, s, ds);
     for (int i = c.base; i < c.base + 2 * c.num_augmented; ++i) {
-      if (!std::isfinite(ds[i])) return 1;
+      if (!std::isfinite(ds[i])) return false;
     }
   }
-  return Finite(a) ? 0 : 1;  // > 0: recoverable, CVODES retries with a smaller step
+  return Finite(a);
+}
+
+int Rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
+  const auto& c = *static_cast<const OdeContext*>(user_data);
+  // > 0: recoverable, CVODES retries with a smaller step.
+  return EvaluateRhs(c, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : 1;
+}
+
+bool DormandPrinceRhs(const double* y, double* dy, void* user_data) {
+  return EvaluateRhs(*static_cast<const OdeContext*>(user_data), y, dy);
 }
 
 // Fills the full state Jacobian ∂f/∂y (2×2 velocity block from the model; the pose rows from the
@@ -205,6 +216,7 @@ const char* ToString(SimulationStatus status) {
 
 struct RobotSimulator::Impl {
   CvodesSession session;
+  DormandPrince runge_kutta;
   OdeContext context;
   std::vector<Breakpoint> points;
   std::vector<double> initial_sensitivities;
@@ -238,9 +250,12 @@ bool RobotSimulator::Simulate(const RobotParams& params, const RobotSimulationIn
   const int n = options.integrate_pose ? 5 : 2;
   const int num_param_sens = options.param_sensitivities ? kNumParams : 0;
   const int num_sens = num_param_sens + (options.initial_state_sensitivities ? 2 : 0);
+  const bool runge_kutta =
+      options.integrator == RobotSimulationOptions::Integrator::kDormandPrince;
   const bool augmented =
-      num_sens > 0 && options.sensitivity_integration ==
-                          RobotSimulationOptions::SensitivityIntegration::kAugmentedSystem;
+      num_sens > 0 &&
+      (runge_kutta || options.sensitivity_integration ==
+                          RobotSimulationOptions::SensitivityIntegration::kAugmentedSystem);
   r.velocity.resize(num_samples, 2);
   r.pose.resize(options.integrate_pose ? num_samples : 0, 3);
   r.dvelocity_dphi.resize(options.param_sensitivities ? 2 * num_samples : 0, kNumParams);
@@ -278,9 +293,9 @@ bool RobotSimulator::Simulate(const RobotParams& params, const RobotSimulationIn
   const int num_total = augmented ? n + 2 * num_sens : n;
   m.y0.assign(y0, y0 + n);
   m.absolute_tolerances.clear();
+  if (augmented || runge_kutta) m.absolute_tolerances.assign(num_total, options.absolute_tolerance);
   if (augmented) {
     m.y0.resize(num_total, 0.0);
-    m.absolute_tolerances.assign(num_total, options.absolute_tolerance);
     for (int i = 0; i < num_sens; ++i) {
       m.y0[n + 2 * i] = m.initial_sensitivities[i * n];
       m.y0[n + 2 * i + 1] = m.initial_sensitivities[i * n + 1];
@@ -315,37 +330,10 @@ bool RobotSimulator::Simulate(const RobotParams& params, const RobotSimulationIn
   c.base = n;
   c.num_augmented = augmented ? num_sens : 0;
 
-  CvodesProblem problem;
-  problem.num_states = num_total;
-  problem.absolute_tolerances = m.absolute_tolerances;
-  problem.rhs = &Rhs;
-  problem.jacobian = &Jacobian;
-  problem.user_data = &c;
-  problem.method = options.method;
-  problem.iteration = options.iteration;
-  problem.sensitivity_corrector = options.sensitivity_corrector;
-  problem.sensitivity_error_control = options.sensitivity_error_control;
-  problem.relative_tolerance = options.relative_tolerance;
-  problem.absolute_tolerance = options.absolute_tolerance;
-  problem.max_num_steps = options.max_num_steps;
-  auto solver_failure = [&](const std::string& what) {
-    r.status = SimulationStatus::kSolverFailure;
-    r.message = what + ": " + m.session.last_error();
-    return false;
-  };
-  if (!m.session.Initialize(problem, t[0], m.y0)) {
-    return solver_failure("CVODES initialisation");
-  }
-  if (num_sens > 0 && !augmented) {
-    if (!m.session.InitializeSensitivities(num_sens, &SensitivityRhs, m.initial_sensitivities,
-                                           m.pbar)) {
-      return solver_failure("CVODES sensitivity initialisation");
-    }
-  }
-
   // The command applied on each interval [points[p], points[p + 1]), and where it next changes:
-  // the integrator stops (tstop) only there, and reads the samples in between off CVODES's
-  // interpolant (as accurate as the steps themselves) instead of ending a step at each sample.
+  // the integrator stops (tstop) only there, and reads the samples in between off its
+  // interpolant (CVODES's, or the Runge–Kutta dense output: as accurate as the steps themselves)
+  // instead of ending a step at each sample.
   const int num_intervals = static_cast<int>(m.points.size()) - 1;
   m.interval_command.resize(num_intervals);
   {
@@ -360,7 +348,76 @@ bool RobotSimulator::Simulate(const RobotParams& params, const RobotSimulationIn
       m.interval_command[p] = command;
     }
   }
+  // The next instant at which the applied command changes, from interval p on.
+  auto next_switch = [&](int p) {
+    int q = p + 1;
+    while (q < num_intervals && m.interval_command[q] == m.interval_command[p]) ++q;
+    return m.points[q].t;
+  };
+  auto failure = [&](const std::string& what, const std::string& detail) {
+    r.status = SimulationStatus::kSolverFailure;
+    r.message = what + ": " + detail;
+    return false;
+  };
   double stop_time = 0.0;
+
+  if (runge_kutta) {
+    DormandPrince::Problem problem;
+    problem.num_states = num_total;
+    problem.rhs = &DormandPrinceRhs;
+    problem.user_data = &c;
+    problem.relative_tolerance = options.relative_tolerance;
+    problem.absolute_tolerances = m.absolute_tolerances.data();
+    problem.max_num_steps = options.max_num_steps;
+    DormandPrince& rk = m.runge_kutta;
+    if (!rk.Initialize(problem, t[0], m.y0.data())) {
+      return failure("Dormand-Prince initialisation", rk.last_error());
+    }
+    for (int p = 0; p < num_intervals; ++p) {
+      const double a = m.points[p].t, b = m.points[p + 1].t;
+      if (p == 0 || m.interval_command[p] != c.command) {
+        // The input switches at a, where the last Advance stopped: a new first stage, same step.
+        c.command = m.interval_command[p];
+        rk.RhsChanged();
+        stop_time = next_switch(p);
+      }
+      if (!rk.Advance(b, stop_time)) {
+        return failure("Dormand-Prince integration from t = " + std::to_string(a) + " to " +
+                           std::to_string(b),
+                       rk.last_error());
+      }
+      if (m.points[p + 1].sample >= 0) record(m.points[p + 1].sample, rk.Output());
+    }
+    r.num_steps = rk.num_steps();
+    return true;
+  }
+
+  CvodesProblem problem;
+  problem.num_states = num_total;
+  problem.absolute_tolerances = m.absolute_tolerances;
+  problem.rhs = &Rhs;
+  problem.jacobian = &Jacobian;
+  problem.user_data = &c;
+  problem.method = options.method;
+  problem.iteration = options.iteration;
+  problem.sensitivity_corrector = options.sensitivity_corrector;
+  problem.sensitivity_error_control = options.sensitivity_error_control;
+  problem.relative_tolerance = options.relative_tolerance;
+  problem.absolute_tolerance = options.absolute_tolerance;
+  problem.max_num_steps = options.max_num_steps;
+  auto solver_failure = [&](const std::string& what) {
+    return failure(what, m.session.last_error());
+  };
+  if (!m.session.Initialize(problem, t[0], m.y0)) {
+    return solver_failure("CVODES initialisation");
+  }
+  if (num_sens > 0 && !augmented) {
+    if (!m.session.InitializeSensitivities(num_sens, &SensitivityRhs, m.initial_sensitivities,
+                                           m.pbar)) {
+      return solver_failure("CVODES sensitivity initialisation");
+    }
+  }
+
   for (int p = 0; p < num_intervals; ++p) {
     const double a = m.points[p].t, b = m.points[p + 1].t;
     if (p == 0 || m.interval_command[p] != c.command) {
@@ -372,9 +429,7 @@ bool RobotSimulator::Simulate(const RobotParams& params, const RobotSimulationIn
         }
       }
       c.command = m.interval_command[p];
-      int q = p + 1;
-      while (q < num_intervals && m.interval_command[q] == c.command) ++q;
-      stop_time = m.points[q].t;
+      stop_time = next_switch(p);
     }
     if (!m.session.Advance(b, stop_time)) {
       return solver_failure("CVODES integration from t = " + std::to_string(a) + " to " +

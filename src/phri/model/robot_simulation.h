@@ -1,5 +1,5 @@
 // Open-loop simulation of the robot dynamic model (eq. 33–36) driven by a logged command
-// sequence, through SUNDIALS CVODES, with optional forward sensitivities for identification.
+// sequence, through SUNDIALS CVODES or an explicit Runge–Kutta 5(4), with optional forward sensitivities for identification.
 //
 // Input convention (docs/datasets.md): the command in row k (u_ref_k, omega_ref_k) is issued at
 // t_k and held (zero-order hold) until t_{k+1}; measurements are taken at t_k. Timestamps need not
@@ -21,6 +21,16 @@
 namespace phri {
 
 struct RobotSimulationOptions {
+  /// Which integrator solves the system:
+  ///  - kCvodes: SUNDIALS CVODES with `method`, `iteration` and the sensitivity settings below;
+  ///    stopped and re-initialised at every input switch (it restarts at order 1 there).
+  ///  - kDormandPrince: explicit Runge–Kutta 5(4) (phri/util/dormand_prince.h) on the augmented
+  ///    system [v, s_1 … s_k] with the same tolerances and sensitivity weights as
+  ///    kAugmentedSystem; it stops at every switch too, but a switch costs one new first stage
+  ///    instead of a restart. `method`, `iteration`, `sensitivity_corrector`,
+  ///    `sensitivity_error_control` and `sensitivity_integration` do not apply.
+  enum class Integrator { kCvodes, kDormandPrince };
+  Integrator integrator = Integrator::kCvodes;
   CvodesMethod method = CvodesMethod::kBdf;
   CvodesIteration iteration = CvodesIteration::kNewton;
   CvodesSensitivityCorrector sensitivity_corrector = CvodesSensitivityCorrector::kStaggered;
@@ -39,7 +49,7 @@ struct RobotSimulationOptions {
   SensitivityIntegration sensitivity_integration = SensitivityIntegration::kAugmentedSystem;
   double relative_tolerance = 1e-8;
   double absolute_tolerance = 1e-10;
-  long max_num_steps = 20000;  // internal CVODES steps allowed per integration interval
+  long max_num_steps = 20000;  // internal steps allowed per integration interval
 
   /// Command delay d [s] (≥ 0): the command applied at τ is the one issued at τ − d.
   double delay = 0.0;
@@ -71,7 +81,8 @@ struct RobotSimulationInput {
 enum class SimulationStatus {
   kOk,
   kInvalidInput,   // options, parameters or input rejected; message says which
-  kSolverFailure,  // CVODES failed (e.g. too much work at extreme trial parameters); message
+  kSolverFailure,  // the integrator failed (e.g. too much work at extreme trial parameters, a
+                   // right-hand side that is not finite); message says where
 };
 
 const char* ToString(SimulationStatus status);
@@ -88,13 +99,13 @@ struct RobotSimulationResult {
   Eigen::MatrixXd dvelocity_dphi;
   /// 2N × 2, rows as above, columns ∂/∂u(t_0), ∂/∂ω(t_0), when initial_state_sensitivities.
   Eigen::MatrixXd dvelocity_dv0;
-  /// CVODES internal steps taken over the whole run.
+  /// Internal (accepted) integrator steps taken over the whole run.
   long num_steps = 0;
 
   bool ok() const { return status == SimulationStatus::kOk; }
 };
 
-/// Owns one CVODES session and reuses it across calls: after the first call of a given size,
+/// Owns one CVODES session and one Dormand–Prince integrator and reuses them across calls: after the first call of a given size,
 /// Simulate() allocates nothing unless the result matrices must grow. Not thread-safe: one
 /// simulator per thread.
 class RobotSimulator {
