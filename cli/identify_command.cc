@@ -160,8 +160,9 @@ void Run(const IdentifyOptions& o) {
     }
     options.baselines.push_back({c.substr(0, eq), ParsePhi(c.substr(eq + 1), "--compare"), 0.0});
   }
-  options.integrator = o.method == "dormand-prince" ? RobotSimulationOptions::Integrator::kDormandPrince
-                                                    : RobotSimulationOptions::Integrator::kCvodes;
+  options.integrator = o.method == "dormand-prince"
+                           ? RobotSimulationOptions::Integrator::kDormandPrince
+                           : RobotSimulationOptions::Integrator::kCvodes;
   if (o.method != "dormand-prince") {
     options.method = o.method == "adams" ? CvodesMethod::kAdams : CvodesMethod::kBdf;
   }

@@ -285,6 +285,34 @@ TEST(RobotIdentificationTest, Wall3BeatsPublishedParameters) {
   EXPECT_TRUE(j["baselines"].contains("equation_error"));
 }
 
+// The default integrator (Dormand–Prince) and CVODES (Adams, fixed point) reach the same optimum
+// on Wall3: the same fit % to two decimals and φ within a small fraction of its σ.
+TEST(RobotIdentificationTest, Wall3IntegratorsAgree) {
+  PHRI_DATA_FILE_OR_SKIP(wall3, test::kWall3Log);
+  DatasetLoadOptions load;
+  load.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
+  const std::vector<RobotExperiment> data = {
+      ExperimentFromLog(RobotLogFromDataset(LoadDataset(wall3.string(), load)))};
+  RobotIdentificationOptions cvodes;
+  cvodes.integrator = RobotSimulationOptions::Integrator::kCvodes;
+  ASSERT_EQ(RobotIdentificationOptions{}.integrator,
+            RobotSimulationOptions::Integrator::kDormandPrince);
+  const RobotIdentificationSummary a = IdentifyRobot(data, RobotIdentificationOptions{});
+  const RobotIdentificationSummary b = IdentifyRobot(data, cvodes);
+  ASSERT_TRUE(a.success && b.success) << a.message << b.message;
+  EXPECT_EQ(std::round(100 * a.estimation.fit_percent.u),
+            std::round(100 * b.estimation.fit_percent.u));
+  EXPECT_EQ(std::round(100 * a.estimation.fit_percent.omega),
+            std::round(100 * b.estimation.fit_percent.omega));
+  for (int i = 0; i < RobotParams::kSize; ++i) {
+    ASSERT_TRUE(std::isfinite(b.uncertainty.stddev[i])) << i;
+    EXPECT_LT(std::abs(a.phi.phi[i] - b.phi.phi[i]), 0.01 * b.uncertainty.stddev[i])
+        << "phi" << i + 1 << ": " << a.phi.phi[i] << " vs " << b.phi.phi[i];
+    EXPECT_NEAR(a.uncertainty.stddev[i], b.uncertainty.stddev[i], 1e-3 * b.uncertainty.stddev[i])
+        << i;
+  }
+}
+
 TEST(RobotIdentificationTest, BadInputIsRefusedWithAMessage) {
   RobotExperiment e;
   e.name = "empty";

@@ -83,7 +83,8 @@ struct RobotIdentificationOptions {
   /// The integrator (robot_simulation.h). Dormand–Prince by default: the logged command switches
   /// at (nearly) every sample, where CVODES restarts at order 1 and a one-step method only needs
   /// a new first stage (docs/performance.md). `method` applies to kCvodes only.
-  RobotSimulationOptions::Integrator integrator = RobotSimulationOptions::Integrator::kDormandPrince;
+  RobotSimulationOptions::Integrator integrator =
+      RobotSimulationOptions::Integrator::kDormandPrince;
   CvodesMethod method = CvodesMethod::kAdams;
   double relative_tolerance = 1e-8;
   double absolute_tolerance = 1e-10;

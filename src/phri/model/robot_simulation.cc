@@ -250,8 +250,7 @@ bool RobotSimulator::Simulate(const RobotParams& params, const RobotSimulationIn
   const int n = options.integrate_pose ? 5 : 2;
   const int num_param_sens = options.param_sensitivities ? kNumParams : 0;
   const int num_sens = num_param_sens + (options.initial_state_sensitivities ? 2 : 0);
-  const bool runge_kutta =
-      options.integrator == RobotSimulationOptions::Integrator::kDormandPrince;
+  const bool runge_kutta = options.integrator == RobotSimulationOptions::Integrator::kDormandPrince;
   const bool augmented =
       num_sens > 0 &&
       (runge_kutta || options.sensitivity_integration ==
@@ -382,9 +381,9 @@ bool RobotSimulator::Simulate(const RobotParams& params, const RobotSimulationIn
         stop_time = next_switch(p);
       }
       if (!rk.Advance(b, stop_time)) {
-        return failure("Dormand-Prince integration from t = " + std::to_string(a) + " to " +
-                           std::to_string(b),
-                       rk.last_error());
+        return failure(
+            "Dormand-Prince integration from t = " + std::to_string(a) + " to " + std::to_string(b),
+            rk.last_error());
       }
       if (m.points[p + 1].sample >= 0) record(m.points[p + 1].sample, rk.Output());
     }

@@ -1,5 +1,6 @@
 // Open-loop simulation of the robot dynamic model (eq. 33–36) driven by a logged command
-// sequence, through SUNDIALS CVODES or an explicit Runge–Kutta 5(4), with optional forward sensitivities for identification.
+// sequence, through SUNDIALS CVODES or an explicit Runge–Kutta 5(4), with optional forward
+// sensitivities for identification.
 //
 // Input convention (docs/datasets.md): the command in row k (u_ref_k, omega_ref_k) is issued at
 // t_k and held (zero-order hold) until t_{k+1}; measurements are taken at t_k. Timestamps need not
@@ -105,9 +106,9 @@ struct RobotSimulationResult {
   bool ok() const { return status == SimulationStatus::kOk; }
 };
 
-/// Owns one CVODES session and one Dormand–Prince integrator and reuses them across calls: after the first call of a given size,
-/// Simulate() allocates nothing unless the result matrices must grow. Not thread-safe: one
-/// simulator per thread.
+/// Owns one CVODES session and one Dormand–Prince integrator and reuses them across calls: after
+/// the first call of a given size, Simulate() allocates nothing unless the result matrices must
+/// grow. Not thread-safe: one simulator per thread.
 class RobotSimulator {
  public:
   RobotSimulator();

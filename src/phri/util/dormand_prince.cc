@@ -128,8 +128,8 @@ bool DormandPrince::Advance(double t_out, double t_stop) {
     const bool last = t_ + 1.01 * h >= t_stop;
     if (last) h = t_stop - t_;
     if (!(h > 16.0 * std::numeric_limits<double>::epsilon() * std::abs(t_))) {
-      return Fail("DormandPrince: step size " + std::to_string(h) + " too small at t = " +
-                  std::to_string(t_));
+      return Fail("DormandPrince: step size " + std::to_string(h) +
+                  " too small at t = " + std::to_string(t_));
     }
     const Vec& k1 = k_[0];
     Vec &k2 = k_[1], &k3 = k_[2], &k4 = k_[3], &k5 = k_[4], &k6 = k_[5], &k7 = k_[6];
@@ -152,23 +152,21 @@ bool DormandPrince::Advance(double t_out, double t_stop) {
     }
     finite = finite && f(y_stage_, k6);
     for (int i = 0; i < n; ++i) {
-      y_new_[i] =
-          y_[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
+      y_new_[i] = y_[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
     }
     finite = finite && f(y_new_, k7);
     double err = std::numeric_limits<double>::quiet_NaN();
     if (finite) {
       for (int i = 0; i < n; ++i) {
-        err_[i] = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] +
-                       e7 * k7[i]);
+        err_[i] = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
       }
       err = ErrorNorm(err_, y_, y_new_);
     }
     if (!std::isfinite(err)) {
       if (++failures >= kMaxConsecutiveFailures) {
         return Fail("DormandPrince: right-hand side not finite " +
-                    std::to_string(kMaxConsecutiveFailures) + " times in a row at t = " +
-                    std::to_string(t_));
+                    std::to_string(kMaxConsecutiveFailures) +
+                    " times in a row at t = " + std::to_string(t_));
       }
       h_ = 0.25 * h;
       rejected = true;
