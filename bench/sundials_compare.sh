@@ -6,11 +6,12 @@
 #      alternating so that both see the same machine load;
 #   2. phri_bench: BM_IdentifyWall3 (in process), the open loop at the peer's tolerances,
 #      BM_ClosedLoopPaperCorridor (real-time factor) and, unless PHRI_COMPARE_LONG=0, the 1 h
-#      100 Hz multisine identification (BM_IdentifySynthetic100Hz/seconds:3600/multisine:1/cvodes:0);
+#      100 Hz multisine identification (BM_IdentifySynthetic100Hz/seconds:3600/multisine:1/cvodes:1);
 #   3. bench/scipy_peer.py on Wall3 (once);
-# then a table of both builds, the speed-up, and the ratio to the peer. Exits non-zero if the
-# two builds' Wall3 fits differ (they must give the same answer) or a build links the wrong
-# SUNDIALS.
+# all on the CVODES path (`--method adams`, the `cvodes:1` benchmarks; identification's default
+# integrator, Dormand-Prince, does not use SUNDIALS), then a table of both builds, the speed-up,
+# and the ratio to the peer. Exits non-zero if the two builds' Wall3 fits differ (they must give
+# the same answer) or a build links the wrong SUNDIALS.
 # Usage: bench/sundials_compare.sh BUNDLED_BUILD_DIR SYSTEM_BUILD_DIR
 #   e.g. cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPHRI_SUNDIALS=bundled
 #        cmake -S . -B build-system -G Ninja -DCMAKE_BUILD_TYPE=Release -DPHRI_SUNDIALS=system
@@ -50,7 +51,7 @@ echo "== phri identify Wall3, whole process, $repeat runs per build, alternating
 for ((i = 0; i < repeat; ++i)); do
   for which in system bundled; do
     start=$(date +%s.%N)
-    /usr/bin/time -f '%U %S' -o "$tmp/cpu.txt" "${dir[$which]}/bin/phri" identify --data "$wall3" \
+    /usr/bin/time -f '%U %S' -o "$tmp/cpu.txt" "${dir[$which]}/bin/phri" identify --method adams --data "$wall3" \
       --map u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts --report "$tmp/$which.json" -q
     end=$(date +%s.%N)
     echo "$end - $start" | bc -l >> "$tmp/$which.wall"
@@ -67,9 +68,9 @@ for which in system bundled; do
   echo "$which: phi = $(jq -c '.phi' "$tmp/$which.json")"
 done
 
-filter='^(BM_IdentifyWall3/cvodes:0|BM_ClosedLoopPaperCorridor'
+filter='^(BM_IdentifyWall3/cvodes:1|BM_ClosedLoopPaperCorridor'
 filter+='|BM_RobotOpenLoopSettings/sens:0/solver:2/rtol_exp:6/errcon:1/module:0'
-[[ "${PHRI_COMPARE_LONG:-1}" == 0 ]] || filter+='|BM_IdentifySynthetic100Hz/seconds:3600/multisine:1/cvodes:0'
+[[ "${PHRI_COMPARE_LONG:-1}" == 0 ]] || filter+='|BM_IdentifySynthetic100Hz/seconds:3600/multisine:1/cvodes:1'
 filter+=')$'
 for which in system bundled; do
   echo "== phri_bench, $which SUNDIALS"
