@@ -216,7 +216,7 @@ INSTANTIATE_TEST_SUITE_P(
         SensitivitySetup{"DormandPrince", CvodesMethod::kAdams, CvodesIteration::kFixedPoint,
                          Integration::kAugmentedSystem, CvodesSensitivityCorrector::kStaggered,
                          Integrator::kDormandPrince}),
-    [](const ::testing::TestParamInfo<SensitivitySetup>& info) { return info.param.name; });
+    [](const ::testing::TestParamInfo<SensitivitySetup>& setup) { return setup.param.name; });
 
 // The two sensitivity integrations and both solvers, reading the samples between input switches
 // off CVODES's interpolant, agree with a tight run that ends a step at every sample (its commands
