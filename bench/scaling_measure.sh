@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# Measures `phri tune` on bench/scaling_spec.yaml (one candidate per round) and
-# bench/scaling_starts.yaml (a local stage of 4 starts) at 1 rank x 1 thread (with the timing
-# trace), 1 rank x 2 threads and 2 ranks x 1 thread, then runs the scaling model on the trace
-# (docs/performance.md, "Scaling over ranks").
-# Usage: bench/scaling_measure.sh BUILD_DIR [OUT_DIR]   (needs mpirun for the 2-rank points)
+# Measures `phri tune` on bench/scaling_spec.yaml (one candidate per round),
+# bench/scaling_starts.yaml (a local stage of 4 starts) and bench/scaling_population.yaml (a DE
+# stage of 16 per generation) at 1 rank x 1 thread (with the timing trace), 1 rank x 2 threads
+# and 2 ranks x 1 thread, then runs the scaling model on the trace (docs/performance.md,
+# "Scaling over ranks").
+# Usage: bench/scaling_measure.sh BUILD_DIR [OUT_DIR [SPEC...]]   (needs mpirun for 2 ranks)
 set -euo pipefail
 build=$(realpath "$1"); out=$(realpath -m "${2:-bench/results/scaling}")
+specs=("${@:3}"); [ ${#specs[@]} -gt 0 ] || specs=(scaling_spec scaling_starts scaling_population)
 here=$(cd "$(dirname "$0")" && pwd)
 phri=$build/bin/phri
 mkdir -p "$out"
@@ -20,7 +22,7 @@ wall() {  # wall NAME COMMAND...: seconds of wall time, the files in $out/NAME
   echo "$(date +%s.%N) - $t0" | bc
 }
 echo "load before: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores"
-for spec in scaling_spec scaling_starts; do
+for spec in "${specs[@]}"; do
   args=(tune --spec "$here/$spec.yaml")
   t11=$(PHRI_TIMING_TRACE="$out/$spec.trace.json" wall "$spec-1x1" "$phri" "${args[@]}" --threads 1)
   t12=$(wall "$spec-1x2" "$phri" "${args[@]}" --threads 2)
@@ -32,6 +34,8 @@ for spec in scaling_spec scaling_starts; do
     "load $(cut -d' ' -f1-3 /proc/loadavg)"
   model=(--starts 4 16)
   [ "$spec" = scaling_starts ] && model=(--starts --first-label "rounds as traced (4 starts)")
+  [ "$spec" = scaling_population ] &&
+    model=(--starts --first-label "rounds as traced (DE, 16 per generation)")
   measured=(--measured "1x1=$t11" "1x2=$t12" "2x1=$t21")
   # The check against the measured points: wall times as measured (a loaded machine included).
   /usr/bin/python3 "$here/scaling_model.py" "$out/$spec.trace.json" --clock wall \

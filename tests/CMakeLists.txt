@@ -103,10 +103,11 @@ endif()
 # mpirun -np 1, 2, 3 of phri certify and phri tune write the single-process files, and a bad
 # input ends every rank with status 2, Ctrl-C on one rank stops all at the same evaluation and
 # --resume completes it, an input only one rank cannot read ends the job instead of hanging, a
-# local stage with several starts writes the same files, a run that faults on one rank ends the
-# job naming the rank and the run (tests/mpi/mpi_test.sh; skipped without PHRI_WITH_MPI).
+# local stage with several starts and a DE stage (a generation per batch) write the same files,
+# a run that faults on one rank ends the job naming the rank and the run (tests/mpi/mpi_test.sh;
+# skipped without PHRI_WITH_MPI).
 if(TARGET phri)
-  foreach(mode certify tune tune-starts bad-input interrupt diverged fault)
+  foreach(mode certify tune tune-starts tune-population bad-input interrupt diverged fault)
     string(REPLACE "-" "_" name ${mode})
     add_test(NAME Mpi.${name}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_test.sh ${mode}

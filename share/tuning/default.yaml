@@ -100,6 +100,12 @@ optimizer:
   seed: 1
   threads: 0               # 0: one per core (the result does not depend on it)
   checkpoint_every: 1
+  # Each stage: label, algorithm (an NLopt name, or DE: the batched population stage),
+  # max_evaluations, max_time_s, xtol_rel, ftol_rel, initial_step, population (CRS2, ISRES;
+  # DE: candidates per generation, 0 = max(8, 5 x free variables)), differential_weight (DE, 0.6),
+  # crossover (DE, 0.9), comfort_share, starts (local stages). E.g. a global stage that
+  # evaluates 16 candidates at once: {label: global, algorithm: DE, max_evaluations: 160,
+  # population: 16}.
   stages:
     - {label: global, algorithm: GN_DIRECT_L, max_evaluations: 120}
     - {label: local, algorithm: LN_BOBYQA, max_evaluations: 80}

@@ -4,8 +4,10 @@
 # an input that only one rank cannot read ends the job (abort) instead of hanging it.
 # A run that faults on one rank ends the job with a message naming the rank and the run, and
 # --resume on another number of ranks completes it; `tune-starts` checks a local stage with
-# several starts in lock-step the same way as `tune`.
-# Usage: tests/mpi/mpi_test.sh certify|tune|tune-starts|bad-input|interrupt|diverged|fault
+# several starts in lock-step the same way as `tune`, `tune-population` a global DE stage (a
+# generation per batch).
+# Usage: tests/mpi/mpi_test.sh
+#        certify|tune|tune-starts|tune-population|bad-input|interrupt|diverged|fault
 #        PHRI_BINARY WITH_MPI(ON|OFF)
 # Exits 77 (ctest: skipped) when phri is built without MPI or mpirun is missing.
 # The manifest is compared without "created_utc" and "time_s" (clock readings, which differ
@@ -51,8 +53,11 @@ certify)
   done
   echo "mpi_test: certify with 1, 2 and 3 ranks wrote the single-process report"
   ;;
-tune|tune-starts)
+tune|tune-starts|tune-population)
   starts=1; [ "$mode" = tune-starts ] && starts=3
+  global="{label: global, algorithm: GN_DIRECT_L, max_evaluations: 24}"
+  [ "$mode" = tune-population ] &&
+    global="{label: global, algorithm: DE, max_evaluations: 22, population: 6}"
   cat > "$tmp/tiny.yaml" <<SPEC
 name: tiny
 variables:
@@ -65,7 +70,7 @@ bank: {scenarios: [door], operators: [healthy], operator_samples: 1}
 optimizer:
   threads: 1
   stages:
-    - {label: global, algorithm: GN_DIRECT_L, max_evaluations: 24}
+    - $global
     - {label: local, algorithm: LN_BOBYQA, max_evaluations: 12, starts: $starts}
 SPEC
   tune() {  # tune DIR [mpirun -np N]: in $tmp/run (the files name their paths), then to DIR
@@ -77,12 +82,19 @@ SPEC
     mv "$tmp/run" "$d"
   }
   tune "$tmp/ref"
-  if [ "$starts" -gt 1 ]; then  # a second thread count: the same files
+  if [ "$mode" != tune ]; then  # a second thread count: the same files
     threads=2 tune "$tmp/ref2"
     for f in c.yaml c.tuning/checkpoint.json c.tuning/pareto.csv; do
       same "$tmp/ref/$f" "$tmp/ref2/$f"
     done
+  fi
+  if [ "$starts" -gt 1 ]; then
     grep -q '"start": 2' "$tmp/ref/c.tuning/checkpoint.json" || fail "no evaluation of start 2"
+  fi
+  if [ "$mode" = tune-population ]; then
+    grep -q '"algorithm": "DE"' "$tmp/ref/c.tuning/checkpoint.json" || fail "no DE stage"
+    grep -q '^  global (DE): MAXEVAL_REACHED, 22 evaluations' "$tmp/ref/out" ||
+      { cat "$tmp/ref/out"; fail "the DE stage did not make its 22 evaluations"; }
   fi
   for n in 1 2 3; do
     tune "$tmp/np$n" mpi "$n"
@@ -94,7 +106,7 @@ SPEC
     [ "$(grep -c '^profile ' "$tmp/np$n/out")" -eq 1 ] || fail "-np $n: printed more than once"
     [ "$n" -gt 1 ] && cat "$tmp/np$n/err"
   done
-  echo "mpi_test: tune (starts: $starts) with 1, 2 and 3 ranks wrote the single-process files"
+  echo "mpi_test: $mode with 1, 2 and 3 ranks wrote the single-process files"
   ;;
 bad-input)
   printf 'kinematic: {k_rho: [oops\n' > "$tmp/bad.yaml"

@@ -21,6 +21,7 @@
 #include "phri/tuning/checkpoint.h"
 #include "phri/tuning/cost.h"
 #include "phri/tuning/decision_space.h"
+#include "phri/tuning/distributed.h"
 #include "phri/tuning/hash.h"
 #include "phri/tuning/robustness.h"
 #include "phri/tuning/tuning_problem.h"
@@ -558,6 +559,164 @@ TEST(Tuner, AFaultEndsTheSearchWithTheCheckpointOfTheEvaluationsBefore) {
   EXPECT_EQ(c.termination, "fault");
   EXPECT_FALSE(c.finished);
   EXPECT_EQ(c.evaluations.size(), s.history.size());
+}
+
+// --- the population stage (DE) and the progress estimate ---------------------------------------
+
+TunerOptions Population(int evaluations, int population) {
+  TunerOptions o;
+  o.stages = {Stage("population", "DE", evaluations)};
+  o.stages[0].population = population;
+  o.seed = 3;
+  return o;
+}
+
+// Counts the runs of each batch the executor is given, and runs them on this process's threads.
+class CountingExecutor final : public RunExecutor {
+ public:
+  std::vector<RunMetrics> Execute(std::size_t n, int workers,
+                                  const std::function<RunMetrics(std::size_t, int)>& run) override {
+    batches.push_back(n);
+    return local.Execute(n, workers, run);
+  }
+  LocalExecutor local;
+  std::vector<std::size_t> batches;
+};
+
+struct ExecutorGuard {
+  ~ExecutorGuard() { SetRunExecutor(nullptr); }
+};
+
+TEST(Population, FindsTheKnownOptimumWithinTheBounds) {
+  const TuningProblem problem = MakeProblem(2);
+  const TuningSummary s = Tune(problem, Population(400, 12));
+  ASSERT_EQ(s.termination, TuningTermination::kCompleted) << s.FullReport();
+  ASSERT_TRUE(s.usable());
+  EXPECT_NEAR(s.best_config.human.damping, 0.6, 0.6 * 0.03);
+  EXPECT_NEAR(s.best_config.human.mass, 0.05, 0.05 * 0.03);
+  EXPECT_NEAR(s.best_config.kinematic.k_rho, 1.2, 1.2 * 0.03);
+  EXPECT_LE(s.evaluations, 400);
+  for (const EvaluationRecord& r : s.history) {
+    for (std::size_t k = 0; k < r.x.size(); ++k) {
+      EXPECT_GE(r.x[k], problem.space().lower()[k]);
+      EXPECT_LE(r.x[k], problem.space().upper()[k]);
+    }
+  }
+  // Generation 0 starts from the start point (the paper's gains).
+  for (std::size_t k = 0; k < problem.space().start().size(); ++k) {
+    EXPECT_TRUE(SameBits(s.history[0].x[k], problem.space().start()[k]));
+  }
+}
+
+TEST(Population, EvaluatesEachGenerationAsOneBatchWithinTheBudget) {
+  ExecutorGuard guard;
+  auto counting = std::make_shared<CountingExecutor>();
+  SetRunExecutor(counting);
+  const TuningProblem problem = MakeProblem(2, {}, /*runs=*/5);
+  const std::size_t baseline_batches = counting->batches.size();  // the paper's gains
+  const TuningSummary s = Tune(problem, Population(50, 12));
+  ASSERT_EQ(s.termination, TuningTermination::kCompleted) << s.FullReport();
+  EXPECT_EQ(s.evaluations, 50);  // 4 generations of 12, the last cut to 2
+  EXPECT_EQ(s.stages[0].result, "MAXEVAL_REACHED");
+  const std::vector<std::size_t> batches(counting->batches.begin() + baseline_batches,
+                                         counting->batches.end());
+  EXPECT_EQ(batches, (std::vector<std::size_t>{60, 60, 60, 60, 10}));  // candidates × 5 runs
+}
+
+TEST(Population, SameResultWhateverTheThreadCount) {
+  const TuningSummary a = Tune(MakeProblem(1), Population(60, 10));
+  const TuningSummary b = Tune(MakeProblem(2), Population(60, 10));
+  const TuningSummary c = Tune(MakeProblem(3), Population(60, 10));
+  ExpectSameHistory(a, b);
+  ExpectSameHistory(a, c);
+  TunerOptions other_seed = Population(60, 10);
+  other_seed.seed = 4;
+  const TuningSummary d = Tune(MakeProblem(1), other_seed);
+  EXPECT_FALSE(SameBits(a.history[1].x[0], d.history[1].x[0]));  // the seed draws generation 0
+}
+
+TEST(Population, InfeasibleCandidatesLoseToFeasibleOnes) {
+  SyntheticOptions synthetic;
+  synthetic.collide_above_k_rho = 1.0;  // the unconstrained optimum, 1.2, collides
+  const TuningSummary s = Tune(MakeProblem(2, synthetic), Population(300, 12));
+  ASSERT_TRUE(s.usable()) << s.FullReport();
+  EXPECT_LE(s.best_config.kinematic.k_rho, 1.0);
+  EXPECT_GT(s.best_config.kinematic.k_rho, 0.9);
+  EXPECT_GT(s.infeasible_evaluations, 0);
+}
+
+TEST(Population, ResumeMidWayGivesTheUninterruptedResult) {
+  TunerOptions o = Population(60, 8);
+  o.stages.push_back(Stage("local", "LN_BOBYQA", 20));
+  o.stages[0].differential_weight = 0.7;
+  o.stages[0].crossover = 0.8;
+  CheckResume(o, 32);  // a stop request ends a generation: after the fourth
+  CheckResume(o, 70);  // in the stage after it
+  // The checkpoint keeps the stage's own options.
+  o.checkpoint_path = TempPath("population.json");
+  const TuningSummary full = Tune(MakeProblem(1), o);
+  const Checkpoint c = LoadCheckpoint(o.checkpoint_path);
+  // A process killed while it logged a generation leaves part of it: the resumed run replays
+  // that part and evaluates the rest of the generation.
+  TunerOptions resumed = o;
+  resumed.checkpoint_path.clear();
+  resumed.resume_history.assign(c.evaluations.begin(), c.evaluations.begin() + 29);
+  resumed.resume_fingerprint = c.fingerprint;
+  const TuningSummary second = Tune(MakeProblem(3), resumed);
+  EXPECT_EQ(second.termination, TuningTermination::kCompleted) << second.message;
+  EXPECT_EQ(second.replayed_evaluations, 29);
+  ExpectSameHistory(full, second);
+  ASSERT_EQ(c.stages.size(), 2u);
+  EXPECT_EQ(c.stages[0].algorithm, "DE");
+  EXPECT_EQ(c.stages[0].population, 8);
+  EXPECT_EQ(c.stages[0].differential_weight, 0.7);
+  EXPECT_EQ(c.stages[0].crossover, 0.8);
+}
+
+TEST(Population, InvalidOptionsAreRefused) {
+  StageOptions s = Stage("p", "DE", 40);
+  EXPECT_TRUE(s.IsValid());
+  s.population = 3;
+  EXPECT_FALSE(s.IsValid());
+  s.population = 4;
+  EXPECT_TRUE(s.IsValid());
+  s.differential_weight = 0;
+  EXPECT_FALSE(s.IsValid());
+  s.differential_weight = 0.5;
+  s.crossover = 1.5;
+  EXPECT_FALSE(s.IsValid());
+  s.crossover = 0.5;
+  s.max_time_s = 10;
+  EXPECT_FALSE(s.IsValid());
+  s.max_time_s = 0;
+  s.starts = 2;
+  EXPECT_FALSE(s.IsValid());
+  EXPECT_EQ(BatchSize(Stage("p", "DE", 40), 3), 15);
+  EXPECT_EQ(BatchSize(Stage("p", "DE", 40), 1), 8);
+}
+
+TEST(Progress, TheBudgetAndTheEstimateCountStartsAndPopulationBatches) {
+  TunerOptions o;
+  o.stages = {Stage("global", "GN_DIRECT_L", 10), Stage("local", "LN_BOBYQA", 8),
+              Stage("population", "DE", 20)};
+  o.stages[1].starts = 3;
+  o.stages[2].population = 5;
+  std::vector<TuningProgress> reports;
+  o.progress = [&](const TuningProgress& p) { reports.push_back(p); };
+  const TuningSummary s = Tune(MakeProblem(2), o);
+  ASSERT_EQ(s.termination, TuningTermination::kCompleted) << s.FullReport();
+  ASSERT_EQ(reports.size(), s.history.size());
+  for (const TuningProgress& p : reports) {
+    EXPECT_EQ(p.max_evaluations, 10 + 3 * 8 + 20);
+    EXPECT_LE(p.evaluations, p.max_evaluations);
+    EXPECT_GE(p.remaining_s, 0.0);
+  }
+  EXPECT_EQ(StageBudget(o.stages[1]), 24);
+  // The first report counts every later stage's budget, starts included: 43 evaluations left at
+  // the only rate known then, that of the first one.
+  EXPECT_GT(reports.front().remaining_s, 0.0);
+  EXPECT_EQ(reports.back().remaining_s, 0.0);  // the DE stage ends at its budget
+  EXPECT_EQ(reports.back().stage, 2);
 }
 
 // --- robustness and hashes ----------------------------------------------------------------------

@@ -155,6 +155,10 @@ json StageToJson(const StageOptions& s) {
          {"population", s.population}};
   j["comfort_share"] = s.comfort_share ? json(*s.comfort_share) : json(nullptr);
   if (s.starts != 1) j["starts"] = s.starts;
+  if (s.algorithm == "DE") {  // only there, so the other stages' checkpoints stay as they were
+    j["differential_weight"] = s.differential_weight;
+    j["crossover"] = s.crossover;
+  }
   return j;
 }
 
@@ -171,6 +175,8 @@ StageOptions StageFromJson(const json& j, const std::string& where) {
   const json& share = Require(j, "comfort_share", where);
   if (!share.is_null()) s.comfort_share = share.get<double>();
   if (j.contains("starts")) s.starts = j["starts"].get<int>();
+  if (j.contains("differential_weight")) s.differential_weight = j["differential_weight"].get<double>();
+  if (j.contains("crossover")) s.crossover = j["crossover"].get<double>();
   return s;
 }
 

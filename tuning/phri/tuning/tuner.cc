@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <exception>
+#include <map>
 #include <mutex>
 #include <new>
 #include <nlopt.hpp>
@@ -16,6 +17,7 @@
 #include <thread>
 
 #include "phri/tuning/checkpoint.h"
+#include "phri/sim/random.h"
 #include "phri/tuning/distributed.h"
 #include "phri/util/number_format.h"
 
@@ -24,11 +26,12 @@ namespace {
 
 struct AlgorithmInfo {
   const char* name;
-  nlopt::algorithm algorithm;
+  nlopt::algorithm algorithm;  // unused for our own population stage
   bool global;
+  bool population = false;  // ours: RunPopulation, not NLopt
 };
 
-constexpr std::array<AlgorithmInfo, 12> kAlgorithms = {{
+constexpr std::array<AlgorithmInfo, 13> kAlgorithms = {{
     {"GN_DIRECT", nlopt::GN_DIRECT, true},
     {"GN_DIRECT_L", nlopt::GN_DIRECT_L, true},
     {"GN_DIRECT_L_RAND", nlopt::GN_DIRECT_L_RAND, true},
@@ -41,6 +44,7 @@ constexpr std::array<AlgorithmInfo, 12> kAlgorithms = {{
     {"LN_NELDERMEAD", nlopt::LN_NELDERMEAD, false},
     {"LN_NEWUOA_BOUND", nlopt::LN_NEWUOA_BOUND, false},
     {"LN_PRAXIS", nlopt::LN_PRAXIS, false},
+    {"DE", nlopt::GN_CRS2_LM, true, true},
 }};
 
 const AlgorithmInfo* FindAlgorithm(const std::string& name) {
@@ -99,6 +103,10 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 // max norm) while the history has such points.
 constexpr double kStartSeparation = 0.1;
 
+// The stream of a DE stage's generator: the optimiser seed with this plus the stage's index, so
+// two DE stages draw different numbers and no stage draws NLopt's.
+constexpr std::uint64_t kPopulationStream = 0x4445'0000;
+
 // Thrown through NLopt (as nlopt::forced_stop) when the run must stop; the reason is kept here.
 enum class StopReason { kNone, kInterrupted, kMismatch, kFault };
 
@@ -106,7 +114,7 @@ class Driver {
  public:
   Driver(const TuningProblem& problem, const TunerOptions& options, TuningSummary* summary)
       : problem_(problem), options_(options), summary_(*summary) {
-    for (const StageOptions& s : options_.stages) budget_ += s.max_evaluations;
+    for (const StageOptions& s : options_.stages) budget_ += StageBudget(s);
   }
 
   void Run() {
@@ -166,6 +174,7 @@ class Driver {
     out.label = options.label.empty() ? options.algorithm : options.label;
     out.algorithm = options.algorithm;
     stage_ = stage;
+    batch_ = BatchSize(options, problem_.space().num_free());
     share_ = StageShare(stage);
     stage_evaluations_ = 0;
     stage_best_ = std::numeric_limits<double>::infinity();
@@ -200,8 +209,12 @@ class Driver {
       return;
     }
     const AlgorithmInfo* info = FindAlgorithm(options.algorithm);
-    if (options.starts > 1) {
-      RunStarts(options, *info, x, &out);
+    if (info->population || options.starts > 1) {
+      if (info->population) {
+        RunPopulation(options, x, &out);
+      } else {
+        RunStarts(options, *info, x, &out);
+      }
       out.evaluations = stage_evaluations_;
       out.best_objective = std::isfinite(stage_best_) ? stage_best_ : 0.0;
       out.time_s = Seconds(start);
@@ -429,6 +442,97 @@ class Driver {
                    std::to_string(k) + " starts in lock-step: " + results;
   }
 
+  // A DE stage (see tuner.h): generation 0 is `first` and a Latin hypercube sample of the box;
+  // then each generation makes one trial per member, DE/rand/1/bin (v = x_a + F (x_b − x_c)
+  // with a, b, c distinct members other than the target, each coordinate from v with
+  // probability CR and at least one), evaluates the trials as one batch and keeps each trial
+  // that is no worse than its target. A coordinate of v outside the bounds is put halfway
+  // between the target's and the bound, so every point lies in the box. It stops at the budget
+  // (the last generation is cut to it) or when the population spans less than xtol_rel of
+  // every range.
+  void RunPopulation(const StageOptions& options, const std::vector<double>& first,
+                     StageSummary* out) {
+    const DecisionSpace& space = problem_.space();
+    const std::size_t n = first.size();
+    const std::vector<double>& lo = space.lower();
+    const std::vector<double>& hi = space.upper();
+    sim::Random rng(options_.seed, kPopulationStream + static_cast<std::uint64_t>(stage_));
+    auto index = [&rng](std::size_t k) {  // uniform on [0, k)
+      return std::min(k - 1, static_cast<std::size_t>(rng.Uniform() * static_cast<double>(k)));
+    };
+    const auto size = static_cast<std::size_t>(
+        std::min(BatchSize(options, static_cast<int>(n)), options.max_evaluations));
+    std::vector<std::vector<double>> members(size, first);
+    for (std::size_t d = 0; d < n; ++d) {
+      std::vector<std::size_t> strata(size - 1);
+      for (std::size_t i = 0; i < strata.size(); ++i) strata[i] = i;
+      for (std::size_t i = strata.size(); i > 1; --i) std::swap(strata[i - 1], strata[index(i)]);
+      for (std::size_t i = 1; i < size; ++i) {
+        const double u = (static_cast<double>(strata[i - 1]) + rng.Uniform()) /
+                         static_cast<double>(size - 1);
+        members[i][d] = std::min(hi[d], lo[d] + u * (hi[d] - lo[d]));
+      }
+    }
+    std::vector<double> values;
+    int left = options.max_evaluations;
+    int generations = 0;
+    auto round = [&](const std::vector<std::vector<double>>& xs, std::vector<double>* f) {
+      left -= static_cast<int>(xs.size());
+      // Start 0 for all: a generation is not a set of starts for the validation pick.
+      return EvaluateRound(xs, std::vector<std::size_t>(xs.size(), 0), f);
+    };
+    auto stopped = [&] {
+      out->result = "FORCED_STOP";
+      out->message = stop_message_;
+    };
+    if (!round(members, &values)) return stopped();
+    out->result = "MAXEVAL_REACHED";
+    while (left > 0 && size >= 4) {
+      double spread = 0.0;  // of the population, as a share of each range (max norm)
+      for (std::size_t d = 0; d < n; ++d) {
+        double a = members[0][d], b = members[0][d];
+        for (const std::vector<double>& m : members) a = std::min(a, m[d]), b = std::max(b, m[d]);
+        spread = std::max(spread, hi[d] > lo[d] ? (b - a) / (hi[d] - lo[d]) : 0.0);
+      }
+      if (spread < options.xtol_rel) {
+        out->result = "XTOL_REACHED";
+        break;
+      }
+      const std::size_t m = std::min(size, static_cast<std::size_t>(left));
+      std::vector<std::vector<double>> trials(m);
+      for (std::size_t i = 0; i < m; ++i) {
+        std::size_t abc[3];
+        for (int j = 0; j < 3; ++j) {
+          do {
+            abc[j] = index(size);
+          } while (abc[j] == i || (j > 0 && abc[j] == abc[0]) || (j > 1 && abc[j] == abc[1]));
+        }
+        const std::size_t forced = index(n);
+        trials[i] = members[i];
+        for (std::size_t d = 0; d < n; ++d) {
+          const bool take = rng.Uniform() < options.crossover;
+          if (d != forced && !take) continue;
+          double v = members[abc[0]][d] +
+                     options.differential_weight * (members[abc[1]][d] - members[abc[2]][d]);
+          if (v < lo[d]) v = 0.5 * (members[i][d] + lo[d]);
+          if (v > hi[d]) v = 0.5 * (members[i][d] + hi[d]);
+          trials[i][d] = v;
+        }
+      }
+      std::vector<double> trial_values;
+      if (!round(trials, &trial_values)) return stopped();
+      for (std::size_t i = 0; i < m; ++i) {
+        if (trial_values[i] <= values[i]) {
+          members[i] = std::move(trials[i]);
+          values[i] = trial_values[i];
+        }
+      }
+      ++generations;
+    }
+    out->message = std::to_string(size) + " candidates per generation, " +
+                   std::to_string(generations) + " generations after the first";
+  }
+
   // One round of a multi-start stage: the points of the starts `which` (in start order), the
   // logged ones replayed, the others evaluated as one batch. False when the search must stop
   // (stop request, resume mismatch, fault): then nothing of the round is kept.
@@ -481,12 +585,11 @@ class Driver {
         costs.assign(fresh.size(),
                      problem_.cost_model().Failure(std::string("evaluation failed: ") + e.what()));
       }
-      fresh_time_ += Seconds(t0);
+      CountFresh(Seconds(t0), static_cast<int>(fresh.size()));
       for (std::size_t f = 0; f < fresh.size(); ++f) {
         EvaluationRecord& record = records[fresh[f]];
         record.cost = costs[f];
         record.objective = problem_.cost_model().TotalWithShare(record.cost, share_);
-        ++fresh_count_;
       }
     }
     values->clear();
@@ -533,8 +636,7 @@ class Driver {
         const auto t0 = std::chrono::steady_clock::now();
         record.cost = problem_.Evaluate(record.x);
         record.objective = problem_.cost_model().TotalWithShare(record.cost, share_);
-        fresh_time_ += Seconds(t0);
-        ++fresh_count_;
+        CountFresh(Seconds(t0), 1);
         fresh = true;
       }
     } catch (const nlopt::forced_stop&) {
@@ -577,6 +679,30 @@ class Driver {
     return r.objective;
   }
 
+  void CountFresh(double seconds, int count) {
+    for (Rate* r : {&fresh_, &fresh_by_batch_[batch_]}) {
+      r->count += count;
+      r->seconds += seconds;
+    }
+  }
+
+  // The budgets left (this stage's own, then every later stage's) at the rate measured for each
+  // stage's batch size, or the mean rate where that size has not run yet; < 0 before any fresh
+  // evaluation.
+  double RemainingSeconds() const {
+    if (fresh_.count == 0) return -1.0;
+    const int n = problem_.space().num_free();
+    double seconds = 0.0;
+    for (std::size_t s = static_cast<std::size_t>(stage_); s < options_.stages.size(); ++s) {
+      const StageOptions& stage = options_.stages[s];
+      const int left = StageBudget(stage) - (static_cast<int>(s) == stage_ ? stage_evaluations_ : 0);
+      const auto it = fresh_by_batch_.find(BatchSize(stage, n));
+      const Rate& rate = it != fresh_by_batch_.end() ? it->second : fresh_;
+      seconds += std::max(0, left) * (rate.seconds / rate.count);
+    }
+    return seconds;
+  }
+
   void Report(bool replaying) {
     if (!options_.progress) return;
     TuningProgress p;
@@ -589,9 +715,7 @@ class Driver {
     p.best_feasible = summary_.best.feasible;
     p.elapsed_s = Seconds(start_);
     p.replaying = replaying;
-    if (fresh_count_ > 0) {
-      p.remaining_s = std::max(0, budget_ - p.evaluations) * (fresh_time_ / fresh_count_);
-    }
+    p.remaining_s = RemainingSeconds();
     try {
       options_.progress(p);
     } catch (...) {
@@ -604,12 +728,19 @@ class Driver {
   TuningSummary& summary_;
   int budget_ = 0;
   int stage_ = 0;
+  int batch_ = 1;  // BatchSize of the current stage
   double share_ = 0.5;
   int stage_evaluations_ = 0;
   double stage_best_ = 0.0;
   int since_checkpoint_ = 0;
-  int fresh_count_ = 0;
-  double fresh_time_ = 0.0;
+  // Fresh evaluations and their wall time, over all and per batch size (BatchSize of the stage
+  // that made them): a round of K candidates costs less than K rounds of one on enough cores.
+  struct Rate {
+    int count = 0;
+    double seconds = 0.0;
+  };
+  Rate fresh_;
+  std::map<int, Rate> fresh_by_batch_;
   std::chrono::steady_clock::time_point start_;
   StopReason stop_ = StopReason::kNone;
   std::string stop_message_;
@@ -638,13 +769,23 @@ bool StageOptions::IsValid(std::string* error) const {
     return fail("initial_step must be ≥ 0");
   }
   if (population < 0) return fail("population must be ≥ 0");
+  const AlgorithmInfo* info = FindAlgorithm(algorithm);
+  if (info->population) {
+    // A generation's trial needs three other members; the clock would make the generations
+    // depend on the machine.
+    if (population != 0 && population < 4) return fail("DE needs population 0 or ≥ 4");
+    if (!(differential_weight > 0.0 && differential_weight <= 2.0)) {
+      return fail("differential_weight must be in (0, 2]");
+    }
+    if (!(crossover >= 0.0 && crossover <= 1.0)) return fail("crossover must be in [0, 1]");
+    if (max_time_s > 0.0) return fail("DE needs an evaluation budget, not max_time_s");
+  }
   if (starts < 1 || starts > kMaxStarts) {
     return fail("starts must be in [1, " + std::to_string(kMaxStarts) + "]");
   }
   if (starts > 1) {
     // Each start's optimiser runs in a thread of its own: only deterministic local algorithms
     // (PRAXIS draws random numbers), and no clock.
-    const AlgorithmInfo* info = FindAlgorithm(algorithm);
     if (info->global || algorithm == "LN_PRAXIS") {
       return fail(
           "starts > 1 needs a deterministic local algorithm (LN_BOBYQA, LN_SBPLX, "
@@ -663,6 +804,20 @@ std::vector<std::string> SupportedAlgorithms() {
   std::vector<std::string> names;
   for (const AlgorithmInfo& a : kAlgorithms) names.emplace_back(a.name);
   return names;
+}
+
+int DefaultPopulation(int num_free) { return std::max(8, 5 * num_free); }
+
+int BatchSize(const StageOptions& stage, int num_free) {
+  const AlgorithmInfo* info = FindAlgorithm(stage.algorithm);
+  if (info && info->population) {
+    return stage.population > 0 ? stage.population : DefaultPopulation(num_free);
+  }
+  return std::max(1, stage.starts);
+}
+
+int StageBudget(const StageOptions& stage) {
+  return stage.max_evaluations * std::max(1, stage.starts);
 }
 
 std::vector<StageOptions> TunerOptions::DefaultStages() {

@@ -30,6 +30,13 @@
 // are logged in start order, with their start, so the log — and with it resume — does not
 // depend on thread timing. Start 0 asks for exactly the points of the one-start stage, so K
 // starts end at least as low on the tuning bank as one; each start has the stage's budget.
+//
+// A population stage (algorithm "DE": differential evolution, our own, not NLopt's) is global
+// and batched by construction: NLopt's CRS2 and ISRES ask for one point at a time through a
+// callback, so their points cannot be evaluated together without changing what they do. DE
+// draws a whole generation from a seeded sim::Random (the optimiser seed and the stage's
+// index), evaluates it as one batch (EvaluateMany) and then selects, so its points — and its
+// log, resume included — are a function of the options and the costs alone.
 #pragma once
 
 #include <atomic>
@@ -58,7 +65,11 @@ struct StageOptions {
   /// Local algorithms: initial step in log units (0.3 ≈ ±35 %); 0 = automatic. It is capped to a
   /// quarter of each variable's range (BOBYQA needs ub − lb ≥ 2 × step).
   double initial_step = 0.0;
-  int population = 0;  // CRS2 / ISRES population; 0 = NLopt's default
+  /// CRS2 / ISRES population (0 = NLopt's default); DE: candidates per generation, one batch
+  /// each (0 = DefaultPopulation).
+  int population = 0;
+  double differential_weight = 0.6;  // DE: F of v = x_a + F (x_b − x_c), in (0, 2]
+  double crossover = 0.9;            // DE: share of coordinates taken from v, in [0, 1]
   /// Local algorithms: K starts run in lock-step, each with this stage's budget (see the header
   /// comment); 1 = one start from the best point so far.
   int starts = 1;
@@ -68,10 +79,20 @@ struct StageOptions {
   bool IsValid(std::string* error = nullptr) const;
 };
 
-/// The derivative-free NLopt algorithms the tuner accepts: GN_DIRECT, GN_DIRECT_L,
+/// The algorithms the tuner accepts: the derivative-free NLopt ones GN_DIRECT, GN_DIRECT_L,
 /// GN_DIRECT_L_RAND, GN_CRS2_LM, GN_ISRES, GN_ESCH, LN_BOBYQA, LN_SBPLX, LN_COBYLA,
-/// LN_NELDERMEAD, LN_NEWUOA_BOUND, LN_PRAXIS.
+/// LN_NELDERMEAD, LN_NEWUOA_BOUND, LN_PRAXIS, and DE (the batched population stage).
 std::vector<std::string> SupportedAlgorithms();
+
+/// A DE stage's generation size when `population` is 0: 5 per free variable, at least 8.
+int DefaultPopulation(int num_free);
+
+/// Candidates per round a stage evaluates together: `starts` of a local stage, the generation
+/// of a DE stage, else 1.
+int BatchSize(const StageOptions& stage, int num_free);
+
+/// The most evaluations a stage may make: max_evaluations per start.
+int StageBudget(const StageOptions& stage);
 
 /// One evaluated candidate.
 struct EvaluationRecord {
@@ -86,14 +107,17 @@ struct EvaluationRecord {
 
 struct TuningProgress {
   int evaluations = 0;      // so far, including replayed ones
-  int max_evaluations = 0;  // Σ stage budgets
+  int max_evaluations = 0;  // Σ stage budgets (StageBudget: each start's budget counts)
   int stage = 0;
   int num_stages = 0;
   std::string stage_label;
   double best_total = 0.0;  // best J so far
   bool best_feasible = false;
   double elapsed_s = 0.0;
-  double remaining_s = -1.0;  // estimate from the rate of fresh evaluations; < 0: unknown
+  /// What the stages' budgets left would take at the rate of fresh evaluations measured in
+  /// rounds of each stage's BatchSize (a batch size not seen yet: the mean rate so far); the
+  /// current stage counts its own budget left. < 0: unknown.
+  double remaining_s = -1.0;
   bool replaying = false;
 };
 

@@ -241,13 +241,15 @@ void VisitRobustnessFields(Robustness& b, Visitor&& visit) {
 template <class Stage, class Visitor>
 void VisitStageFields(Stage& s, Visitor&& visit) {
   visit("label", s.label, SpecBounds{}, "name in reports");
-  visit("algorithm", s.algorithm, SpecBounds{}, "NLopt name");
-  visit("max_evaluations", s.max_evaluations, SpecBounds{}, "evaluation budget");
+  visit("algorithm", s.algorithm, SpecBounds{}, "NLopt name, or DE (the batched population stage)");
+  visit("max_evaluations", s.max_evaluations, SpecBounds{}, "evaluation budget (per start)");
   visit("max_time_s", s.max_time_s, SpecBounds{}, "[s] 0: none");
-  visit("xtol_rel", s.xtol_rel, SpecBounds{}, "local algorithms only");
+  visit("xtol_rel", s.xtol_rel, SpecBounds{}, "local algorithms; DE: stop when the population spans less of every range");
   visit("ftol_rel", s.ftol_rel, SpecBounds{}, "local algorithms only");
   visit("initial_step", s.initial_step, SpecBounds{}, "local algorithms: initial step in log units");
-  visit("population", s.population, SpecBounds{}, "CRS2 / ISRES population");
+  visit("population", s.population, SpecBounds{}, "CRS2 / ISRES population; DE: candidates per generation (one batch), 0: max(8, 5 × free variables)");
+  visit("differential_weight", s.differential_weight, SpecBounds{}, "DE: F of the mutation x_a + F (x_b − x_c)");
+  visit("crossover", s.crossover, SpecBounds{}, "DE: probability of each coordinate coming from the mutation");
   visit("comfort_share", s.comfort_share, SpecBounds{}, "s of this stage instead of the problem's");
   visit("starts", s.starts, SpecBounds{}, "local stages: optimisers in lock-step, one batch per round");
 }
@@ -562,6 +564,11 @@ std::string TuningSpecToJson(const TuningSpec& spec) {
            {"max_time_s", s.max_time_s}};
     j["comfort_share"] = s.comfort_share ? json(*s.comfort_share) : json(nullptr);
     if (s.starts != 1) j["starts"] = s.starts;
+    if (s.algorithm == "DE") {
+      j["population"] = s.population;
+      j["differential_weight"] = s.differential_weight;
+      j["crossover"] = s.crossover;
+    }
     stages.push_back(j);
   }
   const json j{
