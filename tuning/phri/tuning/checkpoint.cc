@@ -175,7 +175,9 @@ StageOptions StageFromJson(const json& j, const std::string& where) {
   const json& share = Require(j, "comfort_share", where);
   if (!share.is_null()) s.comfort_share = share.get<double>();
   if (j.contains("starts")) s.starts = j["starts"].get<int>();
-  if (j.contains("differential_weight")) s.differential_weight = j["differential_weight"].get<double>();
+  if (j.contains("differential_weight")) {
+    s.differential_weight = j["differential_weight"].get<double>();
+  }
   if (j.contains("crossover")) s.crossover = j["crossover"].get<double>();
   return s;
 }

@@ -16,8 +16,8 @@
 #include <stdexcept>
 #include <thread>
 
-#include "phri/tuning/checkpoint.h"
 #include "phri/sim/random.h"
+#include "phri/tuning/checkpoint.h"
 #include "phri/tuning/distributed.h"
 #include "phri/util/number_format.h"
 
@@ -468,8 +468,8 @@ class Driver {
       for (std::size_t i = 0; i < strata.size(); ++i) strata[i] = i;
       for (std::size_t i = strata.size(); i > 1; --i) std::swap(strata[i - 1], strata[index(i)]);
       for (std::size_t i = 1; i < size; ++i) {
-        const double u = (static_cast<double>(strata[i - 1]) + rng.Uniform()) /
-                         static_cast<double>(size - 1);
+        const double u =
+            (static_cast<double>(strata[i - 1]) + rng.Uniform()) / static_cast<double>(size - 1);
         members[i][d] = std::min(hi[d], lo[d] + u * (hi[d] - lo[d]));
       }
     }
@@ -695,7 +695,8 @@ class Driver {
     double seconds = 0.0;
     for (std::size_t s = static_cast<std::size_t>(stage_); s < options_.stages.size(); ++s) {
       const StageOptions& stage = options_.stages[s];
-      const int left = StageBudget(stage) - (static_cast<int>(s) == stage_ ? stage_evaluations_ : 0);
+      const int left =
+          StageBudget(stage) - (static_cast<int>(s) == stage_ ? stage_evaluations_ : 0);
       const auto it = fresh_by_batch_.find(BatchSize(stage, n));
       const Rate& rate = it != fresh_by_batch_.end() ? it->second : fresh_;
       seconds += std::max(0, left) * (rate.seconds / rate.count);
