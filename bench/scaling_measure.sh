@@ -35,7 +35,7 @@ for spec in "${specs[@]}"; do
   model=(--starts 4 16)
   [ "$spec" = scaling_starts ] && model=(--starts --first-label "rounds as traced (4 starts)")
   [ "$spec" = scaling_population ] &&
-    model=(--starts --first-label "rounds as traced (DE, 16 per generation)")
+    model=(--starts --first-label "rounds as traced (DE, 16 per generation)" --by-round-size)
   measured=(--measured "1x1=$t11" "1x2=$t12" "2x1=$t21")
   # The check against the measured points: wall times as measured (a loaded machine included).
   /usr/bin/python3 "$here/scaling_model.py" "$out/$spec.trace.json" --clock wall \

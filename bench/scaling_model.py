@@ -14,8 +14,13 @@ Input: the timing trace of a real run (PHRI_TIMING_TRACE=FILE phri tune ...; doc
 - when every run is done, the results are gathered on every rank (MPI_Allgatherv of the bytes
   the trace measured): latency x ceil(log2 P) + bytes / bandwidth;
 - (b) K candidates per round: K consecutive evaluations of the trace go as one batch of K x N
-  runs (as a local stage with `starts: K` does), their sequential parts still one after the
-  other.
+  runs (as a local stage with `starts: K` or a DE stage with `population: K` does), their
+  sequential parts still one after the other. A trace of such a run (bench/scaling_starts.yaml,
+  bench/scaling_population.yaml) already has its rounds as batches: model it as traced.
+
+For each curve the model prints how many ranks are useful: the fewest of the ranks modelled
+that reach 90 % of the curve's highest speed-up (more ranks than that add less than a tenth),
+and the largest round's runs (the most ranks a round can keep busy at all).
 
 Each worker is assumed to have a core of its own. Usage:
 
@@ -139,6 +144,9 @@ def main():
     p.add_argument("--measured", nargs="*", default=[],
                    help="RANKSxTHREADS=SECONDS measured wall times of the same command")
     p.add_argument("--png", help="write the speed-up / efficiency plot here")
+    p.add_argument("--by-round-size", action="store_true",
+                   help="also model the rounds of each size alone (e.g. a DE stage's "
+                        "generations apart from a one-candidate local stage)")
     p.add_argument("--first-label", default="(a) one candidate per round",
                    help="label of the rounds as traced")
     a = p.parse_args()
@@ -182,8 +190,24 @@ def main():
         curves[label] = np.array(t)
         print(f"{label}\n  s   " + " ".join(f"{x:8.2f}" for x in t))
         print("  S   " + " ".join(f"{base / x:8.2f}" for x in t))
+        speedups = base / np.array(t)
+        useful = next(r for r, x in zip(ranks, speedups) if x >= 0.9 * speedups.max())
+        largest = max(sum(e["n"] for e in evals[i:i + k]) for i in range(0, len(evals), k))
+        print(f"  useful ranks: {useful} (90 % of the highest speed-up, {speedups.max():.1f}); "
+              f"largest round {largest} runs")
     seq = gaps.sum() + tail
     print(f"Amdahl bound (sequential part alone): speed-up <= {base / seq:.1f}")
+    if a.by_round_size:
+        for n in sorted({e["n"] for e in evals}, reverse=True):
+            group = [e for e in evals if e["n"] == n]
+            t = np.array([makespan(group, 0.0, r, a.threads, 1, params) for r in ranks])
+            speedups = t[0] / t
+            useful = next(r for r, x in zip(ranks, speedups) if x >= 0.9 * speedups.max())
+            print(f"rounds of {n} runs alone ({len(group)} rounds, {t[0]:.2f} s of the "
+                  f"{base:.2f} s on 1 rank)\n  s   " + " ".join(f"{x:8.2f}" for x in t))
+            print("  S   " + " ".join(f"{x:8.2f}" for x in speedups))
+            print(f"  useful ranks: {useful} (90 % of the highest speed-up, "
+                  f"{speedups.max():.1f})")
 
     measured = []
     for m in a.measured:
