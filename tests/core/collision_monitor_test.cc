@@ -6,7 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -381,6 +384,182 @@ TEST(CollisionMonitor, TurningOnTheSpotForgetsNoObstacleCloseBy) {
       EXPECT_EQ(omega, -2.0);
     }
   }
+}
+
+// Limit() culls remembered scans chunk by chunk (bounding circles out of reach, off the swept
+// arcs, in view without an edge point) and searches the nearest point of a slot only where its
+// bin can change. That must be a saving, never a change: over random scenes, walks (driving,
+// turning on the spot, wiggling, standing still), commands, measured velocities, scanners,
+// footprints and memory sizes, every MonitorResult and every limited command is bit-identical
+// to the exhaustive search's, which moves every remembered point at every sample.
+struct Disc {
+  double x, y, r;
+};
+struct Segment {
+  double x0, y0, x1, y1;
+};
+
+// The scan of discs and segments [world frame] from `pose`, with Gaussian range noise σ.
+std::vector<double> SceneScan(const ControllerConfig& c, const Pose2& pose,
+                              const std::vector<Disc>& discs, const std::vector<Segment>& walls,
+                              double sigma, std::mt19937_64& rng) {
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<double> scan(c.laser.num_beams, std::numeric_limits<double>::infinity());
+  const double cs = std::cos(pose.psi), sn = std::sin(pose.psi);
+  const double ox = pose.x + cs * c.laser.mount_offset, oy = pose.y + sn * c.laser.mount_offset;
+  for (int i = 0; i < c.laser.num_beams; ++i) {
+    const double a = LaserBeamAngle(c.laser, i);
+    const double lx = std::sin(a), ly = -std::cos(a);  // laser frame
+    const double dx = cs * lx - sn * ly, dy = sn * lx + cs * ly;
+    double best = std::numeric_limits<double>::infinity();
+    for (const Disc& d : discs) {
+      const double b = dx * (d.x - ox) + dy * (d.y - oy);
+      const double q = (d.x - ox) * (d.x - ox) + (d.y - oy) * (d.y - oy) - d.r * d.r;
+      const double disc = b * b - q;
+      if (disc < 0.0) continue;
+      const double t = b - std::sqrt(disc);
+      if (t > 0.0) best = std::min(best, t);
+    }
+    for (const Segment& w : walls) {
+      const double ex = w.x1 - w.x0, ey = w.y1 - w.y0;
+      const double denom = dx * ey - dy * ex;
+      if (std::abs(denom) < 1e-12) continue;
+      const double t = ((w.x0 - ox) * ey - (w.y0 - oy) * ex) / denom;
+      const double s = ((w.x0 - ox) * dy - (w.y0 - oy) * dx) / denom;
+      if (t > 0.0 && s >= 0.0 && s <= 1.0) best = std::min(best, t);
+    }
+    if (std::isfinite(best)) {
+      best += sigma * noise(rng);
+      if (best >= c.laser.min_range && best <= c.laser.max_range) scan[i] = best;
+    }
+  }
+  return scan;
+}
+
+::testing::AssertionResult SameBits(double a, double b) {
+  if (std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b)) {
+    return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure() << a << " != " << b;
+}
+
+TEST(CollisionMonitor, CulledSearchEqualsTheExhaustiveOneBitForBit) {
+  struct Variant {
+    double footprint_offset, min_deg, max_deg, slowdown_clearance, world_offset;
+    int beams, memory_scans;
+  };
+  const Variant variants[] = {
+      {0.0, 0.0, 180.0, 0.05, 0.0, 181, 20},     // the defaults
+      {0.12, 0.0, 180.0, 0.0, 0.0, 181, 20},     // offset footprint, no slow zone
+      {-0.1, -45.0, 225.0, 0.05, 0.0, 541, 6},   // a 270° scanner, a small memory
+      {0.0, 60.0, 120.0, 0.05, 0.0, 61, 3},      // a narrow scanner, 3 scans
+      {0.0, 0.0, 180.0, 0.05, 1500.0, 361, 20},  // far from the odometry origin
+      {0.05, 0.0, 180.0, 0.05, 0.0, 181, 40},    // a long memory
+  };
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  int calls = 0, limited = 0, slowed = 0, blocked = 0, turned_away = 0;
+  for (const Variant& v : variants) {
+    ControllerConfig config;
+    config.monitor.footprint_offset = v.footprint_offset;
+    config.monitor.slowdown_clearance = v.slowdown_clearance;
+    config.monitor.memory_scans = v.memory_scans;
+    config.laser.angle_min_deg = v.min_deg;
+    config.laser.angle_max_deg = v.max_deg;
+    config.laser.num_beams = v.beams;
+    for (int scene = 0; scene < 6; ++scene) {
+      CollisionMonitor culled(config);
+      CollisionMonitor exhaustive(config, CollisionMonitor::Search::kExhaustive);
+      // A corridor with poles and bins along it, sometimes a door frame across.
+      std::vector<Disc> discs;
+      std::vector<Segment> walls;
+      const double o = v.world_offset;
+      const double half = 0.5 + 0.6 * uni(rng);
+      walls.push_back({o - 2.0, o - half, o + 8.0, o - half});
+      walls.push_back({o - 2.0, o + half, o + 8.0, o + half});
+      for (int d = 0; d < 2 + scene % 4; ++d) {
+        discs.push_back({o + 0.5 + 6.0 * uni(rng), o - half + 2.0 * half * uni(rng),
+                         0.03 + 0.25 * uni(rng)});
+      }
+      if (scene % 2 == 1) {
+        const double x = o + 2.0 + 3.0 * uni(rng), gap = 0.3 + 0.4 * uni(rng);
+        walls.push_back({x, o - half, x, o - gap});
+        walls.push_back({x, o + gap, x, o + half});
+      }
+      const double sigma = scene % 3 == 0 ? 0.0 : 0.01;
+      Pose2 pose{o, o + (-0.3 + 0.6 * uni(rng)) * half, -0.3 + 0.6 * uni(rng)};
+      double u_measured = 0.0, omega_measured = 0.0;
+      for (int k = 0; k < 160; ++k) {
+        // A walk in phases: driving, turning on the spot, wiggling, standing still, backing.
+        const int phase = (k / 20 + scene) % 5;
+        double u_cmd = 0.0, omega_cmd = 0.0;
+        switch (phase) {
+          case 0:
+            u_cmd = 0.7 * uni(rng);
+            omega_cmd = -0.6 + 1.2 * uni(rng);
+            break;
+          case 1:
+            omega_cmd = (uni(rng) < 0.5 ? -1.0 : 1.0) * 2.0 * uni(rng);
+            break;
+          case 2:
+            u_cmd = 0.2 * uni(rng);
+            omega_cmd = k % 2 == 0 ? 1.2 : -1.2;
+            break;
+          case 3:
+            u_cmd = uni(rng) < 0.5 ? 0.0 : 1e-9;
+            omega_cmd = uni(rng) < 0.5 ? 0.0 : 1e-8;
+            break;
+          default:
+            u_cmd = -0.4 * uni(rng);
+            omega_cmd = -0.5 + uni(rng);
+            break;
+        }
+        const std::vector<double> scan = SceneScan(config, pose, discs, walls, sigma, rng);
+        double u_a = u_cmd, omega_a = omega_cmd, u_b = u_cmd, omega_b = omega_cmd;
+        const MonitorResult a = culled.Limit(scan, pose, u_measured, omega_measured, &u_a, &omega_a);
+        const MonitorResult b =
+            exhaustive.Limit(scan, pose, u_measured, omega_measured, &u_b, &omega_b);
+        SCOPED_TRACE(::testing::Message() << "variant beams " << v.beams << " offset "
+                                          << v.footprint_offset << " scene " << scene << " k "
+                                          << k);
+        EXPECT_EQ(a.limited, b.limited);
+        EXPECT_EQ(a.reverse_limited, b.reverse_limited);
+        EXPECT_EQ(a.slowed, b.slowed);
+        EXPECT_TRUE(SameBits(a.scale, b.scale));
+        EXPECT_TRUE(SameBits(a.omega_scale, b.omega_scale));
+        EXPECT_TRUE(SameBits(a.u_in, b.u_in));
+        EXPECT_TRUE(SameBits(a.omega_in, b.omega_in));
+        EXPECT_TRUE(SameBits(a.free_distance, b.free_distance));
+        EXPECT_TRUE(SameBits(u_a, u_b));
+        EXPECT_TRUE(SameBits(omega_a, omega_b));
+        ++calls;
+        limited += a.limited;
+        slowed += a.slowed;
+        blocked += std::isfinite(a.free_distance);
+        turned_away += a.limited && a.scale < a.omega_scale;
+        // The robot follows the limited command, with a lag (the measured velocity), and
+        // sometimes a measured velocity that the command does not explain (a push, a slip).
+        u_measured = 0.5 * (u_measured + u_a);
+        omega_measured = 0.5 * (omega_measured + omega_a);
+        if (k % 17 == 0) {
+          u_measured = 0.6 * uni(rng);
+          omega_measured = -1.0 + 2.0 * uni(rng);
+        }
+        const double dt = 0.1;
+        pose.x += dt * u_measured * std::cos(pose.psi);
+        pose.y += dt * u_measured * std::sin(pose.psi);
+        pose.psi = WrapAngle(pose.psi + dt * omega_measured);
+      }
+    }
+  }
+  EXPECT_EQ(calls, 6 * 6 * 160);
+  // Enough of each decision for the comparison to mean something.
+  EXPECT_GE(limited, 300);
+  EXPECT_GE(slowed, 150);
+  EXPECT_GE(blocked, 300);
+  EXPECT_GE(turned_away, 10);
+  std::printf("calls %d limited %d slowed %d blocked %d turned away %d\n", calls, limited, slowed,
+              blocked, turned_away);
 }
 
 }  // namespace

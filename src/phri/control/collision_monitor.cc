@@ -8,9 +8,29 @@ namespace phri {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kTiny = 1e-9;  // [m] rounding allowance when a point must not come closer
+// [m] allowance for rounding in the bounding circles that cull groups of points: a circle
+// is widened by it (and by kBoundRelative of the coordinates' size) so that every point's
+// rounded coordinates lie inside, which keeps every culling test conservative.
+constexpr double kBoundSlack = 1e-9;
+constexpr double kBoundRelative = 1e-12;
+
+// The pose after a corner path length s along the arc of unit corner speed (unit_u,
+// unit_omega): reference point (x, y), heading θ.
+void ArcPose(double unit_u, double unit_omega, double s, double* x, double* y,
+             double* theta) noexcept {
+  *theta = unit_omega * s;
+  if (std::abs(*theta) < 1e-9) {
+    *x = unit_u * s;
+    *y = 0.5 * unit_u * s * *theta;
+  } else {
+    const double radius = unit_u / unit_omega;
+    *x = radius * std::sin(*theta);
+    *y = radius * (1.0 - std::cos(*theta));
+  }
+}
 }  // namespace
 
-CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
+CollisionMonitor::CollisionMonitor(const ControllerConfig& config, Search search)
     : params_(config.monitor),
       reaction_time_(config.sample_time + config.monitor.latency +
                      config.monitor.payload_factor * config.robot.phi[0] / config.robot.phi[3]),
@@ -22,6 +42,7 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
       slow_inflation_(config.monitor.margin + config.monitor.slowdown_clearance),
       sin_(config.laser.num_beams),
       cos_(config.laser.num_beams),
+      search_(search),
       num_beams_(config.laser.num_beams) {
   memory_slots_ = config.monitor.memory_scans;
   if (memory_slots_ > 0) memory_slots_ += 1;  // the current scan's slot
@@ -39,6 +60,24 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config)
   memory_count_.assign(memory_slots_, 0);
   memory_nearest_.assign(memory_slots_, kInf);
   memory_stamp_.assign(memory_slots_, 0);
+  memory_nearest_point_.assign(memory_slots_, 0);
+  chunks_per_slot_ = (config.laser.num_beams + kChunk - 1) / kChunk;
+  const std::size_t chunks = static_cast<std::size_t>(chunks_per_slot_) * memory_slots_;
+  chunk_x_.resize(chunks);
+  chunk_y_.resize(chunks);
+  chunk_radius_.resize(chunks);
+  slot_nearest_squared_.resize(memory_slots_);
+  slot_exact_.resize(memory_slots_);
+  // One group per remembered chunk, per kChunk beams of this scan, or one for everything.
+  const std::size_t groups = chunks + chunks_per_slot_ + 1;
+  group_x_.resize(groups);
+  group_y_.resize(groups);
+  group_radius_.resize(groups);
+  group_begin_.resize(groups);
+  group_end_.resize(groups);
+  group_chunk_.resize(groups);
+  candidate_group_.resize(groups);
+  candidate_group_end_.resize(groups);
   // Points farther than a stop from full speed can reach never matter.
   const double body = std::abs(params_.footprint_offset) +
                       std::hypot(half_length_ + params_.margin, half_width_ + params_.margin);
@@ -98,10 +137,20 @@ void CollisionMonitor::Keep(double x, double y, double distance_squared,
   if (kept_ >= static_cast<int>(px_.size()) || distance_squared > reach_squared) return;
   const double dx = std::max(std::abs(x - params_.footprint_offset) - half_length_, 0.0);
   const double dy = std::max(std::abs(y) - half_width_, 0.0);
-  const double d0 = std::hypot(dx, dy);
-  if (d0 <= 0.0) return;  // inside the footprint: contact already, no motion can help
   px_[kept_] = x;
   py_[kept_] = y;
+  // Most points are farther from the footprint than both inflations: then d0 below is not
+  // needed, and its hypot is spared (the squared test is wider than hypot's rounding).
+  const double far = std::max(params_.margin, slow_inflation_) * (1.0 + 1e-9);
+  if (dx * dx + dy * dy > far * far) {
+    const double limit = params_.margin - kTiny, slow_limit = slow_inflation_ - kTiny;
+    threshold_[kept_] = limit > 0.0 ? limit * limit : -1.0;
+    slow_threshold_[kept_] = slow_limit > 0.0 ? slow_limit * slow_limit : -1.0;
+    ++kept_;
+    return;
+  }
+  const double d0 = std::hypot(dx, dy);
+  if (d0 <= 0.0) return;  // inside the footprint: contact already, no motion can help
   const double limit = std::min(params_.margin, d0) - kTiny;
   threshold_[kept_] = limit > 0.0 ? limit * limit : -1.0;
   const double slow_limit = std::min(slow_inflation_, d0) - kTiny;
@@ -109,10 +158,28 @@ void CollisionMonitor::Keep(double x, double y, double distance_squared,
   ++kept_;
 }
 
-double CollisionMonitor::Sweep(double u, double omega, double horizon,
-                               bool slow_zone) const noexcept {
+void CollisionMonitor::CloseGroup(int begin) noexcept {
+  if (kept_ <= begin || groups_ >= static_cast<int>(group_x_.size())) return;
+  double x_low = px_[begin], x_high = x_low, y_low = py_[begin], y_high = y_low;
+  for (int j = begin + 1; j < kept_; ++j) {
+    x_low = std::min(x_low, px_[j]);
+    x_high = std::max(x_high, px_[j]);
+    y_low = std::min(y_low, py_[j]);
+    y_high = std::max(y_high, py_[j]);
+  }
+  const int g = groups_++;
+  group_x_[g] = 0.5 * (x_low + x_high);
+  group_y_[g] = 0.5 * (y_low + y_high);
+  group_radius_[g] = 0.5 * std::hypot(x_high - x_low, y_high - y_low) * (1.0 + 1e-9) +
+                     kBoundSlack + kBoundRelative * (std::abs(group_x_[g]) + std::abs(group_y_[g]));
+  group_begin_[g] = begin;
+  group_end_[g] = kept_;
+  group_chunk_[g] = -1;
+}
+
+double CollisionMonitor::Sweep(double u, double omega, double horizon, bool slow_zone) noexcept {
   const double speed = FastestCornerSpeed(u, omega);
-  if (!(speed > 0.0) || !(horizon > 0.0) || kept_ == 0) return kInf;
+  if (!(speed > 0.0) || !(horizon > 0.0) || groups_ == 0) return kInf;
   // Unit corner speed: after a corner path length s the robot has turned θ = ω' s and its
   // reference point moved along the arc of curvature ω'/u'.
   const double unit_u = u / speed, unit_omega = omega / speed;
@@ -129,22 +196,16 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon,
   const int candidates = SweepCandidates(unit_u, unit_omega, steps * kStep, inflation);
   if (candidates == 0) return kInf;
   const double hit_radius = std::hypot(half_length_ + inflation, half_width_ + inflation);
-  // The pose after a corner path length s: reference point (x, y), heading θ.
   auto pose_at = [&](double s, double* x, double* y, double* theta) {
-    *theta = unit_omega * s;
-    if (std::abs(*theta) < 1e-9) {
-      *x = unit_u * s;
-      *y = 0.5 * unit_u * s * *theta;
-    } else {
-      const double radius = unit_u / unit_omega;
-      *x = radius * std::sin(*theta);
-      *y = radius * (1.0 - std::cos(*theta));
-    }
+    ArcPose(unit_u, unit_omega, s, x, y, theta);
   };
-  // Steps in blocks of kBlock: a point can be hit within a block only if it lies within
-  // hit_radius + half the block's path length of the footprint's centre at the block's middle
-  // (the centre moves no faster than the fastest corner, whose path length s counts), so each
-  // block tests only those points. Again a saving that leaves the first blocked step unchanged.
+  // Steps in blocks of kBlock: no point of the footprint moves farther than the fastest corner,
+  // whose path length s counts, so within a block the footprint stays within half the block's
+  // path length of where it is at the block's middle. A point can then be hit within the block
+  // only if it lies within hit_radius + that of the footprint's centre there, and within
+  // `inflation` + that of the footprint itself (a point is hit only closer than `inflation`);
+  // each block tests only those points. Again a saving that leaves the first blocked step
+  // unchanged (the 1e-5 m covers the rounding of the poses, R (1 − cos θ) for a wide arc).
   constexpr int kBlock = 8;
   double last_free = 0.0;
   for (int first = 1; first <= steps; first += kBlock) {
@@ -153,15 +214,31 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon,
                  s_last = std::min(last * kStep, horizon);
     double mx, my, mtheta;
     pose_at(0.5 * (s_first + s_last), &mx, &my, &mtheta);
-    const double cx = mx + params_.footprint_offset * std::cos(mtheta);
-    const double cy = my + params_.footprint_offset * std::sin(mtheta);
+    const double mc = std::cos(mtheta), ms = std::sin(mtheta);
+    const double cx = mx + params_.footprint_offset * mc;
+    const double cy = my + params_.footprint_offset * ms;
     const double block_reach = hit_radius + 0.5 * (s_last - s_first) + 1e-6;
     const double block_reach_squared = block_reach * block_reach;
+    const double hit_reach = inflation + 0.5 * (s_last - s_first) + 1e-5;
+    const double hit_reach_squared = hit_reach * hit_reach;
     int near = 0;
-    for (int i = 0; i < candidates; ++i) {
+    for (int cg = 0, i = 0; cg < candidate_groups_; i = candidate_group_end_[cg++]) {
+      // First the candidates' group, by its bounding circle.
+      const int g = candidate_group_[cg];
+      const double gx = group_x_[g] - cx, gy = group_y_[g] - cy;
+      const double group_reach = block_reach + group_radius_[g] + kBoundSlack;
+      if (gx * gx + gy * gy > group_reach * group_reach) continue;
+      for (; i < candidate_group_end_[cg]; ++i) {
       const int j = candidate_[i];
       const double dx = px_[j] - cx, dy = py_[j] - cy;
-      if (dx * dx + dy * dy <= block_reach_squared) block_candidate_[near++] = j;
+      if (dx * dx + dy * dy > block_reach_squared) continue;
+      const double wx = px_[j] - mx, wy = py_[j] - my;
+      const double lx = mc * wx + ms * wy - params_.footprint_offset;
+      const double ly = -ms * wx + mc * wy;
+      const double ex = std::max(std::abs(lx) - half_length_, 0.0);
+      const double ey = std::max(std::abs(ly) - half_width_, 0.0);
+      if (ex * ex + ey * ey <= hit_reach_squared) block_candidate_[near++] = j;
+      }
     }
     for (int k = first; k <= last; ++k) {
       const double s = std::min(k * kStep, horizon);
@@ -189,20 +266,68 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon,
 }
 
 int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double path_length,
-                                      double inflation) const noexcept {
+                                      double inflation) noexcept {
   const double hit_radius = std::hypot(half_length_ + inflation, half_width_ + inflation);
   // Slack for rounding in the distances below, and for the small-angle form of the pose that
   // Sweep uses while the turn is below 1e-9 rad.
   constexpr double kSlack = 1e-6;
   const double offset = params_.footprint_offset;
   const double turn = std::abs(unit_omega) * path_length;
+  // And only points near the part of the circle that the arc covers: the footprint's centre
+  // moves no faster than the fastest corner, so over the path it stays within path_length / 2
+  // of where it is halfway (1e-5 m for the rounding of the poses, as in Sweep).
+  double mx, my, mtheta;
+  ArcPose(unit_u, unit_omega, 0.5 * path_length, &mx, &my, &mtheta);
+  const double middle_x = mx + offset * std::cos(mtheta), middle_y = my + offset * std::sin(mtheta);
+  const double path_reach = 0.5 * path_length + hit_radius + 1e-5;
+  const double path_reach_squared = path_reach * path_reach;
+  auto near_path = [&](double x, double y) {
+    const double dx = x - middle_x, dy = y - middle_y;
+    return dx * dx + dy * dy <= path_reach_squared;
+  };
+  // Each test below is made first on a group's bounding circle, widened by the rounding of the
+  // point test: a group that fails it has no point that passes, so its points (and, for a
+  // remembered chunk, keeping them) are skipped. A group whose circle passes whole has all its
+  // points taken without their tests (a candidate that cannot be hit changes nothing: Sweep
+  // tests each at every step; only one that can must not be missed).
+  auto group_near_path = [&](int g, bool* inside) {
+    const double dx = group_x_[g] - middle_x, dy = group_y_[g] - middle_y;
+    const double distance_squared = dx * dx + dy * dy;
+    const double farthest = path_reach + group_radius_[g] + kBoundSlack;
+    const double within = path_reach - group_radius_[g];
+    *inside = within > 0.0 && distance_squared <= within * within;
+    return distance_squared <= farthest * farthest;
+  };
   int count = 0;
+  // Takes all the points of group g as candidates.
+  auto take_all = [&](int g) {
+    for (int j = group_begin_[g]; j < group_end_[g]; ++j) candidate_[count++] = j;
+  };
+  candidate_groups_ = 0;
+  // Notes the candidates of group g, from `begin` on, as one candidate group for Sweep's blocks.
+  auto close = [&](int g, int begin) {
+    if (count == begin) return;
+    candidate_group_[candidate_groups_] = g;
+    candidate_group_end_[candidate_groups_++] = count;
+  };
   if (turn < 1e-6) {
     // Straight (or a turn of at most a micro-radian over the path): the centre stays within
     // path_length · turn / 2 + |offset| · turn of the line y = 0.
     const double reach = hit_radius + kSlack + (0.5 * path_length + std::abs(offset)) * turn;
-    for (int j = 0; j < kept_; ++j) {
-      if (std::abs(py_[j]) <= reach) candidate_[count++] = j;
+    for (int g = 0; g < groups_; ++g) {
+      if (std::abs(group_y_[g]) - group_radius_[g] > reach + kBoundSlack) continue;
+      bool inside = false;
+      if (!group_near_path(g, &inside)) continue;
+      if (group_chunk_[g] >= 0) KeepChunk(group_chunk_[g], g);
+      const int begin = count;
+      if (inside && std::abs(group_y_[g]) + group_radius_[g] <= reach) {
+        take_all(g);
+      } else {
+        for (int j = group_begin_[g]; j < group_end_[g]; ++j) {
+          if (std::abs(py_[j]) <= reach && near_path(px_[j], py_[j])) candidate_[count++] = j;
+        }
+      }
+      close(g, begin);
     }
     return count;
   }
@@ -214,12 +339,33 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
   // |‖p − centre‖ − centre_radius| ≤ reach, compared in squares (no square root per point).
   const double inner = std::max(centre_radius - reach, 0.0), outer = centre_radius + reach;
   const double inner_squared = inner * inner, outer_squared = outer * outer;
-  for (int j = 0; j < kept_; ++j) {
-    const double dy = py_[j] - radius;
-    const double from_centre_squared = px_[j] * px_[j] + dy * dy;
-    if (from_centre_squared >= inner_squared && from_centre_squared <= outer_squared) {
-      candidate_[count++] = j;
+  const double group_slack = kBoundSlack + kBoundRelative * (std::abs(radius) + outer);
+  for (int g = 0; g < groups_; ++g) {
+    const double gx = group_x_[g], gy = group_y_[g] - radius;
+    const double from_centre_squared = gx * gx + gy * gy;
+    const double farthest = outer + group_slack + group_radius_[g];
+    if (from_centre_squared > farthest * farthest) continue;
+    const double nearest = inner - group_slack - group_radius_[g];
+    if (nearest > 0.0 && from_centre_squared < nearest * nearest) continue;
+    bool inside = false;
+    if (!group_near_path(g, &inside)) continue;
+    if (group_chunk_[g] >= 0) KeepChunk(group_chunk_[g], g);
+    const int begin = count;
+    const double inner_bound = inner + group_radius_[g], outer_bound = outer - group_radius_[g];
+    if (inside && outer_bound > 0.0 && from_centre_squared <= outer_bound * outer_bound &&
+        from_centre_squared >= inner_bound * inner_bound) {
+      take_all(g);
+    } else {
+      for (int j = group_begin_[g]; j < group_end_[g]; ++j) {
+        const double dy = py_[j] - radius;
+        const double point_squared = px_[j] * px_[j] + dy * dy;
+        if (point_squared >= inner_squared && point_squared <= outer_squared &&
+            near_path(px_[j], py_[j])) {
+          candidate_[count++] = j;
+        }
+      }
     }
+    close(g, begin);
   }
   return count;
 }
@@ -229,12 +375,18 @@ double CollisionMonitor::FreeDistance(std::span<const double> ranges, double u, 
   const double hl = half_length_ + params_.margin, hw = half_width_ + params_.margin;
   const double reach = horizon + std::abs(params_.footprint_offset) + std::hypot(hl, hw);
   kept_ = 0;
+  groups_ = 0;
   const int n = std::min<int>(static_cast<int>(ranges.size()), num_beams_);
-  for (int i = 0; i < n; ++i) {
-    if (!(ranges[i] <= max_range_)) continue;  // no return
-    const double x = mount_offset_ + ranges[i] * sin_[i], y = -ranges[i] * cos_[i];
-    Keep(x, y, x * x + y * y, reach * reach);
+  for (int first = 0; first < n; first += kChunk) {
+    const int begin = kept_;
+    for (int i = first; i < std::min(first + kChunk, n); ++i) {
+      if (!(ranges[i] <= max_range_)) continue;  // no return
+      const double x = mount_offset_ + ranges[i] * sin_[i], y = -ranges[i] * cos_[i];
+      Keep(x, y, x * x + y * y, reach * reach);
+    }
+    if (search_ == Search::kCulled) CloseGroup(begin);
   }
+  if (search_ == Search::kExhaustive) AllInOneGroup();
   return Sweep(u, omega, horizon);
 }
 
@@ -270,6 +422,248 @@ void CollisionMonitor::Reset() noexcept {
   memory_last_slot_ = -1;
 }
 
+void CollisionMonitor::AllInOneGroup() noexcept {
+  groups_ = kept_ > 0 && !group_x_.empty() ? 1 : 0;
+  if (groups_ == 0) return;
+  group_x_[0] = group_y_[0] = 0.0;
+  group_radius_[0] = kInf;
+  group_begin_[0] = 0;
+  group_end_[0] = kept_;
+  group_chunk_[0] = -1;
+}
+
+void CollisionMonitor::ToRobot(int k, double* x, double* y) const noexcept {
+  const double wx = memory_x_[k] - pose_.x, wy = memory_y_[k] - pose_.y;
+  *x = pose_cos_ * wx + pose_sin_ * wy;
+  *y = -pose_sin_ * wx + pose_cos_ * wy;
+}
+
+void CollisionMonitor::KeepRemembered(int k, double x, double y, double distance_squared,
+                                      int view) noexcept {
+  if (distance_squared > reach_squared_) return;  // Keep would drop it: skip its beam
+  const int n = static_cast<int>(ranges_.size());
+  if (!memory_edge_[k] && n == num_beams_) {
+    // A smooth-surface point needs only whether it is in view, which a dot product tells
+    // without atan2 (NearestBeam decides the rare point within 1e-9 of the view's edge).
+    const int side = view != 0 ? view : ViewSide(x, y);
+    if (side > 0) return;
+    if (side < 0) {
+      Keep(x, y, distance_squared, reach_squared_);
+      return;
+    }
+  }
+  double along = 0.0, across = 0.0;
+  const int beam = NearestBeam(x, y, &along, &across);
+  if (beam >= 0 && beam < n) {
+    if (!memory_edge_[k]) return;
+    if (across <= kRefuteWidth && along > 0.0 && !(ranges_[beam] <= along)) return;
+  }
+  Keep(x, y, distance_squared, reach_squared_);
+}
+
+int CollisionMonitor::DiscViewSide(double x, double y, double radius) const noexcept {
+  if (!view_test_) return 0;
+  const double dx = x - mount_offset_, dy = y;
+  const double distance = std::sqrt(dx * dx + dy * dy);
+  if (!(distance > radius * (1.0 + 1e-9) + 1e-6)) return 0;  // the scanner is (nearly) inside
+  // The disc's directions lie within b = asin(radius / distance) of its centre's, at angle a
+  // from the view's middle, so their angle to the middle is in [a − b, a + b]; ViewSide's
+  // cosine is then at least cos(a + b) (when a + b ≤ π) and at most cos(a − b) (when a ≥ b).
+  const double cos_a = (dx * view_middle_sin_ - dy * view_middle_cos_) / distance;
+  const double sin_a = std::abs(dx * view_middle_cos_ + dy * view_middle_sin_) / distance;
+  const double sin_b = radius / distance, cos_b = std::sqrt(1.0 - sin_b * sin_b);
+  constexpr double kEdge = 1e-9 + 1e-9;  // ViewSide's undecided band, and rounding
+  if (cos_a >= -cos_b && cos_a * cos_b - sin_a * sin_b > view_half_cos_ + kEdge) return 1;
+  if (cos_a <= cos_b && cos_a * cos_b + sin_a * sin_b < view_half_cos_ - kEdge) return -1;
+  return 0;
+}
+
+void CollisionMonitor::KeepChunk(int chunk, int group) noexcept {
+  const int m = chunk / chunks_per_slot_, c = chunk % chunks_per_slot_;
+  const int first = m * num_beams_ + c * kChunk;
+  const int last = m * num_beams_ + std::min((c + 1) * kChunk, memory_count_[m]);
+  const int view = static_cast<int>(ranges_.size()) == num_beams_
+                       ? DiscViewSide(group_x_[group], group_y_[group], group_radius_[group])
+                       : 0;
+  group_begin_[group] = kept_;
+  for (int k = first; k < last; ++k) {
+    if (view > 0 && !memory_edge_[k]) continue;  // in view and smooth: this scan sees it
+    double x, y;
+    ToRobot(k, &x, &y);
+    KeepRemembered(k, x, y, x * x + y * y, view);
+  }
+  group_end_[group] = kept_;
+  group_chunk_[group] = -1;
+}
+
+void CollisionMonitor::GatherMemory(bool moved, bool nearness) noexcept {
+  const bool culled = search_ == Search::kCulled && std::isfinite(pose_.x) &&
+                      std::isfinite(pose_.y) && std::isfinite(pose_cos_) &&
+                      std::isfinite(pose_sin_) && std::isfinite(reach_squared_);
+  const double reach = std::sqrt(reach_squared_);
+  for (int m = 0; m < memory_slots_; ++m) {
+    if (m == memory_last_slot_ && !moved) continue;  // this scan replaces it
+    const int count = memory_count_[m];
+    if (!culled) {
+      double nearest_squared = kInf;
+      for (int j = 0; j < count; ++j) {
+        const int k = m * num_beams_ + j;
+        double x, y;
+        ToRobot(k, &x, &y);
+        const double distance_squared = x * x + y * y;
+        nearest_squared = std::min(nearest_squared, distance_squared);
+        KeepRemembered(k, x, y, distance_squared, 0);
+      }
+      memory_nearest_[m] = std::sqrt(nearest_squared);
+      continue;
+    }
+    // Culled: a chunk whose circle lies beyond the reach holds no point to keep; the others
+    // become groups that Sweep keeps on demand.
+    const int chunks = (count + kChunk - 1) / kChunk;
+    for (int c = 0; c < chunks; ++c) {
+      const int chunk = m * chunks_per_slot_ + c;
+      double x, y, radius;
+      ChunkInRobotFrame(chunk, &x, &y, &radius);
+      const double farthest = reach + radius;
+      if (x * x + y * y > farthest * farthest) continue;
+      const int g = groups_++;
+      group_x_[g] = x;
+      group_y_[g] = y;
+      group_radius_[g] = radius;
+      group_chunk_[g] = chunk;
+      group_begin_[g] = group_end_[g] = 0;
+    }
+    if (!nearness) continue;
+    // The point found nearest last time bounds the slot's nearest point from above.
+    slot_exact_[m] = count == 0;
+    slot_nearest_squared_[m] = kInf;
+    if (count > 0) {
+      int& nearest_point = memory_nearest_point_[m];
+      if (nearest_point >= count) nearest_point = 0;
+      double x, y;
+      ToRobot(m * num_beams_ + nearest_point, &x, &y);
+      slot_nearest_squared_[m] = x * x + y * y;
+    }
+    memory_nearest_[m] = std::sqrt(slot_nearest_squared_[m]);
+  }
+  if (!culled || !nearness) return;
+  // Only the slot to replace needs its nearest point's bin exactly: the largest bin, the oldest
+  // among equals, the first among those (the order of the choice in Limit). Until no slot's upper
+  // bound can beat the best exact one, the slot with the best upper bound is searched; the
+  // others keep their upper bounds, which lose to it (and their exact bins would too).
+  auto beats = [&](double bin_a, int a, double bin_b, int b) {
+    if (bin_a != bin_b) return bin_a > bin_b;
+    if (memory_stamp_[a] != memory_stamp_[b]) return memory_stamp_[a] < memory_stamp_[b];
+    return a < b;
+  };
+  auto bin = [&](int m) { return std::floor(memory_nearest_[m] / kEvictionBin); };
+  for (;;) {
+    int best = -1, next = -1;
+    for (int m = 0; m < memory_slots_; ++m) {
+      if (slot_exact_[m]) {
+        if (best < 0 || beats(bin(m), m, bin(best), best)) best = m;
+      } else if (next < 0 || beats(bin(m), m, bin(next), next)) {
+        next = m;
+      }
+    }
+    if (next < 0 || (best >= 0 && !beats(bin(next), next, bin(best), best))) return;
+    SearchNearest(next);
+  }
+}
+
+void CollisionMonitor::ChunkInRobotFrame(int chunk, double* x, double* y,
+                                         double* radius) const noexcept {
+  const double wx = chunk_x_[chunk] - pose_.x, wy = chunk_y_[chunk] - pose_.y;
+  *x = pose_cos_ * wx + pose_sin_ * wy;
+  *y = -pose_sin_ * wx + pose_cos_ * wy;
+  *radius = chunk_radius_[chunk] + pose_slack_;
+}
+
+void CollisionMonitor::SearchNearest(int m) noexcept {
+  // A chunk is searched only if its circle reaches into a lower bin than the nearest point
+  // found so far: the points left out cannot change that bin.
+  double best_squared = slot_nearest_squared_[m];
+  double best_bin = std::floor(std::sqrt(best_squared) / kEvictionBin);
+  const int count = memory_count_[m];
+  for (int c = 0; c * kChunk < count; ++c) {
+    double x, y, radius;
+    ChunkInRobotFrame(m * chunks_per_slot_ + c, &x, &y, &radius);
+    const double low = std::max(std::sqrt(x * x + y * y) - radius, 0.0);
+    if (!(std::floor(low / kEvictionBin) < best_bin)) continue;
+    const int first = m * num_beams_ + c * kChunk;
+    const int last = m * num_beams_ + std::min((c + 1) * kChunk, count);
+    for (int k = first; k < last; ++k) {
+      double px, py;
+      ToRobot(k, &px, &py);
+      const double point_squared = px * px + py * py;
+      if (point_squared < best_squared) {
+        best_squared = point_squared;
+        memory_nearest_point_[m] = k - m * num_beams_;
+      }
+    }
+    best_bin = std::floor(std::sqrt(best_squared) / kEvictionBin);
+  }
+  slot_nearest_squared_[m] = best_squared;
+  memory_nearest_[m] = std::sqrt(best_squared);
+  slot_exact_[m] = 1;
+}
+
+void CollisionMonitor::Remember(std::span<const double> ranges, const Pose2& odometry, int slot,
+                                bool moved) noexcept {
+  if (memory_slots_ <= 0) return;
+  const int n = std::min<int>(static_cast<int>(ranges.size()), num_beams_);
+  const double c = pose_cos_, sn = pose_sin_;
+  const double memory_reach_squared = memory_reach_ * memory_reach_;
+  int stored = 0, nearest_point = 0;
+  double nearest_squared = kInf;
+  for (int i = 0; i < n; ++i) {
+    if (!(ranges[i] <= max_range_)) continue;
+    const double x = mount_offset_ + ranges[i] * sin_[i], y = -ranges[i] * cos_[i];
+    const double distance_squared = x * x + y * y;
+    if (!(distance_squared <= memory_reach_squared)) continue;
+    const int k = slot * num_beams_ + stored;
+    memory_x_[k] = odometry.x + c * x - sn * y;
+    memory_y_[k] = odometry.y + sn * x + c * y;
+    // An edge: a neighbouring beam returns from much farther or not at all, so the surface
+    // ends between the two beams (a door frame, a table's corner).
+    auto jump = [&](int j) { return j >= 0 && j < n && !(ranges[j] <= ranges[i] + kEdgeJump); };
+    memory_edge_[k] = jump(i - 1) || jump(i + 1);
+    if (distance_squared < nearest_squared) {
+      nearest_squared = distance_squared;
+      nearest_point = stored;
+    }
+    ++stored;
+  }
+  memory_count_[slot] = stored;
+  memory_nearest_[slot] = std::sqrt(nearest_squared);
+  memory_nearest_point_[slot] = nearest_point;
+  // The chunks' bounding circles: about the middle of their bounding box, widened by the
+  // rounding of the points' transforms at any later pose but for that pose's own part
+  // (ChunkInRobotFrame adds it).
+  for (int first = 0; first < stored; first += kChunk) {
+    const int begin = slot * num_beams_ + first;
+    const int end = slot * num_beams_ + std::min(first + kChunk, stored);
+    double x_low = memory_x_[begin], x_high = x_low, y_low = memory_y_[begin], y_high = y_low;
+    for (int k = begin + 1; k < end; ++k) {
+      x_low = std::min(x_low, memory_x_[k]);
+      x_high = std::max(x_high, memory_x_[k]);
+      y_low = std::min(y_low, memory_y_[k]);
+      y_high = std::max(y_high, memory_y_[k]);
+    }
+    const int chunk = slot * chunks_per_slot_ + first / kChunk;
+    chunk_x_[chunk] = 0.5 * (x_low + x_high);
+    chunk_y_[chunk] = 0.5 * (y_low + y_high);
+    const double radius = 0.5 * std::hypot(x_high - x_low, y_high - y_low) * (1.0 + 1e-9);
+    chunk_radius_[chunk] =
+        radius + kBoundSlack +
+        kBoundRelative * (std::abs(chunk_x_[chunk]) + std::abs(chunk_y_[chunk]) + radius);
+  }
+  if (moved) {
+    memory_last_slot_ = slot;
+    memory_pose_ = odometry;
+  }
+}
+
 MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose2& odometry,
                                       double u_measured, double omega_measured, double* u,
                                       double* omega) noexcept {
@@ -299,6 +693,14 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
   // This scan: tested, and remembered (odometry frame) within the reach of a full-speed stop.
   const int n = std::min<int>(static_cast<int>(ranges.size()), num_beams_);
   kept_ = 0;
+  groups_ = 0;
+  pose_ = odometry;
+  pose_cos_ = c;
+  pose_sin_ = sn;
+  reach_squared_ = reach_squared;
+  // The pose's part of the rounding of the remembered points' transforms (chunk_radius_).
+  pose_slack_ = kBoundRelative * (std::abs(odometry.x) + std::abs(odometry.y));
+  ranges_ = ranges.first(n);
   // A new slot only once the robot has moved kStep or turned kMemoryTurn since the last one:
   // standing still (held at an obstacle) does not forget what earlier poses saw, such as a door
   // frame's edge that the current scan, from beside it, no longer hits.
@@ -312,36 +714,7 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
   // unless a beam of this scan passes right through them (free space). Smooth surfaces in view
   // are left to this scan, so that range noise does not pile up into phantom obstacles. Each
   // slot's nearest point is noted for the choice of the slot to replace.
-  for (int m = 0; m < memory_slots_; ++m) {
-    if (m == memory_last_slot_ && !moved) continue;  // this scan replaces it
-    double nearest_squared = kInf;
-    for (int j = 0; j < memory_count_[m]; ++j) {
-      const int k = m * num_beams_ + j;
-      const double wx = memory_x_[k] - odometry.x, wy = memory_y_[k] - odometry.y;
-      const double x = c * wx + sn * wy, y = -sn * wx + c * wy;
-      const double distance_squared = x * x + y * y;
-      nearest_squared = std::min(nearest_squared, distance_squared);
-      if (distance_squared > reach_squared) continue;  // Keep would drop it: skip its beam
-      if (!memory_edge_[k] && n == num_beams_) {
-        // A smooth-surface point needs only whether it is in view, which a dot product tells
-        // without atan2 (NearestBeam decides the rare point within 1e-9 of the view's edge).
-        const int side = ViewSide(x, y);
-        if (side > 0) continue;
-        if (side < 0) {
-          Keep(x, y, distance_squared, reach_squared);
-          continue;
-        }
-      }
-      double along = 0.0, across = 0.0;
-      const int beam = NearestBeam(x, y, &along, &across);
-      if (beam >= 0 && beam < n) {
-        if (!memory_edge_[k]) continue;
-        if (across <= kRefuteWidth && along > 0.0 && !(ranges[beam] <= along)) continue;
-      }
-      Keep(x, y, distance_squared, reach_squared);
-    }
-    memory_nearest_[m] = std::sqrt(nearest_squared);
-  }
+  GatherMemory(moved, moved || search_ == Search::kExhaustive);
   // The slot this scan goes to: the last one while the robot stands still; else an empty slot,
   // or the one whose nearest point is farthest from the robot (in bins of kEvictionBin, the
   // oldest among equals). Not simply the oldest: a robot turning on the spot beside an obstacle
@@ -358,71 +731,60 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
     }
     memory_stamp_[slot] = ++memory_clock_;
   }
-  int stored = 0;
-  double nearest_squared = kInf;
-  const double memory_reach_squared = memory_reach_ * memory_reach_;
-  for (int i = 0; i < n; ++i) {
-    if (!(ranges[i] <= max_range_)) continue;
-    const double x = mount_offset_ + ranges[i] * sin_[i], y = -ranges[i] * cos_[i];
-    const double distance_squared = x * x + y * y;
-    Keep(x, y, distance_squared, reach_squared);
-    if (memory_slots_ > 0 && distance_squared <= memory_reach_squared) {
-      const int k = slot * num_beams_ + stored;
-      memory_x_[k] = odometry.x + c * x - sn * y;
-      memory_y_[k] = odometry.y + sn * x + c * y;
-      // An edge: a neighbouring beam returns from much farther or not at all, so the surface
-      // ends between the two beams (a door frame, a table's corner).
-      auto jump = [&](int j) { return j >= 0 && j < n && !(ranges[j] <= ranges[i] + kEdgeJump); };
-      memory_edge_[k] = jump(i - 1) || jump(i + 1);
-      nearest_squared = std::min(nearest_squared, distance_squared);
-      ++stored;
+  for (int first = 0; first < n; first += kChunk) {
+    const int begin = kept_;
+    for (int i = first; i < std::min(first + kChunk, n); ++i) {
+      if (!(ranges[i] <= max_range_)) continue;
+      const double x = mount_offset_ + ranges[i] * sin_[i], y = -ranges[i] * cos_[i];
+      Keep(x, y, x * x + y * y, reach_squared);
     }
+    if (search_ == Search::kCulled) CloseGroup(begin);
   }
-  if (memory_slots_ > 0) {
-    memory_count_[slot] = stored;
-    memory_nearest_[slot] = std::sqrt(nearest_squared);
-    if (moved) {
-      memory_last_slot_ = slot;
-      memory_pose_ = odometry;
-    }
-  }
+  if (search_ == Search::kExhaustive) AllInOneGroup();
+  Decide(u_measured, omega_measured, speed, u, omega, &result);
+  // Stored after the tests: the slot's old points may still be kept on demand until then.
+  Remember(ranges, odometry, slot, moved);
+  return result;
+}
 
+void CollisionMonitor::Decide(double u_measured, double omega_measured, double speed, double* u,
+                              double* omega, MonitorResult* result) noexcept {
   // The robot still moves along its measured arc while the plant lags the command: that arc
   // must be stoppable too, else brake now.
   const double measured = FastestCornerSpeed(u_measured, omega_measured);
   if (measured > 0.0) {
     const double free = Sweep(u_measured, omega_measured, StoppingDistance(measured));
     if (std::isfinite(free)) {  // blocked within the stopping distance: faster than safe
-      result.free_distance = free;
-      result.scale = 0.0;
-      result.omega_scale = 0.0;
-      result.limited = true;
+      result->free_distance = free;
+      result->scale = 0.0;
+      result->omega_scale = 0.0;
+      result->limited = true;
       *u = 0.0;
       *omega = 0.0;
-      return result;
+      return;
     }
   }
-  if (!(speed > 0.0)) return result;
+  if (!(speed > 0.0)) return;
   if (slow_zone_ && *u > params_.slowdown_speed &&
       std::isfinite(Sweep(*u, *omega, params_.slowdown_distance, /*slow_zone=*/true))) {
     const double slow = params_.slowdown_speed / *u;
     *u *= slow;
     *omega *= slow;
-    result.scale *= slow;
-    result.omega_scale *= slow;
-    result.slowed = true;
+    result->scale *= slow;
+    result->omega_scale *= slow;
+    result->slowed = true;
   }
   double free = 0.0;
   const double scale = ArcScale(*u, *omega, measured, &free);
-  result.free_distance = free;
-  if (scale >= 1.0) return result;
-  result.limited = true;
+  result->free_distance = free;
+  if (scale >= 1.0) return;
+  result->limited = true;
   if (scale > 0.0 || !(*u > 0.0) || *omega == 0.0) {
     *u *= scale;
     *omega *= scale;
-    result.scale *= scale;
-    result.omega_scale *= scale;
-    return result;
+    result->scale *= scale;
+    result->omega_scale *= scale;
+    return;
   }
   // The arc is blocked where the robot stands (an obstacle at the margin, e.g. beside a front
   // corner): keeping the arc would hold the robot for as long as the person steers this way. A
@@ -437,18 +799,17 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
       best_progress = progress;
       best_forward = s * forward;
       best_turn = s;
-      result.free_distance = candidate_free;
+      result->free_distance = candidate_free;
     }
   }
   *u *= best_forward;
   *omega *= best_turn;
-  result.scale *= best_forward;
-  result.omega_scale *= best_turn;
-  return result;
+  result->scale *= best_forward;
+  result->omega_scale *= best_turn;
 }
 
 double CollisionMonitor::ArcScale(double u, double omega, double measured_speed,
-                                  double* free_distance) const noexcept {
+                                  double* free_distance) noexcept {
   const double speed = FastestCornerSpeed(u, omega);
   if (!(speed > 0.0)) {
     *free_distance = kInf;

@@ -62,9 +62,16 @@ struct MonitorResult {
 
 class CollisionMonitor {
  public:
+  /// How Limit() finds the remembered points that matter. kCulled skips whole chunks of a
+  /// remembered scan by their bounding circles (out of reach, off the swept arcs, in view with no
+  /// edge point) and transforms only the points of the chunks that remain; kExhaustive moves every
+  /// remembered point into the robot frame at every sample. Both give bit-identical results
+  /// (tests compare them); kExhaustive is the reference.
+  enum class Search { kCulled, kExhaustive };
+
   CollisionMonitor() = default;
   /// Preallocates one slot per beam. `config` must be valid.
-  explicit CollisionMonitor(const ControllerConfig& config);
+  explicit CollisionMonitor(const ControllerConfig& config, Search search = Search::kCulled);
 
   /// Scales the command (*u, *omega) [m/s, rad/s] in place so that the robot can stop before
   /// contact with the scan `ranges` (laser.num_beams beams, +inf = no return) and the remembered
@@ -98,6 +105,7 @@ class CollisionMonitor {
   static constexpr double kRefuteWidth = 1e-4;   // [m] a beam this close refutes a memory point
   static constexpr double kEdgeJump = 0.2;       // [m] range step to a neighbour beam: an edge
   static constexpr double kEvictionBin = 0.05;   // [m] nearness bins of the scan to replace
+  static constexpr int kChunk = 16;              // remembered points per bounding circle
 
  private:
   ControllerConfig::Monitor params_;
@@ -113,27 +121,71 @@ class CollisionMonitor {
   // Adds (x, y) [robot frame], at x² + y² = `distance_squared` from the robot, to the points
   // tested this cycle if it is within the reach whose square is `reach_squared`.
   void Keep(double x, double y, double distance_squared, double reach_squared) noexcept;
+  // Adds the points kept_ since `begin` to the groups Sweep tests, with their bounding circle.
+  void CloseGroup(int begin) noexcept;
+  // kExhaustive: every kept point in one group that no test culls.
+  void AllInOneGroup() noexcept;
+  // Remembered point k in the robot frame of this cycle's pose.
+  void ToRobot(int k, double* x, double* y) const noexcept;
+  // Keeps remembered point k, at (x, y) [robot frame, x² + y² = distance_squared], if it counts
+  // this cycle (the view and edge rules). `view`: +1 (−1) if the point is known to be in (out
+  // of) the scanner's view, 0 to test.
+  void KeepRemembered(int k, double x, double y, double distance_squared, int view) noexcept;
+  // Keeps the points of remembered chunk `chunk` that count this cycle; their kept range becomes
+  // group `group`'s.
+  void KeepChunk(int chunk, int group) noexcept;
+  // +1 (−1) if every point within `radius` of (x, y) [robot frame] is in (out of) the scanner's
+  // view by ViewSide's test, 0 if that is not certain.
+  int DiscViewSide(double x, double y, double radius) const noexcept;
+  // Chunk `chunk`'s bounding circle in the robot frame of this cycle's pose, widened to hold the
+  // points' transformed coordinates.
+  void ChunkInRobotFrame(int chunk, double* x, double* y, double* radius) const noexcept;
+  // Finds the bin of slot m's nearest point exactly (memory_nearest_), from chunks near enough.
+  void SearchNearest(int m) noexcept;
+  // Gathers this cycle's remembered points: kCulled notes the chunks within reach as groups for
+  // Sweep to keep on demand; kExhaustive keeps every point that counts now. With `nearness`,
+  // also sets memory_nearest_.
+  void GatherMemory(bool moved, bool nearness) noexcept;
+  // Stores the scan `ranges` into memory slot `slot`, in the odometry frame.
+  void Remember(std::span<const double> ranges, const Pose2& odometry, int slot,
+                bool moved) noexcept;
   // Path length along the arc of (u, ω) before the footprint, inflated by the margin (or, with
   // `slow_zone`, by margin + slowdown_clearance), meets a kept point, up to `horizon` (+inf).
-  double Sweep(double u, double omega, double horizon, bool slow_zone = false) const noexcept;
+  double Sweep(double u, double omega, double horizon, bool slow_zone = false) noexcept;
   // [m] distance from the robot within which points can enter the slow zone's sweep.
   double SlowZoneReach() const noexcept;
   // Fills candidate_ with the kept points that the footprint inflated by `inflation` can reach
   // anywhere along the arc of unit corner speed (unit_u, unit_omega) over `path_length`; returns
   // their count.
   int SweepCandidates(double unit_u, double unit_omega, double path_length,
-                      double inflation) const noexcept;
+                      double inflation) noexcept;
   // Factor in [0, 1] for (u, ω) along their arc, given the measured corner speed; sets the free
   // distance along the arc.
-  double ArcScale(double u, double omega, double measured_speed,
-                  double* free_distance) const noexcept;
+  double ArcScale(double u, double omega, double measured_speed, double* free_distance) noexcept;
+  // The stop test and the slow zone on the points gathered (Limit after the reverse limit).
+  void Decide(double u_measured, double omega_measured, double speed, double* u, double* omega,
+              MonitorResult* result) noexcept;
 
   std::vector<double> sin_, cos_;            // beam directions, robot frame
   std::vector<double> px_, py_, threshold_;  // points tested this cycle
   std::vector<double> slow_threshold_;       // their thresholds for the slow zone
   int kept_ = 0;
-  mutable std::vector<int> candidate_;        // Sweep's scratch: indices of the points it tests
-  mutable std::vector<int> block_candidate_;  // and of those near one block of its steps
+  std::vector<int> candidate_;        // Sweep's scratch: indices of the points it tests
+  std::vector<int> block_candidate_;  // and of those near one block of its steps
+  // Groups of points for Sweep: a bounding circle (robot frame) and the kept points
+  // [group_begin_, group_end_); group_chunk_ ≥ 0 names a remembered chunk not yet kept.
+  std::vector<double> group_x_, group_y_, group_radius_;
+  std::vector<int> group_begin_, group_end_, group_chunk_;
+  int groups_ = 0;
+  // Sweep's candidates by group: candidate_[previous end, candidate_group_end_[i]) are points of
+  // group candidate_group_[i].
+  std::vector<int> candidate_group_, candidate_group_end_;
+  int candidate_groups_ = 0;
+  // This cycle's pose, reach and scan, for keeping remembered chunks on demand.
+  Pose2 pose_;
+  double pose_cos_ = 1.0, pose_sin_ = 0.0, reach_squared_ = 0.0, pose_slack_ = 0.0;
+  std::span<const double> ranges_;  // this cycle's scan, at most num_beams_ beams
+  Search search_ = Search::kCulled;
   // Remembered scans, odometry frame: slot s holds memory_count_[s] points.
   int memory_slots_ = 0, num_beams_ = 0;
   int memory_last_slot_ = -1;  // slot of the last pose moved to (-1: none yet)
@@ -142,7 +194,19 @@ class CollisionMonitor {
   std::vector<double> memory_x_, memory_y_;
   std::vector<unsigned char> memory_edge_;  // 1: the point was at an edge of its scan
   std::vector<int> memory_count_;
-  std::vector<double> memory_nearest_;       // [m] each slot's nearest point to the robot
+  // [m] each slot's nearest point to the robot; kCulled: the distance of a point in the same
+  // bin of kEvictionBin for the slots that may be replaced, an upper bound below their bins for
+  // the others (all that the choice of the slot to replace reads).
+  std::vector<double> memory_nearest_;
+  std::vector<int> memory_nearest_point_;  // the point last found nearest, per slot
+  // Chunk c of slot s (index s · chunks_per_slot_ + c): points [c kChunk, (c + 1) kChunk) of
+  // the slot and their bounding circle (odometry frame, widened for rounding).
+  int chunks_per_slot_ = 0;
+  std::vector<double> chunk_x_, chunk_y_, chunk_radius_;
+  // Scratch of the choice of the slot to replace: each slot's squared distance of the nearest
+  // point found, and whether it is the nearest of all its points.
+  std::vector<double> slot_nearest_squared_;
+  std::vector<unsigned char> slot_exact_;
   std::vector<std::uint64_t> memory_stamp_;  // when each slot was written (0: never)
   std::uint64_t memory_clock_ = 0;
 };
