@@ -132,7 +132,7 @@ double CollisionMonitor::FastestCornerSpeed(double u, double omega) const noexce
   return fastest;
 }
 
-void CollisionMonitor::Keep(double x, double y, double distance_squared,
+inline void CollisionMonitor::Keep(double x, double y, double distance_squared,
                             double reach_squared) noexcept {
   if (kept_ >= static_cast<int>(px_.size()) || distance_squared > reach_squared) return;
   const double dx = std::max(std::abs(x - params_.footprint_offset) - half_length_, 0.0);
@@ -402,18 +402,6 @@ int CollisionMonitor::NearestBeam(double x, double y, double* along,
   return i;
 }
 
-int CollisionMonitor::ViewSide(double x, double y) const noexcept {
-  if (!view_test_) return 0;
-  const double dx = x - mount_offset_, dy = y;
-  const double r2 = dx * dx + dy * dy;
-  if (!(r2 > 0.0)) return 0;
-  // cos of the angle between the point's direction (sin a, −cos a) and the view's middle.
-  const double cos_to_middle = (dx * view_middle_sin_ - dy * view_middle_cos_) / std::sqrt(r2);
-  if (cos_to_middle > view_half_cos_ + 1e-9) return 1;
-  if (cos_to_middle < view_half_cos_ - 1e-9) return -1;
-  return 0;
-}
-
 void CollisionMonitor::Reset() noexcept {
   std::fill(memory_count_.begin(), memory_count_.end(), 0);
   std::fill(memory_nearest_.begin(), memory_nearest_.end(), kInf);
@@ -432,13 +420,13 @@ void CollisionMonitor::AllInOneGroup() noexcept {
   group_chunk_[0] = -1;
 }
 
-void CollisionMonitor::ToRobot(int k, double* x, double* y) const noexcept {
+inline void CollisionMonitor::ToRobot(int k, double* x, double* y) const noexcept {
   const double wx = memory_x_[k] - pose_.x, wy = memory_y_[k] - pose_.y;
   *x = pose_cos_ * wx + pose_sin_ * wy;
   *y = -pose_sin_ * wx + pose_cos_ * wy;
 }
 
-void CollisionMonitor::KeepRemembered(int k, double x, double y, double distance_squared,
+inline void CollisionMonitor::KeepRemembered(int k, double x, double y, double distance_squared,
                                       int view) noexcept {
   if (distance_squared > reach_squared_) return;  // Keep would drop it: skip its beam
   const int n = static_cast<int>(ranges_.size());
@@ -478,7 +466,7 @@ int CollisionMonitor::DiscViewSide(double x, double y, double radius) const noex
   return 0;
 }
 
-void CollisionMonitor::KeepChunk(int chunk, int group) noexcept {
+inline void CollisionMonitor::KeepChunk(int chunk, int group) noexcept {
   const int m = chunk / chunks_per_slot_, c = chunk % chunks_per_slot_;
   const int first = m * num_beams_ + c * kChunk;
   const int last = m * num_beams_ + std::min((c + 1) * kChunk, memory_count_[m]);
@@ -571,7 +559,7 @@ void CollisionMonitor::GatherMemory(bool moved, bool nearness) noexcept {
   }
 }
 
-void CollisionMonitor::ChunkInRobotFrame(int chunk, double* x, double* y,
+inline void CollisionMonitor::ChunkInRobotFrame(int chunk, double* x, double* y,
                                          double* radius) const noexcept {
   const double wx = chunk_x_[chunk] - pose_.x, wy = chunk_y_[chunk] - pose_.y;
   *x = pose_cos_ * wx + pose_sin_ * wy;

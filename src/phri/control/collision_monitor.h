@@ -38,6 +38,7 @@
 // steering has the time to line it up. Preallocated: Limit() never allocates or throws.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -210,5 +211,19 @@ class CollisionMonitor {
   std::vector<std::uint64_t> memory_stamp_;  // when each slot was written (0: never)
   std::uint64_t memory_clock_ = 0;
 };
+
+// Inline: Limit() calls it for most remembered points, and the library is position-independent
+// code, where an out-of-line member is not inlined.
+inline int CollisionMonitor::ViewSide(double x, double y) const noexcept {
+  if (!view_test_) return 0;
+  const double dx = x - mount_offset_, dy = y;
+  const double r2 = dx * dx + dy * dy;
+  if (!(r2 > 0.0)) return 0;
+  // cos of the angle between the point's direction (sin a, −cos a) and the view's middle.
+  const double cos_to_middle = (dx * view_middle_sin_ - dy * view_middle_cos_) / std::sqrt(r2);
+  if (cos_to_middle > view_half_cos_ + 1e-9) return 1;
+  if (cos_to_middle < view_half_cos_ - 1e-9) return -1;
+  return 0;
+}
 
 }  // namespace phri
