@@ -478,8 +478,8 @@ TEST(CollisionMonitor, CulledSearchEqualsTheExhaustiveOneBitForBit) {
       walls.push_back({o - 2.0, o - half, o + 8.0, o - half});
       walls.push_back({o - 2.0, o + half, o + 8.0, o + half});
       for (int d = 0; d < 2 + scene % 4; ++d) {
-        discs.push_back({o + 0.5 + 6.0 * uni(rng), o - half + 2.0 * half * uni(rng),
-                         0.03 + 0.25 * uni(rng)});
+        discs.push_back(
+            {o + 0.5 + 6.0 * uni(rng), o - half + 2.0 * half * uni(rng), 0.03 + 0.25 * uni(rng)});
       }
       if (scene % 2 == 1) {
         const double x = o + 2.0 + 3.0 * uni(rng), gap = 0.3 + 0.4 * uni(rng);
@@ -516,12 +516,13 @@ TEST(CollisionMonitor, CulledSearchEqualsTheExhaustiveOneBitForBit) {
         }
         const std::vector<double> scan = SceneScan(config, pose, discs, walls, sigma, rng);
         double u_a = u_cmd, omega_a = omega_cmd, u_b = u_cmd, omega_b = omega_cmd;
-        const MonitorResult a = culled.Limit(scan, pose, u_measured, omega_measured, &u_a, &omega_a);
+        const MonitorResult a =
+            culled.Limit(scan, pose, u_measured, omega_measured, &u_a, &omega_a);
         const MonitorResult b =
             exhaustive.Limit(scan, pose, u_measured, omega_measured, &u_b, &omega_b);
-        SCOPED_TRACE(::testing::Message() << "variant beams " << v.beams << " offset "
-                                          << v.footprint_offset << " scene " << scene << " k "
-                                          << k);
+        SCOPED_TRACE(::testing::Message()
+                     << "variant beams " << v.beams << " offset " << v.footprint_offset << " scene "
+                     << scene << " k " << k);
         EXPECT_EQ(a.limited, b.limited);
         EXPECT_EQ(a.reverse_limited, b.reverse_limited);
         EXPECT_EQ(a.slowed, b.slowed);

@@ -133,7 +133,7 @@ double CollisionMonitor::FastestCornerSpeed(double u, double omega) const noexce
 }
 
 inline void CollisionMonitor::Keep(double x, double y, double distance_squared,
-                            double reach_squared) noexcept {
+                                   double reach_squared) noexcept {
   if (kept_ >= static_cast<int>(px_.size()) || distance_squared > reach_squared) return;
   const double dx = std::max(std::abs(x - params_.footprint_offset) - half_length_, 0.0);
   const double dy = std::max(std::abs(y) - half_width_, 0.0);
@@ -170,8 +170,8 @@ void CollisionMonitor::CloseGroup(int begin) noexcept {
   const int g = groups_++;
   group_x_[g] = 0.5 * (x_low + x_high);
   group_y_[g] = 0.5 * (y_low + y_high);
-  group_radius_[g] = 0.5 * std::hypot(x_high - x_low, y_high - y_low) * (1.0 + 1e-9) +
-                     kBoundSlack + kBoundRelative * (std::abs(group_x_[g]) + std::abs(group_y_[g]));
+  group_radius_[g] = 0.5 * std::hypot(x_high - x_low, y_high - y_low) * (1.0 + 1e-9) + kBoundSlack +
+                     kBoundRelative * (std::abs(group_x_[g]) + std::abs(group_y_[g]));
   group_begin_[g] = begin;
   group_end_[g] = kept_;
   group_chunk_[g] = -1;
@@ -229,15 +229,15 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon, bool slow
       const double group_reach = block_reach + group_radius_[g] + kBoundSlack;
       if (gx * gx + gy * gy > group_reach * group_reach) continue;
       for (; i < candidate_group_end_[cg]; ++i) {
-      const int j = candidate_[i];
-      const double dx = px_[j] - cx, dy = py_[j] - cy;
-      if (dx * dx + dy * dy > block_reach_squared) continue;
-      const double wx = px_[j] - mx, wy = py_[j] - my;
-      const double lx = mc * wx + ms * wy - params_.footprint_offset;
-      const double ly = -ms * wx + mc * wy;
-      const double ex = std::max(std::abs(lx) - half_length_, 0.0);
-      const double ey = std::max(std::abs(ly) - half_width_, 0.0);
-      if (ex * ex + ey * ey <= hit_reach_squared) block_candidate_[near++] = j;
+        const int j = candidate_[i];
+        const double dx = px_[j] - cx, dy = py_[j] - cy;
+        if (dx * dx + dy * dy > block_reach_squared) continue;
+        const double wx = px_[j] - mx, wy = py_[j] - my;
+        const double lx = mc * wx + ms * wy - params_.footprint_offset;
+        const double ly = -ms * wx + mc * wy;
+        const double ex = std::max(std::abs(lx) - half_length_, 0.0);
+        const double ey = std::max(std::abs(ly) - half_width_, 0.0);
+        if (ex * ex + ey * ey <= hit_reach_squared) block_candidate_[near++] = j;
       }
     }
     for (int k = first; k <= last; ++k) {
@@ -427,7 +427,7 @@ inline void CollisionMonitor::ToRobot(int k, double* x, double* y) const noexcep
 }
 
 inline void CollisionMonitor::KeepRemembered(int k, double x, double y, double distance_squared,
-                                      int view) noexcept {
+                                             int view) noexcept {
   if (distance_squared > reach_squared_) return;  // Keep would drop it: skip its beam
   const int n = static_cast<int>(ranges_.size());
   if (!memory_edge_[k] && n == num_beams_) {
@@ -560,7 +560,7 @@ void CollisionMonitor::GatherMemory(bool moved, bool nearness) noexcept {
 }
 
 inline void CollisionMonitor::ChunkInRobotFrame(int chunk, double* x, double* y,
-                                         double* radius) const noexcept {
+                                                double* radius) const noexcept {
   const double wx = chunk_x_[chunk] - pose_.x, wy = chunk_y_[chunk] - pose_.y;
   *x = pose_cos_ * wx + pose_sin_ * wy;
   *y = -pose_sin_ * wx + pose_cos_ * wy;
