@@ -51,4 +51,9 @@ void RegisterCertifyCommand(CLI::App& app);
 /// `phri scenarios generate|docs` (cli/scenarios_command.cc): scenario files by family.
 void RegisterScenariosCommand(CLI::App& app);
 
+/// True when PHRI_CERES_PROGRESS is set: `identify` and `identify-person` then pass
+/// solver_progress to the identification (Ceres' per-iteration log on stdout). The libraries
+/// read no environment; this is where the program reads that variable (cli/main.cc).
+bool CeresProgressRequested();
+
 }  // namespace phri::cli

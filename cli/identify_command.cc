@@ -119,6 +119,7 @@ std::string SimulatedCsv(const std::vector<RobotExperiment>& experiments,
 // --into file is only ever replaced by a complete, valid configuration.
 void Run(const IdentifyOptions& o) {
   RobotIdentificationOptions options;
+  options.solver_progress = CeresProgressRequested();
   std::string error;
   if (!o.fix.empty() && !RobotIdentificationOptions::ParseFixed(o.fix, &options.fixed, &error)) {
     throw std::invalid_argument("--fix: " + error);

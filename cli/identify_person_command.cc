@@ -91,6 +91,7 @@ void Run(const IdentifyPersonOptions& o) {
   CheckWritable(o.simulated, "--simulated");
 
   PersonIdentificationOptions options;
+  options.solver_progress = CeresProgressRequested();
   std::string error;
   if (!o.fix.empty() && !PersonIdentificationOptions::ParseFixed(o.fix, &options.fixed, &error)) {
     throw std::invalid_argument("--fix: " + error);

@@ -1,4 +1,5 @@
 // The `phri` command-line program: one binary, one subcommand per file (see commands.h).
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <memory>
@@ -7,6 +8,8 @@
 #include "commands.h"
 #include "phri/tuning/distributed.h"
 #include "phri/version.h"
+
+bool phri::cli::CeresProgressRequested() { return std::getenv("PHRI_CERES_PROGRESS") != nullptr; }
 
 namespace {
 

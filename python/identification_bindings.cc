@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -26,6 +27,10 @@ namespace {
 using DatasetPtr = std::shared_ptr<Dataset>;
 using SummaryPtr = std::shared_ptr<RobotIdentificationSummary>;
 using PersonSummaryPtr = std::shared_ptr<PersonIdentificationSummary>;
+
+// Ceres' per-iteration log on stdout, as `phri identify` gives it (the library reads no
+// environment; the front ends do).
+bool CeresProgressRequested() { return std::getenv("PHRI_CERES_PROGRESS") != nullptr; }
 
 bool IsPath(const py::handle& value) {
   return py::isinstance<py::str>(value) ||
@@ -443,6 +448,7 @@ The result of phri.identify(): the fields of the `phri identify --report` JSON
          double rtol, double atol, int max_iterations, const py::object& map,
          const py::object& sample_time, const py::object& segment) {
         RobotIdentificationOptions options;
+        options.solver_progress = CeresProgressRequested();
         std::string error;
         if (!fix.is_none() &&
             !RobotIdentificationOptions::ParseFixed(JoinNames(fix), &options.fixed, &error)) {
@@ -591,6 +597,7 @@ standard deviation, the apparent admittance and the fit of the force (docs/ident
          int max_iterations, const std::string& name, const py::object& map,
          const py::object& sample_time, const py::object& segment) {
         PersonIdentificationOptions options;
+        options.solver_progress = CeresProgressRequested();
         std::string error;
         if (!fix.is_none() &&
             !PersonIdentificationOptions::ParseFixed(JoinNames(fix), &options.fixed, &error)) {

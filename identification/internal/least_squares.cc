@@ -1,15 +1,10 @@
 #include "internal/least_squares.h"
 
 #include <cmath>
-#include <cstdlib>
 
 #include "internal/ceres_interruption.h"
 
 namespace phri::internal {
-
-bool LeastSquaresOptions::ProgressRequested() {
-  return std::getenv("PHRI_CERES_PROGRESS") != nullptr;
-}
 
 LeastSquaresResult SolveLeastSquares(ceres::Problem* problem, const LeastSquaresOptions& options) {
   ceres::Solver::Options solver;

@@ -26,15 +26,13 @@ struct LeastSquaresOptions {
   /// With bounds Ceres runs a projected line search in every iteration, one more evaluation of
   /// the Jacobian; off, the trust-region step projected onto the bounds is taken as it is.
   bool line_search_on_bounds = true;
-  /// Ceres' per-iteration log on stdout; set from PHRI_CERES_PROGRESS by default.
-  bool progress = ProgressRequested();
+  /// Ceres' per-iteration log on stdout (the callers' solver_progress option).
+  bool progress = false;
   /// Polled after every iteration; the solve then throws FitInterrupted naming `what`.
   const FitInterruption* interruption = nullptr;
   std::string what = "identification";
   /// Called after every iteration, before the interruption (not owned).
   std::vector<ceres::IterationCallback*> callbacks;
-
-  static bool ProgressRequested();
 };
 
 struct LeastSquaresResult {

@@ -46,10 +46,11 @@ using FitResult = internal::LeastSquaresResult;
 
 // The person's fits evaluate no ODE solver, so their cost is smooth to rounding: tolerances two
 // orders tighter than the robot's.
-internal::LeastSquaresOptions PersonSolverOptions(int max_num_iterations,
+internal::LeastSquaresOptions PersonSolverOptions(int max_num_iterations, bool progress,
                                                   const FitInterruption* interruption) {
   internal::LeastSquaresOptions solver;
   solver.max_num_iterations = max_num_iterations;
+  solver.progress = progress;
   solver.function_tolerance = 1e-10;
   solver.gradient_tolerance = 1e-12;
   solver.parameter_tolerance = 1e-10;
@@ -181,8 +182,9 @@ ApparentAdmittance FitApparentAdmittance(const std::vector<double>& t,
       for (size_t k = 1; k < n; ++k) r[k - 1] = sim[k] - velocity[k];
       return true;
     };
-    const FitResult fit = Minimise(residual, num_residuals, &p, {1e-9, 1e-12}, {1.0 - 1e-12, kInf},
-                                   PersonSolverOptions(options.max_num_iterations, nullptr));
+    const FitResult fit =
+        Minimise(residual, num_residuals, &p, {1e-9, 1e-12}, {1.0 - 1e-12, kInf},
+                 PersonSolverOptions(options.max_num_iterations, options.solver_progress, nullptr));
     AdmittanceZohFreeRun({p[0], p[1]}, d, w, velocity[0], &y_hat);
     const internal::ResidualSummary residuals = internal::SummariseResiduals(
         std::span(velocity).subspan(1), internal::Residuals(velocity, y_hat, 1));
@@ -414,13 +416,15 @@ bool CheckPersonInputs(const InteractionLog& log, const PersonIdentificationOpti
 // The apparent admittances first: they need nothing of the person model.
 void FitAdmittances(const InteractionLog& log, const PersonIdentificationOptions& options,
                     PersonIdentificationSummary* s) {
+  ApparentAdmittanceOptions admittance = options.admittance;
+  admittance.solver_progress = admittance.solver_progress || options.solver_progress;
   if (!log.u_vifh.empty()) {
     s->admittance_output = FitApparentAdmittance(log.t, log.admittance_force, log.admittance_angle,
-                                                 log.u_vifh, options.admittance);
+                                                 log.u_vifh, admittance);
     s->admittance_output->output = "u_vifh";
   }
   s->admittance_velocity =
-      FitApparentAdmittance(log.t, log.force, log.bar_angle, log.u, options.admittance);
+      FitApparentAdmittance(log.t, log.force, log.bar_angle, log.u, admittance);
   s->admittance_velocity.output = "u";
   if (s->admittance_velocity.ok && s->admittance_velocity.fit_percent < 50.0) {
     s->notes.push_back(
@@ -635,7 +639,8 @@ class PersonForceFit {
     FitResult fit;
     if (num_free > 0) {
       fit = Minimise(residual_, num_residuals_, &q_, lo, hi,
-                     PersonSolverOptions(options_.max_num_iterations, &options_.interruption));
+                     PersonSolverOptions(options_.max_num_iterations, options_.solver_progress,
+                                         &options_.interruption));
     } else {
       fit.converged = true;
       fit.termination = "NO_FREE_PARAMETERS";

@@ -42,6 +42,7 @@ struct ApparentAdmittanceOptions {
   double force_scale = 100.0;  // [N] the admittance's force scale (ControllerConfig::Human)
   int max_delay_samples = 3;   // delays d = 0..max tried; the best output-error fit is kept
   int max_num_iterations = 50;
+  bool solver_progress = false;  // Ceres' per-iteration log on stdout
   bool IsValid(std::string* error = nullptr) const;
 };
 
@@ -112,6 +113,9 @@ struct PersonIdentificationOptions {
   /// otherwise feedforward is held at its start value (they are confounded without the stop).
   int min_stop_samples = 10;
   ApparentAdmittanceOptions admittance;
+  /// Ceres' per-iteration log on stdout, for every fit (the apparent admittances' too);
+  /// `phri identify-person` sets it when PHRI_CERES_PROGRESS is set.
+  bool solver_progress = false;
   /// Stops the fits from outside (IdentifyPerson then throws FitInterrupted).
   FitInterruption interruption;
 

@@ -140,6 +140,7 @@ internal::LeastSquaresOptions LeastSquaresOptionsFor(const RobotIdentificationOp
   solver.function_tolerance = options.function_tolerance;
   solver.gradient_tolerance = options.gradient_tolerance;
   solver.parameter_tolerance = options.parameter_tolerance;
+  solver.progress = options.solver_progress;
   solver.interruption = &options.interruption;
   solver.what = "robot identification";
   return solver;

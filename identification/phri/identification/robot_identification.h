@@ -90,6 +90,8 @@ struct RobotIdentificationOptions {
   double function_tolerance = 1e-8;
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;
+  /// Ceres' per-iteration log on stdout (`phri identify` sets it when PHRI_CERES_PROGRESS is set).
+  bool solver_progress = false;
 
   /// Singular values of the column-normalised whitened Jacobian below rank_tolerance × the
   /// largest are null directions; the parameters that make them up are reported not identifiable.
