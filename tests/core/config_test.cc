@@ -7,6 +7,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -206,6 +207,29 @@ TEST(ControllerConfig, AbgStabilityRuleMatchesTheFilter) {
 }
 
 // ---------------------------------------------------------------------------------------------
+
+TEST(NumberFormat, ForPeopleAsPrintfWithTheCallersTextWhenNotFinite) {
+  EXPECT_EQ(FormatFixed(2.5, 3), "2.500");
+  EXPECT_EQ(FormatFixed(0.7812, 2), "0.78");
+  EXPECT_EQ(FormatFixed(-1e300, 0).size(), 302u);
+  EXPECT_EQ(FormatFixed(NAN, 2), "nan");
+  EXPECT_EQ(FormatFixed(-INFINITY, 2), "-inf");
+  EXPECT_EQ(FormatFixed(NAN, 2, "n/a"), "n/a");
+  EXPECT_EQ(FormatFixed(INFINITY, 2, "n/a"), "inf");
+  EXPECT_EQ(FormatFixed(-INFINITY, 2, "-", "-"), "-");
+  EXPECT_EQ(FormatSignificant(INFINITY, 4, "–", "–"), "–");
+  EXPECT_EQ(FormatSignificant(NAN, 4, "n/a"), "n/a");
+  EXPECT_EQ(FormatSignificant(-INFINITY, 4, "n/a"), "-inf");
+  char buffer[64];
+  for (double v : {0.0, 1.0, 123456.789, 1e-7, 2.5e21, -0.000123456}) {
+    for (int digits : {1, 3, 6}) {
+      std::snprintf(buffer, sizeof buffer, "%.*g", digits, v);
+      EXPECT_EQ(FormatSignificant(v, digits), buffer);
+      std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
+      EXPECT_EQ(FormatFixed(v, digits), buffer);
+    }
+  }
+}
 
 TEST(NumberFormat, DoublesAlwaysHaveADecimalPointAndRoundTrip) {
   EXPECT_EQ(FormatDoubleWithPoint(1.0), "1.0");

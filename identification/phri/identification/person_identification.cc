@@ -19,6 +19,7 @@
 #include "phri/model/admittance.h"
 #include "phri/model/robot_dynamics.h"
 #include "phri/sim/person.h"
+#include "phri/util/number_format.h"
 #include "phri/util/text.h"
 
 namespace phri {
@@ -923,12 +924,8 @@ nlohmann::ordered_json AdmittanceJson(const ApparentAdmittance& a) {
   return j;
 }
 
-std::string Fixed(double v, int digits) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream out;
-  out << std::fixed << std::setprecision(digits) << v;
-  return out.str();
-}
+// The report's numbers, "-" when not finite.
+std::string Fixed(double v, int digits) { return FormatFixed(v, digits, "-", "-"); }
 
 std::string AdmittanceLine(const ApparentAdmittance& a, const std::string& what) {
   std::ostringstream out;

@@ -15,6 +15,7 @@
 #include "internal/fit_statistics.h"
 #include "internal/least_squares.h"
 #include "internal/uncertainty.h"
+#include "phri/util/number_format.h"
 #include "phri/util/text.h"
 
 namespace phri {
@@ -364,21 +365,10 @@ ParameterUncertainty ComputeUncertainty(const Eigen::VectorXd& r, const Eigen::M
   return u;
 }
 
-std::string Fixed(double value, int digits) {
-  if (!std::isfinite(value)) return std::isnan(value) ? "n/a" : (value > 0 ? "inf" : "-inf");
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(digits);
-  out << value;
-  return out.str();
-}
-
+// The report's numbers: "n/a" for NaN, "inf" / "-inf" for the infinities.
+std::string Fixed(double value, int digits) { return FormatFixed(value, digits, "n/a"); }
 std::string General(double value, int digits = 4) {
-  if (!std::isfinite(value)) return std::isnan(value) ? "n/a" : (value > 0 ? "inf" : "-inf");
-  std::ostringstream out;
-  out.precision(digits);
-  out << value;
-  return out.str();
+  return FormatSignificant(value, digits, "n/a");
 }
 
 std::string Pad(const std::string& s, size_t width) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 namespace phri {
 
@@ -16,9 +17,18 @@ std::string FormatShortest(double value);
 /// Non-finite values give YAML's ".inf", "-.inf", ".nan".
 std::string FormatDoubleWithPoint(double value);
 
-/// For people, not files: `digits` significant digits (std::to_chars general form, so trailing
-/// zeros are dropped): FormatSignificant(2275.2319066906066, 4) → "2275",
-/// FormatSignificant(0.7812648577235584, 4) → "0.7813", 1.0 → "1". Does not round-trip.
-std::string FormatSignificant(double value, int digits);
+// The two forms for people below print NaN as `nan` and ±∞ as `inf` where those are given (a
+// report's "–"), else as printf does ("nan", "inf", "-inf").
+
+/// For people, not files: `digits` significant digits (std::to_chars general form, which is
+/// printf's "%.*g", so trailing zeros are dropped): FormatSignificant(2275.2319066906066, 4) →
+/// "2275", FormatSignificant(0.7812648577235584, 4) → "0.7813", 1.0 → "1". Does not round-trip.
+std::string FormatSignificant(double value, int digits, std::string_view nan = {},
+                              std::string_view inf = {});
+
+/// For people, not files: `digits` digits after the decimal point (printf's "%.*f"):
+/// FormatFixed(2.5, 3) → "2.500", FormatFixed(0.7812, 2) → "0.78".
+std::string FormatFixed(double value, int digits, std::string_view nan = {},
+                        std::string_view inf = {});
 
 }  // namespace phri

@@ -17,8 +17,6 @@ constexpr std::array<const char*, kNumTerms> kTermUnits = {"N", "N·s",    "J", 
                                                            "m", "rad²·s", "rad·s", "s"};
 constexpr double kMaxViolation = 10.0;  // per constraint, so one cannot swamp the others
 
-std::string Num(double v) { return FormatShortest(v); }
-
 // A measured value for people: four significant digits, more only when four would print it
 // equal to the limit it is compared with (a speed of 0.70004 against 0.7).
 std::string Measured(double value, double limit) {
@@ -58,7 +56,10 @@ bool CostWeights::IsValid(std::string* error) const {
   for (int i = 0; i < kNumTerms; ++i) {
     const double w = term[static_cast<std::size_t>(i)];
     if (!std::isfinite(w) || w < 0.0) {
-      if (error) *error = std::string("weight of ") + TermName(i) + " = " + Num(w) + " must be ≥ 0";
+      if (error) {
+        *error =
+            std::string("weight of ") + TermName(i) + " = " + FormatShortest(w) + " must be ≥ 0";
+      }
       return false;
     }
     (IsComfortTerm(i) ? comfort_sum : error_sum) += w;
@@ -68,7 +69,7 @@ bool CostWeights::IsValid(std::string* error) const {
     return false;
   }
   if (!(comfort_share >= 0.0 && comfort_share <= 1.0)) {
-    if (error) *error = "comfort_share = " + Num(comfort_share) + " must be in [0, 1]";
+    if (error) *error = "comfort_share = " + FormatShortest(comfort_share) + " must be in [0, 1]";
     return false;
   }
   return true;
@@ -85,7 +86,7 @@ bool ConstraintOptions::IsValid(std::string* error) const {
     return fail("max_monitor_fraction, max_monitor_excess must be finite");
   }
   if (!(k_n_rho > 0.0) || !std::isfinite(k_n_rho)) {
-    return fail("k_n_rho = " + Num(k_n_rho) + " must be > 0");
+    return fail("k_n_rho = " + FormatShortest(k_n_rho) + " must be > 0");
   }
   if (!(penalty > 0.0) || !std::isfinite(penalty)) return fail("penalty must be finite and > 0");
   if (!std::isfinite(max_comfort_ratio) || !std::isfinite(max_error_ratio)) {
@@ -94,8 +95,9 @@ bool ConstraintOptions::IsValid(std::string* error) const {
   // The worst infeasible cost is min(J, penalty) + penalty (1 + 7 · kMaxViolation).
   const double worst_infeasible = penalty * (2.0 + 7.0 * kMaxViolation);
   if (!(failure_penalty > worst_infeasible) || !std::isfinite(failure_penalty)) {
-    return fail("failure_penalty = " + Num(failure_penalty) +
-                " must be finite and above every infeasible cost (" + Num(worst_infeasible) + ")");
+    return fail("failure_penalty = " + FormatShortest(failure_penalty) +
+                " must be finite and above every infeasible cost (" +
+                FormatShortest(worst_infeasible) + ")");
   }
   return true;
 }
@@ -122,7 +124,7 @@ std::optional<Aggregation> AggregationFromName(const std::string& name) {
 
 bool AggregationOptions::IsValid(std::string* error) const {
   if (!(kappa >= 0.0) || !std::isfinite(kappa)) {
-    if (error) *error = "kappa = " + Num(kappa) + " must be finite and ≥ 0";
+    if (error) *error = "kappa = " + FormatShortest(kappa) + " must be finite and ≥ 0";
     return false;
   }
   return true;
@@ -202,7 +204,7 @@ std::vector<ConstraintCheck> CheckConstraints(const CostBreakdown& b,
     check("min_clearance_m", b.min_clearance_m, constraints.min_clearance_m,
           (constraints.min_clearance_m - c) / constraints.min_clearance_m,
           "minimum clearance " + Measured(b.min_clearance_m, constraints.min_clearance_m) +
-              " m < " + Num(constraints.min_clearance_m) + " m");
+              " m < " + FormatShortest(constraints.min_clearance_m) + " m");
   }
   // An upper limit: v = (value − limit) / limit.
   auto at_most = [&](const char* name, double value, double limit, const std::string& text) {
@@ -211,31 +213,31 @@ std::vector<ConstraintCheck> CheckConstraints(const CostBreakdown& b,
   if (constraints.max_speed > 0.0) {
     at_most("max_speed", b.max_speed, constraints.max_speed,
             "speed " + Measured(b.max_speed, constraints.max_speed) + " m/s > limit " +
-                Num(constraints.max_speed) + " m/s");
+                FormatShortest(constraints.max_speed) + " m/s");
   }
   if (constraints.max_monitor_fraction > 0.0) {
     at_most(
         "max_monitor_fraction", b.monitor_limited_fraction, constraints.max_monitor_fraction,
         "the collision monitor limited " +
             Measured(100.0 * b.monitor_limited_fraction, 100.0 * constraints.max_monitor_fraction) +
-            " % of a run > " + Num(100.0 * constraints.max_monitor_fraction) + " %");
+            " % of a run > " + FormatShortest(100.0 * constraints.max_monitor_fraction) + " %");
   }
   if (constraints.max_monitor_excess > 0.0) {
     at_most("max_monitor_excess", b.monitor_excess, constraints.max_monitor_excess,
             "the collision monitor limited " +
                 Measured(100.0 * b.monitor_excess, 100.0 * constraints.max_monitor_excess) +
                 " % more of a run than with the paper's gains > " +
-                Num(100.0 * constraints.max_monitor_excess) + " %");
+                FormatShortest(100.0 * constraints.max_monitor_excess) + " %");
   }
   if (constraints.max_comfort_ratio > 0.0) {
     at_most("max_comfort_ratio", b.comfort, constraints.max_comfort_ratio,
             "comfort cost " + Measured(b.comfort, constraints.max_comfort_ratio) + " > " +
-                Num(constraints.max_comfort_ratio) + " x the paper's");
+                FormatShortest(constraints.max_comfort_ratio) + " x the paper's");
   }
   if (constraints.max_error_ratio > 0.0) {
     at_most("max_error_ratio", b.error, constraints.max_error_ratio,
             "error cost " + Measured(b.error, constraints.max_error_ratio) + " > " +
-                Num(constraints.max_error_ratio) + " x the paper's");
+                FormatShortest(constraints.max_error_ratio) + " x the paper's");
   }
   const double q_l = DesignBound(config, constraints);  // q_ρL (eq. 25)
   if (constraints.design_condition && std::isfinite(b.tracking_error_u)) {
@@ -257,7 +259,7 @@ CostModel::CostModel(CostWeights weights, ConstraintOptions constraints,
   for (int i = 0; i < kNumTerms; ++i) {
     double& n = normalisers_[static_cast<std::size_t>(i)];
     if (!(n > 0.0) || !std::isfinite(n)) {
-      notes_.push_back(std::string("term ") + TermName(i) + " is " + Num(n) +
+      notes_.push_back(std::string("term ") + TermName(i) + " is " + FormatShortest(n) +
                        " at the baseline; it is used unnormalised (divided by 1)");
       n = 1.0;
     }

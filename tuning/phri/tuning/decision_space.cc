@@ -59,8 +59,6 @@ bool WithField(Config& config, const std::string& key, F&& on_double) {
   return found;
 }
 
-std::string Num(double v) { return FormatShortest(v); }
-
 double RoundTo12Digits(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.12g", v);
@@ -145,19 +143,21 @@ DecisionSpace::DecisionSpace(std::vector<DecisionVariable> variables,
     if (!std::isfinite(v.lower) || !std::isfinite(v.upper) || !(v.lower > 0.0) ||
         !(v.lower < v.upper)) {
       throw std::invalid_argument(
-          "decision variable '" + v.key + "': bounds [" + Num(v.lower) + ", " + Num(v.upper) +
+          "decision variable '" + v.key + "': bounds [" + FormatShortest(v.lower) + ", " +
+          FormatShortest(v.upper) +
           "] must be finite with 0 < lower < upper (searched in log space)");
     }
     if (v.lower < info->min || v.upper > info->max) {
-      throw std::invalid_argument("decision variable '" + v.key + "': bounds [" + Num(v.lower) +
-                                  ", " + Num(v.upper) + "] leave the field's declared bounds [" +
-                                  Num(info->min) + ", " + Num(info->max) + "] " + info->unit);
+      throw std::invalid_argument(
+          "decision variable '" + v.key + "': bounds [" + FormatShortest(v.lower) + ", " +
+          FormatShortest(v.upper) + "] leave the field's declared bounds [" +
+          FormatShortest(info->min) + ", " + FormatShortest(info->max) + "] " + info->unit);
     }
     if (v.value) {
       if (!std::isfinite(*v.value) || *v.value < v.lower || *v.value > v.upper) {
-        throw std::invalid_argument("decision variable '" + v.key + "': value " + Num(*v.value) +
-                                    " is outside its bounds [" + Num(v.lower) + ", " +
-                                    Num(v.upper) + "]");
+        throw std::invalid_argument("decision variable '" + v.key + "': value " +
+                                    FormatShortest(*v.value) + " is outside its bounds [" +
+                                    FormatShortest(v.lower) + ", " + FormatShortest(v.upper) + "]");
       }
     }
     if (v.fixed && !v.value) {

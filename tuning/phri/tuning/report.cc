@@ -12,19 +12,9 @@
 namespace phri::tuning {
 namespace {
 
-std::string Fixed(double v, int digits = 3) {
-  if (!std::isfinite(v)) return "–";
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
-  return buffer;
-}
-
-std::string General(double v) {
-  if (!std::isfinite(v)) return "–";
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.4g", v);
-  return buffer;
-}
+// A value the tables show, "–" when it is not finite.
+std::string Fixed(double v, int digits = 3) { return FormatFixed(v, digits, "–", "–"); }
+std::string General(double v) { return FormatSignificant(v, 4, "–", "–"); }
 
 std::string Percent(double ratio) {
   if (!std::isfinite(ratio)) return "–";

@@ -35,7 +35,7 @@ ordered_json BreakdownJson(const CostBreakdown& b) {
           {"total", Finite(b.total)}};
 }
 
-std::string Shown(double v) { return std::isfinite(v) ? FormatSignificant(v, 4) : "–"; }
+std::string Shown(double v) { return FormatSignificant(v, 4, "–", "–"); }
 
 // "0.29 s"; dimensionless values (unit "1") without a unit.
 std::string WithUnit(double v, const std::string& unit) {

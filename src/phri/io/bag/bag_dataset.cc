@@ -10,16 +10,10 @@
 
 #include "phri/io/bag/ros_message.h"
 #include "phri/io/load_util.h"
+#include "phri/util/number_format.h"
 
 namespace phri::bag {
 namespace {
-
-std::string Num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
 
 std::string TopicList(const Bag& bag) {
   std::string list;
@@ -175,10 +169,11 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
     for (size_t f = 0; f < topic.fields.size(); ++f) {
       const auto value = RosMessageType::Number(message, topic.fields[f].second);
       if (!value || !std::isfinite(*value)) {
-        throw std::runtime_error(m.where() + ": topic " + m.topic->name + ": the field for '" +
-                                 topic.fields[f].first + "' is " +
-                                 (value ? Num(*value) : std::string("missing (shorter sequence)")) +
-                                 ", expected a finite number");
+        throw std::runtime_error(
+            m.where() + ": topic " + m.topic->name + ": the field for '" + topic.fields[f].first +
+            "' is " +
+            (value ? FormatSignificant(*value, 6) : std::string("missing (shorter sequence)")) +
+            ", expected a finite number");
       }
       topic.values[f].push_back(*value);
     }
@@ -250,12 +245,14 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
     const auto step = static_cast<int64_t>(std::llround(*options.sample_time * 1e9));
     if (step <= 0) throw std::runtime_error(bag.path() + ": --sample-time below 1 ns");
     if (last != INT64_MAX && last > first && (last - first) / step > 100'000'000) {
-      throw std::runtime_error(bag.path() + ": --sample-time " + Num(*options.sample_time) +
+      throw std::runtime_error(bag.path() + ": --sample-time " +
+                               FormatSignificant(*options.sample_time, 6) +
                                " s gives over 10^8 rows");
     }
     const int64_t end = last == INT64_MAX ? first : last;
     for (int64_t t = first; t <= end; t += step) base.push_back(t);
-    table.notes.push_back("rows on a uniform grid every " + Num(*options.sample_time) + " s");
+    table.notes.push_back("rows on a uniform grid every " +
+                          FormatSignificant(*options.sample_time, 6) + " s");
   } else {
     if (!options.bag_time_base.empty()) {
       base_topic = options.bag_time_base;
@@ -308,11 +305,12 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
     std::string names;
     for (const auto& field : topic.fields) names += (names.empty() ? "" : ", ") + field.first;
     std::string note = names + " from " + name + " (" + std::to_string(topic.times.size()) +
-                       " messages, " + Num(Hz(median)) + " Hz, " +
+                       " messages, " + FormatSignificant(Hz(median), 6) + " Hz, " +
                        (topic.header_time ? "header stamps" : "receive times") + ")";
     if (2 * shortest < median || 2 * longest > 3 * median) {
-      note += "; rate changes: periods from " + Num(static_cast<double>(shortest) * 1e-9) + " to " +
-              Num(static_cast<double>(longest) * 1e-9) + " s";
+      note += "; rate changes: periods from " +
+              FormatSignificant(static_cast<double>(shortest) * 1e-9, 6) + " to " +
+              FormatSignificant(static_cast<double>(longest) * 1e-9, 6) + " s";
     }
     size_t exact = 0;
     int64_t held_longest = 0;
@@ -340,11 +338,11 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
       if (gap > max_gap && in_segment(table.t[k])) {
         throw std::runtime_error(
             bag.path() + ": topic " + name + " has a gap of " +
-            Num(static_cast<double>(gap) * 1e-9) +
-            " s (no message between t = " + Num(static_cast<double>(tj - t0) * 1e-9) + " and " +
-            Num(static_cast<double>(topic.times[j + 1] - t0) * 1e-9) + " s), more than the " +
-            Num(static_cast<double>(max_gap) * 1e-9) + " s " +
-            (options.bag_max_gap ? "--max-gap" : "(3 median periods)") +
+            FormatSignificant(static_cast<double>(gap) * 1e-9, 6) + " s (no message between t = " +
+            FormatSignificant(static_cast<double>(tj - t0) * 1e-9, 6) + " and " +
+            FormatSignificant(static_cast<double>(topic.times[j + 1] - t0) * 1e-9, 6) +
+            " s), more than the " + FormatSignificant(static_cast<double>(max_gap) * 1e-9, 6) +
+            " s " + (options.bag_max_gap ? "--max-gap" : "(3 median periods)") +
             " phri interpolates across; leave it out with --segment, or allow it with "
             "--max-gap S");
       }
@@ -356,8 +354,8 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
     if (topic.command) {
       note += "; held";
       if (held_longest > 3 * median && median > 0) {
-        note += " (up to " + Num(static_cast<double>(held_longest) * 1e-9) +
-                " s at t = " + Num(held_at) + " s without a new command)";
+        note += " (up to " + FormatSignificant(static_cast<double>(held_longest) * 1e-9, 6) +
+                " s at t = " + FormatSignificant(held_at, 6) + " s without a new command)";
       }
     } else if (exact == base.size()) {
       note += "; on the rows' own times";

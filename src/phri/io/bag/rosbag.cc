@@ -15,6 +15,7 @@
 #include "phri/io/bag/byte_source.h"
 #include "phri/io/bag/decompress.h"
 #include "phri/io/bag/mcap_reader.h"
+#include "phri/util/number_format.h"
 #include "phri/util/yaml_scan.h"
 
 namespace phri::bag {
@@ -285,13 +286,6 @@ std::unique_ptr<StorageReader> OpenStorage(const std::string& path, std::string*
                            std::string(first.size() < 8 ? " (the file is too short)" : ""));
 }
 
-std::string Num(double v, int precision = 6) {
-  std::ostringstream s;
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 Bag::Bag() = default;
@@ -507,8 +501,8 @@ std::string DescribeBag(Bag& bag) {
   }
   out << "\nmessages: " << total;
   if (total > 0) {
-    out << "\nspan:     " << Num(static_cast<double>(last - first) * 1e-9) << " s (receive time "
-        << first << " .. " << last << " ns since the epoch)";
+    out << "\nspan:     " << FormatSignificant(static_cast<double>(last - first) * 1e-9, 6)
+        << " s (receive time " << first << " .. " << last << " ns since the epoch)";
   }
   out << "\ntopics:\n";
   size_t width = 5;
@@ -518,10 +512,10 @@ std::string DescribeBag(Bag& bag) {
                        s.topic.type + "  count " + std::to_string(s.count);
     if (s.count >= 2) {
       const double span = static_cast<double>(s.last_ns - s.first_ns) * 1e-9;
-      line +=
-          "  rate " +
-          (span > 0 ? Num(static_cast<double>(s.count - 1) / span, 4) + " Hz" : std::string("-")) +
-          "  span " + Num(span) + " s";
+      line += "  rate " +
+              (span > 0 ? FormatSignificant(static_cast<double>(s.count - 1) / span, 4) + " Hz"
+                        : std::string("-")) +
+              "  span " + FormatSignificant(span, 6) + " s";
     }
     out << line << "\n";
   }
