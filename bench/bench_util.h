@@ -1,10 +1,17 @@
-// Shared helpers for the benchmarks: peak resident memory of each benchmark as a counter.
+// Shared helpers for the benchmarks: peak resident memory of each benchmark as a counter, and
+// the Wall3 log from the data folder.
 #pragma once
 
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
+#include <string_view>
+
+#include "common/data_dir.h"
+#include "phri/io/dataset_loader.h"
 
 namespace phri::bench {
 
@@ -24,6 +31,23 @@ inline double PeakRssMiB() {
 /// Call after the timed loop of a benchmark that called ResetPeakMemory() before its set-up.
 inline void ReportPeakMemory(benchmark::State& state) {
   state.counters["peak_rss_MiB"] = benchmark::Counter(PeakRssMiB());
+}
+
+/// The Wall3 log's load options (its variables mapped to phri's signals).
+inline DatasetLoadOptions Wall3LoadOptions() {
+  DatasetLoadOptions load;
+  load.mapping = DatasetLoadOptions::ParseMap(std::string(test::kWall3Map));
+  return load;
+}
+
+/// The path of a file of the data folder (e.g. test::kWall3Log), or nothing when the folder
+/// lacks it (`state` then skips, saying where the file comes from).
+inline std::optional<std::string> DataFileOrSkip(benchmark::State& state,
+                                                 std::string_view relative) {
+  const std::string path = test::DataFile(relative).string();
+  if (std::filesystem::exists(path)) return path;
+  state.SkipWithError(test::MissingDataMessage(relative).c_str());
+  return std::nullopt;
 }
 
 }  // namespace phri::bench

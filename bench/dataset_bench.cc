@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "bench_util.h"
@@ -28,26 +29,18 @@ void LoadFile(benchmark::State& state, const std::string& path, const DatasetLoa
 
 void BM_LoadWall3Mat(benchmark::State& state) {
   bench::ResetPeakMemory();
-  const std::string wall3 = test::DataFile(test::kWall3Log).string();
-  if (!std::filesystem::exists(wall3)) {
-    state.SkipWithError(test::MissingDataMessage(test::kWall3Log).c_str());
-    return;
-  }
-  DatasetLoadOptions load;
-  load.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
-  LoadFile(state, wall3, load);
+  const std::optional<std::string> wall3 = bench::DataFileOrSkip(state, test::kWall3Log);
+  if (!wall3) return;
+  LoadFile(state, *wall3, bench::Wall3LoadOptions());
 }
 BENCHMARK(BM_LoadWall3Mat)->Unit(benchmark::kMillisecond);
 
 void BM_LoadBagMcap(benchmark::State& state) {
   bench::ResetPeakMemory();
   constexpr std::string_view kBag = "datasets/rosbag2/robot/robot_mcap";
-  const std::string bag = test::DataFile(kBag).string();
-  if (!std::filesystem::exists(bag)) {
-    state.SkipWithError(test::MissingDataMessage(kBag).c_str());
-    return;
-  }
-  LoadFile(state, bag, DatasetLoadOptions{});
+  const std::optional<std::string> bag = bench::DataFileOrSkip(state, kBag);
+  if (!bag) return;
+  LoadFile(state, *bag, DatasetLoadOptions{});
 }
 BENCHMARK(BM_LoadBagMcap)->Unit(benchmark::kMillisecond);
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,15 +35,10 @@ void ReportIdentification(benchmark::State& state, const RobotIdentificationSumm
 
 void BM_IdentifyWall3(benchmark::State& state) {
   bench::ResetPeakMemory();
-  const std::string wall3 = test::DataFile(test::kWall3Log).string();
-  if (!std::filesystem::exists(wall3)) {
-    state.SkipWithError(test::MissingDataMessage(test::kWall3Log).c_str());
-    return;
-  }
-  DatasetLoadOptions load;
-  load.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
+  const std::optional<std::string> wall3 = bench::DataFileOrSkip(state, test::kWall3Log);
+  if (!wall3) return;
   const std::vector<RobotExperiment> data = {
-      ExperimentFromLog(RobotLogFromDataset(LoadDataset(wall3, load)))};
+      ExperimentFromLog(RobotLogFromDataset(LoadDataset(*wall3, bench::Wall3LoadOptions())))};
   const RobotIdentificationOptions options;
   RobotIdentificationSummary summary;
   for (auto _ : state) {

@@ -26,22 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kTinySpec = R"(
-name: tiny
-variables:
-  human.mass: free
-  human.damping: free
-  kinematic.k_rho: free
-only_listed_variables: true
-cost: {comfort_share: 0.7}
-bank: {scenarios: [door], operators: [healthy], operator_samples: 1}
-validation: {runs: 0}
-optimizer:
-  threads: 1
-  stages:
-    - {label: global, algorithm: GN_DIRECT_L, max_evaluations: 24}
-    - {label: local, algorithm: LN_BOBYQA, max_evaluations: 12}
-)";
+// The smallest spec (also tests/mpi/mpi_test.sh's): 36 evaluations on one door scene.
+const std::string kTinySpec = testing::ReadFile(PHRI_SOURCE_DIR "/tests/data/good/tiny_spec.yaml");
 
 constexpr const char* kUngated = "--certify-runs 2 --allow-uncertified";
 

@@ -14,6 +14,8 @@ namespace phri::test {
 
 /// The real Wall3 identification log, relative to the data folder.
 inline constexpr std::string_view kWall3Log = "datasets/wall3/IDENTIFICACION_DATOS.mat";
+/// Its variables as phri's signals (the --map of docs/identification.md).
+inline constexpr std::string_view kWall3Map = "u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts";
 /// The MAT file on which libmatio asked for 3 GB (a fuzz finding kept in the data folder).
 inline constexpr std::string_view kMatOom3GB = "reliability/dataset_mat_oom_3GB.mat";
 

@@ -625,7 +625,7 @@ TEST(DatasetOptions, IsValid) {
 TEST(DatasetMat, RealWall3LogWithMappingAndSampleTime) {
   PHRI_DATA_FILE_OR_SKIP(wall3, test::kWall3Log);
   DatasetLoadOptions options;
-  options.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
+  options.mapping = DatasetLoadOptions::ParseMap(std::string(test::kWall3Map));
   const Dataset d = LoadDataset(wall3.string(), options);
   // uref_c, wref_c are 1x501; u, w are 1x502: 502 rows, 501 recorded commands.
   ASSERT_EQ(d.size(), 502u);
@@ -709,7 +709,7 @@ TEST(DatasetMat, TruncatedCopiesOfWall3AreRefused) {
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_GT(bytes.size(), 8000u);
   DatasetLoadOptions options;
-  options.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
+  options.mapping = DatasetLoadOptions::ParseMap(std::string(test::kWall3Map));
   for (size_t cut : {size_t{100}, size_t{300}, size_t{5000}, bytes.size() - 10}) {
     const std::string path = dir / ("cut" + std::to_string(cut) + ".mat");
     WriteText(path, bytes.substr(0, cut));

@@ -110,13 +110,24 @@ TEST(RobotSimulationTest, IntegerDelayEqualsShiftedCommands) {
 }
 
 // Every way of integrating the sensitivities (robot_simulation.h) against central differences.
+using Integration = RobotSimulationOptions::SensitivityIntegration;
+
 struct SensitivitySetup {
-  const char* name;
+  Integration integration;
+  CvodesSensitivityCorrector corrector;  // of the CVODES module
   CvodesMethod method;
   CvodesIteration iteration;
-  RobotSimulationOptions::SensitivityIntegration integration;
-  CvodesSensitivityCorrector corrector;
 };
+
+// "AugmentedAdamsFixedPoint", "ModuleStaggeredBdfNewton", ...
+std::string SetupName(const SensitivitySetup& s) {
+  const bool staggered = s.corrector == CvodesSensitivityCorrector::kStaggered;
+  return std::string(s.integration == Integration::kAugmentedSystem ? "Augmented"
+                     : staggered                                    ? "ModuleStaggered"
+                                                                    : "ModuleSimultaneous") +
+         (s.method == CvodesMethod::kAdams ? "Adams" : "Bdf") +
+         (s.iteration == CvodesIteration::kNewton ? "Newton" : "FixedPoint");
+}
 
 class SensitivityTest : public ::testing::TestWithParam<SensitivitySetup> {};
 
@@ -166,25 +177,21 @@ TEST_P(SensitivityTest, MatchesCentralDifferences) {
   }
 }
 
-using Integration = RobotSimulationOptions::SensitivityIntegration;
+constexpr auto kStaggered = CvodesSensitivityCorrector::kStaggered;
 INSTANTIATE_TEST_SUITE_P(
     RobotSimulationTest, SensitivityTest,
-    ::testing::Values(SensitivitySetup{"AugmentedAdamsFixedPoint", CvodesMethod::kAdams,
-                                       CvodesIteration::kFixedPoint, Integration::kAugmentedSystem,
-                                       CvodesSensitivityCorrector::kStaggered},
-                      SensitivitySetup{"AugmentedBdfNewton", CvodesMethod::kBdf,
-                                       CvodesIteration::kNewton, Integration::kAugmentedSystem,
-                                       CvodesSensitivityCorrector::kStaggered},
-                      SensitivitySetup{"ModuleStaggeredBdfNewton", CvodesMethod::kBdf,
-                                       CvodesIteration::kNewton, Integration::kCvodesModule,
-                                       CvodesSensitivityCorrector::kStaggered},
-                      SensitivitySetup{"ModuleSimultaneousAdamsFixedPoint", CvodesMethod::kAdams,
-                                       CvodesIteration::kFixedPoint, Integration::kCvodesModule,
-                                       CvodesSensitivityCorrector::kSimultaneous},
-                      SensitivitySetup{"ModuleStaggeredAdamsFixedPoint", CvodesMethod::kAdams,
-                                       CvodesIteration::kFixedPoint, Integration::kCvodesModule,
-                                       CvodesSensitivityCorrector::kStaggered}),
-    [](const ::testing::TestParamInfo<SensitivitySetup>& info) { return info.param.name; });
+    ::testing::Values(SensitivitySetup{Integration::kAugmentedSystem, kStaggered,
+                                       CvodesMethod::kAdams, CvodesIteration::kFixedPoint},
+                      SensitivitySetup{Integration::kAugmentedSystem, kStaggered,
+                                       CvodesMethod::kBdf, CvodesIteration::kNewton},
+                      SensitivitySetup{Integration::kCvodesModule, kStaggered, CvodesMethod::kBdf,
+                                       CvodesIteration::kNewton},
+                      SensitivitySetup{Integration::kCvodesModule,
+                                       CvodesSensitivityCorrector::kSimultaneous,
+                                       CvodesMethod::kAdams, CvodesIteration::kFixedPoint},
+                      SensitivitySetup{Integration::kCvodesModule, kStaggered, CvodesMethod::kAdams,
+                                       CvodesIteration::kFixedPoint}),
+    [](const ::testing::TestParamInfo<SensitivitySetup>& info) { return SetupName(info.param); });
 
 // The two sensitivity integrations and both solvers, reading the samples between input switches
 // off CVODES's interpolant, agree with a tight run that ends a step at every sample (its commands

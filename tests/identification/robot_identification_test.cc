@@ -260,7 +260,7 @@ TEST(RobotIdentificationTest, Wall3BeatsPublishedParameters) {
   PHRI_DATA_FILE_OR_SKIP(wall3, test::kWall3Log);
   const std::string path = wall3.string();
   DatasetLoadOptions load;
-  load.mapping = DatasetLoadOptions::ParseMap("u_ref=uref_c,omega_ref=wref_c,u=u,omega=w,ts=ts");
+  load.mapping = DatasetLoadOptions::ParseMap(std::string(test::kWall3Map));
   const std::vector<RobotExperiment> data = {
       ExperimentFromLog(RobotLogFromDataset(LoadDataset(path, load)))};
   ASSERT_EQ(data[0].size(), 502u);

@@ -22,6 +22,8 @@ command -v mpirun >/dev/null || { echo "mpi_test: no mpirun: skipped"; exit 77; 
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail() { echo "mpi_test: $*" >&2; exit 1; }
 mpi() { local n=$1; shift; timeout 600 mpirun --oversubscribe -np "$n" "$@"; }
+# The tuning spec the tests start from (also tests/cli/tune_cli_test.cc's).
+tiny=$(dirname "$(realpath "$0")")/../data/good/tiny_spec.yaml
 
 # The manifest without its clock readings.
 strip_clock() {
@@ -53,21 +55,9 @@ certify)
   ;;
 tune|tune-starts)
   starts=1; [ "$mode" = tune-starts ] && starts=3
-  cat > "$tmp/tiny.yaml" <<SPEC
-name: tiny
-variables:
-  human.mass: free
-  human.damping: free
-  kinematic.k_rho: free
-only_listed_variables: true
-cost: {comfort_share: 0.7}
-bank: {scenarios: [door], operators: [healthy], operator_samples: 1}
-optimizer:
-  threads: 1
-  stages:
-    - {label: global, algorithm: GN_DIRECT_L, max_evaluations: 24}
-    - {label: local, algorithm: LN_BOBYQA, max_evaluations: 12, starts: $starts}
-SPEC
+  # With the default validation stage (its candidates are one batch) and $starts local starts.
+  sed -e '/^validation:/d' -e "s/max_evaluations: 12}/max_evaluations: 12, starts: $starts}/" \
+    "$tiny" > "$tmp/tiny.yaml"
   tune() {  # tune DIR [mpirun -np N]: in $tmp/run (the files name their paths), then to DIR
     local d=$1; shift; rm -rf "$tmp/run"; mkdir -p "$tmp/run"
     "$@" "$phri" tune --spec "$tmp/tiny.yaml" --no-progress --certify-runs 2 --allow-uncertified \
@@ -180,20 +170,9 @@ fault)
   # of that process): the job ends with a status other than 0 and a message naming rank 1 and
   # the run, the checkpoint holds the evaluations before it, and --resume on 3 ranks ends with
   # the checkpoint of an uninterrupted single-process run.
-  cat > "$tmp/tiny.yaml" <<'SPEC'
-name: tiny
-variables:
-  human.mass: free
-  human.damping: free
-  kinematic.k_rho: free
-only_listed_variables: true
-bank: {scenarios: [door, cluttered], operators: [healthy], operator_samples: 1}
-validation: {runs: 0}
-optimizer:
-  threads: 1
-  stages:
-    - {label: global, algorithm: GN_DIRECT_L, max_evaluations: 20}
-SPEC
+  # A second scene, the default cost and the global stage only, of 20 evaluations.
+  sed -e 's/scenarios: \[door\]/scenarios: [door, cluttered]/' -e '/^cost:/d' -e '/label: local/d' \
+    -e 's/max_evaluations: 24/max_evaluations: 20/' "$tiny" > "$tmp/tiny.yaml"
   cd "$tmp"
   args=(tune --spec tiny.yaml --no-progress --certify-runs 2 --allow-uncertified --out c.yaml
         --manifest m.json)

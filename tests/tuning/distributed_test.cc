@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "common/same_bits.h"
 #include "phri/config/controller_config.h"
 #include "phri/tuning/bank_evaluator.h"
 #include "tuning/synthetic_evaluator.h"
@@ -26,9 +27,7 @@ namespace {
 using testing::SyntheticFactory;
 using testing::SyntheticRuns;
 
-bool SameBits(double a, double b) {
-  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
-}
+using test::SameBits;
 
 void ExpectSameBits(const RunMetrics& a, const RunMetrics& b) {
   EXPECT_EQ(a.ok, b.ok);

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <memory>
 
+#include "common/same_bits.h"
 #include "phri/config/config_io.h"
 #include "phri/tuning/checkpoint.h"
 #include "phri/tuning/session.h"
@@ -32,9 +33,7 @@ BankSpec DoorBank(int samples = 2) {
   return b;
 }
 
-bool SameBits(double a, double b) {
-  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
-}
+using test::SameBits;
 
 TEST(SimEvaluator, BankListsScenariosOperatorsSamplesAndPlants) {
   BankSpec spec = DoorBank(3);

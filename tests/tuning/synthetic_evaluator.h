@@ -16,9 +16,12 @@
 #include <type_traits>
 #include <vector>
 
+#include "phri/config/presets.h"
 #include "phri/sim/random.h"
 #include "phri/tuning/bank_evaluator.h"
+#include "phri/tuning/cost.h"
 #include "phri/tuning/decision_space.h"
+#include "phri/tuning/tuning_problem.h"
 
 namespace phri::tuning::testing {
 
@@ -116,6 +119,18 @@ inline std::vector<DecisionVariable> SyntheticVariables() {
   return {{"human.damping", 0.2, 5.0, false, std::nullopt},
           {"human.mass", 0.02, 0.5, false, std::nullopt},
           {"kinematic.k_rho", 0.1, 2.5, false, std::nullopt}};
+}
+
+/// A tuning problem on `runs` synthetic runs at `threads` threads: the paper's gains as the
+/// baseline and the start, `variables` free, the default cost.
+inline TuningProblem SyntheticProblem(
+    int threads, SyntheticOptions synthetic = {}, int runs = 5,
+    std::vector<DecisionVariable> variables = SyntheticVariables()) {
+  const ControllerConfig paper = PaperPreset();
+  auto bank =
+      std::make_shared<BankEvaluator>(SyntheticRuns(runs), SyntheticFactory(synthetic), threads);
+  return TuningProblem(DecisionSpace(std::move(variables), paper), paper, paper, bank,
+                       CostOptions{});
 }
 
 }  // namespace phri::tuning::testing

@@ -17,6 +17,7 @@
 #include <set>
 #include <string>
 
+#include "common/same_bits.h"
 #include "phri/tuning/bank_evaluator.h"
 #include "phri/tuning/checkpoint.h"
 #include "phri/tuning/cost.h"
@@ -31,6 +32,7 @@ namespace {
 
 using testing::SyntheticFactory;
 using testing::SyntheticOptions;
+using testing::SyntheticProblem;
 using testing::SyntheticRuns;
 using testing::SyntheticVariables;
 
@@ -41,15 +43,6 @@ std::string TempPath(const std::string& name) {
   return (dir / name).string();
 }
 
-TuningProblem MakeProblem(int threads, SyntheticOptions synthetic = {}, int runs = 5,
-                          std::vector<DecisionVariable> variables = SyntheticVariables()) {
-  const ControllerConfig paper = PaperPreset();
-  auto bank =
-      std::make_shared<BankEvaluator>(SyntheticRuns(runs), SyntheticFactory(synthetic), threads);
-  return TuningProblem(DecisionSpace(std::move(variables), paper), paper, paper, bank,
-                       CostOptions{});
-}
-
 TunerOptions SmallBudget() {
   TunerOptions o;
   o.stages[0].max_evaluations = 60;
@@ -57,9 +50,7 @@ TunerOptions SmallBudget() {
   return o;
 }
 
-bool SameBits(double a, double b) {
-  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
-}
+using test::SameBits;
 
 StageOptions Stage(const std::string& label, const std::string& algorithm, int evaluations) {
   StageOptions s;
@@ -260,7 +251,7 @@ TEST(BankEvaluator, ExceptionsBecomeFailedRuns) {
 // --- the NLopt driver ---------------------------------------------------------------------------
 
 TEST(Tuner, FindsTheKnownOptimumWithinTheBounds) {
-  const TuningProblem problem = MakeProblem(2);
+  const TuningProblem problem = SyntheticProblem(2);
   EXPECT_DOUBLE_EQ(problem.baseline().total, 1.0);
   const TuningSummary s = Tune(problem, SmallBudget());
   EXPECT_EQ(s.termination, TuningTermination::kCompleted) << s.FullReport();
@@ -286,8 +277,8 @@ TEST(Tuner, FindsTheKnownOptimumWithinTheBounds) {
 }
 
 TEST(Tuner, SameResultWhateverTheThreadCount) {
-  const TuningSummary a = Tune(MakeProblem(1), SmallBudget());
-  const TuningSummary b = Tune(MakeProblem(3), SmallBudget());
+  const TuningSummary a = Tune(SyntheticProblem(1), SmallBudget());
+  const TuningSummary b = Tune(SyntheticProblem(3), SmallBudget());
   ExpectSameHistory(a, b);
 }
 
@@ -295,11 +286,11 @@ TEST(Tuner, StochasticAlgorithmsAreReproducibleFromTheSeed) {
   TunerOptions o;
   o.stages = {Stage("crs", "GN_CRS2_LM", 50), Stage("sbplx", "LN_SBPLX", 20)};
   o.seed = 42;
-  const TuningSummary a = Tune(MakeProblem(1), o);
-  const TuningSummary b = Tune(MakeProblem(2), o);
+  const TuningSummary a = Tune(SyntheticProblem(1), o);
+  const TuningSummary b = Tune(SyntheticProblem(2), o);
   ExpectSameHistory(a, b);
   o.seed = 43;
-  const TuningSummary c = Tune(MakeProblem(1), o);
+  const TuningSummary c = Tune(SyntheticProblem(1), o);
   bool differs = false;
   for (std::size_t i = 0; i < std::min(a.history.size(), c.history.size()); ++i) {
     differs = differs || !SameBits(a.history[i].objective, c.history[i].objective);
@@ -312,7 +303,7 @@ TEST(Tuner, FailuresAreLargeFinitePenaltiesAndTheSearchGoesOn) {
   s.throw_above_damping = 2.0;  // a third of the damping range throws
   s.nan_below_mass = 0.03;      // and a corner returns NaN
   s.collide_above_k_rho = 2.0;  // and one is infeasible
-  const TuningProblem problem = MakeProblem(2, s);
+  const TuningProblem problem = SyntheticProblem(2, s);
   const TuningSummary r = Tune(problem, SmallBudget());
   EXPECT_EQ(r.termination, TuningTermination::kCompleted) << r.FullReport();
   EXPECT_GT(r.failed_evaluations, 0);
@@ -336,7 +327,7 @@ TEST(Tuner, NloptFailureInAStageIsReportedAndLaterStagesRun) {
   StageOptions bad = Stage("crs", "GN_CRS2_LM", 20);
   bad.population = 1;
   o.stages = {bad, Stage("local", "LN_BOBYQA", 20)};
-  const TuningSummary s = Tune(MakeProblem(2), o);
+  const TuningSummary s = Tune(SyntheticProblem(2), o);
   ASSERT_EQ(s.stages.size(), 2u);
   EXPECT_EQ(s.termination, TuningTermination::kStageFailed) << s.FullReport();
   EXPECT_NE(s.stages[0].result, "SUCCESS") << s.stages[0].message;
@@ -349,7 +340,7 @@ TEST(Tuner, NloptFailureInAStageIsReportedAndLaterStagesRun) {
 TEST(Tuner, InvalidStagesAreReportedNotThrown) {
   TunerOptions o;
   o.stages = {Stage("bad", "LD_LBFGS", 10)};
-  const TuningSummary s = Tune(MakeProblem(1), o);
+  const TuningSummary s = Tune(SyntheticProblem(1), o);
   EXPECT_EQ(s.termination, TuningTermination::kInvalidInput);
   EXPECT_NE(s.message.find("LD_LBFGS"), std::string::npos);
 }
@@ -357,7 +348,7 @@ TEST(Tuner, InvalidStagesAreReportedNotThrown) {
 TEST(Tuner, AllFixedEvaluatesOnePoint) {
   std::vector<DecisionVariable> v = SyntheticVariables();
   for (auto& var : v) var.fixed = true;
-  const TuningSummary s = Tune(MakeProblem(1, {}, 3, v), SmallBudget());
+  const TuningSummary s = Tune(SyntheticProblem(1, {}, 3, v), SmallBudget());
   EXPECT_EQ(s.termination, TuningTermination::kCompleted);
   EXPECT_EQ(s.evaluations, 1);
   EXPECT_TRUE(s.usable());
@@ -366,7 +357,7 @@ TEST(Tuner, AllFixedEvaluatesOnePoint) {
 // --- checkpoint and resume ----------------------------------------------------------------------
 
 TEST(Checkpoint, JsonRoundTripKeepsEveryBit) {
-  const TuningProblem problem = MakeProblem(1);
+  const TuningProblem problem = SyntheticProblem(1);
   TunerOptions o = SmallBudget();
   o.checkpoint_path = TempPath("roundtrip.json");
   o.checkpoint_every = 25;
@@ -391,7 +382,7 @@ TEST(Checkpoint, JsonRoundTripKeepsEveryBit) {
 // Interrupt after `stop_after` evaluations, then resume from the checkpoint: the result must be
 // the uninterrupted one.
 void CheckResume(const TunerOptions& base, int stop_after) {
-  const TuningSummary full = Tune(MakeProblem(2), base);
+  const TuningSummary full = Tune(SyntheticProblem(2), base);
 
   std::atomic<bool> stop{false};
   TunerOptions interrupted = base;
@@ -402,7 +393,7 @@ void CheckResume(const TunerOptions& base, int stop_after) {
   interrupted.progress = [&](const TuningProgress& p) {
     if (p.evaluations >= stop_after) stop = true;
   };
-  const TuningSummary first = Tune(MakeProblem(1), interrupted);
+  const TuningSummary first = Tune(SyntheticProblem(1), interrupted);
   ASSERT_EQ(first.termination, TuningTermination::kInterrupted);
   EXPECT_EQ(first.evaluations, stop_after);
 
@@ -414,7 +405,7 @@ void CheckResume(const TunerOptions& base, int stop_after) {
   TunerOptions resumed = base;
   resumed.resume_history = c.evaluations;
   resumed.resume_fingerprint = c.fingerprint;
-  const TuningSummary second = Tune(MakeProblem(3), resumed);
+  const TuningSummary second = Tune(SyntheticProblem(3), resumed);
   EXPECT_EQ(second.termination, TuningTermination::kCompleted) << second.message;
   EXPECT_EQ(second.replayed_evaluations, stop_after);
   ExpectSameHistory(full, second);
@@ -436,18 +427,18 @@ TEST(Checkpoint, ResumeRefusesAnotherProblemOrADivergingLog) {
   TunerOptions o = SmallBudget();
   o.checkpoint_path = TempPath("mismatch.json");
   o.checkpoint_every = 1000;
-  Tune(MakeProblem(1), o);
+  Tune(SyntheticProblem(1), o);
   Checkpoint c = LoadCheckpoint(o.checkpoint_path);
 
   TunerOptions resumed = SmallBudget();
   resumed.resume_history = c.evaluations;
   resumed.resume_fingerprint = "0000";
-  EXPECT_EQ(Tune(MakeProblem(1), resumed).termination, TuningTermination::kResumeMismatch);
+  EXPECT_EQ(Tune(SyntheticProblem(1), resumed).termination, TuningTermination::kResumeMismatch);
 
   c.evaluations[5].x[0] += 1e-9;  // a log that this optimiser would not have produced
   resumed.resume_history = c.evaluations;
   resumed.resume_fingerprint = c.fingerprint;
-  const TuningSummary s = Tune(MakeProblem(1), resumed);
+  const TuningSummary s = Tune(SyntheticProblem(1), resumed);
   EXPECT_EQ(s.termination, TuningTermination::kResumeMismatch);
   EXPECT_NE(s.message.find("evaluation 5"), std::string::npos);
   EXPECT_EQ(s.evaluations, 5);
@@ -463,9 +454,9 @@ TunerOptions ThreeStarts() {
 }
 
 TEST(MultiStart, SameResultWhateverTheThreadCountAndTiming) {
-  const TuningSummary a = Tune(MakeProblem(1), ThreeStarts());
-  const TuningSummary b = Tune(MakeProblem(2), ThreeStarts());
-  const TuningSummary c = Tune(MakeProblem(3), ThreeStarts());
+  const TuningSummary a = Tune(SyntheticProblem(1), ThreeStarts());
+  const TuningSummary b = Tune(SyntheticProblem(2), ThreeStarts());
+  const TuningSummary c = Tune(SyntheticProblem(3), ThreeStarts());
   ASSERT_EQ(a.termination, TuningTermination::kCompleted) << a.FullReport();
   ExpectSameHistory(a, b);
   ExpectSameHistory(a, c);
@@ -483,8 +474,8 @@ TEST(MultiStart, SameResultWhateverTheThreadCountAndTiming) {
 TEST(MultiStart, SeveralStartsEndAtLeastAsLowAsOne) {
   TunerOptions one = ThreeStarts();
   one.stages[1].starts = 1;
-  const TuningSummary single = Tune(MakeProblem(2), one);
-  const TuningSummary multi = Tune(MakeProblem(2), ThreeStarts());
+  const TuningSummary single = Tune(SyntheticProblem(2), one);
+  const TuningSummary multi = Tune(SyntheticProblem(2), ThreeStarts());
   EXPECT_LE(multi.best.total, single.best.total);
   // Start 0 asks for the points of the one-start stage, in the same order.
   std::vector<const EvaluationRecord*> a, b;
@@ -501,7 +492,7 @@ TEST(MultiStart, SeveralStartsEndAtLeastAsLowAsOne) {
 }
 
 TEST(MultiStart, ResumeMidWayGivesTheUninterruptedResult) {
-  const TuningSummary full = Tune(MakeProblem(2), ThreeStarts());
+  const TuningSummary full = Tune(SyntheticProblem(2), ThreeStarts());
   std::atomic<bool> stop{false};
   TunerOptions interrupted = ThreeStarts();
   interrupted.checkpoint_path = TempPath("multistart.json");
@@ -511,7 +502,7 @@ TEST(MultiStart, ResumeMidWayGivesTheUninterruptedResult) {
   interrupted.progress = [&](const TuningProgress& p) {
     if (p.evaluations >= 50) stop = true;  // inside the lock-step stage
   };
-  const TuningSummary first = Tune(MakeProblem(1), interrupted);
+  const TuningSummary first = Tune(SyntheticProblem(1), interrupted);
   ASSERT_EQ(first.termination, TuningTermination::kInterrupted);
   const Checkpoint c = LoadCheckpoint(interrupted.checkpoint_path);
   ASSERT_EQ(c.stages.size(), 2u);
@@ -522,7 +513,7 @@ TEST(MultiStart, ResumeMidWayGivesTheUninterruptedResult) {
   TunerOptions resumed = ThreeStarts();
   resumed.resume_history = c.evaluations;
   resumed.resume_fingerprint = c.fingerprint;
-  const TuningSummary second = Tune(MakeProblem(3), resumed);
+  const TuningSummary second = Tune(SyntheticProblem(3), resumed);
   EXPECT_EQ(second.termination, TuningTermination::kCompleted) << second.message;
   EXPECT_EQ(second.replayed_evaluations, static_cast<int>(c.evaluations.size()));
   ExpectSameHistory(full, second);
@@ -549,7 +540,7 @@ TEST(Tuner, AFaultEndsTheSearchWithTheCheckpointOfTheEvaluationsBefore) {
   TunerOptions o = SmallBudget();
   o.checkpoint_path = TempPath("fault.json");
   std::remove(o.checkpoint_path.c_str());
-  const TuningSummary s = Tune(MakeProblem(2, synthetic), o);
+  const TuningSummary s = Tune(SyntheticProblem(2, synthetic), o);
   ASSERT_EQ(s.termination, TuningTermination::kFault) << s.FullReport();
   EXPECT_NE(s.message.find("out of memory"), std::string::npos) << s.message;
   EXPECT_NE(s.message.find("evaluation " + std::to_string(s.evaluations)), std::string::npos)

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "common/same_bits.h"
 #include "common/temp_files.h"
 #include "phri/sim/scenario_family.h"
 #include "phri/tuning/pareto.h"
@@ -25,23 +26,11 @@
 namespace phri::tuning {
 namespace {
 
-using testing::SyntheticFactory;
 using testing::SyntheticOptions;
-using testing::SyntheticRuns;
+using testing::SyntheticProblem;
 using testing::SyntheticVariables;
 
-bool SameBits(double a, double b) {
-  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
-}
-
-TuningProblem Problem(int threads, SyntheticOptions synthetic = {}, int runs = 4,
-                      std::vector<DecisionVariable> variables = SyntheticVariables()) {
-  const ControllerConfig paper = PaperPreset();
-  auto bank =
-      std::make_shared<BankEvaluator>(SyntheticRuns(runs), SyntheticFactory(synthetic), threads);
-  return TuningProblem(DecisionSpace(std::move(variables), paper), paper, paper, bank,
-                       CostOptions{});
-}
+using test::SameBits;
 
 TuningSummary SmallSearch(const TuningProblem& problem) {
   TunerOptions o;
@@ -181,7 +170,7 @@ TEST(Validation, SpecKeysAreReadStrictly) {
 }
 
 TEST(Validation, CandidatesAreDistinctFeasiblePointsWithTheBestAndTheFront) {
-  const TuningProblem problem = Problem(1);
+  const TuningProblem problem = SyntheticProblem(1, {}, 4);
   const TuningSummary summary = SmallSearch(problem);
   ASSERT_TRUE(summary.usable());
   const std::vector<int> ids = ValidationCandidates(summary.history);
@@ -238,11 +227,11 @@ TEST(Validation, EachStartsBestIsACandidate) {
 }
 
 TEST(Validation, PicksTheLowestValidationCostAndAgreesWhenTheBanksDo) {
-  const TuningProblem problem = Problem(1);
+  const TuningProblem problem = SyntheticProblem(1, {}, 4);
   const TuningSummary summary = SmallSearch(problem);
   ASSERT_TRUE(summary.usable());
   // The same cost on the validation bank: the pick is the tuning bank's best.
-  const ValidationResult same = ValidateCandidates(Problem(2), summary.history);
+  const ValidationResult same = ValidateCandidates(SyntheticProblem(2, {}, 4), summary.history);
   EXPECT_EQ(same.pick, summary.best_id);
   EXPECT_EQ(same.runs, 4);
   EXPECT_EQ(same.baseline.total, 1.0);
@@ -250,8 +239,8 @@ TEST(Validation, PicksTheLowestValidationCostAndAgreesWhenTheBanksDo) {
   // A validation bank whose optimum lies elsewhere: the pick is its lowest J, at any thread count.
   SyntheticOptions other;
   other.optimum = {{"human.damping", 2.0}, {"human.mass", 0.2}, {"kinematic.k_rho", 0.4}};
-  const ValidationResult a = ValidateCandidates(Problem(1, other, 6), summary.history);
-  const ValidationResult b = ValidateCandidates(Problem(3, other, 6), summary.history);
+  const ValidationResult a = ValidateCandidates(SyntheticProblem(1, other, 6), summary.history);
+  const ValidationResult b = ValidateCandidates(SyntheticProblem(3, other, 6), summary.history);
   ASSERT_EQ(a.candidates.size(), b.candidates.size());
   int lowest = -1;
   double lowest_total = std::numeric_limits<double>::infinity();
@@ -273,8 +262,8 @@ TEST(Validation, PicksTheLowestValidationCostAndAgreesWhenTheBanksDo) {
 TEST(Validation, SensitivityIsZeroForAVariableOutsideTheRunsAndSignedForOneInside) {
   std::vector<DecisionVariable> variables = SyntheticVariables();
   variables.push_back({"kinematic.q_rho", 0.05, 5.0, false, std::nullopt});  // no synthetic term
-  const TuningProblem one = Problem(1, {}, 4, variables);
-  const TuningProblem three = Problem(3, {}, 4, variables);
+  const TuningProblem one = SyntheticProblem(1, {}, 4, variables);
+  const TuningProblem three = SyntheticProblem(3, {}, 4, variables);
   std::vector<double> x = one.space().start();  // the paper's point
   const std::vector<SensitivityRow> rows = Sensitivity(one, x);
   ASSERT_EQ(rows.size(), 4u);

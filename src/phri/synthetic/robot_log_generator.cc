@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "phri/model/robot_simulation.h"
 #include "phri/sim/random.h"
+#include "phri/util/enum_names.h"
 
 namespace phri {
 namespace {
@@ -18,29 +20,18 @@ enum Stream : std::uint64_t { kCommands = 11, kNoiseU = 12, kNoiseOmega = 13, kJ
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
+constexpr EnumName<ExcitationType> kExcitationNames[] = {{ExcitationType::kSteps, "steps"},
+                                                         {ExcitationType::kMultisine, "multisine"},
+                                                         {ExcitationType::kChirp, "chirp"}};
+
 }  // namespace
 
-const char* ToString(ExcitationType type) {
-  switch (type) {
-    case ExcitationType::kSteps:
-      return "steps";
-    case ExcitationType::kMultisine:
-      return "multisine";
-    case ExcitationType::kChirp:
-      return "chirp";
-  }
-  return "?";
-}
+const char* ToString(ExcitationType type) { return NameOf(kExcitationNames, type); }
 
 bool ParseExcitationType(const std::string& name, ExcitationType* type) {
-  for (ExcitationType t :
-       {ExcitationType::kSteps, ExcitationType::kMultisine, ExcitationType::kChirp}) {
-    if (name == ToString(t)) {
-      *type = t;
-      return true;
-    }
-  }
-  return false;
+  const std::optional<ExcitationType> named = ValueNamed(kExcitationNames, name);
+  if (named) *type = *named;
+  return named.has_value();
 }
 
 bool ExcitationOptions::IsValid(std::string* error) const {

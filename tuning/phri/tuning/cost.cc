@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "phri/model/kinematic_controller.h"
+#include "phri/util/enum_names.h"
 #include "phri/util/number_format.h"
 
 namespace phri::tuning {
@@ -16,6 +17,11 @@ constexpr std::array<const char*, kNumTerms> kTermNames = {
 constexpr std::array<const char*, kNumTerms> kTermUnits = {"N", "N·s",    "J",     "m²/s⁵", "m²/s",
                                                            "m", "rad²·s", "rad·s", "s"};
 constexpr double kMaxViolation = 10.0;  // per constraint, so one cannot swamp the others
+
+constexpr EnumName<Aggregation> kAggregationNames[] = {
+    {Aggregation::kMean, "mean"},
+    {Aggregation::kMeanPlusKappaStd, "mean_plus_kappa_std"},
+    {Aggregation::kWorstCase, "worst_case"}};
 
 // A measured value for people: four significant digits, more only when four would print it
 // equal to the limit it is compared with (a speed of 0.70004 against 0.7).
@@ -102,24 +108,10 @@ bool ConstraintOptions::IsValid(std::string* error) const {
   return true;
 }
 
-const char* ToString(Aggregation aggregation) {
-  switch (aggregation) {
-    case Aggregation::kMean:
-      return "mean";
-    case Aggregation::kMeanPlusKappaStd:
-      return "mean_plus_kappa_std";
-    case Aggregation::kWorstCase:
-      return "worst_case";
-  }
-  return "?";
-}
+const char* ToString(Aggregation aggregation) { return NameOf(kAggregationNames, aggregation); }
 
 std::optional<Aggregation> AggregationFromName(const std::string& name) {
-  for (Aggregation a :
-       {Aggregation::kMean, Aggregation::kMeanPlusKappaStd, Aggregation::kWorstCase}) {
-    if (name == ToString(a)) return a;
-  }
-  return std::nullopt;
+  return ValueNamed(kAggregationNames, name);
 }
 
 bool AggregationOptions::IsValid(std::string* error) const {
