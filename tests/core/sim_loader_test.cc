@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <numbers>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -130,6 +132,17 @@ TEST(OperatorLoaderTest, Errors) {
   EXPECT_NE(message("name: x\nmax_bar_angle_deg: 120\n").find("(0, 90]"), std::string::npos);
   EXPECT_NE(message("name: x\nspeed_gain: 0\nfeedforward: 0\n").find("speed_gain + feedforward"),
             std::string::npos);
+}
+
+TEST(OperatorLoaderTest, DeclaredBoundsAreTheLoadersBounds) {
+  const OperatorFieldBounds speed = DeclaredOperatorBounds("preferred_speed");
+  EXPECT_EQ(speed.lower, 0.0);
+  EXPECT_TRUE(speed.lower_open);
+  const std::string too_fast =
+      "name: x\npreferred_speed: " + std::to_string(speed.upper + 1) + "\n";
+  EXPECT_THROW(ParseOperatorProfileYaml(too_fast, "op.yaml"), LoadError);
+  EXPECT_NEAR(DeclaredOperatorBounds("max_bar_angle_deg").upper, std::numbers::pi / 2, 1e-15);
+  EXPECT_THROW(DeclaredOperatorBounds("strength"), std::invalid_argument);
 }
 
 TEST(SharePathTest, NamesResolveAndUnknownNamesListTheAvailableOnes) {

@@ -491,14 +491,19 @@ class PersonForceFit {
         x0_(x0),
         base_(x0),
         num_residuals_(static_cast<int>(log.size()) - 1) {
-    lower_[kSpeedGain] = 0.0, upper_[kSpeedGain] = 1e4;
-    lower_[kFeedforward] = 0.0, upper_[kFeedforward] = 1e4;
+    // The range a profile accepts (VisitOperatorFields), narrowed where the fit needs a margin
+    // (a speed, ramp, lag and push strictly above 0) or a smaller box (the gains, the lag).
+    const auto declared = [](const char* key) { return sim::DeclaredOperatorBounds(key); };
+    lower_[kSpeedGain] = declared("speed_gain").lower, upper_[kSpeedGain] = 1e4;
+    lower_[kFeedforward] = declared("feedforward").lower, upper_[kFeedforward] = 1e4;
     lower_[kReactionTime] = 0.02, upper_[kReactionTime] = 5.0;
-    lower_[kPreferredSpeed] = 0.02, upper_[kPreferredSpeed] = 5.0;
-    lower_[kAccelerationTime] = 0.1, upper_[kAccelerationTime] = 60.0;
+    lower_[kPreferredSpeed] = 0.02, upper_[kPreferredSpeed] = declared("preferred_speed").upper;
+    lower_[kAccelerationTime] = 0.1;
+    upper_[kAccelerationTime] = declared("acceleration_time").upper;
     lower_[kStartTime] = log.t.front() - 5.0, upper_[kStartTime] = log.t.back();
-    lower_[kPushStrength] = 1.0, upper_[kPushStrength] = 1e4;
-    lower_[kPullStrength] = 0.0, upper_[kPullStrength] = 1e4;
+    lower_[kPushStrength] = 1.0, upper_[kPushStrength] = declared("push_strength").upper;
+    lower_[kPullStrength] = declared("pull_strength").lower;
+    upper_[kPullStrength] = declared("pull_strength").upper;
     const bool start_free = options.start_time_free.value_or(!options.scenario.has_value());
     fixed_ = options.fixed;
     fixed_[kStartTime] = fixed_[kStartTime] || !start_free;

@@ -1,7 +1,9 @@
 #include "phri/sim/operator_profile.h"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -67,6 +69,19 @@ std::string OperatorProfileToYaml(const OperatorProfile& p, const std::string& h
     out += "\n";
   });
   return out;
+}
+
+OperatorFieldBounds DeclaredOperatorBounds(std::string_view key) {
+  OperatorProfile p;
+  std::optional<OperatorFieldBounds> found;
+  VisitOperatorFields(p, [&](const char* name, double&, double, double lo, double hi, bool lo_open,
+                             double scale, const char*, const char*) {
+    if (key == name) found = OperatorFieldBounds{lo * scale, hi * scale, lo_open};
+  });
+  if (!found) {
+    throw std::invalid_argument("operator profile: no declared field '" + std::string(key) + "'");
+  }
+  return *found;
 }
 
 OperatorProfile HealthyOperator() {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 namespace phri::sim {
 
@@ -65,6 +66,18 @@ void VisitOperatorFields(Profile& p, Visitor&& visit) {
   visit("bar_angle_noise_std_deg", p.bar_angle_noise_std, d.bar_angle_noise_std, 0.0, 90.0, false, kDeg, "deg", "bar-angle noise (tremor)");
 }
 // clang-format on
+
+/// A field's declared bounds (VisitOperatorFields) in the profile's own unit (SI: lo, hi × scale).
+struct OperatorFieldBounds {
+  double lower = 0.0;
+  double upper = 0.0;
+  bool lower_open = false;
+};
+
+/// The bounds VisitOperatorFields declares for `key` (e.g. "preferred_speed"), for code that
+/// needs a profile's range (the person fit's box); throws std::invalid_argument for a key it
+/// does not declare.
+OperatorFieldBounds DeclaredOperatorBounds(std::string_view key);
 
 /// The built-in `healthy` profile (same numbers as share/operators/healthy.yaml).
 OperatorProfile HealthyOperator();
