@@ -7,7 +7,9 @@
 #include "commands.h"
 #include "config_source.h"
 #include "phri/config/config_io.h"
+#include "phri/sim/operator_profile.h"
 #include "phri/util/atomic_file.h"
+#include "phri/util/share_path.h"
 
 namespace phri::cli {
 namespace {
@@ -18,6 +20,7 @@ struct ConfigOptions {
   std::vector<std::string> files;
   bool partial = false;
   std::string output;
+  bool operators = false;  // docs: docs/operators.md instead of docs/config.md
 };
 
 void Show(const ConfigOptions& options) {
@@ -50,8 +53,17 @@ void Validate(const ConfigOptions& options) {
   }
 }
 
+// docs/operators.md shows the shipped healthy and elderly profiles beside the defaults.
+std::string OperatorDocs() {
+  std::vector<sim::OperatorProfile> shipped;
+  for (const char* name : {"healthy", "elderly"}) {
+    shipped.push_back(sim::LoadOperatorProfile(ResolveShareFile(name, "operators")));
+  }
+  return sim::OperatorProfileDocsMarkdown(shipped);
+}
+
 void Docs(const ConfigOptions& options) {
-  const std::string markdown = ConfigDocsMarkdown();
+  const std::string markdown = options.operators ? OperatorDocs() : ConfigDocsMarkdown();
   if (options.output.empty()) {
     std::cout << markdown;
   } else {
@@ -91,6 +103,8 @@ void RegisterConfigCommand(CLI::App& app) {
   CLI::App* docs =
       config->add_subcommand("docs", "Print the markdown of docs/config.md (every field)");
   docs->add_option("-o,--output", options->output, "Write to this file instead of stdout");
+  docs->add_flag("--operators", options->operators,
+                 "Print docs/operators.md instead (every key of an operator profile)");
   docs->callback([options] { Docs(*options); });
 }
 

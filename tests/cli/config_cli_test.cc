@@ -12,6 +12,7 @@
 #include "cli/phri_runner.h"
 #include "phri/config/config_io.h"
 #include "phri/config/controller_config.h"
+#include "phri/sim/operator_profile.h"
 #include "phri/version.h"
 
 namespace phri {
@@ -214,6 +215,15 @@ TEST_F(ConfigCli, DocsPrintsTheGeneratedMarkdown) {
   run = Phri("config docs -o '" + out.string() + "'");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(testing::ReadFile(out), ConfigDocsMarkdown());
+}
+
+TEST_F(ConfigCli, DocsOfTheOperatorProfiles) {
+  const RunResult run = Phri("config docs --operators");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string share = std::string(PHRI_SOURCE_DIR) + "/share/operators/";
+  EXPECT_EQ(run.out,
+            sim::OperatorProfileDocsMarkdown({sim::LoadOperatorProfile(share + "healthy.yaml"),
+                                              sim::LoadOperatorProfile(share + "elderly.yaml")}));
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -143,6 +145,25 @@ TEST(OperatorLoaderTest, DeclaredBoundsAreTheLoadersBounds) {
   EXPECT_THROW(ParseOperatorProfileYaml(too_fast, "op.yaml"), LoadError);
   EXPECT_NEAR(DeclaredOperatorBounds("max_bar_angle_deg").upper, std::numbers::pi / 2, 1e-15);
   EXPECT_THROW(DeclaredOperatorBounds("strength"), std::invalid_argument);
+}
+
+// docs/operators.md is generated; this fails when it differs from the declaration.
+// Regenerate with: phri config docs --operators -o docs/operators.md
+TEST(OperatorDocs, CommittedDocsMatchTheGeneratedText) {
+  const std::filesystem::path doc = std::filesystem::path(PHRI_SOURCE_DIR) / "docs/operators.md";
+  ASSERT_TRUE(std::filesystem::exists(doc)) << doc;
+  std::ifstream in(doc, std::ios::binary);
+  const std::string committed{std::istreambuf_iterator<char>(in), {}};
+  const std::string generated =
+      OperatorProfileDocsMarkdown({LoadOperatorProfile(kShare + "/operators/healthy.yaml"),
+                                   LoadOperatorProfile(kShare + "/operators/elderly.yaml")});
+  EXPECT_TRUE(committed == generated)
+      << "docs/operators.md is out of date: run `phri config docs --operators -o "
+         "docs/operators.md`";
+  OperatorProfile p;
+  VisitOperatorFields(p, [&](const char* key, auto&&...) {
+    EXPECT_NE(committed.find(std::string("| `") + key + "` |"), std::string::npos) << key;
+  });
 }
 
 TEST(SharePathTest, NamesResolveAndUnknownNamesListTheAvailableOnes) {

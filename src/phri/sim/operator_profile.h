@@ -7,6 +7,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace phri::sim {
 
@@ -78,6 +79,10 @@ struct OperatorFieldBounds {
 /// needs a profile's range (the person fit's box); throws std::invalid_argument for a key it
 /// does not declare.
 OperatorFieldBounds DeclaredOperatorBounds(std::string_view key);
+
+/// The markdown of docs/operators.md: every key of a profile file from VisitOperatorFields, with
+/// a column of values for each of `shipped` (`phri config docs --operators`: healthy, elderly).
+std::string OperatorProfileDocsMarkdown(const std::vector<OperatorProfile>& shipped);
 
 /// The built-in `healthy` profile (same numbers as share/operators/healthy.yaml).
 OperatorProfile HealthyOperator();
