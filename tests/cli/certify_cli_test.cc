@@ -15,7 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-class CertifyCli : public testing::PhriCliTest {
+class CertifyCli : public test::PhriCliTest {
  protected:
   std::string P(const std::string& name) const { return "'" + (dir_ / name).string() + "'"; }
   // A controller file: the paper preset with D_h scaled.
@@ -50,7 +50,7 @@ TEST_F(CertifyCli, PaperGainsCertifyThemselvesWithRatiosOfOne) {
                         " --markdown " + P("r.md"));
   ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
   EXPECT_NE(run.out.find("certified"), std::string::npos) << run.out;
-  const json r = json::parse(testing::ReadFile(dir_ / "r.json"));
+  const json r = json::parse(test::ReadFile(dir_ / "r.json"));
   EXPECT_EQ(r.at("schema"), "phri.certification/1");
   EXPECT_TRUE(r.at("certified").get<bool>());
   EXPECT_EQ(r.at("bank").at("runs"), 6);
@@ -63,7 +63,7 @@ TEST_F(CertifyCli, PaperGainsCertifyThemselvesWithRatiosOfOne) {
   }
   EXPECT_EQ(r.at("comfort").at("ratio"), 1.0);
   EXPECT_EQ(r.at("safety").at("paper"), r.at("safety").at("controller"));
-  EXPECT_NE(testing::ReadFile(dir_ / "r.md").find("**Certified**"), std::string::npos);
+  EXPECT_NE(test::ReadFile(dir_ / "r.md").find("**Certified**"), std::string::npos);
 }
 
 TEST_F(CertifyCli, ReportIsByteIdenticalAtOneAndTwoThreads) {
@@ -73,9 +73,9 @@ TEST_F(CertifyCli, ReportIsByteIdenticalAtOneAndTwoThreads) {
   const auto two = Phri(args + " --threads 2 --report " + P("two.json"));
   ASSERT_LE(one.exit_code, 1) << one.err;
   ASSERT_EQ(one.exit_code, two.exit_code) << two.err;
-  const std::string a = testing::ReadFile(dir_ / "one.json");
+  const std::string a = test::ReadFile(dir_ / "one.json");
   EXPECT_FALSE(a.empty());
-  EXPECT_EQ(a, testing::ReadFile(dir_ / "two.json"));
+  EXPECT_EQ(a, test::ReadFile(dir_ / "two.json"));
   const json r = json::parse(a);
   EXPECT_NE(r.at("comfort").at("ratio"), 1.0);  // D_h × 1.5 changes the effort
 }
@@ -88,7 +88,7 @@ TEST_F(CertifyCli, AConstraintThatDoesNotHoldIsNamedAndExitsOne) {
            " --runs 2 --threads 1 --report " + P("r.json") + " --markdown " + P("r.md"));
   ASSERT_EQ(run.exit_code, 1) << run.out << run.err;
   EXPECT_NE(run.err.find("not met: max_speed: speed"), std::string::npos) << run.err;
-  const json r = json::parse(testing::ReadFile(dir_ / "r.json"));
+  const json r = json::parse(test::ReadFile(dir_ / "r.json"));
   EXPECT_FALSE(r.at("certified").get<bool>());
   bool named = false;
   for (const json& f : r.at("failures")) {
@@ -104,7 +104,7 @@ TEST_F(CertifyCli, AConstraintThatDoesNotHoldIsNamedAndExitsOne) {
     }
   }
   EXPECT_TRUE(listed);
-  EXPECT_NE(testing::ReadFile(dir_ / "r.md").find("**Not certified**"), std::string::npos);
+  EXPECT_NE(test::ReadFile(dir_ / "r.md").find("**Not certified**"), std::string::npos);
 }
 
 TEST_F(CertifyCli, BadInputExitsTwoNamesTheProblemAndWritesNothing) {

@@ -31,8 +31,8 @@ bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-using testing::RunResult;
-class ConfigCli : public testing::PhriCliTest {};
+using test::RunResult;
+class ConfigCli : public test::PhriCliTest {};
 
 TEST_F(ConfigCli, VersionNamesVersionAndCommit) {
   const RunResult run = Phri("--version");
@@ -214,7 +214,7 @@ TEST_F(ConfigCli, DocsPrintsTheGeneratedMarkdown) {
   const fs::path out = dir_ / "config.md";
   run = Phri("config docs -o '" + out.string() + "'");
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_EQ(testing::ReadFile(out), ConfigDocsMarkdown());
+  EXPECT_EQ(test::ReadFile(out), ConfigDocsMarkdown());
 }
 
 TEST_F(ConfigCli, DocsOfTheOperatorProfiles) {

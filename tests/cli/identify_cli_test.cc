@@ -23,8 +23,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using testing::RunResult;
-class IdentifyCli : public testing::PhriCliTest {
+using test::RunResult;
+class IdentifyCli : public test::PhriCliTest {
  protected:
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
 };
@@ -37,7 +37,7 @@ TEST_F(IdentifyCli, GenerateWritesAReproducibleLogAndManifest) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   run = Phri(args + "--out " + Path("b.csv"));
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_EQ(testing::ReadFile(Path("a.csv")), testing::ReadFile(Path("b.csv")));
+  EXPECT_EQ(test::ReadFile(Path("a.csv")), test::ReadFile(Path("b.csv")));
   DatasetLoadOptions load;
   load.kind = LogKind::kRobot;
   const Dataset log = LoadDataset(Path("a.csv"), load);
@@ -45,7 +45,7 @@ TEST_F(IdentifyCli, GenerateWritesAReproducibleLogAndManifest) {
   for (const char* name : {"u_ref", "omega_ref", "u", "omega", "x", "y", "psi"}) {
     EXPECT_TRUE(log.Has(name)) << name;
   }
-  const nlohmann::json manifest = nlohmann::json::parse(testing::ReadFile(Path("a.json")));
+  const nlohmann::json manifest = nlohmann::json::parse(test::ReadFile(Path("a.json")));
   EXPECT_EQ(manifest["seed"], 3);
   EXPECT_DOUBLE_EQ(manifest["phi"][0].get<double>(), 0.4072);
   EXPECT_NE(manifest["command"].get<std::string>().find("--excitation multisine"),
@@ -79,7 +79,7 @@ TEST_F(IdentifyCli, IdentifyWritesReportAndConfigs) {
   ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
   EXPECT_NE(run.out.find("validation"), std::string::npos) << run.out;
 
-  const nlohmann::json report = nlohmann::json::parse(testing::ReadFile(Path("report.json")));
+  const nlohmann::json report = nlohmann::json::parse(test::ReadFile(Path("report.json")));
   for (const char* key : {"phi", "phi_std", "ci95", "correlation", "fit_percent",
                           "validation_fit_percent", "delay_s", "termination", "baselines"}) {
     EXPECT_TRUE(report.contains(key)) << key;
@@ -92,7 +92,7 @@ TEST_F(IdentifyCli, IdentifyWritesReportAndConfigs) {
   EXPECT_DOUBLE_EQ(report["phi"][2].get<double>(), -0.0287);
 
   for (const char* file : {"robot.yaml", "controller.yaml"}) {
-    EXPECT_NE(testing::ReadFile(Path(file)).find("\n" + node + ":\n  ros__parameters:\n"),
+    EXPECT_NE(test::ReadFile(Path(file)).find("\n" + node + ":\n  ros__parameters:\n"),
               std::string::npos)
         << file;
   }
@@ -140,7 +140,7 @@ TEST_F(IdentifyCli, BadArgumentsAreRefusedWithTheReason) {
   EXPECT_NE(run.err.find("--delay"), std::string::npos) << run.err;
   // An --into file whose keys do not apply to the node: refused before fitting, nothing written.
   SaveConfigFile(Path("other.yaml"), PresetByName("paper"), "", "/robot2/phri_controller");
-  const std::string before = testing::ReadFile(Path("other.yaml"));
+  const std::string before = test::ReadFile(Path("other.yaml"));
   run = Phri("identify --data " + Path("log.csv") + " --into " + Path("other.yaml") +
              " --node /robot1/phri_controller");
   EXPECT_EQ(run.exit_code, 1);
@@ -150,7 +150,7 @@ TEST_F(IdentifyCli, BadArgumentsAreRefusedWithTheReason) {
       << run.err;
   EXPECT_NE(run.err.find("the file holds /robot2/phri_controller (line 1)"), std::string::npos)
       << run.err;
-  EXPECT_EQ(testing::ReadFile(Path("other.yaml")), before);
+  EXPECT_EQ(test::ReadFile(Path("other.yaml")), before);
   run = Phri("identify --data " + Path("log.csv") + " --node 'a b'");
   EXPECT_NE(run.exit_code, 0);
   EXPECT_NE(run.err.find("--node"), std::string::npos) << run.err;

@@ -14,8 +14,8 @@ namespace phri {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::PhriCliTest;
-using testing::ReadFile;
+using test::PhriCliTest;
+using test::ReadFile;
 
 class IdentifyPersonCli : public PhriCliTest {
  protected:

@@ -13,7 +13,7 @@
 
 #include "common/temp_files.h"
 
-namespace phri::testing {
+namespace phri::test {
 
 struct RunResult {
   int exit_code = -1;
@@ -63,4 +63,4 @@ class PhriCliTest : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-}  // namespace phri::testing
+}  // namespace phri::test

@@ -9,8 +9,8 @@ namespace phri {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::PhriCliTest;
-using testing::ReadFile;
+using test::PhriCliTest;
+using test::ReadFile;
 
 bool IsPng(const fs::path& path) {
   const std::string bytes = ReadFile(path);

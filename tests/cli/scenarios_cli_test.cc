@@ -13,13 +13,13 @@ namespace phri {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::PhriCliTest;
-using testing::ReadFile;
+using test::PhriCliTest;
+using test::ReadFile;
 
 class ScenariosCli : public PhriCliTest {
  protected:
   // The command's diagnostic is one line, naming the problem.
-  static void ExpectOneLineError(const testing::RunResult& run, const std::string& needle) {
+  static void ExpectOneLineError(const test::RunResult& run, const std::string& needle) {
     EXPECT_NE(run.exit_code, 0);
     EXPECT_FALSE(run.signalled);
     EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;

@@ -27,11 +27,11 @@ namespace {
 namespace fs = std::filesystem;
 
 // The smallest spec (also tests/mpi/mpi_test.sh's): 36 evaluations on one door scene.
-const std::string kTinySpec = testing::ReadFile(PHRI_SOURCE_DIR "/tests/data/good/tiny_spec.yaml");
+const std::string kTinySpec = test::ReadFile(PHRI_SOURCE_DIR "/tests/data/good/tiny_spec.yaml");
 
 constexpr const char* kUngated = "--certify-runs 2 --allow-uncertified";
 
-class TuneCli : public testing::PhriCliTest {
+class TuneCli : public test::PhriCliTest {
  protected:
   // The export gate is tested on its own (ExportGate…): elsewhere a small certification bank whose
   // verdict does not block the export.
@@ -57,13 +57,13 @@ TEST_F(TuneCli, ExportsAControllerFileTheRuntimeLoadsAndAManifest) {
   EXPECT_LE(shown.size(), 6u) << shown;
   const ControllerConfig config = LoadConfigFile((dir_ / "c.yaml").string());
   EXPECT_NO_THROW(Controller controller(config));
-  const auto manifest = nlohmann::json::parse(testing::ReadFile(dir_ / "m.json"));
+  const auto manifest = nlohmann::json::parse(test::ReadFile(dir_ / "m.json"));
   EXPECT_EQ(manifest["schema"], "phri.tuning.manifest/1");
   EXPECT_EQ(manifest["variables"].size(), 3u);
   EXPECT_EQ(manifest["budget"]["max_evaluations"], 36);
   EXPECT_EQ(manifest["variables"][1]["value"].get<double>(), config.human.damping);
   EXPECT_TRUE(fs::exists(dir_ / "c.tuning" / "checkpoint.json"));
-  const std::string pareto = testing::ReadFile(dir_ / "c.tuning" / "pareto.csv");
+  const std::string pareto = test::ReadFile(dir_ / "c.tuning" / "pareto.csv");
   EXPECT_EQ(pareto.substr(0, pareto.find('\n')),
             "id,stage,comfort,error,total,feasible,on_front,chosen,human.mass,human.damping,"
             "kinematic.k_rho");
@@ -110,7 +110,7 @@ TEST_F(TuneCli, PayloadVariantsRaiseTheMonitorsPayloadFactor) {
   EXPECT_NE(run.out.find("note: monitor.payload_factor raised from 1 to 2.5"), std::string::npos)
       << run.out;
   EXPECT_EQ(LoadConfigFile((dir_ / "c.yaml").string()).monitor.payload_factor, 2.5);
-  const auto manifest = nlohmann::json::parse(testing::ReadFile(dir_ / "m.json"));
+  const auto manifest = nlohmann::json::parse(test::ReadFile(dir_ / "m.json"));
   EXPECT_NE(manifest.dump().find("monitor.payload_factor raised"), std::string::npos);
 }
 
@@ -190,12 +190,12 @@ TEST_F(TuneCli, KilledAtAnyMomentLeavesOnlyCompleteFiles) {
     if (fs::exists(checkpoint)) {
       ++killed_with_checkpoint;
       nlohmann::json saved;
-      ASSERT_NO_THROW(saved = nlohmann::json::parse(testing::ReadFile(checkpoint)));
+      ASSERT_NO_THROW(saved = nlohmann::json::parse(test::ReadFile(checkpoint)));
       EXPECT_TRUE(saved.contains("evaluations"));
     }
     if (fs::exists(manifest)) {
       nlohmann::json m;
-      ASSERT_NO_THROW(m = nlohmann::json::parse(testing::ReadFile(manifest)));
+      ASSERT_NO_THROW(m = nlohmann::json::parse(test::ReadFile(manifest)));
       EXPECT_EQ(m["schema"], "phri.tuning.manifest/1");
     }
     if (fs::exists(out)) {
@@ -243,13 +243,13 @@ TEST_F(TuneCli, InterruptSavesTheBestPointAndResumeEqualsAnUninterruptedRun) {
   kill(pid, SIGINT);
   int status = 0;
   waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status)) << testing::ReadFile(dir_ / "part.log");
+  ASSERT_TRUE(WIFEXITED(status)) << test::ReadFile(dir_ / "part.log");
   if (WEXITSTATUS(status) == 0) GTEST_SKIP() << "the run finished before the signal arrived";
-  ASSERT_EQ(WEXITSTATUS(status), 130) << testing::ReadFile(dir_ / "part.log");
-  const std::string log = testing::ReadFile(dir_ / "part.log");
+  ASSERT_EQ(WEXITSTATUS(status), 130) << test::ReadFile(dir_ / "part.log");
+  const std::string log = test::ReadFile(dir_ / "part.log");
   EXPECT_NE(log.find("interrupted"), std::string::npos) << log;
   EXPECT_NE(log.find("--resume"), std::string::npos) << log;
-  const auto saved = nlohmann::json::parse(testing::ReadFile(checkpoint));
+  const auto saved = nlohmann::json::parse(test::ReadFile(checkpoint));
   EXPECT_EQ(saved["termination"], "interrupted");
   EXPECT_FALSE(saved["finished"].get<bool>());
   EXPECT_LT(saved["evaluations"].size(), 36u);
@@ -261,8 +261,8 @@ TEST_F(TuneCli, InterruptSavesTheBestPointAndResumeEqualsAnUninterruptedRun) {
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_NE(resumed.out.find("replayed"), std::string::npos) << resumed.out;
   EXPECT_EQ(Canonical(dir_ / "resumed.yaml"), Canonical(dir_ / "full.yaml"));
-  const auto a = nlohmann::json::parse(testing::ReadFile(dir_ / "full.json"));
-  const auto b = nlohmann::json::parse(testing::ReadFile(dir_ / "resumed.json"));
+  const auto a = nlohmann::json::parse(test::ReadFile(dir_ / "full.json"));
+  const auto b = nlohmann::json::parse(test::ReadFile(dir_ / "resumed.json"));
   EXPECT_EQ(a["chosen_id"], b["chosen_id"]);
   EXPECT_EQ(a["cost"], b["cost"]);
   EXPECT_EQ(a["fingerprint"], b["fingerprint"]);
@@ -271,8 +271,8 @@ TEST_F(TuneCli, InterruptSavesTheBestPointAndResumeEqualsAnUninterruptedRun) {
   const auto picked = Phri(Args("--resume " + P("full") + " --pick 2 --out " + P("pick.yaml") +
                                 " --manifest " + P("pick.json")));
   ASSERT_EQ(picked.exit_code, 0) << picked.err;
-  EXPECT_EQ(nlohmann::json::parse(testing::ReadFile(dir_ / "pick.json"))["chosen_id"], 2);
-  EXPECT_NE(testing::ReadFile(dir_ / "full" / "pareto.csv").find("\n"), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(test::ReadFile(dir_ / "pick.json"))["chosen_id"], 2);
+  EXPECT_NE(test::ReadFile(dir_ / "full" / "pareto.csv").find("\n"), std::string::npos);
 }
 
 // The export gate: the chosen point is certified (phri certify's bank, disjoint from the tuning
@@ -300,7 +300,7 @@ TEST_F(TuneCli, ExportGateWritesOnlyACertifiedPointUnlessAllowed) {
   const auto allowed = Phri(gate + "--allow-uncertified --resume " + P("run") + " --out " +
                             P("c.yaml") + " --manifest " + P("m.json"));
   ASSERT_EQ(allowed.exit_code, 0) << allowed.out << allowed.err;
-  const auto manifest = nlohmann::json::parse(testing::ReadFile(dir_ / "m.json"));
+  const auto manifest = nlohmann::json::parse(test::ReadFile(dir_ / "m.json"));
   EXPECT_FALSE(manifest.at("certified").get<bool>());
   const auto& certification = manifest.at("certification");
   EXPECT_FALSE(certification.at("certified").get<bool>());
@@ -324,7 +324,7 @@ TEST_F(TuneCli, ExportGateWritesOnlyACertifiedPointUnlessAllowed) {
            P("d.yaml") + " --manifest " + P("n.json"));
   ASSERT_EQ(certified.exit_code, 0) << certified.out << certified.err;
   EXPECT_NE(certified.out.find(": certified"), std::string::npos) << certified.out;
-  const auto other = nlohmann::json::parse(testing::ReadFile(dir_ / "n.json"));
+  const auto other = nlohmann::json::parse(test::ReadFile(dir_ / "n.json"));
   EXPECT_TRUE(other.at("certified").get<bool>());
   EXPECT_TRUE(other.at("certification").at("failures").empty());
 }
@@ -340,7 +340,7 @@ TEST_F(TuneCli, ValidationPicksTheExportedPointAndReportsSensitivity) {
   EXPECT_NE(one.out.find("validation bank (6 runs, seed 3)"), std::string::npos) << one.out;
   EXPECT_NE(one.out.find("<- picked"), std::string::npos) << one.out;
   EXPECT_NE(one.out.find("sensitivity on the validation bank"), std::string::npos) << one.out;
-  const auto a = nlohmann::json::parse(testing::ReadFile(dir_ / "a.json"));
+  const auto a = nlohmann::json::parse(test::ReadFile(dir_ / "a.json"));
   const auto& validation = a.at("validation");
   EXPECT_EQ(validation.at("runs"), 6);
   EXPECT_EQ(validation.at("pick"), a.at("chosen_id"));
@@ -361,7 +361,7 @@ TEST_F(TuneCli, ValidationPicksTheExportedPointAndReportsSensitivity) {
 
   const auto two = Phri(Args("--threads 2 --out " + P("b.yaml") + " --manifest " + P("b.json")));
   ASSERT_EQ(two.exit_code, 0) << two.out << two.err;
-  const auto b = nlohmann::json::parse(testing::ReadFile(dir_ / "b.json"));
+  const auto b = nlohmann::json::parse(test::ReadFile(dir_ / "b.json"));
   EXPECT_EQ(a.at("validation"), b.at("validation"));
   EXPECT_EQ(a.at("sensitivity"), b.at("sensitivity"));
   EXPECT_EQ(Canonical(dir_ / "a.yaml"), Canonical(dir_ / "b.yaml"));

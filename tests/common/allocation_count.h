@@ -4,8 +4,8 @@
 
 #include <atomic>
 
-namespace phri::testing {
+namespace phri::test {
 inline std::atomic<long> g_allocations{0};
 /// Number of operator new calls so far in this process.
 inline long AllocationCount() { return g_allocations.load(std::memory_order_relaxed); }
-}  // namespace phri::testing
+}  // namespace phri::test

@@ -12,7 +12,7 @@
 #include "common/allocation_count.h"
 
 void* operator new(std::size_t size) {
-  phri::testing::g_allocations.fetch_add(1, std::memory_order_relaxed);
+  phri::test::g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size ? size : 1)) return p;
   throw std::bad_alloc();
 }

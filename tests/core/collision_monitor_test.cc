@@ -63,9 +63,9 @@ TEST(CollisionMonitor, FreeDistanceMatchesBruteForceOnRandomScenes) {
   CollisionMonitor monitor(config);
   int blocked = 0;
   for (int trial = 0; trial < 60; ++trial) {
-    std::vector<double> scan = testing::EmptyScan(config.laser.num_beams);
-    testing::AddDisc(scan, 0.6 + 1.2 * uni(rng), -0.8 + 1.6 * uni(rng), 0.05 + 0.2 * uni(rng));
-    if (trial % 3 == 0) testing::AddWallAhead(scan, 0.4 + 1.5 * uni(rng));
+    std::vector<double> scan = test::EmptyScan(config.laser.num_beams);
+    test::AddDisc(scan, 0.6 + 1.2 * uni(rng), -0.8 + 1.6 * uni(rng), 0.05 + 0.2 * uni(rng));
+    if (trial % 3 == 0) test::AddWallAhead(scan, 0.4 + 1.5 * uni(rng));
     const double u = trial % 5 == 0 ? 0.0 : 0.7 * uni(rng);
     const double omega = -2.0 + 4.0 * uni(rng);
     const double speed = monitor.FastestCornerSpeed(u, omega);
@@ -147,12 +147,12 @@ TEST(CollisionMonitor, SweepOverNearbyPointsEqualsTheExhaustiveSweepExactly) {
     config.monitor.footprint_offset = offset;
     CollisionMonitor monitor(config);
     for (int trial = 0; trial < 120; ++trial) {
-      std::vector<double> scan = testing::EmptyScan(config.laser.num_beams);
+      std::vector<double> scan = test::EmptyScan(config.laser.num_beams);
       for (int d = 0; d < 1 + trial % 3; ++d) {
-        testing::AddDisc(scan, 0.5 + 2.0 * uni(rng), -1.5 + 3.0 * uni(rng), 0.03 + 0.3 * uni(rng));
+        test::AddDisc(scan, 0.5 + 2.0 * uni(rng), -1.5 + 3.0 * uni(rng), 0.03 + 0.3 * uni(rng));
       }
-      if (trial % 4 == 0) testing::AddSideWalls(scan, 0.35 + uni(rng), 0.35 + uni(rng));
-      if (trial % 5 == 0) testing::AddWallAhead(scan, 0.4 + 2.0 * uni(rng));
+      if (trial % 4 == 0) test::AddSideWalls(scan, 0.35 + uni(rng), 0.35 + uni(rng));
+      if (trial % 5 == 0) test::AddWallAhead(scan, 0.4 + 2.0 * uni(rng));
       double u = 1.0 * uni(rng), omega = -2.5 + 5.0 * uni(rng);
       switch (trial % 6) {
         case 0:
@@ -254,8 +254,8 @@ TEST(CollisionMonitor, SlowZoneCapsTheSpeedNearObstaclesOnTheSameArc) {
   config.monitor.slowdown_speed = 0.3;
   auto run = [&](const ControllerConfig& c, double wall, double u_in, double* u, double* omega) {
     CollisionMonitor monitor(c);
-    std::vector<double> scan = testing::EmptyScan(c.laser.num_beams);
-    if (wall > 0.0) testing::AddWallAhead(scan, wall);
+    std::vector<double> scan = test::EmptyScan(c.laser.num_beams);
+    if (wall > 0.0) test::AddWallAhead(scan, wall);
     *u = u_in;
     *omega = 0.1 * u_in;
     return monitor.Limit(scan, Pose2{}, 0.0, 0.0, u, omega);
@@ -285,7 +285,7 @@ TEST(CollisionMonitor, LimitsTowardsAWallAndNotInTheOpen) {
   ControllerConfig config;
   config.monitor.slowdown_clearance = 0.0;  // the stop test alone (the slow zone: below)
   CollisionMonitor monitor(config);
-  std::vector<double> open = testing::EmptyScan(config.laser.num_beams);
+  std::vector<double> open = test::EmptyScan(config.laser.num_beams);
   double u = 0.7, omega = 0.3;
   MonitorResult r = monitor.Limit(open, Pose2{}, 0.7, 0.3, &u, &omega);
   EXPECT_FALSE(r.limited);
@@ -294,8 +294,8 @@ TEST(CollisionMonitor, LimitsTowardsAWallAndNotInTheOpen) {
   // A wall 0.3 m ahead of the laser: at 0.2 m/s the robot needs more than is free; the arc is
   // kept (u and ω scaled together) and the allowed speed can stop in the free distance.
   CollisionMonitor fresh(config);
-  std::vector<double> wall = testing::EmptyScan(config.laser.num_beams);
-  testing::AddWallAhead(wall, 0.3);
+  std::vector<double> wall = test::EmptyScan(config.laser.num_beams);
+  test::AddWallAhead(wall, 0.3);
   u = 0.5;
   omega = 0.1;
   r = fresh.Limit(wall, Pose2{}, 0.1, 0.02, &u, &omega);
@@ -318,10 +318,10 @@ TEST(CollisionMonitor, LimitsTowardsAWallAndNotInTheOpen) {
 TEST(CollisionMonitor, TurnsAwayWhenTheArcIsBlockedAtTheMargin) {
   ControllerConfig config;
   CollisionMonitor monitor(config);
-  std::vector<double> scan = testing::EmptyScan(config.laser.num_beams);
+  std::vector<double> scan = test::EmptyScan(config.laser.num_beams);
   // A bin 0.5 m across ahead and left, its surface 2.7 cm from the front-left corner (inside the
   // 3 cm margin: those points may not come closer), which is at (0, 0.25) in the laser frame.
-  testing::AddDisc(scan, 0.12, 0.50, 0.25);
+  test::AddDisc(scan, 0.12, 0.50, 0.25);
   const double u_in = 0.3, omega_in = -0.15;  // a gentle right turn (radius 2 m)
   double u = u_in, omega = omega_in;
   const MonitorResult r = monitor.Limit(scan, Pose2{}, 0.0, 0.0, &u, &omega);
@@ -343,12 +343,12 @@ TEST(CollisionMonitor, TurningOnTheSpotForgetsNoObstacleCloseBy) {
   ControllerConfig config;
   const double pole_x = 0.0, pole_y = 0.42, pole_r = 0.1;  // world frame, robot ends at origin
   auto scan_at = [&](const Pose2& pose) {
-    std::vector<double> scan = testing::EmptyScan(config.laser.num_beams);
+    std::vector<double> scan = test::EmptyScan(config.laser.num_beams);
     // The pole in the laser frame of this pose.
     const double c = std::cos(pose.psi), s = std::sin(pose.psi);
     const double wx = pole_x - pose.x, wy = pole_y - pose.y;
     const double rx = c * wx + s * wy, ry = -s * wx + c * wy;
-    testing::AddDisc(scan, rx - config.laser.mount_offset, ry, pole_r);
+    test::AddDisc(scan, rx - config.laser.mount_offset, ry, pole_r);
     return scan;
   };
   for (const bool seen : {true, false}) {
@@ -361,7 +361,7 @@ TEST(CollisionMonitor, TurningOnTheSpotForgetsNoObstacleCloseBy) {
       }
     }
     for (int k = 0; k < 3 * config.monitor.memory_scans; ++k) {
-      const Pose2 pose{0.0, 0.0, (k % 2 == 0 ? 3.0 : -3.0) * testing::kPi / 180.0};
+      const Pose2 pose{0.0, 0.0, (k % 2 == 0 ? 3.0 : -3.0) * test::kPi / 180.0};
       const std::vector<double> scan = scan_at(pose);
       EXPECT_TRUE(std::all_of(scan.begin(), scan.end(), [](double r) { return std::isinf(r); }));
       u = 0.0, omega = 0.0;

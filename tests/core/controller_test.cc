@@ -19,8 +19,8 @@
 namespace phri {
 namespace {
 
-using testing::AddDisc;
-using testing::EmptyScan;
+using test::AddDisc;
+using test::EmptyScan;
 
 ControllerConfig TestConfig() { return ControllerConfig{}; }
 
@@ -48,7 +48,7 @@ TEST(Controller, UpdateDoesNotAllocate) {
   Bench b;
   AddDisc(b.scan, 0.6, 0.2, 0.2);
   b.Step(b.Frame(30.0));  // warm-up outside the count
-  const long before = phri::testing::AllocationCount();
+  const long before = phri::test::AllocationCount();
   for (int k = 0; k < 200; ++k) {
     SensorFrame f = b.Frame(30.0 + (k % 7), 0.1 * std::sin(0.1 * k));
     if (k % 50 == 17) f.f_push = std::nan("");  // the safe-stop path too
@@ -56,7 +56,7 @@ TEST(Controller, UpdateDoesNotAllocate) {
     b.Step(f);
   }
   b.controller.UpdateWithoutFrame(b.t);
-  EXPECT_EQ(phri::testing::AllocationCount() - before, 0);
+  EXPECT_EQ(phri::test::AllocationCount() - before, 0);
 }
 
 TEST(Controller, PushMovesForwardAndBarAngleTurns) {

@@ -22,10 +22,10 @@
 namespace phri {
 namespace {
 
-using testing::AddDisc;
-using testing::AddSideWalls;
-using testing::AddWallAhead;
-using testing::EmptyScan;
+using test::AddDisc;
+using test::AddSideWalls;
+using test::AddWallAhead;
+using test::EmptyScan;
 
 // Classic RK4 for x' = f(t, x) with a fixed step: the independent reference integrator.
 template <class State>
@@ -205,12 +205,12 @@ TEST(RobotDynamics, InverseDynamicsIsTheCompensationsFeedforward) {
 }
 
 TEST(Kinematics, UnicycleRatesAndAngleWrapping) {
-  const Eigen::Vector3d r = UnicycleRates({0, 0, testing::kPi / 2}, {2.0, 0.3});
+  const Eigen::Vector3d r = UnicycleRates({0, 0, test::kPi / 2}, {2.0, 0.3});
   EXPECT_NEAR(r[0], 0.0, 1e-12);
   EXPECT_NEAR(r[1], 2.0, 1e-12);
   EXPECT_DOUBLE_EQ(r[2], 0.3);
-  EXPECT_NEAR(WrapAngle(3 * testing::kPi / 2), -testing::kPi / 2, 1e-12);
-  EXPECT_NEAR(WrapAngle(-testing::kPi), testing::kPi, 1e-12);
+  EXPECT_NEAR(WrapAngle(3 * test::kPi / 2), -test::kPi / 2, 1e-12);
+  EXPECT_NEAR(WrapAngle(-test::kPi), test::kPi, 1e-12);
   EXPECT_NEAR(WrapAngle(0.25), 0.25, 1e-15);
 }
 
@@ -260,7 +260,7 @@ TEST(Admittance, ContinuousRateMatchesTheDiscreteForm) {
   EXPECT_NEAR(discrete.Step(40.0, 0.5), u[0], 1e-9);
   // cos θ̃ scales the steady state: a push sideways (θ̃ = 90°) commands nothing.
   DiscreteAdmittance sideways(params, 0.1);
-  for (int k = 0; k < 50; ++k) sideways.Step(50.0, testing::kPi / 2);
+  for (int k = 0; k < 50; ++k) sideways.Step(50.0, test::kPi / 2);
   EXPECT_NEAR(sideways.value(), 0.0, 1e-12);
 }
 
@@ -609,11 +609,11 @@ TEST(ObstacleField, ForcesDoNotDependOnTheBeamCount) {
     void (*add)(std::vector<double>&);
   };
   const Scene scenes[] = {
-      {"pole ahead", [](std::vector<double>& s) { testing::AddDisc(s, 0.7, 0.0, 0.08); }},
-      {"pole aside", [](std::vector<double>& s) { testing::AddDisc(s, 0.7, 0.2, 0.08); }},
-      {"bin left", [](std::vector<double>& s) { testing::AddDisc(s, 0.6, 0.5, 0.25); }},
-      {"wall", [](std::vector<double>& s) { testing::AddWallAhead(s, 0.6); }},
-      {"corridor", [](std::vector<double>& s) { testing::AddSideWalls(s, 0.5, 0.7); }},
+      {"pole ahead", [](std::vector<double>& s) { test::AddDisc(s, 0.7, 0.0, 0.08); }},
+      {"pole aside", [](std::vector<double>& s) { test::AddDisc(s, 0.7, 0.2, 0.08); }},
+      {"bin left", [](std::vector<double>& s) { test::AddDisc(s, 0.6, 0.5, 0.25); }},
+      {"wall", [](std::vector<double>& s) { test::AddWallAhead(s, 0.6); }},
+      {"corridor", [](std::vector<double>& s) { test::AddSideWalls(s, 0.5, 0.7); }},
   };
   for (bool gaussian : {true, false}) {
     for (const Scene& scene : scenes) {
@@ -625,7 +625,7 @@ TEST(ObstacleField, ForcesDoNotDependOnTheBeamCount) {
         ObstacleParams params;
         params.gaussian_zone = gaussian;
         ObstacleField field(params, laser, 0.1);
-        std::vector<double> scan = testing::EmptyScan(laser.num_beams);
+        std::vector<double> scan = test::EmptyScan(laser.num_beams);
         scene.add(scan);
         const ObstacleForces forces = field.Compute(scan);
         f_n[b] = forces.f_n;

@@ -247,12 +247,12 @@ TEST(RobotSimulationTest, RepeatedCallsDoNotAllocate) {
   RobotSimulationResult r;
   RobotParams p = RobotParams::Pioneer3AT();
   ASSERT_TRUE(simulator.Simulate(p, log.Input(), options, &r)) << r.message;
-  const long before = phri::testing::AllocationCount();
+  const long before = phri::test::AllocationCount();
   for (int i = 0; i < 5; ++i) {
     p.phi[0] *= 1.01;  // other parameters, same sizes
     ASSERT_TRUE(simulator.Simulate(p, log.Input(), options, &r)) << r.message;
   }
-  EXPECT_EQ(phri::testing::AllocationCount(), before);
+  EXPECT_EQ(phri::test::AllocationCount(), before);
 }
 
 TEST(RobotSimulationTest, PoseIntegratesTheUnicycle) {

@@ -6,7 +6,7 @@
 #include <limits>
 #include <vector>
 
-namespace phri::testing {
+namespace phri::test {
 
 inline constexpr double kPi = 3.14159265358979323846;
 
@@ -50,4 +50,4 @@ inline void AddDisc(std::vector<double>& scan, double cx, double cy, double r) {
   }
 }
 
-}  // namespace phri::testing
+}  // namespace phri::test
