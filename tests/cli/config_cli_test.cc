@@ -12,6 +12,7 @@
 #include "cli/phri_runner.h"
 #include "phri/config/config_io.h"
 #include "phri/config/controller_config.h"
+#include "phri/sim/operator_profile.h"
 #include "phri/version.h"
 
 namespace phri {
@@ -30,8 +31,8 @@ bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-using testing::RunResult;
-class ConfigCli : public testing::PhriCliTest {};
+using test::RunResult;
+class ConfigCli : public test::PhriCliTest {};
 
 TEST_F(ConfigCli, VersionNamesVersionAndCommit) {
   const RunResult run = Phri("--version");
@@ -213,7 +214,16 @@ TEST_F(ConfigCli, DocsPrintsTheGeneratedMarkdown) {
   const fs::path out = dir_ / "config.md";
   run = Phri("config docs -o '" + out.string() + "'");
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_EQ(testing::ReadFile(out), ConfigDocsMarkdown());
+  EXPECT_EQ(test::ReadFile(out), ConfigDocsMarkdown());
+}
+
+TEST_F(ConfigCli, DocsOfTheOperatorProfiles) {
+  const RunResult run = Phri("config docs --operators");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string share = std::string(PHRI_SOURCE_DIR) + "/share/operators/";
+  EXPECT_EQ(run.out,
+            sim::OperatorProfileDocsMarkdown({sim::LoadOperatorProfile(share + "healthy.yaml"),
+                                              sim::LoadOperatorProfile(share + "elderly.yaml")}));
 }
 
 }  // namespace

@@ -138,14 +138,26 @@ TEST(RobotSimulationTest, IntegerDelayEqualsShiftedCommands) {
 }
 
 // Every way of integrating the sensitivities (robot_simulation.h) against central differences.
+using Integration = RobotSimulationOptions::SensitivityIntegration;
+
 struct SensitivitySetup {
-  const char* name;
+  Integration integration;
+  CvodesSensitivityCorrector corrector;  // of the CVODES module
   CvodesMethod method;
   CvodesIteration iteration;
-  RobotSimulationOptions::SensitivityIntegration integration;
-  CvodesSensitivityCorrector corrector;
   Integrator integrator = Integrator::kCvodes;
 };
+
+// "AugmentedAdamsFixedPoint", "ModuleStaggeredBdfNewton", ...
+std::string SetupName(const SensitivitySetup& s) {
+  if (s.integrator == Integrator::kDormandPrince) return "DormandPrince";
+  const bool staggered = s.corrector == CvodesSensitivityCorrector::kStaggered;
+  return std::string(s.integration == Integration::kAugmentedSystem ? "Augmented"
+                     : staggered                                    ? "ModuleStaggered"
+                                                                    : "ModuleSimultaneous") +
+         (s.method == CvodesMethod::kAdams ? "Adams" : "Bdf") +
+         (s.iteration == CvodesIteration::kNewton ? "Newton" : "FixedPoint");
+}
 
 class SensitivityTest : public ::testing::TestWithParam<SensitivitySetup> {};
 
@@ -196,27 +208,24 @@ TEST_P(SensitivityTest, MatchesCentralDifferences) {
   }
 }
 
-using Integration = RobotSimulationOptions::SensitivityIntegration;
+constexpr auto kStaggered = CvodesSensitivityCorrector::kStaggered;
 INSTANTIATE_TEST_SUITE_P(
     RobotSimulationTest, SensitivityTest,
-    ::testing::Values(
-        SensitivitySetup{"AugmentedAdamsFixedPoint", CvodesMethod::kAdams,
-                         CvodesIteration::kFixedPoint, Integration::kAugmentedSystem,
-                         CvodesSensitivityCorrector::kStaggered},
-        SensitivitySetup{"AugmentedBdfNewton", CvodesMethod::kBdf, CvodesIteration::kNewton,
-                         Integration::kAugmentedSystem, CvodesSensitivityCorrector::kStaggered},
-        SensitivitySetup{"ModuleStaggeredBdfNewton", CvodesMethod::kBdf, CvodesIteration::kNewton,
-                         Integration::kCvodesModule, CvodesSensitivityCorrector::kStaggered},
-        SensitivitySetup{"ModuleSimultaneousAdamsFixedPoint", CvodesMethod::kAdams,
-                         CvodesIteration::kFixedPoint, Integration::kCvodesModule,
-                         CvodesSensitivityCorrector::kSimultaneous},
-        SensitivitySetup{"ModuleStaggeredAdamsFixedPoint", CvodesMethod::kAdams,
-                         CvodesIteration::kFixedPoint, Integration::kCvodesModule,
-                         CvodesSensitivityCorrector::kStaggered},
-        SensitivitySetup{"DormandPrince", CvodesMethod::kAdams, CvodesIteration::kFixedPoint,
-                         Integration::kAugmentedSystem, CvodesSensitivityCorrector::kStaggered,
-                         Integrator::kDormandPrince}),
-    [](const ::testing::TestParamInfo<SensitivitySetup>& setup) { return setup.param.name; });
+    ::testing::Values(SensitivitySetup{Integration::kAugmentedSystem, kStaggered,
+                                       CvodesMethod::kAdams, CvodesIteration::kFixedPoint},
+                      SensitivitySetup{Integration::kAugmentedSystem, kStaggered,
+                                       CvodesMethod::kBdf, CvodesIteration::kNewton},
+                      SensitivitySetup{Integration::kCvodesModule, kStaggered, CvodesMethod::kBdf,
+                                       CvodesIteration::kNewton},
+                      SensitivitySetup{Integration::kCvodesModule,
+                                       CvodesSensitivityCorrector::kSimultaneous,
+                                       CvodesMethod::kAdams, CvodesIteration::kFixedPoint},
+                      SensitivitySetup{Integration::kCvodesModule, kStaggered, CvodesMethod::kAdams,
+                                       CvodesIteration::kFixedPoint},
+                      SensitivitySetup{Integration::kAugmentedSystem, kStaggered,
+                                       CvodesMethod::kAdams, CvodesIteration::kFixedPoint,
+                                       Integrator::kDormandPrince}),
+    [](const ::testing::TestParamInfo<SensitivitySetup>& info) { return SetupName(info.param); });
 
 // The two sensitivity integrations and both solvers, reading the samples between input switches
 // off CVODES's interpolant, agree with a tight run that ends a step at every sample (its commands
@@ -280,12 +289,12 @@ TEST(RobotSimulationTest, RepeatedCallsDoNotAllocate) {
     RobotSimulationResult r;
     RobotParams p = RobotParams::Pioneer3AT();
     ASSERT_TRUE(simulator.Simulate(p, log.Input(), options, &r)) << r.message;
-    const long before = phri::testing::AllocationCount();
+    const long before = phri::test::AllocationCount();
     for (int i = 0; i < 5; ++i) {
       p.phi[0] *= 1.01;  // other parameters, same sizes
       ASSERT_TRUE(simulator.Simulate(p, log.Input(), options, &r)) << r.message;
     }
-    EXPECT_EQ(phri::testing::AllocationCount(), before);
+    EXPECT_EQ(phri::test::AllocationCount(), before);
   }
 }
 

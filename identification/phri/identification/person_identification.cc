@@ -19,6 +19,7 @@
 #include "phri/model/admittance.h"
 #include "phri/model/robot_dynamics.h"
 #include "phri/sim/person.h"
+#include "phri/util/number_format.h"
 #include "phri/util/text.h"
 
 namespace phri {
@@ -46,10 +47,11 @@ using FitResult = internal::LeastSquaresResult;
 
 // The person's fits evaluate no ODE solver, so their cost is smooth to rounding: tolerances two
 // orders tighter than the robot's.
-internal::LeastSquaresOptions PersonSolverOptions(int max_num_iterations,
+internal::LeastSquaresOptions PersonSolverOptions(int max_num_iterations, bool progress,
                                                   const FitInterruption* interruption) {
   internal::LeastSquaresOptions solver;
   solver.max_num_iterations = max_num_iterations;
+  solver.progress = progress;
   solver.function_tolerance = 1e-10;
   solver.gradient_tolerance = 1e-12;
   solver.parameter_tolerance = 1e-10;
@@ -181,8 +183,9 @@ ApparentAdmittance FitApparentAdmittance(const std::vector<double>& t,
       for (size_t k = 1; k < n; ++k) r[k - 1] = sim[k] - velocity[k];
       return true;
     };
-    const FitResult fit = Minimise(residual, num_residuals, &p, {1e-9, 1e-12}, {1.0 - 1e-12, kInf},
-                                   PersonSolverOptions(options.max_num_iterations, nullptr));
+    const FitResult fit =
+        Minimise(residual, num_residuals, &p, {1e-9, 1e-12}, {1.0 - 1e-12, kInf},
+                 PersonSolverOptions(options.max_num_iterations, options.solver_progress, nullptr));
     AdmittanceZohFreeRun({p[0], p[1]}, d, w, velocity[0], &y_hat);
     const internal::ResidualSummary residuals = internal::SummariseResiduals(
         std::span(velocity).subspan(1), internal::Residuals(velocity, y_hat, 1));
@@ -414,13 +417,15 @@ bool CheckPersonInputs(const InteractionLog& log, const PersonIdentificationOpti
 // The apparent admittances first: they need nothing of the person model.
 void FitAdmittances(const InteractionLog& log, const PersonIdentificationOptions& options,
                     PersonIdentificationSummary* s) {
+  ApparentAdmittanceOptions admittance = options.admittance;
+  admittance.solver_progress = admittance.solver_progress || options.solver_progress;
   if (!log.u_vifh.empty()) {
     s->admittance_output = FitApparentAdmittance(log.t, log.admittance_force, log.admittance_angle,
-                                                 log.u_vifh, options.admittance);
+                                                 log.u_vifh, admittance);
     s->admittance_output->output = "u_vifh";
   }
   s->admittance_velocity =
-      FitApparentAdmittance(log.t, log.force, log.bar_angle, log.u, options.admittance);
+      FitApparentAdmittance(log.t, log.force, log.bar_angle, log.u, admittance);
   s->admittance_velocity.output = "u";
   if (s->admittance_velocity.ok && s->admittance_velocity.fit_percent < 50.0) {
     s->notes.push_back(
@@ -486,14 +491,19 @@ class PersonForceFit {
         x0_(x0),
         base_(x0),
         num_residuals_(static_cast<int>(log.size()) - 1) {
-    lower_[kSpeedGain] = 0.0, upper_[kSpeedGain] = 1e4;
-    lower_[kFeedforward] = 0.0, upper_[kFeedforward] = 1e4;
+    // The range a profile accepts (VisitOperatorFields), narrowed where the fit needs a margin
+    // (a speed, ramp, lag and push strictly above 0) or a smaller box (the gains, the lag).
+    const auto declared = [](const char* key) { return sim::DeclaredOperatorBounds(key); };
+    lower_[kSpeedGain] = declared("speed_gain").lower, upper_[kSpeedGain] = 1e4;
+    lower_[kFeedforward] = declared("feedforward").lower, upper_[kFeedforward] = 1e4;
     lower_[kReactionTime] = 0.02, upper_[kReactionTime] = 5.0;
-    lower_[kPreferredSpeed] = 0.02, upper_[kPreferredSpeed] = 5.0;
-    lower_[kAccelerationTime] = 0.1, upper_[kAccelerationTime] = 60.0;
+    lower_[kPreferredSpeed] = 0.02, upper_[kPreferredSpeed] = declared("preferred_speed").upper;
+    lower_[kAccelerationTime] = 0.1;
+    upper_[kAccelerationTime] = declared("acceleration_time").upper;
     lower_[kStartTime] = log.t.front() - 5.0, upper_[kStartTime] = log.t.back();
-    lower_[kPushStrength] = 1.0, upper_[kPushStrength] = 1e4;
-    lower_[kPullStrength] = 0.0, upper_[kPullStrength] = 1e4;
+    lower_[kPushStrength] = 1.0, upper_[kPushStrength] = declared("push_strength").upper;
+    lower_[kPullStrength] = declared("pull_strength").lower;
+    upper_[kPullStrength] = declared("pull_strength").upper;
     const bool start_free = options.start_time_free.value_or(!options.scenario.has_value());
     fixed_ = options.fixed;
     fixed_[kStartTime] = fixed_[kStartTime] || !start_free;
@@ -635,7 +645,8 @@ class PersonForceFit {
     FitResult fit;
     if (num_free > 0) {
       fit = Minimise(residual_, num_residuals_, &q_, lo, hi,
-                     PersonSolverOptions(options_.max_num_iterations, &options_.interruption));
+                     PersonSolverOptions(options_.max_num_iterations, options_.solver_progress,
+                                         &options_.interruption));
     } else {
       fit.converged = true;
       fit.termination = "NO_FREE_PARAMETERS";
@@ -918,12 +929,8 @@ nlohmann::ordered_json AdmittanceJson(const ApparentAdmittance& a) {
   return j;
 }
 
-std::string Fixed(double v, int digits) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream out;
-  out << std::fixed << std::setprecision(digits) << v;
-  return out.str();
-}
+// The report's numbers, "-" when not finite.
+std::string Fixed(double v, int digits) { return FormatFixed(v, digits, "-", "-"); }
 
 std::string AdmittanceLine(const ApparentAdmittance& a, const std::string& what) {
   std::ostringstream out;
