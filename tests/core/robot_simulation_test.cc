@@ -225,7 +225,7 @@ INSTANTIATE_TEST_SUITE_P(
                       SensitivitySetup{Integration::kAugmentedSystem, kStaggered,
                                        CvodesMethod::kAdams, CvodesIteration::kFixedPoint,
                                        Integrator::kDormandPrince}),
-    [](const ::testing::TestParamInfo<SensitivitySetup>& info) { return SetupName(info.param); });
+    [](const ::testing::TestParamInfo<SensitivitySetup>& setup) { return SetupName(setup.param); });
 
 // The two sensitivity integrations and both solvers, reading the samples between input switches
 // off CVODES's interpolant, agree with a tight run that ends a step at every sample (its commands

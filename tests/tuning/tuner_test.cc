@@ -579,7 +579,7 @@ struct ExecutorGuard {
 };
 
 TEST(Population, FindsTheKnownOptimumWithinTheBounds) {
-  const TuningProblem problem = MakeProblem(2);
+  const TuningProblem problem = SyntheticProblem(2);
   const TuningSummary s = Tune(problem, Population(400, 12));
   ASSERT_EQ(s.termination, TuningTermination::kCompleted) << s.FullReport();
   ASSERT_TRUE(s.usable());
@@ -603,7 +603,7 @@ TEST(Population, EvaluatesEachGenerationAsOneBatchWithinTheBudget) {
   ExecutorGuard guard;
   auto counting = std::make_shared<CountingExecutor>();
   SetRunExecutor(counting);
-  const TuningProblem problem = MakeProblem(2, {}, /*runs=*/5);
+  const TuningProblem problem = SyntheticProblem(2, {}, /*runs=*/5);
   const std::size_t baseline_batches = counting->batches.size();  // the paper's gains
   const TuningSummary s = Tune(problem, Population(50, 12));
   ASSERT_EQ(s.termination, TuningTermination::kCompleted) << s.FullReport();
@@ -615,21 +615,21 @@ TEST(Population, EvaluatesEachGenerationAsOneBatchWithinTheBudget) {
 }
 
 TEST(Population, SameResultWhateverTheThreadCount) {
-  const TuningSummary a = Tune(MakeProblem(1), Population(60, 10));
-  const TuningSummary b = Tune(MakeProblem(2), Population(60, 10));
-  const TuningSummary c = Tune(MakeProblem(3), Population(60, 10));
+  const TuningSummary a = Tune(SyntheticProblem(1), Population(60, 10));
+  const TuningSummary b = Tune(SyntheticProblem(2), Population(60, 10));
+  const TuningSummary c = Tune(SyntheticProblem(3), Population(60, 10));
   ExpectSameHistory(a, b);
   ExpectSameHistory(a, c);
   TunerOptions other_seed = Population(60, 10);
   other_seed.seed = 4;
-  const TuningSummary d = Tune(MakeProblem(1), other_seed);
+  const TuningSummary d = Tune(SyntheticProblem(1), other_seed);
   EXPECT_FALSE(SameBits(a.history[1].x[0], d.history[1].x[0]));  // the seed draws generation 0
 }
 
 TEST(Population, InfeasibleCandidatesLoseToFeasibleOnes) {
   SyntheticOptions synthetic;
   synthetic.collide_above_k_rho = 1.0;  // the unconstrained optimum, 1.2, collides
-  const TuningSummary s = Tune(MakeProblem(2, synthetic), Population(300, 12));
+  const TuningSummary s = Tune(SyntheticProblem(2, synthetic), Population(300, 12));
   ASSERT_TRUE(s.usable()) << s.FullReport();
   EXPECT_LE(s.best_config.kinematic.k_rho, 1.0);
   EXPECT_GT(s.best_config.kinematic.k_rho, 0.9);
@@ -645,7 +645,7 @@ TEST(Population, ResumeMidWayGivesTheUninterruptedResult) {
   CheckResume(o, 70);  // in the stage after it
   // The checkpoint keeps the stage's own options.
   o.checkpoint_path = TempPath("population.json");
-  const TuningSummary full = Tune(MakeProblem(1), o);
+  const TuningSummary full = Tune(SyntheticProblem(1), o);
   const Checkpoint c = LoadCheckpoint(o.checkpoint_path);
   // A process killed while it logged a generation leaves part of it: the resumed run replays
   // that part and evaluates the rest of the generation.
@@ -653,7 +653,7 @@ TEST(Population, ResumeMidWayGivesTheUninterruptedResult) {
   resumed.checkpoint_path.clear();
   resumed.resume_history.assign(c.evaluations.begin(), c.evaluations.begin() + 29);
   resumed.resume_fingerprint = c.fingerprint;
-  const TuningSummary second = Tune(MakeProblem(3), resumed);
+  const TuningSummary second = Tune(SyntheticProblem(3), resumed);
   EXPECT_EQ(second.termination, TuningTermination::kCompleted) << second.message;
   EXPECT_EQ(second.replayed_evaluations, 29);
   ExpectSameHistory(full, second);
@@ -694,7 +694,7 @@ TEST(Progress, TheBudgetAndTheEstimateCountStartsAndPopulationBatches) {
   o.stages[2].population = 5;
   std::vector<TuningProgress> reports;
   o.progress = [&](const TuningProgress& p) { reports.push_back(p); };
-  const TuningSummary s = Tune(MakeProblem(2), o);
+  const TuningSummary s = Tune(SyntheticProblem(2), o);
   ASSERT_EQ(s.termination, TuningTermination::kCompleted) << s.FullReport();
   ASSERT_EQ(reports.size(), s.history.size());
   for (const TuningProgress& p : reports) {
