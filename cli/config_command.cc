@@ -8,6 +8,7 @@
 #include "config_source.h"
 #include "phri/config/config_io.h"
 #include "phri/sim/operator_profile.h"
+#include "phri/tuning/tuning_spec.h"
 #include "phri/util/atomic_file.h"
 #include "phri/util/share_path.h"
 
@@ -20,7 +21,8 @@ struct ConfigOptions {
   std::vector<std::string> files;
   bool partial = false;
   std::string output;
-  bool operators = false;  // docs: docs/operators.md instead of docs/config.md
+  bool operators = false;    // docs: docs/operators.md instead of docs/config.md
+  bool tuning_spec = false;  // docs: docs/tuning-spec.md instead of docs/config.md
 };
 
 void Show(const ConfigOptions& options) {
@@ -63,7 +65,9 @@ std::string OperatorDocs() {
 }
 
 void Docs(const ConfigOptions& options) {
-  const std::string markdown = options.operators ? OperatorDocs() : ConfigDocsMarkdown();
+  const std::string markdown = options.operators     ? OperatorDocs()
+                               : options.tuning_spec ? tuning::TuningSpecDocsMarkdown()
+                                                     : ConfigDocsMarkdown();
   if (options.output.empty()) {
     std::cout << markdown;
   } else {
@@ -103,8 +107,12 @@ void RegisterConfigCommand(CLI::App& app) {
   CLI::App* docs =
       config->add_subcommand("docs", "Print the markdown of docs/config.md (every field)");
   docs->add_option("-o,--output", options->output, "Write to this file instead of stdout");
-  docs->add_flag("--operators", options->operators,
-                 "Print docs/operators.md instead (every key of an operator profile)");
+  CLI::Option* operators =
+      docs->add_flag("--operators", options->operators,
+                     "Print docs/operators.md instead (every key of an operator profile)");
+  docs->add_flag("--tuning-spec", options->tuning_spec,
+                 "Print docs/tuning-spec.md instead (every key of a tuning spec file)")
+      ->excludes(operators);
   docs->callback([options] { Docs(*options); });
 }
 

@@ -45,7 +45,7 @@ endfunction()
 phri_add_test_suite(phri_core_tests core phri_core)
 phri_add_test_suite(phri_identification_tests identification phri_identification Ceres::ceres)
 phri_add_test_suite(phri_tuning_tests tuning phri_tuning)
-phri_add_test_suite(phri_cli_tests cli phri_core)
+phri_add_test_suite(phri_cli_tests cli phri_core phri_tuning)
 # The readers' memory bounds are measured by replacing malloc, which the sanitizers replace too.
 if(NOT PHRI_SANITIZE)
   phri_add_test_suite(phri_memory_tests memory phri_core phri_tuning)

@@ -13,6 +13,7 @@
 #include "phri/config/config_io.h"
 #include "phri/config/controller_config.h"
 #include "phri/sim/operator_profile.h"
+#include "phri/tuning/tuning_spec.h"
 #include "phri/version.h"
 
 namespace phri {
@@ -224,6 +225,13 @@ TEST_F(ConfigCli, DocsOfTheOperatorProfiles) {
   EXPECT_EQ(run.out,
             sim::OperatorProfileDocsMarkdown({sim::LoadOperatorProfile(share + "healthy.yaml"),
                                               sim::LoadOperatorProfile(share + "elderly.yaml")}));
+}
+
+TEST_F(ConfigCli, DocsOfTheTuningSpec) {
+  const RunResult run = Phri("config docs --tuning-spec");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, tuning::TuningSpecDocsMarkdown());
+  EXPECT_NE(Phri("config docs --tuning-spec --operators").exit_code, 0);
 }
 
 }  // namespace

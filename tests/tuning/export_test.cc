@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -249,6 +250,42 @@ TEST(Export, RoundTripIntoTheRuntimeControllerWithAValidManifest) {
 
   // A broken manifest is reported.
   EXPECT_FALSE(ValidateManifestJson("{\"schema\": \"phri.tuning.manifest/1\"}").empty());
+}
+
+// docs/tuning-spec.md is generated; this fails when it differs from the declarations.
+// Regenerate with: phri config docs --tuning-spec -o docs/tuning-spec.md
+TEST(TuningSpecDocs, CommittedDocsMatchTheGeneratedText) {
+  const std::filesystem::path doc = std::filesystem::path(PHRI_SOURCE_DIR) / "docs/tuning-spec.md";
+  ASSERT_TRUE(std::filesystem::exists(doc)) << doc;
+  std::ifstream in(doc, std::ios::binary);
+  const std::string committed{std::istreambuf_iterator<char>(in), {}};
+  EXPECT_TRUE(committed == TuningSpecDocsMarkdown())
+      << "docs/tuning-spec.md is out of date: run `phri config docs --tuning-spec -o "
+         "docs/tuning-spec.md`";
+  // Every key the reader accepts has its row: a key outside the page is refused as unknown.
+  for (const char* key : {"name",
+                          "description",
+                          "variables",
+                          "only_listed_variables",
+                          "comfort_share",
+                          "weights",
+                          "aggregation",
+                          "kappa",
+                          "no_collision",
+                          "max_monitor_excess",
+                          "operator_samples",
+                          "generated_runs",
+                          "runs",
+                          "phi_samples",
+                          "covariance_scale",
+                          "checkpoint_every",
+                          "stages",
+                          "differential_weight",
+                          "starts",
+                          "comfort_shares",
+                          "evaluations"}) {
+    EXPECT_NE(committed.find(std::string("| `") + key + "` |"), std::string::npos) << key;
+  }
 }
 
 }  // namespace

@@ -8,8 +8,10 @@
 
 #include <cmath>
 #include <exception>
+#include <iterator>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "phri/config/config_io.h"
 #include "phri/sim/operator_profile.h"
@@ -19,6 +21,17 @@
 
 namespace phri {
 namespace {
+
+// Whether `parse` reads its text without an error.
+template <class F>
+bool Reads(F&& parse) {
+  try {
+    parse();
+  } catch (const std::exception&) {
+    return false;
+  }
+  return true;
+}
 
 struct Form {
   const char* written;
@@ -61,13 +74,41 @@ const Form kForms[] = {
     {"99999999999999999999", std::nullopt},
 };
 
+// Odd texts of other values (inside every field's bounds), read the same way by every reader.
+// "  1": the blanks after the key are not the scalar's, so it is the text 1.
+const Form kOddForms[] = {
+    {"1e0", 1.0},
+    {"0.002e3", 2.0},
+    {".5", 0.5},
+    {"1.", 1.0},
+    {"0x10", 16.0, true},
+    {"+1", 1.0, true},
+    {"  1", 1.0, true},
+    {"1_000", std::nullopt},
+    {"1 000", std::nullopt},
+    {"0b10", std::nullopt},
+    {"1e", std::nullopt},
+    {"e3", std::nullopt},
+    {"--1", std::nullopt},
+    {"0x", std::nullopt},
+    {"inf", std::nullopt},
+    {"+inf", std::nullopt},
+    {"Infinity", std::nullopt},
+    {".NaN", std::nullopt},
+    {".nan", std::nullopt},
+    {"~", std::nullopt},
+    {"null", std::nullopt},
+    {"true", std::nullopt},
+    {"010", std::nullopt},
+};
+
 class NumberGrammar : public ::testing::TestWithParam<Form> {};
 
 TEST_P(NumberGrammar, TheFunctionDecides) {
   const Form& f = GetParam();
   const std::string text = f.written;
-  const bool plain = text[0] != '\'' && text[0] != '"' && text[0] != '!';
-  if (!plain) return;  // quoted or tagged: the readers see the form, not the function
+  const bool plain = text[0] != '\'' && text[0] != '"' && text[0] != '!' && text[0] != ' ';
+  if (!plain) return;  // quoted, tagged or after blanks: the readers see the form, not the function
   const std::optional<double> n = ParseNumber(text);
   if (f.value) {
     ASSERT_TRUE(n.has_value()) << text;
@@ -137,6 +178,42 @@ TEST_P(NumberGrammar, TuningSpec) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryFileKind, NumberGrammar, ::testing::ValuesIn(kForms));
+INSTANTIATE_TEST_SUITE_P(OddForms, NumberGrammar, ::testing::ValuesIn(kOddForms));
+
+// Beyond the value: whether a form is a number is decided once, so the four readers accept and
+// refuse exactly the same texts (also where a reader takes integers only).
+TEST(NumberGrammarAgreement, EveryReaderAcceptsTheSameTexts) {
+  std::vector<Form> forms(std::begin(kForms), std::end(kForms));
+  forms.insert(forms.end(), std::begin(kOddForms), std::end(kOddForms));
+  for (const Form& f : forms) {
+    SCOPED_TRACE(f.written);
+    const std::string w = f.written;
+    ControllerConfig config = PaperPreset();
+    const bool config_ok = Reads([&] {
+      ApplyConfigOverlayYaml(
+          config, "phri_controller:\n  ros__parameters:\n    robot:\n      phi3: " + w + "\n",
+          "c.yaml");
+    });
+    const bool profile_ok = Reads(
+        [&] { sim::ParseOperatorProfileYaml("name: p\npush_strength: " + w + "\n", "p.yaml"); });
+    const bool scenario_ok = Reads([&] {
+      sim::ParseScenarioYaml(
+          "name: s\nduration: " + w + "\nstart: {x: 0, y: 0}\nroute: [[1.0, 0.0]]\n", "s.yaml");
+    });
+    tuning::TuningSpec spec = tuning::DefaultTuningSpec();
+    const bool spec_ok =
+        Reads([&] { tuning::ApplyTuningSpecYaml(&spec, "cost: {kappa: " + w + "}\n", "t.yaml"); });
+    const bool spec_int_ok = Reads(
+        [&] { tuning::ApplyTuningSpecYaml(&spec, "validation: {runs: " + w + "}\n", "t.yaml"); });
+    EXPECT_EQ(profile_ok, f.value.has_value());
+    EXPECT_EQ(scenario_ok, profile_ok);
+    EXPECT_EQ(spec_ok, profile_ok);
+    // The integer-only readers: a tuning spec's int field, a controller file's double field
+    // (ROS 2 types `6` as an integer and refuses it for a double parameter).
+    EXPECT_EQ(spec_int_ok, profile_ok && f.is_integer);
+    EXPECT_EQ(config_ok, profile_ok && !f.is_integer);
+  }
+}
 
 // A misspelt key gets the same suggestion in every file kind.
 template <class F>

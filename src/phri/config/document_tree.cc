@@ -152,11 +152,13 @@ std::string WrittenTag(const YAML::Node& yaml, const std::string& text) {
 RawNode FromYaml(const YAML::Node& yaml, int line, const std::string& text, Problems* problems) {
   RawNode node;
   node.line = yaml.Mark().line >= 0 ? yaml.Mark().line + 1 : line;
+  node.start_line = node.line;
   switch (yaml.Type()) {
     case YAML::NodeType::Undefined:
     case YAML::NodeType::Null:
       if (IsWrittenNull(text, yaml.Mark(), line)) {
         node.kind = RawNode::Kind::kString;
+        node.null_word = true;
         const auto pos = static_cast<std::size_t>(yaml.Mark().pos);
         node.text = text[pos] == '~' ? "~" : text.substr(pos, 4);
         break;
@@ -251,16 +253,18 @@ RawNode FromJson(const Json& json) {
 // Empty and binary files get a clear message rather than a parser's, and so does text that ROS
 // 2's parser (libyaml) refuses as a whole: bytes that are not UTF-8, or characters YAML does not
 // allow (control characters), even inside a comment.
-bool CheckText(const std::string& text, const std::string& node, Problems* problems) {
+// An empty file is a problem unless options.allow_empty (then: no problem, and no tree).
+bool CheckText(const std::string& text, const TreeOptions& options, Problems* problems) {
   const auto nul = text.find('\0');
   if (nul != std::string::npos) {
     problems->Add(0, "not a text file (NUL byte at offset " + std::to_string(nul) +
-                         "); expected a YAML or JSON configuration");
+                         "); expected a YAML or JSON " +
+                         (options.ros_parameters ? "configuration" : "file"));
     return false;
   }
   if (std::all_of(text.begin(), text.end(),
                   [](char ch) { return std::isspace(static_cast<unsigned char>(ch)); })) {
-    problems->Add(0, "the file is empty; expected the node " + node);
+    if (!options.allow_empty) problems->Add(0, "the file is empty; expected " + options.expected);
     return false;
   }
   int line = 1;
@@ -278,8 +282,10 @@ bool CheckText(const std::string& text, const std::string& node, Problems* probl
       problems->Add(line,
                     std::string(shown) +
                         (n == 0 ? " is not valid UTF-8" : " is a character YAML does not allow") +
-                        ": ROS 2's parameter parser rejects the whole file for it (also "
-                        "inside a comment)");
+                        (options.ros_parameters
+                             ? ": ROS 2's parameter parser rejects the whole file for it (also "
+                               "inside a comment)"
+                             : ": refused anywhere in the file (also inside a comment)"));
       return false;
     }
     if (text[i] == '\n') ++line;
@@ -288,14 +294,23 @@ bool CheckText(const std::string& text, const std::string& node, Problems* probl
   return true;
 }
 
+// A controller configuration: a ROS 2 parameter file read for `node`.
+TreeOptions ConfigTreeOptions(const std::string& node) {
+  TreeOptions options;
+  options.expected = "the node " + node;
+  options.ros_parameters = true;
+  return options;
+}
+
 }  // namespace
 
-RawNode ParseYamlTree(const std::string& text, const std::string& node, Problems* problems) {
-  if (!CheckText(text, node, problems)) return {};
+RawNode ParseYamlTree(const std::string& text, const TreeOptions& options, Problems* problems) {
+  if (!CheckText(text, options, problems)) return {};
   // Documents are counted by an event scan, not YAML::LoadAll (a stray ',' makes it loop).
   const YamlScan scan = ScanYaml(text, /*all_documents=*/true);
   if (!scan.syntax_error.empty()) {
-    problems->Add(scan.error_line, "not valid YAML: " + scan.syntax_error + " (column " +
+    problems->Add(scan.error_line, "not valid YAML: " + scan.syntax_error +
+                                       " (YAML syntax error at column " +
                                        std::to_string(scan.error_column) + ")");
     return {};
   }
@@ -305,13 +320,17 @@ RawNode ParseYamlTree(const std::string& text, const std::string& node, Problems
     return {};
   }
   const std::size_t num_documents = static_cast<std::size_t>(scan.documents);
+  // Aliases are refused in every file: each one repeats its anchor's whole subtree, so a short
+  // file could expand without bound (yaml_scan.h).
   if (num_documents == 1 && scan.first_alias_line > 0) {
     problems->Add(scan.first_alias_line,
-                  "YAML aliases (*name) are not accepted: ROS 2 rejects them, and each one "
-                  "repeats its anchor's values");
+                  options.ros_parameters
+                      ? "YAML aliases (*name) are not accepted: ROS 2 rejects them, and each one "
+                        "repeats its anchor's values"
+                      : "YAML aliases (*name) are not accepted (each one repeats its anchor)");
     return {};
   }
-  if (num_documents == 1 && scan.first_anchor_line > 0) {
+  if (options.ros_parameters && num_documents == 1 && scan.first_anchor_line > 0) {
     problems->Add(scan.first_anchor_line,
                   "YAML anchors (&name) are not accepted: ROS 2's parameter parser rejects the "
                   "file");
@@ -321,13 +340,13 @@ RawNode ParseYamlTree(const std::string& text, const std::string& node, Problems
   try {
     if (num_documents == 1) document = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    problems->Add(
-        e.mark.line >= 0 ? e.mark.line + 1 : 0,
-        "not valid YAML: " + e.msg + " (column " + std::to_string(e.mark.column + 1) + ")");
+    problems->Add(e.mark.line >= 0 ? e.mark.line + 1 : 0,
+                  "not valid YAML: " + e.msg + " (YAML syntax error at column " +
+                      std::to_string(e.mark.column + 1) + ")");
     return {};
   }
-  if (num_documents == 0) {
-    problems->Add(0, "the file holds no YAML document");
+  if (num_documents == 0) {  // comments only
+    if (!options.allow_empty) problems->Add(0, "the file holds no YAML document");
     return {};
   }
   if (num_documents > 1) {
@@ -338,8 +357,16 @@ RawNode ParseYamlTree(const std::string& text, const std::string& node, Problems
   return FromYaml(document, 1, text, problems);
 }
 
+RawNode ParseYamlTree(const std::string& text, const std::string& node, Problems* problems) {
+  return ParseYamlTree(text, ConfigTreeOptions(node), problems);
+}
+
 RawNode ParseJsonTree(const std::string& text, const std::string& node, Problems* problems) {
-  if (!CheckText(text, node, problems)) return {};
+  return ParseJsonTree(text, ConfigTreeOptions(node), problems);
+}
+
+RawNode ParseJsonTree(const std::string& text, const TreeOptions& options, Problems* problems) {
+  if (!CheckText(text, options, problems)) return {};
   // nlohmann keeps only the last of duplicate keys: detect them while parsing.
   struct Scope {
     std::set<std::string> keys;

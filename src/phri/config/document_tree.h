@@ -1,7 +1,9 @@
-// The format-neutral tree of a strict YAML or JSON file, shared by the configuration reader and
-// writer (private to src/phri/config: not a public API). Parsing refuses what ROS 2's parameter
-// parser refuses as a whole (not UTF-8, control characters, anchors, aliases, several documents)
-// and types every plain scalar with the one number grammar (number_grammar.h).
+// The format-neutral tree of a strict YAML or JSON file: the one tree every phri file is read
+// through (the configuration reader and writer, and YamlField for scenarios, operator profiles
+// and tuning specs; an internal header, not installed). Parsing refuses what ROS 2's parameter
+// parser refuses as a whole (not UTF-8, control characters, aliases, several documents; anchors
+// in a ROS 2 parameter file) and types every plain scalar with the one number grammar
+// (number_grammar.h).
 #pragma once
 
 #include <cstddef>
@@ -30,7 +32,9 @@ struct RawNode {
   bool boolean = false;
   std::vector<std::pair<std::string, RawNode>> map;  // in file order (duplicates kept)
   std::vector<RawNode> seq;
-  int line = 0;  // 1-based; 0 when unknown (JSON)
+  int line = 0;            // 1-based; 0 when unknown (JSON). A map's value: the line of its key
+  int start_line = 0;      // 1-based line the node itself starts on (a block under a key: the next)
+  bool null_word = false;  // a plain `~` or `null`: YAML's null, a string to ROS 2 (kString)
   Caveat caveat = Caveat::kNone;
   std::string tag;  // an explicit tag on a scalar (`!!float`), as written
 };
@@ -44,6 +48,7 @@ class Problems {
                      message);
   }
   bool empty() const { return lines_.empty(); }
+  const std::vector<std::string>& lines() const { return lines_; }
   void ThrowIfAny() const {
     if (!lines_.empty()) throw ConfigError(lines_);
   }
@@ -62,8 +67,21 @@ std::string Describe(const RawNode& node);
 /// The length of the UTF-8 sequence at text[i] and its code point, or 0 when it is not valid UTF-8.
 std::size_t DecodeUtf8(std::string_view text, std::size_t i, std::uint32_t* cp);
 
-/// The tree of a YAML / JSON file; problems (with their lines) go to `problems`. `node` names
-/// the node a configuration is read for, in the message for an empty file.
+/// What a file is read as, for the tree's rules and messages.
+struct TreeOptions {
+  /// What the file must hold, named in the message for an empty file ("the node /phri").
+  std::string expected = "a YAML map";
+  /// An empty file (blanks or comments only) is a null root rather than a problem.
+  bool allow_empty = false;
+  /// A ROS 2 parameter file: anchors are refused as ROS 2 refuses them, and the messages give
+  /// ROS 2's parser as the reason.
+  bool ros_parameters = false;
+};
+
+/// The tree of a YAML / JSON file; problems (with their lines) go to `problems`.
+RawNode ParseYamlTree(const std::string& text, const TreeOptions& options, Problems* problems);
+RawNode ParseJsonTree(const std::string& text, const TreeOptions& options, Problems* problems);
+/// A controller configuration's tree: `node` names the ROS node it is read for.
 RawNode ParseYamlTree(const std::string& text, const std::string& node, Problems* problems);
 RawNode ParseJsonTree(const std::string& text, const std::string& node, Problems* problems);
 

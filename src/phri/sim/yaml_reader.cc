@@ -1,72 +1,70 @@
 #include "phri/sim/yaml_reader.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <fstream>
 #include <optional>
 #include <sstream>
 
 #include "phri/config/document_tree.h"
-#include "phri/config/number_grammar.h"
 #include "phri/util/number_format.h"
-#include "phri/util/yaml_scan.h"
 
 namespace phri::sim {
 
 namespace {
 
+using config_internal::RawNode;
+
 std::string Shorten(const std::string& s) { return s.size() > 40 ? s.substr(0, 40) + "..." : s; }
 
-// A plain scalar's number by the one number grammar (number_grammar.h); a quoted or tagged
-// scalar is never a number.
-bool ParseDouble(const YAML::Node& node, double* value) {
-  if (!node.IsScalar() || node.Tag() != "?") return false;
-  const std::optional<double> number = ParseNumber(node.Scalar());
-  if (!number) return false;
-  *value = *number;
-  return true;
+std::string AtLine(const std::string& source, int line) {
+  return source + (line > 0 ? ":" + std::to_string(line) : std::string());
+}
+
+// A plain scalar's number by the one number grammar (number_grammar.h), as the tree typed it; a
+// quoted or tagged scalar is never a number.
+std::optional<double> NumberOf(const RawNode& node) {
+  if (node.caveat != ScalarCaveat::kNone) return std::nullopt;
+  if (node.kind != RawNode::Kind::kInt && node.kind != RawNode::Kind::kDouble) return std::nullopt;
+  return node.number;
+}
+
+bool IsScalar(const RawNode& node) {
+  return node.kind != RawNode::Kind::kNull && node.kind != RawNode::Kind::kMap &&
+         node.kind != RawNode::Kind::kSeq && !node.null_word;
+}
+
+const RawNode* Find(const RawNode& map, const std::string& key) {
+  for (const auto& [k, value] : map.map) {
+    if (k == key) return &value;  // the first of duplicate keys, as before
+  }
+  return nullptr;
 }
 
 }  // namespace
 
-YamlField::YamlField(std::unique_ptr<YAML::Node> node, std::string path,
+YamlField::YamlField(std::shared_ptr<const RawNode> node, std::string path,
                      std::shared_ptr<const std::string> source)
     : node_(std::move(node)), path_(std::move(path)), source_(std::move(source)) {}
 
-YamlField::YamlField(const YamlField& other)
-    : node_(std::make_unique<YAML::Node>(*other.node_)),
-      path_(other.path_),
-      source_(other.source_) {}
-
-YamlField& YamlField::operator=(const YamlField& other) {
-  if (this != &other) {
-    node_ = std::make_unique<YAML::Node>(*other.node_);
-    path_ = other.path_;
-    source_ = other.source_;
-  }
-  return *this;
-}
-
+YamlField::YamlField(const YamlField&) = default;
+YamlField& YamlField::operator=(const YamlField&) = default;
 YamlField::~YamlField() = default;
 
 YamlField YamlField::Parse(const std::string& text, const std::string& source) {
-  auto shared = std::make_shared<const std::string>(source);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw LoadError(source + ":" + std::to_string(e.mark.line + 1) +
-                    ": YAML syntax error: " + e.msg);
+  config_internal::Problems problems(source);
+  config_internal::TreeOptions options;
+  options.allow_empty = true;  // refused below with this reader's own message
+  auto root = std::make_shared<RawNode>(config_internal::ParseYamlTree(text, options, &problems));
+  if (!problems.empty()) {
+    std::string message;
+    for (const std::string& line : problems.lines())
+      message += (message.empty() ? "" : "\n") + line;
+    throw LoadError(message);
   }
-  if (const int line = ScanYaml(text, /*all_documents=*/false).first_alias_line; line > 0) {
-    throw LoadError(source + ":" + std::to_string(line) +
-                    ": YAML aliases (*name) are not accepted (each one repeats its anchor)");
-  }
-  if (!root.IsDefined() || root.IsNull()) {
+  if (root->kind == RawNode::Kind::kNull || root->null_word) {
     throw LoadError(source + ": empty file, expected a YAML map");
   }
-  return YamlField(std::make_unique<YAML::Node>(root), "", shared);
+  return YamlField(std::move(root), "", std::make_shared<const std::string>(source));
 }
 
 YamlField YamlField::Load(const std::string& path) {
@@ -78,42 +76,35 @@ YamlField YamlField::Load(const std::string& path) {
   return Parse(text.str(), path);
 }
 
-int YamlField::line() const {
-  const int l = node_->Mark().line;
-  return l >= 0 ? l + 1 : 0;
-}
+int YamlField::line() const { return node_->start_line; }
+
+bool YamlField::IsEmpty() const { return node_->kind == RawNode::Kind::kNull || node_->null_word; }
 
 std::string YamlField::Describe() const {
-  const YAML::Node& n = *node_;
-  if (!n.IsDefined() || n.IsNull()) return "an empty value";
-  if (n.IsMap()) return "a map";
-  if (n.IsSequence()) return "a sequence of " + std::to_string(n.size()) + " element(s)";
-  return "\"" + Shorten(n.Scalar()) + "\"";
+  if (IsEmpty()) return "an empty value";
+  if (node_->kind == RawNode::Kind::kMap) return "a map";
+  if (node_->kind == RawNode::Kind::kSeq) {
+    return "a sequence of " + std::to_string(node_->seq.size()) + " element(s)";
+  }
+  return "\"" + Shorten(node_->text) + "\"";
 }
 
 void YamlField::Fail(const std::string& expected) const {
-  const int l = line();
-  const std::string where = *source_ + (l > 0 ? ":" + std::to_string(l) : std::string());
   const std::string key = path_.empty() ? "top level" : "key '" + path_ + "'";
-  throw LoadError(where + ": " + key + ": expected " + expected + ", got " + Describe());
+  throw LoadError(AtLine(*source_, line()) + ": " + key + ": expected " + expected + ", got " +
+                  Describe());
 }
 
-bool YamlField::IsMap() const { return node_->IsMap(); }
+bool YamlField::IsMap() const { return node_->kind == RawNode::Kind::kMap; }
 
-bool YamlField::Has(const std::string& key) const {
-  return node_->IsMap() && (*node_)[key].IsDefined();
-}
+bool YamlField::Has(const std::string& key) const { return IsMap() && Find(*node_, key); }
 
 YamlField YamlField::Child(const std::string& key) const {
-  if (!node_->IsMap()) Fail("a map");
-  const YAML::Node child = (*node_)[key];
+  if (!IsMap()) Fail("a map");
+  const RawNode* child = Find(*node_, key);
   const std::string child_path = path_.empty() ? key : path_ + "." + key;
-  if (!child.IsDefined()) {
-    const int l = line();
-    throw LoadError(*source_ + (l > 0 ? ":" + std::to_string(l) : std::string()) +
-                    ": missing key '" + child_path + "'");
-  }
-  return YamlField(std::make_unique<YAML::Node>(child), child_path, source_);
+  if (!child) throw LoadError(AtLine(*source_, line()) + ": missing key '" + child_path + "'");
+  return YamlField(std::shared_ptr<const RawNode>(node_, child), child_path, source_);
 }
 
 std::optional<YamlField> YamlField::Optional(const std::string& key) const {
@@ -126,72 +117,67 @@ void YamlField::CheckKeys(std::initializer_list<const char*> allowed) const {
 }
 
 void YamlField::CheckKeys(const std::vector<std::string>& allowed) const {
-  if (!node_->IsMap()) Fail("a map");
-  for (const auto& entry : *node_) {
-    const std::string key = entry.first.Scalar();
+  if (!IsMap()) Fail("a map");
+  for (const auto& [key, value] : node_->map) {
     bool ok = false;
     for (const std::string& a : allowed) ok = ok || key == a;
     if (!ok) {
       std::string list;
       for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      const int l = entry.first.Mark().line;
-      throw LoadError(*source_ + (l >= 0 ? ":" + std::to_string(l + 1) : std::string()) +
-                      ": unknown key '" + (path_.empty() ? key : path_ + "." + key) + "'" +
+      throw LoadError(AtLine(*source_, value.line) + ": unknown key '" +
+                      (path_.empty() ? key : path_ + "." + key) + "'" +
                       config_internal::DidYouMean(key, allowed) + ", expected one of: " + list);
     }
   }
 }
 
 double YamlField::Number() const {
-  double v = 0.0;
-  if (!ParseDouble(*node_, &v) || !std::isfinite(v)) {
-    Fail("a finite number");
-  }
-  return v;
+  const std::optional<double> v = NumberOf(*node_);
+  if (!v || !std::isfinite(*v)) Fail("a finite number");
+  return *v;
 }
 
 double YamlField::NumberIn(double lo, double hi, bool lo_open) const {
-  double v = 0.0;
+  const std::optional<double> v = NumberOf(*node_);
   const std::string range =
       (lo_open ? "(" : "[") + FormatShortest(lo) + ", " + FormatShortest(hi) + "]";
-  if (!ParseDouble(*node_, &v) || !std::isfinite(v) || (lo_open ? !(v > lo) : !(v >= lo)) ||
-      !(v <= hi)) {
+  if (!v || !std::isfinite(*v) || (lo_open ? !(*v > lo) : !(*v >= lo)) || !(*v <= hi)) {
     Fail("a number in " + range);
   }
-  return v;
+  return *v;
 }
 
 bool YamlField::Bool() const {
-  if (node_->IsScalar() && node_->Tag() == "?") {
-    if (const std::optional<bool> value = ParseBool(node_->Scalar())) return *value;
+  if (node_->kind == RawNode::Kind::kBool && node_->caveat == ScalarCaveat::kNone) {
+    return node_->boolean;
   }
   Fail("true or false");
 }
 
 std::string YamlField::String() const {
-  if (!node_->IsScalar()) Fail("a string");
-  return node_->Scalar();
+  if (!IsScalar(*node_)) Fail("a string");
+  return node_->text;
 }
 
 world::Point YamlField::Point() const {
-  if (!node_->IsSequence() || node_->size() != 2) Fail("a point [x, y]");
+  if (node_->kind != RawNode::Kind::kSeq || node_->seq.size() != 2) Fail("a point [x, y]");
   const std::vector<YamlField> items = Sequence();
   return {items[0].Number(), items[1].Number()};
 }
 
 std::vector<YamlField> YamlField::Sequence() const {
-  if (!node_->IsSequence()) Fail("a sequence");
+  if (node_->kind != RawNode::Kind::kSeq) Fail("a sequence");
   std::vector<YamlField> items;
-  items.reserve(node_->size());
-  for (std::size_t i = 0; i < node_->size(); ++i) {
-    items.push_back(YamlField(std::make_unique<YAML::Node>((*node_)[i]),
+  items.reserve(node_->seq.size());
+  for (std::size_t i = 0; i < node_->seq.size(); ++i) {
+    items.push_back(YamlField(std::shared_ptr<const RawNode>(node_, &node_->seq[i]),
                               path_ + "[" + std::to_string(i) + "]", source_));
   }
   return items;
 }
 
 std::vector<double> YamlField::Numbers(int n) const {
-  if (!node_->IsSequence() || static_cast<int>(node_->size()) != n) {
+  if (node_->kind != RawNode::Kind::kSeq || static_cast<int>(node_->seq.size()) != n) {
     Fail("a sequence of " + std::to_string(n) + " numbers");
   }
   std::vector<double> values;

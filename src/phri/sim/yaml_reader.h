@@ -1,8 +1,11 @@
-// Strict reading of the simulator's small YAML files (scenarios, operator profiles): every
-// problem is reported as "<file>:<line>: <key>: expected <what>, got <what was there>", unknown
-// keys are errors (a typo must not silently fall back to a default), and numbers follow the one
-// number grammar of every phri file (phri/config/number_grammar.h), where a double may also be
-// written as an integer (these are not ROS parameter files).
+// Strict reading of phri's own YAML files (scenarios, operator profiles): every problem is
+// reported as "<file>:<line>: <key>: expected <what>, got <what was there>", unknown keys are
+// errors (a typo must not silently fall back to a default), and numbers follow the one number
+// grammar of every phri file (phri/config/number_grammar.h), where a double may also be written
+// as an integer (these are not ROS parameter files). The file is read through the one strict tree
+// of every phri file (phri/config/document_tree.h), so what it refuses as a whole (aliases, a
+// stray ',', several documents, bytes that are not UTF-8) is refused here too. JSON, a subset of
+// YAML's flow style, reads the same way.
 #pragma once
 
 #include <initializer_list>
@@ -14,8 +17,8 @@
 
 #include "phri/world/geometry.h"
 
-namespace YAML {
-class Node;
+namespace phri::config_internal {
+struct RawNode;
 }
 
 namespace phri::sim {
@@ -66,11 +69,13 @@ class YamlField {
   [[noreturn]] void Fail(const std::string& expected) const;
 
  private:
-  YamlField(std::unique_ptr<YAML::Node> node, std::string path,
+  // `node` shares ownership of the whole tree (an aliasing pointer into it).
+  YamlField(std::shared_ptr<const config_internal::RawNode> node, std::string path,
             std::shared_ptr<const std::string> source);
   std::string Describe() const;
+  bool IsEmpty() const;  // no value: YAML's null (an empty value, `~`, `null`)
 
-  std::unique_ptr<YAML::Node> node_;
+  std::shared_ptr<const config_internal::RawNode> node_;
   std::string path_;
   std::shared_ptr<const std::string> source_;
 };

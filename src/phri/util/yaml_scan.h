@@ -1,5 +1,6 @@
-// One pass over a YAML text's events, made by every YAML reader before it builds a tree
-// (yaml-cpp stays out of this header). It finds what yaml-cpp's tree building would mishandle:
+// One pass over a YAML text's events, made before a tree is built (by the one tree of every phri
+// file, config/document_tree, and by the bag reader's metadata.yaml; yaml-cpp stays out of this
+// header). It finds what yaml-cpp's tree building would mishandle:
 // - aliases (`*name`), which every phri reader refuses: ROS 2's parameter parser rejects them
 //   too, and an alias repeats its anchor's whole subtree wherever it appears (nested ten deep,
 //   630 bytes of "billion laughs" expand to 10^11 values: the configuration reader took 23 s and

@@ -1,7 +1,5 @@
 #include "phri/tuning/tuning_spec.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -14,135 +12,175 @@
 #include "phri/config/document_tree.h"
 #include "phri/config/number_grammar.h"
 #include "phri/util/number_format.h"
-#include "phri/util/yaml_scan.h"
 
 namespace phri::tuning {
 namespace {
 
-std::string Num(double v) { return FormatShortest(v); }
+using config_internal::RawNode;
 
-// Strict reading of one spec file: every problem names the file, the line and the key.
+// The value of `key` in a map, or nullptr when the map has none (the first of duplicate keys).
+const RawNode* Get(const RawNode& map, const char* key) {
+  if (map.kind != RawNode::Kind::kMap) return nullptr;
+  for (const auto& [k, value] : map.map) {
+    if (k == key) return &value;
+  }
+  return nullptr;
+}
+
+// A value, not YAML's null (an empty value, `~`, `null`).
+bool IsScalar(const RawNode& node) {
+  return node.kind != RawNode::Kind::kNull && node.kind != RawNode::Kind::kMap &&
+         node.kind != RawNode::Kind::kSeq && !node.null_word;
+}
+
+// Strict reading of one spec file's tree (the one tree of every phri file,
+// phri/config/document_tree.h): every problem names the file, the line and the key.
 class Reader {
  public:
   explicit Reader(std::string source) : source_(std::move(source)) {}
 
-  [[noreturn]] void Fail(const YAML::Node& node, const std::string& key,
+  [[noreturn]] void Fail(const RawNode& node, const std::string& key,
                          const std::string& expected) const {
-    std::string where = source_;
-    if (node.IsDefined() && node.Mark().line >= 0) {
-      where += ":" + std::to_string(node.Mark().line + 1);
-    }
-    throw SpecError(where + ": " + key + ": expected " + expected + ", got " + Describe(node));
+    Fail(node.start_line, key, expected, Describe(node));
   }
 
-  static std::string Describe(const YAML::Node& node) {
-    if (!node.IsDefined() || node.IsNull()) return "nothing";
-    if (node.IsScalar()) return "'" + node.Scalar() + "'";
-    if (node.IsSequence()) return "a list";
-    return "a map";
+  // A map's key that is not allowed, on the line of the key.
+  [[noreturn]] void FailKey(const RawNode& value, const std::string& key_text,
+                            const std::string& key, const std::string& expected) const {
+    Fail(value.line, key, expected, "'" + key_text + "'");
   }
 
-  void CheckKeys(const YAML::Node& node, const std::string& key,
+  [[noreturn]] void Fail(int line, const std::string& key, const std::string& expected,
+                         const std::string& got) const {
+    const std::string where = source_ + (line > 0 ? ":" + std::to_string(line) : std::string());
+    throw SpecError(where + ": " + key + ": expected " + expected + ", got " + got);
+  }
+
+  static std::string Describe(const RawNode& node) {
+    if (node.kind == RawNode::Kind::kNull || node.null_word) return "nothing";
+    if (node.kind == RawNode::Kind::kSeq) return "a list";
+    if (node.kind == RawNode::Kind::kMap) return "a map";
+    return "'" + node.text + "'";
+  }
+
+  void CheckKeys(const RawNode& node, const std::string& key,
                  std::initializer_list<const char*> allowed) const {
     CheckKeys(node, key, std::vector<std::string>(allowed.begin(), allowed.end()));
   }
 
-  void CheckKeys(const YAML::Node& node, const std::string& key,
+  void CheckKeys(const RawNode& node, const std::string& key,
                  const std::vector<std::string>& allowed) const {
-    if (!node.IsMap()) Fail(node, key, "a map");
-    for (const auto& item : node) {
-      const std::string k = item.first.Scalar();
+    if (node.kind != RawNode::Kind::kMap) Fail(node, key, "a map");
+    for (const auto& [k, value] : node.map) {
       if (std::none_of(allowed.begin(), allowed.end(),
                        [&](const std::string& a) { return k == a; })) {
         std::string list;
         for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        Fail(item.first, Join(key, k),
-             "one of the keys " + list + config_internal::DidYouMean(k, allowed));
+        FailKey(value, k, Join(key, k),
+                "one of the keys " + list + config_internal::DidYouMean(k, allowed));
       }
     }
   }
 
   // A declared field's value, by the field's type.
-  void Read(const YAML::Node& node, const std::string& key, double* out) const {
+  void Read(const RawNode& node, const std::string& key, double* out) const {
     *out = Number(node, key);
   }
-  void Read(const YAML::Node& node, const std::string& key, std::optional<double>* out) const {
+  void Read(const RawNode& node, const std::string& key, std::optional<double>* out) const {
     *out = Number(node, key);
   }
-  void Read(const YAML::Node& node, const std::string& key, int* out) const {
-    *out = Int(node, key);
-  }
-  void Read(const YAML::Node& node, const std::string& key, std::uint64_t* out) const {
+  void Read(const RawNode& node, const std::string& key, int* out) const { *out = Int(node, key); }
+  void Read(const RawNode& node, const std::string& key, std::uint64_t* out) const {
     *out = Seed(node, key);
   }
-  void Read(const YAML::Node& node, const std::string& key, bool* out) const {
+  void Read(const RawNode& node, const std::string& key, bool* out) const {
     *out = Bool(node, key);
   }
-  void Read(const YAML::Node& node, const std::string& key, std::string* out) const {
+  void Read(const RawNode& node, const std::string& key, std::string* out) const {
     *out = String(node, key);
   }
-  void Read(const YAML::Node& node, const std::string& key, std::vector<std::string>* out) const {
+  void Read(const RawNode& node, const std::string& key, std::vector<std::string>* out) const {
     *out = Strings(node, key);
   }
-  void Read(const YAML::Node& node, const std::string& key, std::vector<double>* out) const {
+  void Read(const RawNode& node, const std::string& key, std::vector<double>* out) const {
     *out = Numbers(node, key);
+  }
+
+  void Read(const RawNode& node, const std::string& key, TermArray* out) const {
+    if (node.kind != RawNode::Kind::kMap) Fail(node, key, "a map from term names to weights");
+    for (const auto& [name, value] : node.map) {
+      const std::optional<Term> term = TermFromName(name);
+      if (!term) {
+        std::string names;
+        for (int i = 0; i < kNumTerms; ++i) names += (i ? ", " : "") + std::string(TermName(i));
+        FailKey(value, name, key, "a term name (" + names + ")");
+      }
+      (*out)[static_cast<std::size_t>(*term)] = Number(value, key + "." + name);
+    }
+  }
+  void Read(const RawNode& node, const std::string& key, Aggregation* out) const {
+    const std::optional<Aggregation> mode = AggregationFromName(String(node, key));
+    if (!mode) Fail(node, key, "mean, mean_plus_kappa_std or worst_case");
+    *out = *mode;
   }
 
   static std::string Join(const std::string& a, const std::string& b) {
     return a.empty() ? b : a + "." + b;
   }
 
-  // Numbers and bools follow the one number grammar (phri/config/number_grammar.h); a quoted
-  // or tagged scalar is neither.
-  static bool IsPlain(const YAML::Node& node) { return node.IsScalar() && node.Tag() == "?"; }
-
-  double Number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(node, key, "a number");
-    const std::optional<double> v = IsPlain(node) ? ParseNumber(node.Scalar()) : std::nullopt;
-    if (!v || !std::isfinite(*v)) Fail(node, key, "a finite number");
-    return *v;
+  // Numbers and bools follow the one number grammar (phri/config/number_grammar.h), as the tree
+  // typed them; a quoted or tagged scalar (a caveat) is neither.
+  double Number(const RawNode& node, const std::string& key) const {
+    if (!IsScalar(node)) Fail(node, key, "a number");
+    const bool number = node.caveat == ScalarCaveat::kNone &&
+                        (node.kind == RawNode::Kind::kInt || node.kind == RawNode::Kind::kDouble);
+    if (!number || !std::isfinite(node.number)) Fail(node, key, "a finite number");
+    return node.number;
   }
 
-  int Int(const YAML::Node& node, const std::string& key) const {
+  int Int(const RawNode& node, const std::string& key) const {
     Number(node, key);
-    const std::optional<std::int64_t> v = ParseInteger(node.Scalar());
-    if (!v || *v < -1000000000 || *v > 1000000000) Fail(node, key, "an integer");
-    return static_cast<int>(*v);
+    if (node.kind != RawNode::Kind::kInt || node.integer < -1000000000 ||
+        node.integer > 1000000000) {
+      Fail(node, key, "an integer");
+    }
+    return static_cast<int>(node.integer);
   }
 
-  std::uint64_t Seed(const YAML::Node& node, const std::string& key) const {
-    const std::optional<std::int64_t> v =
-        IsPlain(node) ? ParseInteger(node.Scalar()) : std::nullopt;
-    if (!v || *v < 0) Fail(node, key, "a non-negative integer");
-    return static_cast<std::uint64_t>(*v);
+  std::uint64_t Seed(const RawNode& node, const std::string& key) const {
+    if (node.kind != RawNode::Kind::kInt || node.caveat != ScalarCaveat::kNone ||
+        node.integer < 0) {
+      Fail(node, key, "a non-negative integer");
+    }
+    return static_cast<std::uint64_t>(node.integer);
   }
 
-  bool Bool(const YAML::Node& node, const std::string& key) const {
-    if (IsPlain(node)) {
-      if (const std::optional<bool> value = ParseBool(node.Scalar())) return *value;
+  bool Bool(const RawNode& node, const std::string& key) const {
+    if (node.kind == RawNode::Kind::kBool && node.caveat == ScalarCaveat::kNone) {
+      return node.boolean;
     }
     Fail(node, key, "true or false");
   }
 
-  std::string String(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(node, key, "a string");
-    return node.Scalar();
+  std::string String(const RawNode& node, const std::string& key) const {
+    if (!IsScalar(node)) Fail(node, key, "a string");
+    return node.text;
   }
 
-  std::vector<std::string> Strings(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence()) Fail(node, key, "a list of names");
+  std::vector<std::string> Strings(const RawNode& node, const std::string& key) const {
+    if (node.kind != RawNode::Kind::kSeq) Fail(node, key, "a list of names");
     std::vector<std::string> out;
-    for (std::size_t i = 0; i < node.size(); ++i) {
-      out.push_back(String(node[i], key + "[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < node.seq.size(); ++i) {
+      out.push_back(String(node.seq[i], key + "[" + std::to_string(i) + "]"));
     }
     return out;
   }
 
-  std::vector<double> Numbers(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence()) Fail(node, key, "a list of numbers");
+  std::vector<double> Numbers(const RawNode& node, const std::string& key) const {
+    if (node.kind != RawNode::Kind::kSeq) Fail(node, key, "a list of numbers");
     std::vector<double> out;
-    for (std::size_t i = 0; i < node.size(); ++i) {
-      out.push_back(Number(node[i], key + "[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < node.seq.size(); ++i) {
+      out.push_back(Number(node.seq[i], key + "[" + std::to_string(i) + "]"));
     }
     return out;
   }
@@ -169,17 +207,18 @@ DecisionVariable NewVariable(const std::string& key) {
   return v;
 }
 
-void ApplyVariables(const Reader& r, const YAML::Node& node, bool only_listed,
+void ApplyVariables(const Reader& r, const RawNode& node, bool only_listed,
                     std::vector<DecisionVariable>* variables) {
-  if (!node.IsMap()) r.Fail(node, "variables", "a map from configuration keys to settings");
+  if (node.kind != RawNode::Kind::kMap) {
+    r.Fail(node, "variables", "a map from configuration keys to settings");
+  }
   if (only_listed) variables->clear();
-  for (const auto& item : node) {
-    const std::string key = item.first.Scalar();
+  for (const auto& [key, value] : node.map) {
     const std::string where = "variables." + key;
     if (!FindField(key)) {
-      r.Fail(item.first, "variables",
-             "a double field of the configuration (e.g. human.mass, dynamic.k_d[0]; see "
-             "docs/config.md)");
+      r.FailKey(value, key, "variables",
+                "a double field of the configuration (e.g. human.mass, dynamic.k_d[0]; see "
+                "docs/config.md)");
     }
     auto it = std::find_if(variables->begin(), variables->end(),
                            [&](const DecisionVariable& v) { return v.key == key; });
@@ -187,11 +226,10 @@ void ApplyVariables(const Reader& r, const YAML::Node& node, bool only_listed,
       variables->push_back(NewVariable(key));
       it = variables->end() - 1;
     }
-    const YAML::Node& value = item.second;
-    if (value.IsScalar()) {
-      if (value.Scalar() == "fixed") {
+    if (IsScalar(value)) {
+      if (value.text == "fixed") {
         it->fixed = true;
-      } else if (value.Scalar() == "free") {
+      } else if (value.text == "free") {
         it->fixed = false;
       } else {
         r.Fail(value, where, "fixed, free or a map {lower, upper, fixed, value, start}");
@@ -199,14 +237,16 @@ void ApplyVariables(const Reader& r, const YAML::Node& node, bool only_listed,
       continue;
     }
     r.CheckKeys(value, where, {"lower", "upper", "fixed", "value", "start"});
-    if (value["lower"]) it->lower = r.Number(value["lower"], where + ".lower");
-    if (value["upper"]) it->upper = r.Number(value["upper"], where + ".upper");
-    if (value["fixed"]) it->fixed = r.Bool(value["fixed"], where + ".fixed");
-    if (value["value"] && value["start"]) {
-      r.Fail(value["start"], where + ".start", "either value (fixed) or start (free), not both");
+    if (const RawNode* v = Get(value, "lower")) it->lower = r.Number(*v, where + ".lower");
+    if (const RawNode* v = Get(value, "upper")) it->upper = r.Number(*v, where + ".upper");
+    if (const RawNode* v = Get(value, "fixed")) it->fixed = r.Bool(*v, where + ".fixed");
+    const RawNode* fixed_value = Get(value, "value");
+    const RawNode* start = Get(value, "start");
+    if (fixed_value && start) {
+      r.Fail(*start, where + ".start", "either value (fixed) or start (free), not both");
     }
-    if (value["value"]) it->value = r.Number(value["value"], where + ".value");
-    if (value["start"]) it->value = r.Number(value["start"], where + ".start");
+    if (fixed_value) it->value = r.Number(*fixed_value, where + ".value");
+    if (start) it->value = r.Number(*start, where + ".start");
   }
 }
 
@@ -257,7 +297,7 @@ void VisitStageFields(Stage& s, Visitor&& visit) {
 template <class Pareto, class Visitor>
 void VisitParetoFields(Pareto& p, Visitor&& visit) {
   visit("comfort_shares", p.comfort_shares, SpecBounds{}, "one extra local stage per share");
-  visit("evaluations", p.evaluations, SpecBounds{}, "per share");
+  visit("evaluations", p.evaluations, SpecBounds{1}, "per share");
   visit("algorithm", p.algorithm, SpecBounds{}, "NLopt name");
 }
 
@@ -265,10 +305,34 @@ void VisitParetoFields(Pareto& p, Visitor&& visit) {
 template <class Spec, class Visitor>
 void VisitOptimizerFields(Spec& s, Visitor&& visit) {
   visit("seed", s.seed, SpecBounds{}, "of the search");
-  visit("threads", s.threads, SpecBounds{}, "0: one per core");
-  visit("checkpoint_every", s.checkpoint_every, SpecBounds{}, "evaluations between checkpoints");
+  visit("threads", s.threads, SpecBounds{0}, "0: one per core");
+  visit("checkpoint_every", s.checkpoint_every, SpecBounds{1}, "evaluations between checkpoints");
+}
+
+// The top level's scalar keys (its sections are the declarations above, read by
+// ApplyTuningSpecYaml; `variables` and `only_listed_variables` are read by hand).
+template <class Spec, class Visitor>
+void VisitTopLevelFields(Spec& s, Visitor&& visit) {
+  visit("name", s.name, SpecBounds{}, "the spec's name, in reports and the manifest");
+  visit("description", s.description, SpecBounds{}, "free text");
+}
+
+// The cost section (CostWeights and AggregationOptions check the values).
+template <class Cost, class Visitor>
+void VisitCostFields(Cost& c, Visitor&& visit) {
+  visit("comfort_share", c.weights.comfort_share, SpecBounds{}, "s of J = s C + (1 − s) E, in [0, 1]");
+  visit("weights", c.weights.term, SpecBounds{}, "weight of each term inside its group (comfort or error), ≥ 0; a missing term keeps its weight");
+  visit("aggregation", c.aggregation.mode, SpecBounds{}, "how a candidate's runs combine: mean, mean_plus_kappa_std (mean + κ std) or worst_case");
+  visit("kappa", c.aggregation.kappa, SpecBounds{}, "κ of mean_plus_kappa_std, ≥ 0");
 }
 // clang-format on
+
+// The top-level keys after the declared ones, in the order messages list them.
+const std::initializer_list<const char*> kSectionKeys = {"variables",  "only_listed_variables",
+                                                         "cost",       "constraints",
+                                                         "bank",       "held_out",
+                                                         "validation", "robustness",
+                                                         "optimizer",  "pareto"};
 
 // The keys a declaration names, then `extra` (keys read by hand).
 template <class Declaration>
@@ -282,16 +346,16 @@ std::vector<std::string> DeclaredKeys(Declaration&& declaration,
 
 // Reads the declared keys of a section map (its keys already checked).
 template <class Declaration>
-void ReadDeclared(const Reader& r, const YAML::Node& node, const std::string& section,
+void ReadDeclared(const Reader& r, const RawNode& node, const std::string& section,
                   Declaration&& declaration) {
   declaration([&](const char* key, auto& field, const SpecBounds&, const char*) {
-    if (const YAML::Node value = node[key]) r.Read(value, section + "." + key, &field);
+    if (const RawNode* value = Get(node, key)) r.Read(*value, Reader::Join(section, key), &field);
   });
 }
 
 // A section that holds declared keys only.
 template <class Declaration>
-void ReadSection(const Reader& r, const YAML::Node& node, const std::string& section,
+void ReadSection(const Reader& r, const RawNode& node, const std::string& section,
                  Declaration&& declaration) {
   r.CheckKeys(node, section, DeclaredKeys(declaration));
   ReadDeclared(r, node, section, declaration);
@@ -315,25 +379,26 @@ std::string BoundsProblem(Declaration&& declaration) {
     if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
       const double v = static_cast<double>(field);
       if (problem.empty() && !(std::isfinite(v) && b.Contains(v))) {
-        problem = std::string(key) + " = " + Num(v) +
-                  (std::isfinite(b.hi)
-                       ? " must be in [" + Num(b.lo) + ", " + Num(b.hi) + (b.hi_open ? ")" : "]")
-                       : " must be ≥ " + Num(b.lo));
+        problem = std::string(key) + " = " + FormatShortest(v) +
+                  (std::isfinite(b.hi) ? " must be in [" + FormatShortest(b.lo) + ", " +
+                                             FormatShortest(b.hi) + (b.hi_open ? ")" : "]")
+                                       : " must be ≥ " + FormatShortest(b.lo));
       }
     }
   });
   return problem;
 }
 
-void ApplyBank(const Reader& r, const YAML::Node& node, const std::string& key, BankSpec* bank) {
+void ApplyBank(const Reader& r, const RawNode& node, const std::string& key, BankSpec* bank) {
   ReadSection(r, node, key, [&](auto&& visit) { VisitBankFields(*bank, visit); });
-  if (key != "bank" && node["generated_runs"]) {  // generated runs are the tuning bank's own
-    r.Fail(node["generated_runs"], key + ".generated_runs",
+  const RawNode* generated = Get(node, "generated_runs");
+  if (key != "bank" && generated) {  // generated runs are the tuning bank's own
+    r.Fail(*generated, key + ".generated_runs",
            "no generated_runs (only the tuning bank takes generated runs)");
   }
 }
 
-StageOptions ReadStage(const Reader& r, const YAML::Node& node, const std::string& key) {
+StageOptions ReadStage(const Reader& r, const RawNode& node, const std::string& key) {
   StageOptions s;
   ReadSection(r, node, key, [&](auto&& visit) { VisitStageFields(s, visit); });
   std::string error;
@@ -372,12 +437,18 @@ bool TuningSpec::IsValid(std::string* error) const {
   if (!held_out.empty() && !held_out.IsValid(&e)) return fail("held_out: " + e);
   if (!validation.IsValid(&e)) return fail("validation: " + e);
   if (!robustness.IsValid(&e)) return fail("robustness: " + e);
-  if (threads < 0) return fail("optimizer.threads must be ≥ 0");
-  if (checkpoint_every < 1) return fail("optimizer.checkpoint_every must be ≥ 1");
+  // The declared bounds of the optimizer and pareto keys (the stages are checked below).
+  if (const std::string p = BoundsProblem([&](auto&& v) { VisitOptimizerFields(*this, v); });
+      !p.empty()) {
+    return fail("optimizer." + p);
+  }
   for (double s : pareto.comfort_shares) {
     if (!(s >= 0.0 && s <= 1.0)) return fail("pareto.comfort_shares must lie in [0, 1]");
   }
-  if (pareto.evaluations < 1) return fail("pareto.evaluations must be ≥ 1");
+  if (const std::string p = BoundsProblem([&](auto&& v) { VisitParetoFields(pareto, v); });
+      !p.empty()) {
+    return fail("pareto." + p);
+  }
   const std::vector<StageOptions> all = AllStages();
   for (std::size_t i = 0; i < all.size(); ++i) {
     if (!all[i].IsValid(&e)) return fail("stage " + all[i].label + ": " + e);
@@ -395,7 +466,7 @@ std::vector<StageOptions> TuningSpec::AllStages() const {
   std::vector<StageOptions> all = stages;
   for (double share : pareto.comfort_shares) {
     StageOptions s;
-    s.label = "pareto s=" + Num(share);
+    s.label = "pareto s=" + FormatShortest(share);
     s.algorithm = pareto.algorithm;
     s.max_evaluations = pareto.evaluations;
     s.comfort_share = share;
@@ -447,88 +518,61 @@ TuningSpec DefaultTuningSpec() {
 
 void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::string& source) {
   const Reader r(source);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw SpecError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML (" + e.msg +
-                    ")");
+  config_internal::Problems problems(source);
+  config_internal::TreeOptions options;
+  options.allow_empty = true;
+  const RawNode root = config_internal::ParseYamlTree(text, options, &problems);
+  if (!problems.empty()) {
+    std::string message;
+    for (const std::string& line : problems.lines())
+      message += (message.empty() ? "" : "\n") + line;
+    throw SpecError(message);
   }
-  if (const int line = ScanYaml(text, /*all_documents=*/false).first_alias_line; line > 0) {
-    throw SpecError(source + ":" + std::to_string(line) +
-                    ": YAML aliases (*name) are not accepted (each one repeats its anchor)");
-  }
-  if (root.IsNull()) return;  // an empty file changes nothing
-  r.CheckKeys(root, "",
-              {"name", "description", "variables", "only_listed_variables", "cost", "constraints",
-               "bank", "held_out", "validation", "robustness", "optimizer", "pareto"});
+  if (root.kind == RawNode::Kind::kNull || root.null_word) return;  // an empty file changes nothing
   TuningSpec s = *spec;
-  if (root["name"]) s.name = r.String(root["name"], "name");
-  if (root["description"]) s.description = r.String(root["description"], "description");
-  const bool only = root["only_listed_variables"]
-                        ? r.Bool(root["only_listed_variables"], "only_listed_variables")
-                        : false;
-  if (root["variables"]) {
-    ApplyVariables(r, root["variables"], only, &s.variables);
+  const auto top = [&](auto&& visit) { VisitTopLevelFields(s, visit); };
+  r.CheckKeys(root, "", DeclaredKeys(top, kSectionKeys));
+  ReadDeclared(r, root, "", top);
+  const RawNode* only_node = Get(root, "only_listed_variables");
+  const bool only = only_node ? r.Bool(*only_node, "only_listed_variables") : false;
+  if (const RawNode* v = Get(root, "variables")) {
+    ApplyVariables(r, *v, only, &s.variables);
   } else if (only) {
-    r.Fail(root["only_listed_variables"], "only_listed_variables", "a variables section");
+    r.Fail(*only_node, "only_listed_variables", "a variables section");
   }
-  if (const YAML::Node c = root["cost"]) {
-    r.CheckKeys(c, "cost", {"comfort_share", "weights", "aggregation", "kappa"});
-    if (c["comfort_share"]) {
-      s.cost.weights.comfort_share = r.Number(c["comfort_share"], "cost.comfort_share");
-    }
-    if (const YAML::Node w = c["weights"]) {
-      if (!w.IsMap()) r.Fail(w, "cost.weights", "a map from term names to weights");
-      for (const auto& item : w) {
-        const std::string name = item.first.Scalar();
-        const std::optional<Term> term = TermFromName(name);
-        if (!term) {
-          std::string names;
-          for (int i = 0; i < kNumTerms; ++i) names += (i ? ", " : "") + std::string(TermName(i));
-          r.Fail(item.first, "cost.weights", "a term name (" + names + ")");
-        }
-        s.cost.weights.term[static_cast<std::size_t>(*term)] =
-            r.Number(item.second, "cost.weights." + name);
-      }
-    }
-    if (c["aggregation"]) {
-      const std::string a = r.String(c["aggregation"], "cost.aggregation");
-      const std::optional<Aggregation> mode = AggregationFromName(a);
-      if (!mode)
-        r.Fail(c["aggregation"], "cost.aggregation", "mean, mean_plus_kappa_std or worst_case");
-      s.cost.aggregation.mode = *mode;
-    }
-    if (c["kappa"]) s.cost.aggregation.kappa = r.Number(c["kappa"], "cost.kappa");
+  if (const RawNode* c = Get(root, "cost")) {
+    ReadSection(r, *c, "cost", [&](auto&& visit) { VisitCostFields(s.cost, visit); });
   }
-  if (const YAML::Node c = root["constraints"]) {
-    ReadSection(r, c, "constraints",
+  if (const RawNode* c = Get(root, "constraints")) {
+    ReadSection(r, *c, "constraints",
                 [&](auto&& visit) { VisitConstraintFields(s.cost.constraints, visit); });
   }
-  if (root["bank"]) ApplyBank(r, root["bank"], "bank", &s.bank);
-  if (root["held_out"]) ApplyBank(r, root["held_out"], "held_out", &s.held_out);
-  if (const YAML::Node v = root["validation"]) {
-    ReadSection(r, v, "validation",
+  if (const RawNode* b = Get(root, "bank")) ApplyBank(r, *b, "bank", &s.bank);
+  if (const RawNode* b = Get(root, "held_out")) ApplyBank(r, *b, "held_out", &s.held_out);
+  if (const RawNode* v = Get(root, "validation")) {
+    ReadSection(r, *v, "validation",
                 [&](auto&& visit) { VisitValidationFields(s.validation, visit); });
   }
-  if (const YAML::Node b = root["robustness"]) {
-    ReadSection(r, b, "robustness",
+  if (const RawNode* b = Get(root, "robustness")) {
+    ReadSection(r, *b, "robustness",
                 [&](auto&& visit) { VisitRobustnessFields(s.robustness, visit); });
   }
-  if (const YAML::Node o = root["optimizer"]) {
+  if (const RawNode* o = Get(root, "optimizer")) {
     const auto optimizer = [&](auto&& visit) { VisitOptimizerFields(s, visit); };
-    r.CheckKeys(o, "optimizer", DeclaredKeys(optimizer, {"stages"}));
-    ReadDeclared(r, o, "optimizer", optimizer);
-    if (const YAML::Node st = o["stages"]) {
-      if (!st.IsSequence() || st.size() == 0) r.Fail(st, "optimizer.stages", "a non-empty list");
+    r.CheckKeys(*o, "optimizer", DeclaredKeys(optimizer, {"stages"}));
+    ReadDeclared(r, *o, "optimizer", optimizer);
+    if (const RawNode* st = Get(*o, "stages")) {
+      if (st->kind != RawNode::Kind::kSeq || st->seq.empty()) {
+        r.Fail(*st, "optimizer.stages", "a non-empty list");
+      }
       s.stages.clear();
-      for (std::size_t i = 0; i < st.size(); ++i) {
-        s.stages.push_back(ReadStage(r, st[i], "optimizer.stages[" + std::to_string(i) + "]"));
+      for (std::size_t i = 0; i < st->seq.size(); ++i) {
+        s.stages.push_back(ReadStage(r, st->seq[i], "optimizer.stages[" + std::to_string(i) + "]"));
       }
     }
   }
-  if (const YAML::Node p = root["pareto"]) {
-    ReadSection(r, p, "pareto", [&](auto&& visit) { VisitParetoFields(s.pareto, visit); });
+  if (const RawNode* p = Get(root, "pareto")) {
+    ReadSection(r, *p, "pareto", [&](auto&& visit) { VisitParetoFields(s.pareto, visit); });
   }
   std::string error;
   if (!s.IsValid(&error)) throw SpecError(source + ": " + error);
@@ -596,6 +640,171 @@ std::string TuningSpecToJson(const TuningSpec& spec) {
         {"stages", stages}}},
   };
   return j.dump(2);
+}
+
+namespace {
+
+// A field's type and value as docs/tuning-spec.md shows them.
+std::string DocType(double) { return "number"; }
+std::string DocType(const std::optional<double>&) { return "number"; }
+std::string DocType(int) { return "integer"; }
+std::string DocType(std::uint64_t) { return "integer ≥ 0"; }
+std::string DocType(bool) { return "true / false"; }
+std::string DocType(const std::string&) { return "text"; }
+std::string DocType(const std::vector<std::string>&) { return "list of names"; }
+std::string DocType(const std::vector<double>&) { return "list of numbers"; }
+std::string DocType(const TermArray&) { return "map: term → number"; }
+std::string DocType(Aggregation) { return "name"; }
+
+std::string DocValue(double v) { return "`" + FormatShortest(v) + "`"; }
+std::string DocValue(const std::optional<double>& v) { return v ? DocValue(*v) : "(none)"; }
+std::string DocValue(int v) { return "`" + std::to_string(v) + "`"; }
+std::string DocValue(std::uint64_t v) { return "`" + std::to_string(v) + "`"; }
+std::string DocValue(bool v) { return v ? "`true`" : "`false`"; }
+std::string DocValue(const std::string& v) { return "`\"" + v + "\"`"; }
+std::string DocValue(Aggregation v) { return std::string("`") + ToString(v) + "`"; }
+template <class T>
+std::string DocList(const std::vector<T>& values) {
+  std::string text;
+  for (const T& v : values) {
+    if constexpr (std::is_same_v<T, double>) {
+      text += (text.empty() ? "" : ", ") + FormatShortest(v);
+    } else {
+      text += (text.empty() ? "" : ", ") + v;
+    }
+  }
+  return "`[" + text + "]`";
+}
+std::string DocValue(const std::vector<std::string>& v) { return DocList(v); }
+std::string DocValue(const std::vector<double>& v) { return DocList(v); }
+std::string DocValue(const TermArray& v) {
+  std::string text;
+  for (int i = 0; i < kNumTerms; ++i) {
+    text += (i ? ", " : "") + std::string(TermName(i)) + ": " +
+            FormatShortest(v[static_cast<std::size_t>(i)]);
+  }
+  return "`{" + text + "}`";
+}
+
+std::string DocBounds(const SpecBounds& b) {
+  if (!std::isfinite(b.lo) && !std::isfinite(b.hi)) return "";
+  if (!std::isfinite(b.hi)) return "≥ " + FormatShortest(b.lo);
+  return "[" + FormatShortest(b.lo) + ", " + FormatShortest(b.hi) + (b.hi_open ? ")" : "]");
+}
+
+// One section's table: a row per declared key, with a default column per entry of `columns`
+// (the tuning and held-out banks share their keys); declaration(column, visit) visits the
+// column's values.
+template <class Declaration>
+std::string DocTable(const std::vector<std::string>& columns, Declaration&& declaration,
+                     const std::string& extra_rows = "") {
+  struct Row {
+    std::string key, type, bounds, description;
+    std::vector<std::string> values;
+  };
+  std::vector<Row> rows;
+  for (std::size_t column = 0; column < columns.size(); ++column) {
+    std::size_t row = 0;
+    declaration(column, [&](const char* key, const auto& field, const SpecBounds& b,
+                            const char* description) {
+      if (column == 0) rows.push_back({key, DocType(field), DocBounds(b), description, {}});
+      rows[row++].values.push_back(DocValue(field));
+    });
+  }
+  std::string md = "| key | type |";
+  for (const std::string& c : columns) md += " " + c + " |";
+  md += " bounds | description |\n|---|---|";
+  for (std::size_t i = 0; i < columns.size(); ++i) md += "---|";
+  md += "---|---|\n";
+  for (const Row& r : rows) {
+    md += "| `" + r.key + "` | " + r.type + " |";
+    for (const std::string& v : r.values) md += " " + v + " |";
+    md += (r.bounds.empty() ? "" : " " + r.bounds) + " | " + r.description + " |\n";
+  }
+  return md + extra_rows + "\n";
+}
+
+}  // namespace
+
+std::string TuningSpecDocsMarkdown() {
+  const TuningSpec d = DefaultTuningSpec();
+  const StageOptions stage;
+  const std::vector<std::string> one = {"default"};
+  std::string md =
+      "<!-- Generated by `phri config docs --tuning-spec` from the declarations in "
+      "tuning/phri/tuning/tuning_spec.{h,cc} (VisitBankFields and the like). Do not edit: a test "
+      "compares this file with the generated text. -->\n"
+      "# Tuning spec files\n\n"
+      "A tuning spec says what `phri tune` searches, how it scores a candidate, on which runs and "
+      "with which optimiser (the method: docs/tuning-method.md). `phri tune --profile NAME` "
+      "reads `share/tuning/profiles/NAME.yaml` over the built-in defaults below, `--spec FILE` a "
+      "file of yours over that; `share/tuning/default.yaml` writes every default out. Each "
+      "section's keys are declared once in `tuning/phri/tuning/tuning_spec.{h,cc}` "
+      "(`VisitBankFields`, `VisitStageFields`, …) with a description; that declaration drives "
+      "reading, the bounds checks, the spec's JSON in the manifest and this page.\n\n"
+      "A spec is a YAML map; every section and key is optional and a missing key keeps the value "
+      "it had (the default, or the file read before). Reading is strict, through the same tree "
+      "and number grammar as every phri file: an unknown key, a value of the wrong type or one "
+      "out of range is refused with the file, the line and the key. A bounds column left empty "
+      "means the section's own check applies (e.g. a stage's algorithm must be a supported "
+      "one).\n\n"
+      "```yaml\n"
+      "name: elderly\n"
+      "variables:\n"
+      "  human.mass: {lower: 0.02, upper: 0.5}\n"
+      "  obstacle.d_l: fixed\n"
+      "cost: {comfort_share: 0.7}\n"
+      "bank: {scenarios: [paper_corridor, door], operators: [elderly], operator_samples: 3}\n"
+      "optimizer:\n"
+      "  stages:\n"
+      "    - {label: global, algorithm: GN_DIRECT_L, max_evaluations: 120}\n"
+      "    - {label: local, algorithm: LN_BOBYQA, max_evaluations: 80}\n"
+      "```\n\n";
+  TuningSpec top = d;
+  md += "## Top level\n\n" +
+        DocTable(
+            one, [&](std::size_t, auto&& visit) { VisitTopLevelFields(top, visit); },
+            "| `variables` | map: configuration key → setting | the paper's ten gains free, "
+            "the obstacle parameters fixed (share/tuning/default.yaml) | | the decision "
+            "variables, merged by key into the list: each a double field of the "
+            "configuration (docs/config.md) with `fixed`, `free` or a map {lower, upper, "
+            "fixed, value, start}; a variable not in the list is bounded by its paper value "
+            "÷/× 5 inside the field's bounds |\n"
+            "| `only_listed_variables` | true / false | `false` | | true: the listed "
+            "variables replace the list instead of being merged into it |\n");
+  TuningSpec cost = d;
+  md += "## `cost`\n\n" +
+        DocTable(one, [&](std::size_t, auto&& visit) { VisitCostFields(cost.cost, visit); });
+  TuningSpec constraints = d;
+  md += "## `constraints`\n\n" + DocTable(one, [&](std::size_t, auto&& visit) {
+          VisitConstraintFields(constraints.cost.constraints, visit);
+        });
+  md +=
+      "## `bank` and `held_out`\n\n"
+      "The tuning bank (every candidate is scored on it) and the held-out bank (for the report "
+      "only, never seen by the optimiser) take the same keys.\n\n" +
+      DocTable({"bank", "held_out"}, [&](std::size_t column, auto&& visit) {
+        VisitBankFields(column == 0 ? d.bank : d.held_out, visit);
+      });
+  md += "## `validation`\n\n" + DocTable(one, [&](std::size_t, auto&& visit) {
+          VisitValidationFields(d.validation, visit);
+        });
+  md += "## `robustness`\n\n" + DocTable(one, [&](std::size_t, auto&& visit) {
+          VisitRobustnessFields(d.robustness, visit);
+        });
+  md += "## `optimizer`\n\n" +
+        DocTable(
+            one, [&](std::size_t, auto&& visit) { VisitOptimizerFields(d, visit); },
+            "| `stages` | list of stage maps | GN_DIRECT_L (120), then LN_BOBYQA (80) | | "
+            "the search's stages, in order (keys below); replaces the whole list |\n");
+  md +=
+      "### A stage of `optimizer.stages`\n\n"
+      "The default column is a stage's when a key is left out.\n\n" +
+      DocTable(one, [&](std::size_t, auto&& visit) { VisitStageFields(stage, visit); });
+  md += "## `pareto`\n\n" +
+        DocTable(one, [&](std::size_t, auto&& visit) { VisitParetoFields(d.pareto, visit); });
+  md.pop_back();  // one newline at the end
+  return md;
 }
 
 }  // namespace phri::tuning

@@ -2,7 +2,8 @@
 // YAML files layered over built-in defaults (DefaultTuningSpec): `phri tune --profile elderly`
 // reads share/tuning/profiles/elderly.yaml over the defaults, `--spec FILE` a user's file over
 // that. Every section and key is optional; unknown keys are errors ("file:line: key: …"). The
-// format, with every default, is share/tuning/default.yaml and docs/tuning-method.md.
+// format, with every default, is share/tuning/default.yaml, docs/tuning-spec.md (generated from
+// the declarations below and in tuning_spec.cc) and docs/tuning-method.md.
 //
 //   name: elderly
 //   description: …
@@ -165,5 +166,9 @@ void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::s
 
 /// The spec as JSON (for the manifest and the checkpoint's context).
 std::string TuningSpecToJson(const TuningSpec& spec);
+
+/// The markdown of docs/tuning-spec.md: every key of a spec file with its type, default and
+/// description, from the same declarations that read it (`phri config docs --tuning-spec`).
+std::string TuningSpecDocsMarkdown();
 
 }  // namespace phri::tuning
