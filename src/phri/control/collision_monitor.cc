@@ -28,6 +28,24 @@ void ArcPose(double unit_u, double unit_omega, double s, double* x, double* y,
     *y = radius * (1.0 - std::cos(*theta));
   }
 }
+
+// The circle around the bounding box of points [begin, end) (begin < end), its radius widened
+// by a relative 1e-9 for the rounding of the half-diagonal; callers add kBoundSlack and their
+// own kBoundRelative term.
+struct BoundingCircle {
+  double x, y, radius;
+};
+BoundingCircle BoundingCircleOf(const double* x, const double* y, int begin, int end) noexcept {
+  double x_low = x[begin], x_high = x_low, y_low = y[begin], y_high = y_low;
+  for (int k = begin + 1; k < end; ++k) {
+    x_low = std::min(x_low, x[k]);
+    x_high = std::max(x_high, x[k]);
+    y_low = std::min(y_low, y[k]);
+    y_high = std::max(y_high, y[k]);
+  }
+  return {0.5 * (x_low + x_high), 0.5 * (y_low + y_high),
+          0.5 * std::hypot(x_high - x_low, y_high - y_low) * (1.0 + 1e-9)};
+}
 }  // namespace
 
 CollisionMonitor::CollisionMonitor(const ControllerConfig& config, Search search)
@@ -160,17 +178,11 @@ inline void CollisionMonitor::Keep(double x, double y, double distance_squared,
 
 void CollisionMonitor::CloseGroup(int begin) noexcept {
   if (kept_ <= begin || groups_ >= static_cast<int>(group_x_.size())) return;
-  double x_low = px_[begin], x_high = x_low, y_low = py_[begin], y_high = y_low;
-  for (int j = begin + 1; j < kept_; ++j) {
-    x_low = std::min(x_low, px_[j]);
-    x_high = std::max(x_high, px_[j]);
-    y_low = std::min(y_low, py_[j]);
-    y_high = std::max(y_high, py_[j]);
-  }
+  const BoundingCircle circle = BoundingCircleOf(px_.data(), py_.data(), begin, kept_);
   const int g = groups_++;
-  group_x_[g] = 0.5 * (x_low + x_high);
-  group_y_[g] = 0.5 * (y_low + y_high);
-  group_radius_[g] = 0.5 * std::hypot(x_high - x_low, y_high - y_low) * (1.0 + 1e-9) + kBoundSlack +
+  group_x_[g] = circle.x;
+  group_y_[g] = circle.y;
+  group_radius_[g] = circle.radius + kBoundSlack +
                      kBoundRelative * (std::abs(group_x_[g]) + std::abs(group_y_[g]));
   group_begin_[g] = begin;
   group_end_[g] = kept_;
@@ -631,20 +643,13 @@ void CollisionMonitor::Remember(std::span<const double> ranges, const Pose2& odo
   for (int first = 0; first < stored; first += kChunk) {
     const int begin = slot * num_beams_ + first;
     const int end = slot * num_beams_ + std::min(first + kChunk, stored);
-    double x_low = memory_x_[begin], x_high = x_low, y_low = memory_y_[begin], y_high = y_low;
-    for (int k = begin + 1; k < end; ++k) {
-      x_low = std::min(x_low, memory_x_[k]);
-      x_high = std::max(x_high, memory_x_[k]);
-      y_low = std::min(y_low, memory_y_[k]);
-      y_high = std::max(y_high, memory_y_[k]);
-    }
+    const BoundingCircle circle = BoundingCircleOf(memory_x_.data(), memory_y_.data(), begin, end);
     const int chunk = slot * chunks_per_slot_ + first / kChunk;
-    chunk_x_[chunk] = 0.5 * (x_low + x_high);
-    chunk_y_[chunk] = 0.5 * (y_low + y_high);
-    const double radius = 0.5 * std::hypot(x_high - x_low, y_high - y_low) * (1.0 + 1e-9);
+    chunk_x_[chunk] = circle.x;
+    chunk_y_[chunk] = circle.y;
     chunk_radius_[chunk] =
-        radius + kBoundSlack +
-        kBoundRelative * (std::abs(chunk_x_[chunk]) + std::abs(chunk_y_[chunk]) + radius);
+        circle.radius + kBoundSlack +
+        kBoundRelative * (std::abs(chunk_x_[chunk]) + std::abs(chunk_y_[chunk]) + circle.radius);
   }
   if (moved) {
     memory_last_slot_ = slot;
