@@ -1,8 +1,8 @@
 // The format-neutral tree of a strict YAML or JSON file: the one tree every phri file is read
-// through (the configuration reader and writer, and YamlField for scenarios, operator profiles
-// and tuning specs; an internal header, not installed). Parsing refuses what ROS 2's parameter
-// parser refuses as a whole (not UTF-8, control characters, aliases, several documents; anchors
-// in a ROS 2 parameter file) and types every plain scalar with the one number grammar
+// through (the configuration reader and writer, YamlField for scenarios and operator profiles,
+// the tuning spec's reader; an internal header, not installed). Parsing refuses what ROS 2's
+// parameter parser refuses as a whole (not UTF-8, control characters, aliases, several documents;
+// anchors in a ROS 2 parameter file) and types every plain scalar with the one number grammar
 // (number_grammar.h).
 #pragma once
 
