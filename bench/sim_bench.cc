@@ -23,17 +23,17 @@ const std::string kShare = PHRI_SOURCE_DIR "/share";
 // Simulator is reused across iterations, as a tuning worker does.
 void BM_ClosedLoopPaperCorridor(benchmark::State& state) {
   bench::ResetPeakMemory();
-  sim::Simulator simulator(sim::LoadScenario(kShare + "/scenarios/paper_corridor.yaml"));
-  const sim::OperatorProfile person = sim::LoadOperatorProfile(kShare + "/operators/healthy.yaml");
+  Simulator simulator(LoadScenario(kShare + "/scenarios/paper_corridor.yaml"));
+  const OperatorProfile person = LoadOperatorProfile(kShare + "/operators/healthy.yaml");
   const ControllerConfig config;
-  const sim::SimulationOptions options;
-  sim::SimulationSummary summary;
+  const SimulationOptions options;
+  SimulationSummary summary;
   for (auto _ : state) {
     summary = simulator.Run(config, person, options);
     benchmark::DoNotOptimize(summary.duration_s);
   }
-  if (summary.termination == sim::Termination::kIntegratorFailure ||
-      summary.termination == sim::Termination::kInvalidInput) {
+  if (summary.termination == Termination::kIntegratorFailure ||
+      summary.termination == Termination::kInvalidInput) {
     state.SkipWithError(summary.message.c_str());
   }
   // Simulated seconds per wall-clock second (kIsIterationInvariantRate: × iterations / time).
@@ -51,14 +51,14 @@ BENCHMARK(BM_ClosedLoopPaperCorridor)->Unit(benchmark::kMillisecond);
 // 64 poses between the start and the waypoints, cycled), with the default laser geometry.
 void BM_LaserScanCluttered(benchmark::State& state) {
   bench::ResetPeakMemory();
-  const sim::Scenario scenario = sim::LoadScenario(kShare + "/scenarios/cluttered.yaml");
-  world::LaserScanner scanner;
+  const Scenario scenario = LoadScenario(kShare + "/scenarios/cluttered.yaml");
+  LaserScanner scanner;
   const int beams = scanner.geometry().num_beams;
   std::vector<double> ranges(beams);
   std::vector<Pose2> poses;
-  world::Point from{scenario.start.x, scenario.start.y};
+  Point from{scenario.start.x, scenario.start.y};
   for (const auto& waypoint : scenario.route) {
-    const world::Point to = waypoint.point;
+    const Point to = waypoint.point;
     for (int i = 0; i < 16; ++i) {
       const double s = i / 16.0;
       Pose2 p;

@@ -18,8 +18,8 @@ void RegisterBagCommand(CLI::App& app) {
   info->add_option("BAG", *path, "A bag directory (with metadata.yaml) or a .db3 / .mcap file")
       ->required();
   info->callback([path] {
-    phri::bag::Bag opened = phri::bag::Bag::Open(*path);
-    std::cout << phri::bag::DescribeBag(opened);
+    phri::Bag opened = phri::Bag::Open(*path);
+    std::cout << phri::DescribeBag(opened);
   });
 }
 

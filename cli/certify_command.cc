@@ -74,7 +74,7 @@ bool Run(const CertifyOptions& o) {
   options.runs = o.runs;
   options.seed = o.seed;
   options.threads = o.threads;
-  world::Footprint footprint;
+  Footprint footprint;
   footprint.length = candidate.monitor.footprint_length;
   footprint.width = candidate.monitor.footprint_width;
   footprint.offset = candidate.monitor.footprint_offset;

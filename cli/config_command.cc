@@ -55,11 +55,11 @@ void Validate(const ConfigOptions& options) {
 
 // docs/operators.md shows the shipped healthy and elderly profiles beside the defaults.
 std::string OperatorDocs() {
-  std::vector<sim::OperatorProfile> shipped;
+  std::vector<OperatorProfile> shipped;
   for (const char* name : {"healthy", "elderly"}) {
-    shipped.push_back(sim::LoadOperatorProfile(ResolveShareFile(name, "operators")));
+    shipped.push_back(LoadOperatorProfile(ResolveShareFile(name, "operators")));
   }
-  return sim::OperatorProfileDocsMarkdown(shipped);
+  return OperatorProfileDocsMarkdown(shipped);
 }
 
 void Docs(const ConfigOptions& options) {

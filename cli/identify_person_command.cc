@@ -96,9 +96,9 @@ void Run(const IdentifyPersonOptions& o) {
   if (!o.fix.empty() && !PersonIdentificationOptions::ParseFixed(o.fix, &options.fixed, &error)) {
     throw std::invalid_argument("--fix: " + error);
   }
-  options.initial = sim::LoadOperatorProfile(Resolve(o.person, "--operator", "operators"));
+  options.initial = LoadOperatorProfile(Resolve(o.person, "--operator", "operators"));
   if (!o.scenario.empty()) {
-    options.scenario = sim::LoadScenario(Resolve(o.scenario, "--scenario", "scenarios"));
+    options.scenario = LoadScenario(Resolve(o.scenario, "--scenario", "scenarios"));
   }
   options.admittance.force_scale = o.force_scale;
   options.max_num_iterations = o.max_iterations;
@@ -126,8 +126,8 @@ void Run(const IdentifyPersonOptions& o) {
   // Everything is built and checked before the first file is written.
   std::vector<std::pair<std::string, std::string>> files;
   if (!o.out.empty()) {
-    const std::string yaml = sim::OperatorProfileToYaml(s.profile, Header(o, s));
-    sim::ParseOperatorProfileYaml(yaml, o.out);  // throws if phri could not load it back
+    const std::string yaml = OperatorProfileToYaml(s.profile, Header(o, s));
+    ParseOperatorProfileYaml(yaml, o.out);  // throws if phri could not load it back
     files.emplace_back(o.out, yaml);
   }
   if (!o.report.empty()) files.emplace_back(o.report, s.ToJson() + "\n");

@@ -125,14 +125,14 @@ std::vector<std::string> RunGnuplot(const PlotOptions& o, const std::string& nam
 }
 
 /// The map's primitives as gnuplot data: one polyline per block, blank-line separated.
-std::string MapData(const world::WorldMap& map) {
+std::string MapData(const WorldMap& map) {
   std::ostringstream out;
   out.precision(10);
   out << "x,y\n";
-  for (const world::Edge& e : map.edges()) {
+  for (const Edge& e : map.edges()) {
     out << e.a.x << "," << e.a.y << "\n" << e.b.x << "," << e.b.y << "\n\n";
   }
-  for (const world::Disc& d : map.discs()) {
+  for (const Disc& d : map.discs()) {
     for (int i = 0; i <= 48; ++i) {
       const double a = 2.0 * 3.14159265358979323846 * i / 48;
       out << d.centre.x + d.radius * std::cos(a) << "," << d.centre.y + d.radius * std::sin(a)
@@ -159,7 +159,7 @@ std::vector<std::string> PlotSimulation(const PlotOptions& o) {
   if (!o.scenario.empty()) {
     const std::string path =
         ResolveShareFile(o.scenario, "scenarios", ".yaml", CurrentExecutablePath());
-    const sim::Scenario scenario = sim::LoadScenario(path);
+    const Scenario scenario = LoadScenario(path);
     Prepare(o);
     const std::string map_file = (fs::path(o.out_dir) / "map.csv").string();
     WriteFileAtomically(map_file, MapData(scenario.map));

@@ -27,7 +27,7 @@ struct ScenariosOptions {
 
 std::string KnownFamilies() {
   std::string known;
-  for (const std::string& n : sim::ScenarioFamilyNames()) known += (known.empty() ? "" : ", ") + n;
+  for (const std::string& n : ScenarioFamilyNames()) known += (known.empty() ? "" : ", ") + n;
   return known;
 }
 
@@ -36,7 +36,7 @@ void Generate(const ScenariosOptions& o) {
   if (o.family.empty()) {
     throw std::invalid_argument("--family is required (one of " + KnownFamilies() + ")");
   }
-  if (!sim::FindScenarioFamily(o.family)) {
+  if (!FindScenarioFamily(o.family)) {
     throw std::invalid_argument("--family: unknown family '" + o.family +
                                 "' (known: " + KnownFamilies() + ")");
   }
@@ -52,7 +52,7 @@ void Generate(const ScenariosOptions& o) {
   if (!fs::is_directory(o.out_dir, ec)) {
     throw std::invalid_argument("--out-dir " + o.out_dir + ": not an existing directory");
   }
-  sim::FamilyOptions options;
+  FamilyOptions options;
   const ControllerConfig config = o.config.Resolve();
   options.footprint.length = config.monitor.footprint_length;
   options.footprint.width = config.monitor.footprint_width;
@@ -62,7 +62,7 @@ void Generate(const ScenariosOptions& o) {
   std::vector<FileContent> files;
   for (int i = 0; i < o.count; ++i) {
     // The file name does not depend on the draw, so it is checked before drawing.
-    const std::string path = (fs::path(o.out_dir) / sim::FamilySceneFileName(o.family, i)).string();
+    const std::string path = (fs::path(o.out_dir) / FamilySceneFileName(o.family, i)).string();
     if (fs::exists(path, ec)) {
       throw std::invalid_argument("--out-dir: " + path +
                                   " already exists (scenes are never overwritten; remove it or "
@@ -73,7 +73,7 @@ void Generate(const ScenariosOptions& o) {
   CheckOutputPaths(outputs);
   std::vector<int> attempts;
   for (int i = 0; i < o.count; ++i) {
-    sim::GeneratedScenario scene = sim::GenerateFamilyScenario(o.family, o.seed, i, options);
+    GeneratedScenario scene = GenerateFamilyScenario(o.family, o.seed, i, options);
     const std::string path = (fs::path(o.out_dir) / scene.file_name).string();
     if (path != outputs[i].path) throw std::logic_error("scene file name mismatch: " + path);
     files.push_back({path, std::move(scene.yaml)});
@@ -88,7 +88,7 @@ void Generate(const ScenariosOptions& o) {
 }
 
 void Docs(const ScenariosOptions& o) {
-  const std::string markdown = sim::ScenarioFamiliesMarkdown();
+  const std::string markdown = ScenarioFamiliesMarkdown();
   if (o.output.empty()) {
     std::cout << markdown;
   } else {

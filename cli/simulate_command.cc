@@ -24,8 +24,8 @@ struct SimulateOptions {
   bool no_noise = false;
   bool no_compare = false;
   double duration = 0.0;
-  double rtol = sim::SimulationOptions{}.relative_tolerance;
-  double atol = sim::SimulationOptions{}.absolute_tolerance;
+  double rtol = SimulationOptions{}.relative_tolerance;
+  double atol = SimulationOptions{}.absolute_tolerance;
   std::string out;
   std::string summary;
 };
@@ -36,10 +36,10 @@ void Run(const SimulateOptions& o) {
   const std::string exe = CurrentExecutablePath();
   const std::string scenario_path = ResolveShareFile(o.scenario, "scenarios", ".yaml", exe);
   const std::string person_path = ResolveShareFile(o.person, "operators", ".yaml", exe);
-  const sim::Scenario scenario = sim::LoadScenario(scenario_path);
-  const sim::OperatorProfile person = sim::LoadOperatorProfile(person_path);
+  const Scenario scenario = LoadScenario(scenario_path);
+  const OperatorProfile person = LoadOperatorProfile(person_path);
 
-  sim::SimulationOptions options;
+  SimulationOptions options;
   options.seed = o.seed;
   options.sensor_noise = !o.no_noise;
   if (o.no_gaussian) options.gaussian_zone = false;
@@ -50,17 +50,17 @@ void Run(const SimulateOptions& o) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
 
-  sim::SimulationLog log;
-  const sim::SimulationSummary summary = sim::Simulate(config, scenario, person, options, &log);
-  if (summary.termination == sim::Termination::kInvalidInput) {
+  SimulationLog log;
+  const SimulationSummary summary = Simulate(config, scenario, person, options, &log);
+  if (summary.termination == Termination::kInvalidInput) {
     throw std::invalid_argument(summary.message);
   }
 
   // Both outputs are prepared, then written together (none when one cannot be written).
   std::vector<FileContent> files;
-  if (!o.out.empty()) files.push_back({o.out, sim::LogToCsv(log)});
+  if (!o.out.empty()) files.push_back({o.out, LogToCsv(log)});
   if (!o.summary.empty()) {
-    nlohmann::ordered_json j = nlohmann::ordered_json::parse(sim::SummaryToJson(summary));
+    nlohmann::ordered_json j = nlohmann::ordered_json::parse(SummaryToJson(summary));
     j["inputs"] = {{"scenario", scenario.name},
                    {"scenario_file", scenario_path},
                    {"operator", person.name},
@@ -76,7 +76,7 @@ void Run(const SimulateOptions& o) {
   std::cout << scenario.name << " with " << person.name << ": " << summary.BriefReport() << "\n";
   if (!o.out.empty()) std::cout << "log: " << o.out << " (" << log.size() << " rows)\n";
   if (!o.summary.empty()) std::cout << "summary: " << o.summary << "\n";
-  if (summary.termination == sim::Termination::kIntegratorFailure) {
+  if (summary.termination == Termination::kIntegratorFailure) {
     std::cerr << "phri: error: the integrator failed: " << summary.message << "\n";
     throw CLI::RuntimeError(2);
   }

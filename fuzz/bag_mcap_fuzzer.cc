@@ -1,5 +1,5 @@
-// libFuzzer target: the ROS 2 bag readers on an MCAP file (phri::bag::McapReader through
-// phri::bag::Bag, chunks with zstd and lz4) and the CDR decoding of every message type phri
+// libFuzzer target: the ROS 2 bag readers on an MCAP file (phri::McapReader through
+// phri::Bag, chunks with zstd and lz4) and the CDR decoding of every message type phri
 // knows (Fast CDR), on the messages of the file and on the raw input itself.
 #include <cstddef>
 #include <cstdint>
@@ -13,10 +13,10 @@
 namespace {
 
 void DecodeAll(std::string_view bytes) {
-  phri::bag::RosMessage message;
-  for (const auto& name : phri::bag::KnownRosMessageTypes()) {
+  phri::RosMessage message;
+  for (const auto& name : phri::KnownRosMessageTypes()) {
     try {
-      phri::bag::FindRosMessageType(name)->Decode(bytes, &message);
+      phri::FindRosMessageType(name)->Decode(bytes, &message);
     } catch (const std::runtime_error&) {
     }
   }
@@ -28,10 +28,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   DecodeAll(bytes);
   try {
-    phri::bag::Bag bag = phri::bag::Bag::FromMemory("input.mcap", bytes);
+    phri::Bag bag = phri::Bag::FromMemory("input.mcap", bytes);
     std::set<std::string> all;
     for (const auto& topic : bag.topics()) all.insert(topic.name);
-    bag.ReadMessages(all, [](const phri::bag::BagMessage& m) { DecodeAll(m.data); });
+    bag.ReadMessages(all, [](const phri::BagMessage& m) { DecodeAll(m.data); });
     bag.Summary();
   } catch (const std::runtime_error&) {
     // the documented refusal

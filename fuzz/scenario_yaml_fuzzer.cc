@@ -1,6 +1,6 @@
 // libFuzzer target: the simulator's YAML readers. The same text goes to the scenario loader
 // (ParseScenarioYaml) and to the operator-profile loader (ParseOperatorProfileYaml). Contract
-// (scenario.h, operator_profile.h): a parse throws LoadError or returns an object that passes
+// (scenario.h, operator_profile.h): a parse throws ScenarioLoadError or returns an object that passes
 // its IsValid; a laser scan of an accepted map from the scenario's start pose gives, for every
 // beam, a range in [0, max_range] or +inf (no return).
 #include <cmath>
@@ -19,8 +19,8 @@
 
 namespace {
 
-void CheckScan(const phri::sim::Scenario& scenario) {
-  static phri::world::LaserScanner scanner;  // default geometry: 181 beams, 8 m
+void CheckScan(const phri::Scenario& scenario) {
+  static phri::LaserScanner scanner;  // default geometry: 181 beams, 8 m
   static std::vector<double> ranges(scanner.geometry().num_beams);
   scanner.Scan(scenario.map, scenario.start, ranges);
   for (double r : ranges) {
@@ -36,22 +36,22 @@ void CheckScan(const phri::sim::Scenario& scenario) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    const phri::sim::Scenario scenario = phri::sim::ParseScenarioYaml(text, "fuzz.yaml");
+    const phri::Scenario scenario = phri::ParseScenarioYaml(text, "fuzz.yaml");
     std::string error;
     if (!scenario.IsValid(&error)) phri::fuzz::Fail("accepted scenario is invalid:", error);
     CheckScan(scenario);
-  } catch (const phri::sim::LoadError&) {
+  } catch (const phri::ScenarioLoadError&) {
   } catch (const std::exception& e) {
-    phri::fuzz::Fail("ParseScenarioYaml threw something other than LoadError:", e.what());
+    phri::fuzz::Fail("ParseScenarioYaml threw something other than ScenarioLoadError:", e.what());
   }
   try {
-    const phri::sim::OperatorProfile profile =
-        phri::sim::ParseOperatorProfileYaml(text, "fuzz.yaml");
+    const phri::OperatorProfile profile =
+        phri::ParseOperatorProfileYaml(text, "fuzz.yaml");
     std::string error;
     if (!profile.IsValid(&error)) phri::fuzz::Fail("accepted operator profile is invalid:", error);
-  } catch (const phri::sim::LoadError&) {
+  } catch (const phri::ScenarioLoadError&) {
   } catch (const std::exception& e) {
-    phri::fuzz::Fail("ParseOperatorProfileYaml threw something other than LoadError:", e.what());
+    phri::fuzz::Fail("ParseOperatorProfileYaml threw something other than ScenarioLoadError:", e.what());
   }
   return 0;
 }

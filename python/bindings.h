@@ -29,8 +29,8 @@ void RegisterController(py::module_& m);
 
 /// A scenario / operator profile from a shipped name, a file (str or os.PathLike), a dict with
 /// the file's keys, or the bound object itself (sim_bindings.cc).
-sim::Scenario ScenarioFromPython(const py::handle& value);
-sim::OperatorProfile OperatorFromPython(const py::handle& value);
+Scenario ScenarioFromPython(const py::handle& value);
+OperatorProfile OperatorFromPython(const py::handle& value);
 
 /// A JSON text (a report, a manifest's part) as Python objects (json.loads).
 inline py::object Json(const std::string& text) {

@@ -38,7 +38,7 @@ PYBIND11_MODULE(_phri, m) {
       if (p) std::rethrow_exception(p);
     } catch (const phri::ConfigError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
-    } catch (const phri::sim::LoadError& e) {
+    } catch (const phri::ScenarioLoadError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
     } catch (const phri::tuning::SpecError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());

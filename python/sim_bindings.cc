@@ -1,5 +1,5 @@
 // Closed-loop simulation: scenarios and operator profiles (shipped names, files or dicts, read by
-// the same strict parsers as the files) and sim::Simulate, whose log comes back as numpy arrays
+// the same strict parsers as the files) and Simulate, whose log comes back as numpy arrays
 // viewing the C++ log (no copy).
 #include <pybind11/stl.h>
 
@@ -31,40 +31,40 @@ std::string PathText(const py::handle& value) {
   return py::cast<std::string>(py::module_::import("os").attr("fspath")(value));
 }
 
-sim::Scenario ToScenario(const py::handle& value) {
-  if (py::isinstance<sim::Scenario>(value)) return value.cast<sim::Scenario>();
+Scenario ToScenario(const py::handle& value) {
+  if (py::isinstance<Scenario>(value)) return value.cast<Scenario>();
   if (py::isinstance<py::dict>(value)) {
     const std::string text = DictToYaml(value);
-    return InputBoundary([&] { return sim::ParseScenarioYaml(text, "<dict>"); });
+    return InputBoundary([&] { return ParseScenarioYaml(text, "<dict>"); });
   }
   if (!IsPath(value))
     throw py::type_error("scenario: expected a name, a path, a dict or a Scenario");
   const std::string name = PathText(value);
-  return InputBoundary([&] { return sim::LoadScenario(ResolveShareFile(name, "scenarios")); });
+  return InputBoundary([&] { return LoadScenario(ResolveShareFile(name, "scenarios")); });
 }
 
-sim::OperatorProfile ToOperator(const py::handle& value) {
-  if (py::isinstance<sim::OperatorProfile>(value)) return value.cast<sim::OperatorProfile>();
+OperatorProfile ToOperator(const py::handle& value) {
+  if (py::isinstance<OperatorProfile>(value)) return value.cast<OperatorProfile>();
   if (py::isinstance<py::dict>(value)) {
     const std::string text = DictToYaml(value);
-    return InputBoundary([&] { return sim::ParseOperatorProfileYaml(text, "<dict>"); });
+    return InputBoundary([&] { return ParseOperatorProfileYaml(text, "<dict>"); });
   }
   if (!IsPath(value)) {
     throw py::type_error("operator: expected a name, a path, a dict or an Operator");
   }
   const std::string name = PathText(value);
   return InputBoundary(
-      [&] { return sim::LoadOperatorProfile(ResolveShareFile(name, "operators")); });
+      [&] { return LoadOperatorProfile(ResolveShareFile(name, "operators")); });
 }
 
-py::dict SummaryDict(const sim::SimulationSummary& summary) {
-  return py::module_::import("json").attr("loads")(sim::SummaryToJson(summary));
+py::dict SummaryDict(const SimulationSummary& summary) {
+  return py::module_::import("json").attr("loads")(SummaryToJson(summary));
 }
 
-py::dict LogDict(sim::SimulationLog log) {
+py::dict LogDict(SimulationLog log) {
   auto [owned, capsule] = Own(std::move(log));
   py::dict columns;
-  for (const auto& info : sim::SimulationLog::Columns()) {
+  for (const auto& info : SimulationLog::Columns()) {
     columns[info.name] = View(owned->*info.column, capsule);
   }
   return columns;
@@ -72,46 +72,46 @@ py::dict LogDict(sim::SimulationLog log) {
 
 }  // namespace
 
-sim::Scenario ScenarioFromPython(const py::handle& value) { return ToScenario(value); }
-sim::OperatorProfile OperatorFromPython(const py::handle& value) { return ToOperator(value); }
+Scenario ScenarioFromPython(const py::handle& value) { return ToScenario(value); }
+OperatorProfile OperatorFromPython(const py::handle& value) { return ToOperator(value); }
 
 void RegisterSimulation(py::module_& m) {
-  py::class_<sim::Scenario>(m, "Scenario",
+  py::class_<Scenario>(m, "Scenario",
                             "A simulation scenario (docs/simulation.md): map, start, route, goal, "
                             "time limit. From phri.load_scenario().")
-      .def_readonly("name", &sim::Scenario::name)
-      .def_readonly("description", &sim::Scenario::description)
-      .def_readonly("source", &sim::Scenario::source)
-      .def_readwrite("duration", &sim::Scenario::duration)
-      .def_readwrite("person_start_time", &sim::Scenario::person_start_time)
-      .def_readwrite("laser_noise_std", &sim::Scenario::laser_noise_std)
+      .def_readonly("name", &Scenario::name)
+      .def_readonly("description", &Scenario::description)
+      .def_readonly("source", &Scenario::source)
+      .def_readwrite("duration", &Scenario::duration)
+      .def_readwrite("person_start_time", &Scenario::person_start_time)
+      .def_readwrite("laser_noise_std", &Scenario::laser_noise_std)
       .def_property_readonly(
           "start",
-          [](const sim::Scenario& s) { return py::make_tuple(s.start.x, s.start.y, s.start.psi); })
+          [](const Scenario& s) { return py::make_tuple(s.start.x, s.start.y, s.start.psi); })
       .def_property_readonly("route",
-                             [](const sim::Scenario& s) {
+                             [](const Scenario& s) {
                                py::list route;
-                               for (const sim::Waypoint& w : s.route) {
+                               for (const Waypoint& w : s.route) {
                                  route.append(py::make_tuple(w.point.x, w.point.y));
                                }
                                return route;
                              })
       .def_property_readonly("goal",
-                             [](const sim::Scenario& s) {
+                             [](const Scenario& s) {
                                return py::make_tuple(s.goal.centre.x, s.goal.centre.y,
                                                      s.goal.radius);
                              })
-      .def("__repr__", [](const sim::Scenario& s) { return "<phri.Scenario " + s.name + ">"; });
+      .def("__repr__", [](const Scenario& s) { return "<phri.Scenario " + s.name + ">"; });
 
-  py::class_<sim::OperatorProfile> op(
+  py::class_<OperatorProfile> op(
       m, "Operator",
       "The simulated person's parameters (docs/simulation.md, \"Person\"); SI units, angles "
       "in radians. From phri.load_operator(), or Operator() for the built-in healthy one.");
-  op.def(py::init(&sim::HealthyOperator))
-      .def_readwrite("name", &sim::OperatorProfile::name)
-      .def_readwrite("description", &sim::OperatorProfile::description)
-      .def_readonly("source", &sim::OperatorProfile::source);
-#define PHRI_OPERATOR_FIELD(f) op.def_readwrite(#f, &sim::OperatorProfile::f)
+  op.def(py::init(&HealthyOperator))
+      .def_readwrite("name", &OperatorProfile::name)
+      .def_readwrite("description", &OperatorProfile::description)
+      .def_readonly("source", &OperatorProfile::source);
+#define PHRI_OPERATOR_FIELD(f) op.def_readwrite(#f, &OperatorProfile::f)
   PHRI_OPERATOR_FIELD(preferred_speed);
   PHRI_OPERATOR_FIELD(acceleration_time);
   PHRI_OPERATOR_FIELD(speed_gain);
@@ -131,14 +131,14 @@ void RegisterSimulation(py::module_& m) {
 #undef PHRI_OPERATOR_FIELD
   op.def(
         "problems",
-        [](const sim::OperatorProfile& p) {
+        [](const OperatorProfile& p) {
           std::string error;
           return p.IsValid(&error) ? std::string() : error;
         },
         "Why the profile is invalid, or '' when it is valid.")
       .def(
           "to_dict",
-          [](const sim::OperatorProfile& p) {
+          [](const OperatorProfile& p) {
             // The keys of the profile files (angles in degrees there).
             py::dict d;
             d["name"] = p.name;
@@ -164,7 +164,7 @@ void RegisterSimulation(py::module_& m) {
           "The profile as a dict with the keys of share/operators/*.yaml (load_operator "
           "reads it back).")
       .def("__repr__",
-           [](const sim::OperatorProfile& p) { return "<phri.Operator " + p.name + ">"; });
+           [](const OperatorProfile& p) { return "<phri.Operator " + p.name + ">"; });
 
   m.def(
       "scenario_names", [] { return ListShareNames("scenarios"); },
@@ -185,9 +185,9 @@ void RegisterSimulation(py::module_& m) {
          bool stop_on_collision) {
         const ControllerConfig c =
             config.is_none() ? PresetByName("paper") : config.cast<ControllerConfig>();
-        const sim::Scenario s = ToScenario(scenario);
-        const sim::OperatorProfile p = ToOperator(person);
-        sim::SimulationOptions options;
+        const Scenario s = ToScenario(scenario);
+        const OperatorProfile p = ToOperator(person);
+        SimulationOptions options;
         options.seed = seed;
         options.sensor_noise = sensor_noise;
         options.gaussian_zone = gaussian_zone;
@@ -197,17 +197,17 @@ void RegisterSimulation(py::module_& m) {
         options.absolute_tolerance = atol;
         options.stop_on_collision = stop_on_collision;
         if (std::string error; !options.IsValid(&error)) throw py::value_error(error);
-        sim::SimulationLog log;
-        sim::SimulationSummary summary;
+        SimulationLog log;
+        SimulationSummary summary;
         {
           // One run has no progress hook: Ctrl-C is acted on when it returns.
           py::gil_scoped_release release;
-          summary = sim::Simulate(c, s, p, options, &log);
+          summary = Simulate(c, s, p, options, &log);
         }
-        if (summary.termination == sim::Termination::kInvalidInput) {
+        if (summary.termination == Termination::kInvalidInput) {
           throw py::value_error(summary.message);
         }
-        if (summary.termination == sim::Termination::kIntegratorFailure) {
+        if (summary.termination == Termination::kIntegratorFailure) {
           throw std::runtime_error("the integrator failed: " + summary.message);
         }
         return py::make_tuple(LogDict(std::move(log)), SummaryDict(summary));
@@ -216,8 +216,8 @@ void RegisterSimulation(py::module_& m) {
       py::arg("operator") = "healthy", py::kw_only(), py::arg("seed") = 1,
       py::arg("sensor_noise") = true, py::arg("gaussian_zone") = py::none(),
       py::arg("compare_gaussian_zone") = true, py::arg("duration") = 0.0,
-      py::arg("rtol") = sim::SimulationOptions{}.relative_tolerance,
-      py::arg("atol") = sim::SimulationOptions{}.absolute_tolerance,
+      py::arg("rtol") = SimulationOptions{}.relative_tolerance,
+      py::arg("atol") = SimulationOptions{}.absolute_tolerance,
       py::arg("stop_on_collision") = true,
       R"doc(One closed-loop run (phri simulate): returns (log, summary).
 

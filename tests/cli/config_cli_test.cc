@@ -222,8 +222,8 @@ TEST_F(ConfigCli, DocsOfTheOperatorProfiles) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const std::string share = std::string(PHRI_SOURCE_DIR) + "/share/operators/";
   EXPECT_EQ(run.out,
-            sim::OperatorProfileDocsMarkdown({sim::LoadOperatorProfile(share + "healthy.yaml"),
-                                              sim::LoadOperatorProfile(share + "elderly.yaml")}));
+            OperatorProfileDocsMarkdown({LoadOperatorProfile(share + "healthy.yaml"),
+                                              LoadOperatorProfile(share + "elderly.yaml")}));
 }
 
 }  // namespace

@@ -43,7 +43,7 @@ TEST_F(ScenariosCli, WritesScenesThatLoadAndRepeatByteForByte) {
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(Files(a), 3u);
   for (const char* name : {"door_000.yaml", "door_001.yaml", "door_002.yaml"}) {
-    const sim::Scenario s = sim::LoadScenario((a / name).string());
+    const Scenario s = LoadScenario((a / name).string());
     EXPECT_FALSE(s.route.empty()) << name;
     EXPECT_NE(run.out.find((a / name).string()), std::string::npos) << run.out;
   }
@@ -61,10 +61,10 @@ TEST_F(ScenariosCli, FootprintComesFromTheConfiguration) {
                         "' --family door --count 2 --seed 4 --out-dir '" + dir_.string() + "'");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   for (const char* name : {"door_000.yaml", "door_001.yaml"}) {
-    const sim::Scenario s = sim::LoadScenario((dir_ / name).string());
+    const Scenario s = LoadScenario((dir_ / name).string());
     EXPECT_EQ(s.footprint.width, 0.7) << name;
-    const world::Box right = s.map.primitive(s.map.FindPrimitive("door1_right")).bounds;
-    const world::Box left = s.map.primitive(s.map.FindPrimitive("door1_left")).bounds;
+    const Box right = s.map.primitive(s.map.FindPrimitive("door1_right")).bounds;
+    const Box left = s.map.primitive(s.map.FindPrimitive("door1_left")).bounds;
     EXPECT_GE(left.lo.y - right.hi.y, 0.7 + 0.2 - 1e-9) << name;
   }
 }

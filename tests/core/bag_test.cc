@@ -84,14 +84,14 @@ void ExpectRobotValues(const Dataset& d, int n) {
 // CDR
 
 TEST(RosMessage, DecodesOdometryAndDerivesYaw) {
-  const bag::RosMessageType* type = bag::FindRosMessageType("nav_msgs/msg/Odometry");
+  const RosMessageType* type = FindRosMessageType("nav_msgs/msg/Odometry");
   ASSERT_NE(type, nullptr);
-  bag::RosMessage m;
+  RosMessage m;
   type->Decode(test::CdrOdometry(kT0 + 123, 1.5, -2.5, 0.7, 0.3, -0.4), &m);
   ASSERT_TRUE(m.stamp_ns.has_value());
   EXPECT_EQ(*m.stamp_ns, kT0 + 123);
   auto number = [&](const std::string& path) {
-    return *bag::RosMessageType::Number(m, type->Resolve(path));
+    return *RosMessageType::Number(m, type->Resolve(path));
   };
   EXPECT_EQ(number("pose.pose.position.x"), 1.5);
   EXPECT_EQ(number("pose.pose.position.y"), -2.5);
@@ -102,27 +102,27 @@ TEST(RosMessage, DecodesOdometryAndDerivesYaw) {
 }
 
 TEST(RosMessage, DecodesStringsFloatsAndScans) {
-  bag::RosMessage m;
-  bag::FindRosMessageType("std_msgs/msg/String")->Decode(test::CdrString("Hello, world! 3"), &m);
+  RosMessage m;
+  FindRosMessageType("std_msgs/msg/String")->Decode(test::CdrString("Hello, world! 3"), &m);
   EXPECT_EQ(m.strings.at(0), "Hello, world! 3");
-  bag::FindRosMessageType("std_msgs/msg/Float64")->Decode(test::CdrFloat64(-7.25), &m);
+  FindRosMessageType("std_msgs/msg/Float64")->Decode(test::CdrFloat64(-7.25), &m);
   EXPECT_EQ(m.numbers.at(0), -7.25);
   test::CdrWriter scan;
   scan.Stamp(kT0).Str("laser");
   for (float v : {-1.5f, 1.5f, 0.01f, 0.1f, 0.2f, 0.05f, 30.0f}) scan.F32(v);
   scan.U32(3).F32(1.0f).F32(2.5f).F32(4.0f).U32(0);
-  const bag::RosMessageType* laser = bag::FindRosMessageType("sensor_msgs/msg/LaserScan");
+  const RosMessageType* laser = FindRosMessageType("sensor_msgs/msg/LaserScan");
   laser->Decode(scan.Bytes(), &m);
-  EXPECT_EQ(*bag::RosMessageType::Number(m, laser->Resolve("ranges[1]")), 2.5);
-  EXPECT_FALSE(bag::RosMessageType::Number(m, laser->Resolve("ranges[3]")).has_value());
-  EXPECT_EQ(*bag::RosMessageType::Number(m, laser->Resolve("range_max")), 30.0);
+  EXPECT_EQ(*RosMessageType::Number(m, laser->Resolve("ranges[1]")), 2.5);
+  EXPECT_FALSE(RosMessageType::Number(m, laser->Resolve("ranges[3]")).has_value());
+  EXPECT_EQ(*RosMessageType::Number(m, laser->Resolve("range_max")), 30.0);
 }
 
 TEST(RosMessage, RefusesBadCdrSayingWhat) {
-  const bag::RosMessageType* twist = bag::FindRosMessageType("geometry_msgs/msg/Twist");
-  bag::RosMessage m;
+  const RosMessageType* twist = FindRosMessageType("geometry_msgs/msg/Twist");
+  RosMessage m;
   const std::string good = test::CdrTwist(1, 2);
-  auto error = [&](const bag::RosMessageType* type, const std::string& bytes) {
+  auto error = [&](const RosMessageType* type, const std::string& bytes) {
     try {
       type->Decode(bytes, &m);
     } catch (const std::runtime_error& e) {
@@ -139,9 +139,9 @@ TEST(RosMessage, RefusesBadCdrSayingWhat) {
   // A string that claims 4 GB: refused before anything is allocated.
   std::string huge = test::CdrString("x");
   huge[4] = huge[5] = huge[6] = huge[7] = '\xff';
-  EXPECT_NE(error(bag::FindRosMessageType("std_msgs/msg/String"), huge).find("only"),
+  EXPECT_NE(error(FindRosMessageType("std_msgs/msg/String"), huge).find("only"),
             std::string::npos);
-  EXPECT_EQ(bag::FindRosMessageType("rcl_interfaces/msg/Log"), nullptr);
+  EXPECT_EQ(FindRosMessageType("rcl_interfaces/msg/Log"), nullptr);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -396,14 +396,14 @@ TEST(RealBags, TalkerBagsHoldTenHelloWorlds) {
   for (const char* name : {"talker_sqlite3", "talker_mcap"}) {
     const fs::path dir = Rosbag2Dir() / "upstream" / name;
     PHRI_SKIP_WITHOUT_DATA(dir / "metadata.yaml");
-    bag::Bag bag = bag::Bag::Open(dir.string());
+    Bag bag = Bag::Open(dir.string());
     ASSERT_NE(bag.FindTopic("/topic"), nullptr) << name;
     EXPECT_EQ(bag.FindTopic("/topic")->type, "std_msgs/msg/String");
     ASSERT_NE(bag.FindTopic("/rosout"), nullptr);
-    const bag::RosMessageType* string_type = bag::FindRosMessageType("std_msgs/msg/String");
+    const RosMessageType* string_type = FindRosMessageType("std_msgs/msg/String");
     std::vector<std::string> texts;
-    bag.ReadMessages({"/topic"}, [&](const bag::BagMessage& m) {
-      bag::RosMessage decoded;
+    bag.ReadMessages({"/topic"}, [&](const BagMessage& m) {
+      RosMessage decoded;
       string_type->Decode(m.data, &decoded);
       texts.push_back(decoded.strings.at(0));
     });
@@ -424,7 +424,7 @@ TEST(RealBags, CdrTestBagsTopicsAndCounts) {
   for (const char* name : {"cdr_test_sqlite3", "cdr_test_mcap"}) {
     const fs::path dir = Rosbag2Dir() / "upstream" / name;
     PHRI_SKIP_WITHOUT_DATA(dir / "metadata.yaml");
-    bag::Bag bag = bag::Bag::Open(dir.string());
+    Bag bag = Bag::Open(dir.string());
     std::map<std::string, uint64_t> counts;
     for (const auto& s : bag.Summary()) counts[s.topic.name] = s.count;
     EXPECT_EQ(counts["/test_topic"], 3u) << name;

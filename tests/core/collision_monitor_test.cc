@@ -1,5 +1,5 @@
 // The collision monitor (phri/control/collision_monitor.h) against brute force: the free distance
-// along an arc agrees with a fine-stepped footprint (world::OrientedRect) test on the same scan
+// along an arc agrees with a fine-stepped footprint (OrientedRect) test on the same scan
 // points, never larger; the stopping distance and its inverse; the reverse limit.
 #include "phri/control/collision_monitor.h"
 
@@ -23,7 +23,7 @@ namespace {
 // footprint, stepping by 1 mm: the reference the monitor's 1 cm sweep must not exceed.
 double BruteForceFreeDistance(const ControllerConfig& c, const std::vector<double>& scan, double u,
                               double omega, double horizon, double corner_speed) {
-  std::vector<world::Point> points;
+  std::vector<Point> points;
   for (int i = 0; i < c.laser.num_beams; ++i) {
     if (!std::isfinite(scan[i])) continue;
     const double a = LaserBeamAngle(c.laser, i);
@@ -39,7 +39,7 @@ double BruteForceFreeDistance(const ControllerConfig& c, const std::vector<doubl
       pose.y += u * std::sin(mid) * t / sub;
       pose.psi += omega * t / sub;
     }
-    world::OrientedRect r;
+    OrientedRect r;
     r.centre = {pose.x + c.monitor.footprint_offset * std::cos(pose.psi),
                 pose.y + c.monitor.footprint_offset * std::sin(pose.psi)};
     r.heading = pose.psi;
@@ -47,13 +47,13 @@ double BruteForceFreeDistance(const ControllerConfig& c, const std::vector<doubl
     r.half_width = 0.5 * c.monitor.footprint_width;
     return r;
   };
-  const world::OrientedRect start = rect_at(0.0);
+  const OrientedRect start = rect_at(0.0);
   for (double s = 0.001; s <= horizon; s += 0.001) {
-    const world::OrientedRect r = rect_at(s);
-    for (const world::Point& p : points) {
-      const double d0 = world::RectPointDistance(start, p);
+    const OrientedRect r = rect_at(s);
+    for (const Point& p : points) {
+      const double d0 = RectPointDistance(start, p);
       if (d0 <= 0.0) continue;
-      if (world::RectPointDistance(r, p) < std::min(c.monitor.margin, d0) - 1e-9) return s;
+      if (RectPointDistance(r, p) < std::min(c.monitor.margin, d0) - 1e-9) return s;
     }
   }
   return std::numeric_limits<double>::infinity();

@@ -39,7 +39,7 @@ class FastNVectorTest : public ::testing::Test {
 
   // Fills both sets with the same random data (some exact zeros, for the masks and tests).
   void Fill(std::uint64_t seed) {
-    sim::Random rng(seed);
+    Random rng(seed);
     for (int i = 0; i < kVectors; ++i) {
       for (int j = 0; j < kLength; ++j) {
         const double x = (j + i) % 7 == 3 ? 0.0 : 4.0 * rng.Uniform() - 2.0;

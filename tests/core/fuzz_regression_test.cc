@@ -3,7 +3,7 @@
 // and a message that names the file. The file name says which reader it is for:
 //   dataset_csv_*, dataset_mat_*  → LoadDataset (std::runtime_error)
 //   config_yaml_*, config_json_*  → LoadConfigFile and ApplyConfigOverlay (ConfigError)
-//   scenario_yaml_*               → LoadScenario and LoadOperatorProfile (sim::LoadError)
+//   scenario_yaml_*               → LoadScenario and LoadOperatorProfile (ScenarioLoadError)
 // A new regression is a new file; nothing here changes.
 #include <gtest/gtest.h>
 
@@ -74,9 +74,9 @@ TEST_P(FuzzRegression, RefusedCleanly) {
                                     [&] { ApplyConfigOverlay(base, path); });
     EXPECT_EQ(base, PaperPreset()) << "a failed overlay changed its base";
   } else if (StartsWith(name, "scenario_")) {
-    ExpectCleanRefusal<sim::LoadError>(path, "LoadScenario", [&] { sim::LoadScenario(path); });
-    ExpectCleanRefusal<sim::LoadError>(path, "LoadOperatorProfile",
-                                       [&] { sim::LoadOperatorProfile(path); });
+    ExpectCleanRefusal<ScenarioLoadError>(path, "LoadScenario", [&] { LoadScenario(path); });
+    ExpectCleanRefusal<ScenarioLoadError>(path, "LoadOperatorProfile",
+                                       [&] { LoadOperatorProfile(path); });
   } else {
     FAIL() << name << ": unknown reader prefix (see the comment at the top of this file)";
   }

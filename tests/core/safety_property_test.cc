@@ -1,8 +1,8 @@
-// Safety properties in closed loop (phri::sim with the runtime controller): a person who pushes
-// with a constant force from a light push to the force sensor's full range, never gives up, and
-// steers at an obstacle from −60° to 60°, never brings the robot into contact, and the footprint
-// keeps at least the collision monitor's margin; and safety does not make the robot useless (the
-// door 0.1 m wider than the robot is passed, the shipped scenarios reach their goals).
+// Safety properties in closed loop (phri::Simulator with the runtime controller): a person who
+// pushes with a constant force from a light push to the force sensor's full range, never gives up,
+// and steers at an obstacle from −60° to 60°, never brings the robot into contact, and the
+// footprint keeps at least the collision monitor's margin; and safety does not make the robot
+// useless (the door 0.1 m wider than the robot is passed, the shipped scenarios reach their goals).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,7 +15,7 @@
 #include "phri/config/controller_config.h"
 #include "phri/sim/simulator.h"
 
-namespace phri::sim {
+namespace phri {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -207,9 +207,9 @@ INSTANTIATE_TEST_SUITE_P(
     GridName);
 
 }  // namespace
-}  // namespace phri::sim
+}  // namespace phri
 
-namespace phri::sim {
+namespace phri {
 namespace {
 
 Scenario Shipped(const std::string& name) {
@@ -272,9 +272,9 @@ TEST(SafetyUsefulness, CrashAttemptIsStoppedOnlyWithTheSafetyLayers) {
 }
 
 }  // namespace
-}  // namespace phri::sim
+}  // namespace phri
 
-namespace phri::sim {
+namespace phri {
 namespace {
 
 // The tangential force (eq. 3, 5) steers round a pole: a healthy person walks towards a point
@@ -333,4 +333,4 @@ TEST(SafetyUsefulness, TangentialForceSteersRoundAPole) {
 }
 
 }  // namespace
-}  // namespace phri::sim
+}  // namespace phri

@@ -18,10 +18,8 @@
 #include "phri/config/controller_config.h"
 #include "phri/sim/simulator.h"
 
-namespace phri::sim {
+namespace phri {
 namespace {
-
-using world::Point;
 
 const std::string kShare = std::string(PHRI_SOURCE_DIR) + "/share";
 
@@ -98,7 +96,7 @@ TEST(ScenarioFamilyTest, EverySceneLoadsStrictlyAndItsRouteKeepsTheMargin) {
       EXPECT_EQ(s.route.back().point.x, s.goal.centre.x);
       EXPECT_EQ(s.route.back().point.y, s.goal.centre.y);
       for (const Waypoint& w : s.route) {
-        world::OrientedRect point;
+        OrientedRect point;
         point.centre = w.point;
         point.half_length = point.half_width = 0.0;
         EXPECT_GE(s.map.Distance(point), inflation) << w.point.x << ", " << w.point.y;
@@ -193,7 +191,7 @@ TEST(ScenarioFamilyTest, UnknownFamilyListsTheKnownOnes) {
 }
 
 TEST(ScenarioFamilyTest, GridPathIsEmptyWhenAWallBlocksTheWay) {
-  world::WorldMap map;
+  WorldMap map;
   const Point box[] = {{-1, -1}, {5, -1}, {5, 1}, {-1, 1}, {-1, -1}};
   for (int i = 0; i < 4; ++i) map.AddSegment(box[i], box[i + 1]);
   EXPECT_FALSE(PlanGridPath(map, {0, 0}, {4, 0}, 0.3, 0.05).empty());
@@ -206,12 +204,12 @@ TEST(ScenarioFamilyTest, GridPathIsEmptyWhenAWallBlocksTheWay) {
 }
 
 TEST(ScenarioFamilyTest, ShortcutCutsAnOpenFloorToOneStretch) {
-  world::WorldMap map;
+  WorldMap map;
   const Point box[] = {{-1, -3}, {9, -3}, {9, 3}, {-1, 3}, {-1, -3}};
   for (int i = 0; i < 4; ++i) map.AddSegment(box[i], box[i + 1]);
   const std::vector<Point> path = PlanGridPath(map, {0, 0}, {7, 1.5}, 0.3, 0.05);
   ASSERT_GT(path.size(), 10u);
-  const std::vector<Point> route = ShortcutPath(map, world::Footprint{}, 0.05, path);
+  const std::vector<Point> route = ShortcutPath(map, Footprint{}, 0.05, path);
   ASSERT_EQ(route.size(), 1u);
   EXPECT_EQ(route[0].x, 7.0);
   EXPECT_EQ(route[0].y, 1.5);
@@ -222,7 +220,7 @@ TEST(ScenarioFamilyTest, DoorRoutesLineUpWithEveryDoor) {
     const GeneratedScenario g = GenerateFamilyScenario("door", seed, 0);
     const Scenario& s = g.scenario;
     for (std::size_t k = 0; k < g.door_widths.size(); ++k) {
-      const world::Box right =
+      const Box right =
           s.map.primitive(s.map.FindPrimitive("door" + std::to_string(k + 1) + "_right")).bounds;
       const double axis = right.hi.y + 0.5 * g.door_widths[k];
       // Some waypoint 0.8 m before the wall and one 0.6 m behind it, both on the door's axis.
@@ -266,4 +264,4 @@ TEST(ScenarioFamilyTest, HealthyPersonWalksGeneratedScenesToTheGoal) {
 }
 
 }  // namespace
-}  // namespace phri::sim
+}  // namespace phri

@@ -17,7 +17,7 @@
 #include "phri/sim/yaml_reader.h"
 #include "phri/util/share_path.h"
 
-namespace phri::sim {
+namespace phri {
 namespace {
 
 const std::string kShare = std::string(PHRI_SOURCE_DIR) + "/share";
@@ -29,12 +29,12 @@ route:
   - [1.0, 0.0]
 )";
 
-// Parses `text` expecting a LoadError whose message contains every fragment.
+// Parses `text` expecting a ScenarioLoadError whose message contains every fragment.
 void ExpectScenarioError(const std::string& text, std::initializer_list<const char*> fragments) {
   try {
     ParseScenarioYaml(text, "test.yaml");
     ADD_FAILURE() << "no error for:\n" << text;
-  } catch (const LoadError& e) {
+  } catch (const ScenarioLoadError& e) {
     const std::string message = e.what();
     for (const char* f : fragments) {
       EXPECT_NE(message.find(f), std::string::npos) << "'" << f << "' not in: " << message;
@@ -94,7 +94,7 @@ TEST(ScenarioLoaderTest, ErrorsNameFileLineKeyAndExpectation) {
                       {"map.walls[0][1]", "zero length"});
   ExpectScenarioError("name: [unclosed\n", {"test.yaml", "YAML syntax error"});
   ExpectScenarioError("", {"test.yaml", "empty file"});
-  EXPECT_THROW(LoadScenario("/nonexistent/phri/scenario.yaml"), LoadError);
+  EXPECT_THROW(LoadScenario("/nonexistent/phri/scenario.yaml"), ScenarioLoadError);
 }
 
 TEST(OperatorLoaderTest, ShippedProfiles) {
@@ -121,7 +121,7 @@ TEST(OperatorLoaderTest, Errors) {
   auto message = [](const std::string& text) {
     try {
       ParseOperatorProfileYaml(text, "op.yaml");
-    } catch (const LoadError& e) {
+    } catch (const ScenarioLoadError& e) {
       return std::string(e.what());
     }
     return std::string("no error");
@@ -142,7 +142,7 @@ TEST(OperatorLoaderTest, DeclaredBoundsAreTheLoadersBounds) {
   EXPECT_TRUE(speed.lower_open);
   const std::string too_fast =
       "name: x\npreferred_speed: " + std::to_string(speed.upper + 1) + "\n";
-  EXPECT_THROW(ParseOperatorProfileYaml(too_fast, "op.yaml"), LoadError);
+  EXPECT_THROW(ParseOperatorProfileYaml(too_fast, "op.yaml"), ScenarioLoadError);
   EXPECT_NEAR(DeclaredOperatorBounds("max_bar_angle_deg").upper, std::numbers::pi / 2, 1e-15);
   EXPECT_THROW(DeclaredOperatorBounds("strength"), std::invalid_argument);
 }
@@ -203,4 +203,4 @@ TEST(SharePathTest, TheEnvironmentsShareFolderComesFirst) {
 }
 
 }  // namespace
-}  // namespace phri::sim
+}  // namespace phri

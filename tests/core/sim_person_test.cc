@@ -5,7 +5,7 @@
 
 #include "phri/sim/person.h"
 
-namespace phri::sim {
+namespace phri {
 namespace {
 
 Scenario StraightRoute(double length) {
@@ -128,4 +128,4 @@ TEST(SimulatedPersonTest, GivesUpASteerIntoWaypointAfterPatience) {
 }
 
 }  // namespace
-}  // namespace phri::sim
+}  // namespace phri

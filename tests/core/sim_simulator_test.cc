@@ -14,7 +14,7 @@
 #include "phri/model/robot_dynamics.h"
 #include "phri/sim/simulator.h"
 
-namespace phri::sim {
+namespace phri {
 namespace {
 
 const std::string kShare = std::string(PHRI_SOURCE_DIR) + "/share";
@@ -497,4 +497,4 @@ TEST(SimulationLogTest, CsvRoundTripAndErrors) {
 }
 
 }  // namespace
-}  // namespace phri::sim
+}  // namespace phri

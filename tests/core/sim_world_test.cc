@@ -10,7 +10,7 @@
 #include "phri/world/laser_scanner.h"
 #include "phri/world/world_map.h"
 
-namespace phri::world {
+namespace phri {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -116,7 +116,7 @@ TEST(LaserScannerTest, MaxRangeAndInside) {
 
 // Random maps: the culled cast must equal the brute-force cast beam for beam.
 TEST(LaserScannerTest, MatchesBruteForceOnRandomMaps) {
-  sim::Random rng(12345);
+  Random rng(12345);
   auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * rng.Uniform(); };
   int hits = 0;
   for (int trial = 0; trial < 200; ++trial) {
@@ -153,7 +153,7 @@ TEST(LaserScannerTest, MatchesBruteForceOnRandomMaps) {
 // Segments through, beside or in line with the scanner: the culling decides which arc a segment
 // subtends from an exact orientation test, so even these cases match the brute force.
 TEST(LaserScannerTest, MatchesBruteForceNearDegenerateGeometry) {
-  sim::Random rng(777);
+  Random rng(777);
   auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * rng.Uniform(); };
   const double offsets[] = {0.0, 1e-12, 1e-9, 1e-6, 1e-4, 1e-2};
   LaserScanner scanner(LaserGeometry{181, 8.0, 0.25});
@@ -193,4 +193,4 @@ TEST(GeometryTest, ApproxAtan2IsWithinItsBound) {
 }
 
 }  // namespace
-}  // namespace phri::world
+}  // namespace phri

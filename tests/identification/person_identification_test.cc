@@ -22,15 +22,15 @@ namespace {
 
 const std::string kShare = std::string(PHRI_SOURCE_DIR) + "/share";
 
-sim::Scenario Scenario(const std::string& name) {
-  return sim::LoadScenario(kShare + "/scenarios/" + name + ".yaml");
+Scenario Scenario(const std::string& name) {
+  return LoadScenario(kShare + "/scenarios/" + name + ".yaml");
 }
-sim::OperatorProfile Operator(const std::string& name) {
-  return sim::LoadOperatorProfile(kShare + "/operators/" + name + ".yaml");
+OperatorProfile Operator(const std::string& name) {
+  return LoadOperatorProfile(kShare + "/operators/" + name + ".yaml");
 }
 
 // The InteractionLog of a simulated run, as InteractionLogFromDataset builds it from the CSV.
-InteractionLog ToInteractionLog(const sim::SimulationLog& log) {
+InteractionLog ToInteractionLog(const SimulationLog& log) {
   Dataset d;
   d.source = "simulated";
   d.t = log.t;
@@ -47,25 +47,25 @@ InteractionLog ToInteractionLog(const sim::SimulationLog& log) {
 }
 
 struct SimRun {
-  sim::Scenario scenario;
-  sim::OperatorProfile person;
-  sim::SimulationLog log;
+  Scenario scenario;
+  OperatorProfile person;
+  SimulationLog log;
 };
 
 SimRun Simulate(const std::string& scenario, const std::string& person, bool noise,
                 const ControllerConfig& config = PaperPreset()) {
   SimRun run{Scenario(scenario), Operator(person), {}};
-  sim::SimulationOptions options;
+  SimulationOptions options;
   options.sensor_noise = noise;
-  const sim::SimulationSummary summary =
-      sim::Simulate(config, run.scenario, run.person, options, &run.log);
-  EXPECT_TRUE(summary.termination == sim::Termination::kGoalReached) << summary.BriefReport();
+  const SimulationSummary summary =
+      Simulate(config, run.scenario, run.person, options, &run.log);
+  EXPECT_TRUE(summary.termination == Termination::kGoalReached) << summary.BriefReport();
   return run;
 }
 
 // Start values away from the truth: every fitted parameter off by 20-40 %.
-sim::OperatorProfile Perturbed(const sim::OperatorProfile& truth) {
-  sim::OperatorProfile p = truth;
+OperatorProfile Perturbed(const OperatorProfile& truth) {
+  OperatorProfile p = truth;
   p.speed_gain *= 0.7;
   p.feedforward *= 1.3;
   p.reaction_time *= 1.4;
@@ -76,7 +76,7 @@ sim::OperatorProfile Perturbed(const sim::OperatorProfile& truth) {
 
 double Relative(double value, double truth) { return std::abs(value - truth) / std::abs(truth); }
 
-void Print(const char* what, const PersonIdentificationSummary& s, const sim::OperatorProfile& p) {
+void Print(const char* what, const PersonIdentificationSummary& s, const OperatorProfile& p) {
   std::printf(
       "%s: speed_gain %.4g (%.4g), feedforward %.4g (%.4g), reaction_time %.4g (%.4g), "
       "preferred_speed %.4g (%.4g), acceleration_time %.4g (%.4g), push %.4g (%.4g), "
@@ -124,21 +124,21 @@ TEST(PersonIdentificationTest, ForceIsLinearInTheGainsSoCentralDifferencesAreExa
   // the central difference must agree with a Richardson-extrapolated one.
   const SimRun run = Simulate("paper_corridor", "healthy", false);
   const InteractionLog log = ToInteractionLog(run.log);
-  sim::OperatorProfile p = run.person;
+  OperatorProfile p = run.person;
   p.push_strength = 1e4;
   p.pull_strength = 1e4;
-  auto force = [&](const sim::OperatorProfile& q) {
+  auto force = [&](const OperatorProfile& q) {
     return SimulatePersonForce(log, q, run.scenario, 0.0);
   };
-  auto with = [&](double sim::OperatorProfile::*field, double value) {
-    sim::OperatorProfile q = p;
+  auto with = [&](double OperatorProfile::*field, double value) {
+    OperatorProfile q = p;
     q.*field = value;
     return force(q);
   };
   const double K = p.speed_gain, h = 1e-6 * K;
-  const auto plus = with(&sim::OperatorProfile::speed_gain, K + h);
-  const auto minus = with(&sim::OperatorProfile::speed_gain, K - h);
-  const auto far = with(&sim::OperatorProfile::speed_gain, 2.0 * K);
+  const auto plus = with(&OperatorProfile::speed_gain, K + h);
+  const auto minus = with(&OperatorProfile::speed_gain, K - h);
+  const auto far = with(&OperatorProfile::speed_gain, 2.0 * K);
   const auto base = force(p);
   double worst = 0.0, scale = 0.0;
   for (size_t k = 0; k < base.size(); ++k) {
@@ -151,8 +151,8 @@ TEST(PersonIdentificationTest, ForceIsLinearInTheGainsSoCentralDifferencesAreExa
 
   const double tau = p.reaction_time;
   auto central = [&](double step) {
-    const auto a = with(&sim::OperatorProfile::reaction_time, tau + step);
-    const auto b = with(&sim::OperatorProfile::reaction_time, tau - step);
+    const auto a = with(&OperatorProfile::reaction_time, tau + step);
+    const auto b = with(&OperatorProfile::reaction_time, tau - step);
     std::vector<double> d(a.size());
     for (size_t k = 0; k < a.size(); ++k) d[k] = (a[k] - b[k]) / (2.0 * step);
     return d;
@@ -256,7 +256,7 @@ TEST(PersonIdentificationTest, ElderlyParametersRecoveredWithForceNoise) {
   std::normal_distribution<double> noise(0.0, 1.0);  // the elderly profile's 1 N sensor noise
   for (double& f : log.force) f += noise(random);
   PersonIdentificationOptions options;
-  options.initial = sim::HealthyOperator();  // start from another person altogether
+  options.initial = HealthyOperator();  // start from another person altogether
   options.scenario = run.scenario;
   const PersonIdentificationSummary s = IdentifyPerson(log, options);
   Print("elderly, 1 N noise", s, run.person);

@@ -315,7 +315,7 @@ TEST(ReaderMemory, ControllerConfigWithinBound) {
 
 TEST(ReaderMemory, ScenarioAndOperatorWithinBound) {
   ReaderCase scenario{
-      "scenario", {1 << 20, 400.0}, [](const std::string& path) { sim::LoadScenario(path); }, {}};
+      "scenario", {1 << 20, 400.0}, [](const std::string& path) { LoadScenario(path); }, {}};
   Append(&scenario.inputs, Files(kSource / "share" / "scenarios"));
   Append(&scenario.inputs, Files(kBad / "scenario"));
   Append(&scenario.inputs, Files(kRegression, "scenario_"));
@@ -325,7 +325,7 @@ TEST(ReaderMemory, ScenarioAndOperatorWithinBound) {
 
   ReaderCase person{"operator profile",
                     {1 << 20, 400.0},
-                    [](const std::string& path) { sim::LoadOperatorProfile(path); },
+                    [](const std::string& path) { LoadOperatorProfile(path); },
                     {}};
   Append(&person.inputs, Files(kSource / "share" / "operators"));
   Append(&person.inputs, Files(kBad / "operator"));

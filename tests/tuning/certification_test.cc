@@ -35,12 +35,12 @@ CertificationOptions Small(int runs, std::uint64_t seed = 1) {
 CertificationBank Bank(const TuningSpec& spec, const CertificationOptions& options,
                        const std::optional<Matrix6>& covariance = std::nullopt) {
   return MakeCertificationBank(spec, PaperPreset().robot, covariance,
-                               sim::FamilyOptions::DefaultFamilyFootprint(), options);
+                               FamilyOptions::DefaultFamilyFootprint(), options);
 }
 
 // A fingerprint of a scene: where its route goes and how far the footprint is from the map there.
-double Probe(const sim::Scenario& s) {
-  const world::Point p = s.route.front().point;
+double Probe(const Scenario& s) {
+  const Point p = s.route.front().point;
   return p.x + 10.0 * p.y + s.goal.centre.x + s.map.Distance(s.footprint.At(Pose2{p.x, p.y, 0.0}));
 }
 
@@ -79,7 +79,7 @@ TEST(Certification, BankDependsOnlyOnItsSeedAndSpreadsOverTheFamilies) {
     latencies.insert(a.runs[i].latency_samples);
     payloads.insert(a.runs[i].payload_factor);
   }
-  EXPECT_EQ(families.size(), sim::ScenarioFamilyNames().size());
+  EXPECT_EQ(families.size(), ScenarioFamilyNames().size());
   for (const auto& [family, count] : families) EXPECT_EQ(count, 3) << family;
   EXPECT_EQ(latencies, (std::set<int>{0, 1}));
   EXPECT_EQ(payloads, (std::set<double>{1.0, 2.5}));
@@ -104,9 +104,9 @@ TEST(Certification, BankSharesNoSceneNoPersonAndNoSeedWithTheTuningBanks) {
   std::set<std::uint64_t> seeds;
   std::set<double> speed_gains;
   for (const SimulationBank* b : {&tuning, &held}) {
-    for (const sim::Scenario& s : b->scenarios) names.insert(s.name);
+    for (const Scenario& s : b->scenarios) names.insert(s.name);
     for (const RunSpec& r : b->runs) seeds.insert(r.seed);
-    for (const sim::OperatorProfile& p : b->run_operators) speed_gains.insert(p.speed_gain);
+    for (const OperatorProfile& p : b->run_operators) speed_gains.insert(p.speed_gain);
   }
   EXPECT_NE(bank.person_seed, spec.bank.seed);
   EXPECT_NE(bank.person_seed, spec.held_out.seed);
@@ -119,8 +119,8 @@ TEST(Certification, BankSharesNoSceneNoPersonAndNoSeedWithTheTuningBanks) {
   // A tuning bank that holds the certification bank's first scene (the file `phri scenarios
   // generate` writes for that seed): the certification bank skips it.
   const test::ScopedTempDir dir("phri_certification_disjoint");
-  const sim::GeneratedScenario first =
-      sim::GenerateFamilyScenario(bank.runs[0].family, bank.scene_seed, 0);
+  const GeneratedScenario first =
+      GenerateFamilyScenario(bank.runs[0].family, bank.scene_seed, 0);
   const auto file = dir.path() / first.file_name;
   test::WriteFileBytes(file, first.yaml);
   spec.bank.scenarios.push_back(file.string());
@@ -133,7 +133,7 @@ TEST(Certification, BankSharesNoSceneNoPersonAndNoSeedWithTheTuningBanks) {
 }
 
 std::vector<TermArray> RandomTerms(int n, std::uint64_t seed) {
-  sim::Random rng(seed);
+  Random rng(seed);
   std::vector<TermArray> out(static_cast<std::size_t>(n));
   for (TermArray& t : out) {
     for (double& v : t) v = 1.0 + rng.Uniform();
@@ -189,7 +189,7 @@ TEST(Certification, BootstrapIntervalOfAMeanMatchesTheNormalApproximation) {
   // interval is mean ± 1.96 s/√n for large n.
   const int n = 400;
   std::vector<TermArray> paper(n), candidate(n);
-  sim::Random rng(11);
+  Random rng(11);
   for (int r = 0; r < n; ++r) {
     paper[r].fill(1.0);
     for (double& v : candidate[r]) v = 1.2 + 0.3 * rng.Gaussian();

@@ -95,11 +95,11 @@ TEST_P(NumberGrammar, OperatorProfile) {
   const Form& f = GetParam();
   const std::string text = std::string("name: p\npush_strength: ") + f.written + "\n";
   if (f.value) {
-    sim::OperatorProfile p;
-    ASSERT_NO_THROW(p = sim::ParseOperatorProfileYaml(text, "p.yaml")) << text;
+    OperatorProfile p;
+    ASSERT_NO_THROW(p = ParseOperatorProfileYaml(text, "p.yaml")) << text;
     EXPECT_EQ(p.push_strength, *f.value);
   } else {
-    EXPECT_THROW(sim::ParseOperatorProfileYaml(text, "p.yaml"), sim::LoadError) << text;
+    EXPECT_THROW(ParseOperatorProfileYaml(text, "p.yaml"), ScenarioLoadError) << text;
   }
 }
 
@@ -108,11 +108,11 @@ TEST_P(NumberGrammar, Scenario) {
   const std::string text = std::string("name: s\nduration: ") + f.written +
                            "\nstart: {x: 0, y: 0}\nroute: [[1.0, 0.0]]\n";
   if (f.value) {
-    sim::Scenario s;
-    ASSERT_NO_THROW(s = sim::ParseScenarioYaml(text, "s.yaml")) << text;
+    Scenario s;
+    ASSERT_NO_THROW(s = ParseScenarioYaml(text, "s.yaml")) << text;
     EXPECT_EQ(s.duration, *f.value);
   } else {
-    EXPECT_THROW(sim::ParseScenarioYaml(text, "s.yaml"), sim::LoadError) << text;
+    EXPECT_THROW(ParseScenarioYaml(text, "s.yaml"), ScenarioLoadError) << text;
   }
 }
 
@@ -159,11 +159,11 @@ TEST(UnknownKeys, EveryReaderSuggestsTheNearMiss) {
             }).find("(did you mean human.damping?)"),
             std::string::npos);
   EXPECT_NE(ErrorOf([] {
-              sim::ParseOperatorProfileYaml("name: p\npatiense: 3\n", "p.yaml");
+              ParseOperatorProfileYaml("name: p\npatiense: 3\n", "p.yaml");
             }).find("(did you mean patience?)"),
             std::string::npos);
   EXPECT_NE(ErrorOf([] {
-              sim::ParseScenarioYaml("name: s\nduraton: 6\nstart: {x: 0, y: 0}\n", "s.yaml");
+              ParseScenarioYaml("name: s\nduraton: 6\nstart: {x: 0, y: 0}\n", "s.yaml");
             }).find("(did you mean duration?)"),
             std::string::npos);
   tuning::TuningSpec spec = tuning::DefaultTuningSpec();

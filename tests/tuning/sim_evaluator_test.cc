@@ -54,7 +54,7 @@ TEST(SimEvaluator, BankListsScenariosOperatorsSamplesAndPlants) {
   EXPECT_EQ(bank.run_operators[0].preferred_speed, bank.operators[0].preferred_speed);
   EXPECT_NE(bank.run_operators[2].preferred_speed, bank.operators[0].preferred_speed);
   EXPECT_EQ(bank.run_operators[2].speed_gain, bank.run_operators[7].speed_gain);
-  for (const sim::OperatorProfile& p : bank.run_operators) EXPECT_TRUE(p.IsValid());
+  for (const OperatorProfile& p : bank.run_operators) EXPECT_TRUE(p.IsValid());
 
   // Held-out style: no nominal person, another seed, other people.
   BankSpec held = DoorBank(2);
@@ -70,8 +70,8 @@ TEST(SimEvaluator, BankListsScenariosOperatorsSamplesAndPlants) {
 }
 
 TEST(SimEvaluator, MetricsFromASimulation) {
-  sim::SimulationSummary s;
-  s.termination = sim::Termination::kTimeOut;
+  SimulationSummary s;
+  s.termination = Termination::kTimeOut;
   s.reached_goal = false;
   s.duration_s = 60.0;
   s.rms_force_n = 20.0;
@@ -83,12 +83,12 @@ TEST(SimEvaluator, MetricsFromASimulation) {
   EXPECT_TRUE(std::isnan(timeout.tracking_error_u));
   s.monitor_limited_s = 15.0;
   EXPECT_EQ(MetricsFromSimulation(s, nullptr, 60.0, 1.0).monitor_limited_fraction, 0.25);
-  s.termination = sim::Termination::kCollision;
+  s.termination = Termination::kCollision;
   s.duration_s = 12.0;
   s.collisions = 1;
   EXPECT_EQ(MetricsFromSimulation(s, nullptr, 60.0, 1.0).terms[static_cast<int>(Term::kTimeToGoal)],
             60.0);  // a crash is not a fast arrival
-  s.termination = sim::Termination::kIntegratorFailure;
+  s.termination = Termination::kIntegratorFailure;
   s.message = "CVODE too much work";
   const RunMetrics failed = MetricsFromSimulation(s, nullptr, 60.0, 1.0);
   EXPECT_FALSE(failed.ok);
@@ -99,11 +99,11 @@ TEST(SimEvaluator, MetricsFromASimulation) {
 // the samples the collision monitor leaves alone: while it scales the command the robot follows
 // the monitor, not the kinematic reference.
 TEST(SimEvaluator, TrackingErrorLeavesOutTheSamplesTheMonitorScales) {
-  sim::SimulationSummary s;
-  s.termination = sim::Termination::kGoalReached;
+  SimulationSummary s;
+  s.termination = Termination::kGoalReached;
   s.reached_goal = true;
   s.duration_s = 10.0;
-  sim::SimulationLog log;
+  SimulationLog log;
   for (int k = 0; k < 100; ++k) {
     const bool limited = k >= 60 && k < 80;
     log.t.push_back(0.1 * k);
@@ -271,12 +271,12 @@ TEST(SimEvaluator, MonitorExcessIsPairedWithTheBaselineRun) {
 // declared correlations and the spread as their standard deviation, and the profile's value as
 // their median.
 TEST(SimEvaluator, SampledPeopleHaveTheDeclaredCorrelations) {
-  const sim::OperatorProfile profile;
+  const OperatorProfile profile;
   constexpr int kPeople = 6000;
   constexpr double kSpread = 0.15;
   std::vector<std::array<double, kSampledPersonParameters>> logs(kPeople);
   for (int k = 0; k < kPeople; ++k) {
-    const sim::OperatorProfile p = SampleOperator(profile, kSpread, 42, 0, k + 1);
+    const OperatorProfile p = SampleOperator(profile, kSpread, 42, 0, k + 1);
     logs[static_cast<std::size_t>(k)] = {std::log(p.preferred_speed / profile.preferred_speed),
                                          std::log(p.speed_gain / profile.speed_gain),
                                          std::log(p.feedforward / profile.feedforward),

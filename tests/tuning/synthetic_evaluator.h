@@ -54,7 +54,7 @@ class SyntheticEvaluator : public RunEvaluator {
       bowl += e * e;
     }
     // A per-run factor and a seeded "noise" that is fixed per run (common random numbers).
-    sim::Random rng(run.seed, 3);
+    Random rng(run.seed, 3);
     const double scale = 1.0 + 0.1 * run.index + 0.01 * rng.Uniform();
     for (int i = 0; i < kNumTerms; ++i) {
       m.terms[static_cast<std::size_t>(i)] = scale * (1.0 + (i + 1) * 0.1 * bowl) + 0.001 * i;

@@ -39,15 +39,15 @@ TuningSummary SmallSearch(const TuningProblem& problem) {
   return Tune(problem, o);
 }
 
-double Probe(const sim::Scenario& s) {
-  const world::Point p = s.route.front().point;
+double Probe(const Scenario& s) {
+  const Point p = s.route.front().point;
   return p.x + 10.0 * p.y + s.goal.centre.x + s.map.Distance(s.footprint.At(Pose2{p.x, p.y, 0.0}));
 }
 
 TEST(Validation, BankSharesNoSceneNoPersonAndNoSeedWithTheOtherBanks) {
   TuningSpec spec = LoadTuningSpec("healthy", "");
   spec.validation.runs = 12;
-  const world::Footprint footprint = sim::FamilyOptions::DefaultFamilyFootprint();
+  const Footprint footprint = FamilyOptions::DefaultFamilyFootprint();
   const CertificationBank validation =
       MakeValidationBank(spec, PaperPreset().robot, std::nullopt, footprint, 1);
   CertificationOptions certification_options;
@@ -63,12 +63,12 @@ TEST(Validation, BankSharesNoSceneNoPersonAndNoSeedWithTheOtherBanks) {
   std::set<double> speed_gains, probes;
   for (const SimulationBank* b : {&tuning, &held, certification.simulation.get()}) {
     for (const RunSpec& r : b->runs) seeds.insert(r.seed);
-    for (const sim::OperatorProfile& p : b->run_operators) speed_gains.insert(p.speed_gain);
+    for (const OperatorProfile& p : b->run_operators) speed_gains.insert(p.speed_gain);
   }
   for (const SimulationBank* b : {&tuning, &held}) {
-    for (const sim::Scenario& s : b->scenarios) names.insert(s.name);
+    for (const Scenario& s : b->scenarios) names.insert(s.name);
   }
-  for (const sim::Scenario& s : certification.simulation->scenarios) probes.insert(Probe(s));
+  for (const Scenario& s : certification.simulation->scenarios) probes.insert(Probe(s));
   EXPECT_NE(validation.person_seed, certification.person_seed);
   EXPECT_NE(validation.scene_seed, certification.scene_seed);
   EXPECT_NE(validation.person_seed, spec.bank.seed);
@@ -89,10 +89,10 @@ TEST(Validation, BankSharesNoSceneNoPersonAndNoSeedWithTheOtherBanks) {
   const CertificationBank drawn_certification = MakeCertificationBank(
       spec, PaperPreset().robot, covariance, footprint, certification_options);
   std::set<double> phi1;
-  for (const sim::Scenario& s : drawn_certification.simulation->scenarios) {
+  for (const Scenario& s : drawn_certification.simulation->scenarios) {
     phi1.insert(s.plant_params->phi[0]);
   }
-  for (const sim::Scenario& s : drawn_validation.simulation->scenarios) {
+  for (const Scenario& s : drawn_validation.simulation->scenarios) {
     EXPECT_EQ(phi1.count(s.plant_params->phi[0]), 0u) << s.name;
   }
   EXPECT_NE(drawn_validation.plant_seed, drawn_certification.plant_seed);
@@ -126,7 +126,7 @@ TEST(Validation, GeneratedTrainingRunsShareNoSceneWithTheValidationAndTestBanks)
   }
   EXPECT_EQ(families.size(), 6u);  // one scene of every family
 
-  const world::Footprint footprint = MonitorFootprint(session.base());
+  const Footprint footprint = MonitorFootprint(session.base());
   const CertificationBank validation =
       MakeValidationBank(session.spec(), session.base().robot, std::nullopt, footprint, 1);
   CertificationOptions test_options;
@@ -137,9 +137,9 @@ TEST(Validation, GeneratedTrainingRunsShareNoSceneWithTheValidationAndTestBanks)
   std::set<std::uint64_t> seeds;
   std::set<double> speed_gains;
   for (const CertificationBank* b : {&validation, &test}) {
-    for (const sim::Scenario& s : b->simulation->scenarios) probes.insert(Probe(s));
+    for (const Scenario& s : b->simulation->scenarios) probes.insert(Probe(s));
     for (const RunSpec& r : b->simulation->runs) seeds.insert(r.seed);
-    for (const sim::OperatorProfile& p : b->simulation->run_operators) {
+    for (const OperatorProfile& p : b->simulation->run_operators) {
       speed_gains.insert(p.speed_gain);
     }
   }

@@ -243,8 +243,8 @@ const char* PersonParameterName(int index) {
   return index >= 0 && index < kNumPersonParameters ? kNames[index] : "?";
 }
 
-sim::Scenario RouteFromLog(const InteractionLog& log, double spacing) {
-  sim::Scenario scenario;
+Scenario RouteFromLog(const InteractionLog& log, double spacing) {
+  Scenario scenario;
   scenario.name = "route_from_log";
   scenario.source = log.source;
   scenario.start = Pose2{log.x.front(), log.y.front(), log.psi.front()};
@@ -253,13 +253,13 @@ sim::Scenario RouteFromLog(const InteractionLog& log, double spacing) {
   for (size_t k = 1; k < n; ++k) {
     along += std::hypot(log.x[k] - log.x[k - 1], log.y[k] - log.y[k - 1]);
     if (along >= spacing && k + 1 < n) {
-      scenario.route.push_back(sim::Waypoint{{log.x[k], log.y[k]}, false, 0.0});
+      scenario.route.push_back(Waypoint{{log.x[k], log.y[k]}, false, 0.0});
       along = 0.0;
     }
   }
   // The last waypoint: where the log ends (drop a previous one too close to it).
-  const world::Point end{log.x.back(), log.y.back()};
-  if (!scenario.route.empty() && world::Norm(scenario.route.back().point - end) < 0.5 * spacing) {
+  const Point end{log.x.back(), log.y.back()};
+  if (!scenario.route.empty() && Norm(scenario.route.back().point - end) < 0.5 * spacing) {
     scenario.route.pop_back();
   }
   // A log that ends with the robot still moving did not see the person stop: put the last
@@ -267,23 +267,23 @@ sim::Scenario RouteFromLog(const InteractionLog& log, double spacing) {
   if (std::abs(log.u.back()) > kStillMovingSpeed) {
     const double psi = log.psi.back();
     const double ahead = log.u.back() > 0.0 ? kStopBeyond : -kStopBeyond;
-    scenario.route.push_back(sim::Waypoint{end, false, 0.0});
+    scenario.route.push_back(Waypoint{end, false, 0.0});
     scenario.route.push_back(
-        sim::Waypoint{{end.x + ahead * std::cos(psi), end.y + ahead * std::sin(psi)}, false, 0.0});
+        Waypoint{{end.x + ahead * std::cos(psi), end.y + ahead * std::sin(psi)}, false, 0.0});
   } else {
-    scenario.route.push_back(sim::Waypoint{end, false, 0.0});
+    scenario.route.push_back(Waypoint{end, false, 0.0});
   }
   scenario.duration = log.t.back() - log.t.front() + 1.0;
   return scenario;
 }
 
 std::vector<double> SimulatePersonForce(const InteractionLog& log,
-                                        const sim::OperatorProfile& profile,
-                                        const sim::Scenario& scenario, double initial_force,
+                                        const OperatorProfile& profile,
+                                        const Scenario& scenario, double initial_force,
                                         int substeps, int* push_clamped, int* pull_clamped) {
   const size_t n = log.size();
   std::vector<double> force(n, initial_force);
-  sim::SimulatedPerson person(profile, scenario);
+  SimulatedPerson person(profile, scenario);
   int push_count = 0, pull_count = 0;
   double f = initial_force;
   for (size_t k = 0; k + 1 < n; ++k) {
@@ -369,7 +369,7 @@ namespace {
 
 using ParameterArray = std::array<double, kNumPersonParameters>;
 
-ParameterArray ToArray(const sim::OperatorProfile& p, double start_time) {
+ParameterArray ToArray(const OperatorProfile& p, double start_time) {
   ParameterArray x{};
   x[kSpeedGain] = p.speed_gain;
   x[kFeedforward] = p.feedforward;
@@ -382,7 +382,7 @@ ParameterArray ToArray(const sim::OperatorProfile& p, double start_time) {
   return x;
 }
 
-void FromArray(const ParameterArray& x, sim::OperatorProfile* p, sim::Scenario* scenario) {
+void FromArray(const ParameterArray& x, OperatorProfile* p, Scenario* scenario) {
   p->speed_gain = x[kSpeedGain];
   p->feedforward = x[kFeedforward];
   p->reaction_time = x[kReactionTime];
@@ -453,10 +453,10 @@ double RecordObservedForces(const InteractionLog& log, PersonIdentificationSumma
 
 // The route and person_start_time: the scenario given, or the logged path with the start time
 // from the first clear force, less the slow beginning of the minimum-jerk ramp.
-sim::Scenario PersonScenario(const InteractionLog& log, const PersonIdentificationOptions& options,
+Scenario PersonScenario(const InteractionLog& log, const PersonIdentificationOptions& options,
                              double max_abs_force) {
   if (options.scenario) return *options.scenario;
-  sim::Scenario scenario = RouteFromLog(log);
+  Scenario scenario = RouteFromLog(log);
   const double threshold = std::max(0.05 * max_abs_force, 1.0);
   double first = log.t.front();
   for (size_t k = 0; k < log.size(); ++k) {
@@ -472,8 +472,8 @@ sim::Scenario PersonScenario(const InteractionLog& log, const PersonIdentificati
 
 // The start point: the operator profile given, the strengths at the observed extremes.
 ParameterArray PersonStart(const PersonIdentificationOptions& options,
-                           const sim::Scenario& scenario, const PersonIdentificationSummary& s) {
-  sim::OperatorProfile start = options.initial;
+                           const Scenario& scenario, const PersonIdentificationSummary& s) {
+  OperatorProfile start = options.initial;
   start.push_strength = std::max(s.max_push_observed, 1.0);
   start.pull_strength = std::max(s.max_pull_observed, 1.0);
   return ToArray(start, scenario.person_start_time);
@@ -484,7 +484,7 @@ ParameterArray PersonStart(const PersonIdentificationOptions& options,
 class PersonForceFit {
  public:
   PersonForceFit(const InteractionLog& log, const PersonIdentificationOptions& options,
-                 const sim::Scenario& scenario, const ParameterArray& x0)
+                 const Scenario& scenario, const ParameterArray& x0)
       : log_(log),
         options_(options),
         scenario_(scenario),
@@ -493,7 +493,7 @@ class PersonForceFit {
         num_residuals_(static_cast<int>(log.size()) - 1) {
     // The range a profile accepts (VisitOperatorFields), narrowed where the fit needs a margin
     // (a speed, ramp, lag and push strictly above 0) or a smaller box (the gains, the lag).
-    const auto declared = [](const char* key) { return sim::DeclaredOperatorBounds(key); };
+    const auto declared = [](const char* key) { return DeclaredOperatorBounds(key); };
     lower_[kSpeedGain] = declared("speed_gain").lower, upper_[kSpeedGain] = 1e4;
     lower_[kFeedforward] = declared("feedforward").lower, upper_[kFeedforward] = 1e4;
     lower_[kReactionTime] = 0.02, upper_[kReactionTime] = 5.0;
@@ -508,8 +508,8 @@ class PersonForceFit {
     fixed_ = options.fixed;
     fixed_[kStartTime] = fixed_[kStartTime] || !start_free;
     residual_ = [this](const double* q, double* r) {
-      sim::OperatorProfile profile = options_.initial;
-      sim::Scenario route = scenario_;
+      OperatorProfile profile = options_.initial;
+      Scenario route = scenario_;
       FromArray(Expand(q), &profile, &route);
       if (!profile.IsValid()) return false;
       const std::vector<double> f =
@@ -574,17 +574,17 @@ class PersonForceFit {
   void HoldFeedforwardWithoutStop(PersonIdentificationSummary* s) {
     const size_t n = log_.size();
     ParameterArray x = Values();
-    sim::OperatorProfile profile = options_.initial;
-    sim::Scenario route = scenario_;
+    OperatorProfile profile = options_.initial;
+    Scenario route = scenario_;
     FromArray(x, &profile, &route);
-    sim::SimulatedPerson person(profile, route);
+    SimulatedPerson person(profile, route);
     const double stop_distance = profile.preferred_speed * profile.acceleration_time / 1.875;
     for (size_t k = 0; k < n; ++k) {
       const Pose2 pose{log_.x[k], log_.y[k], log_.psi[k]};
       const double dt = k + 1 < n ? log_.t[k + 1] - log_.t[k] : log_.t[k] - log_.t[k - 1];
       person.Sample(log_.t[k], dt, pose, log_.u[k]);
       if (log_.t[k] > route.person_start_time &&
-          sim::MinimumJerkStopFactor(person.RemainingDistance(pose) / stop_distance) < 0.9) {
+          MinimumJerkStopFactor(person.RemainingDistance(pose) / stop_distance) < 0.9) {
         ++s->stop_samples;
       }
     }
@@ -681,7 +681,7 @@ class PersonForceFit {
 
   const InteractionLog& log_;
   const PersonIdentificationOptions& options_;
-  const sim::Scenario scenario_;  // the route; person_start_time comes from the parameters
+  const Scenario scenario_;  // the route; person_start_time comes from the parameters
   const ParameterArray x0_;
   ParameterArray lower_{}, upper_{};
   std::array<bool, kNumPersonParameters> fixed_{};
@@ -704,7 +704,7 @@ void RecordFit(const PersonForceFit& fit, PersonIdentificationSummary* s) {
 
 // The reported values `x` into the summary and its profile (force_noise_std: the fit's rms
 // residual) and into the scenario's person_start_time.
-void RecordValues(const ParameterArray& x, sim::Scenario* scenario,
+void RecordValues(const ParameterArray& x, Scenario* scenario,
                   PersonIdentificationSummary* s) {
   s->value = x;
   FromArray(x, &s->profile, scenario);
@@ -715,7 +715,7 @@ void RecordValues(const ParameterArray& x, sim::Scenario* scenario,
 // The fitted model's force along the log, its fit and rms residual into the summary; returns
 // Σ r².
 double EvaluateForceFit(const InteractionLog& log, const PersonIdentificationOptions& options,
-                        const sim::Scenario& scenario, PersonIdentificationSummary* s) {
+                        const Scenario& scenario, PersonIdentificationSummary* s) {
   s->simulated_force =
       SimulatePersonForce(log, s->profile, scenario, log.force.front(), options.substeps,
                           &s->push_saturated_samples, &s->pull_saturated_samples);
@@ -734,14 +734,14 @@ struct StrengthsIdentified {
 // consistent with the fit (the model's largest unclamped target), a lower bound, in `x`.
 StrengthsIdentified BoundUnsaturatedStrengths(const InteractionLog& log,
                                               const PersonIdentificationOptions& options,
-                                              const sim::Scenario& scenario, ParameterArray* x,
+                                              const Scenario& scenario, ParameterArray* x,
                                               PersonIdentificationSummary* s) {
   const size_t n = log.size();
   auto strength_bound = [&](bool push) {
-    sim::OperatorProfile unclamped = s->profile;
+    OperatorProfile unclamped = s->profile;
     unclamped.push_strength = kInf;
     unclamped.pull_strength = kInf;
-    sim::SimulatedPerson person(unclamped, scenario);
+    SimulatedPerson person(unclamped, scenario);
     double extreme = 0.0;
     for (size_t k = 0; k < n; ++k) {
       const Pose2 pose{log.x[k], log.y[k], log.psi[k]};
@@ -881,7 +881,7 @@ PersonIdentificationSummary IdentifyPerson(const InteractionLog& log,
   s.profile = options.initial;
   if (!CheckPersonInputs(log, options, &s)) return s;
   FitAdmittances(log, options, &s);
-  sim::Scenario scenario = PersonScenario(log, options, RecordObservedForces(log, &s));
+  Scenario scenario = PersonScenario(log, options, RecordObservedForces(log, &s));
   s.initial_value = PersonStart(options, scenario, s);
 
   PersonForceFit fit(log, options, scenario, s.initial_value);

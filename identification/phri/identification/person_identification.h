@@ -90,14 +90,14 @@ const char* PersonParameterName(int index);
 
 /// A scenario for the person's route when none is given: start at the first logged pose, a
 /// waypoint about every `spacing` m along the logged path, the last at the final position.
-sim::Scenario RouteFromLog(const InteractionLog& log, double spacing = 1.0);
+Scenario RouteFromLog(const InteractionLog& log, double spacing = 1.0);
 
 struct PersonIdentificationOptions {
   /// Start values, and the values of everything not fitted (waypoint_radius, patience, ...).
-  sim::OperatorProfile initial = sim::HealthyOperator();
+  OperatorProfile initial = HealthyOperator();
   /// The route and person_start_time (the start value of kStartTime). Unset: RouteFromLog, and the
   /// start time from the first clear force.
-  std::optional<sim::Scenario> scenario;
+  std::optional<Scenario> scenario;
   /// Parameters held at their start value. kStartTime is fixed by default when a scenario is
   /// given (set it here explicitly to override: see start_time_free).
   std::array<bool, kNumPersonParameters> fixed{};
@@ -132,7 +132,7 @@ struct PersonIdentificationSummary {
   std::string message;
   int iterations = 0;
 
-  sim::OperatorProfile profile;  // initial with the fitted values
+  OperatorProfile profile;  // initial with the fitted values
   double person_start_time = kNaN;
   std::array<double, kNumPersonParameters> value{};
   std::array<double, kNumPersonParameters> initial_value{};
@@ -169,10 +169,10 @@ struct PersonIdentificationSummary {
 
 /// The person's force along the log for `profile` and `scenario` (route, person_start_time),
 /// starting from `initial_force`; `push_clamped`/`pull_clamped` (optional) count the samples
-/// whose target was clamped. Uses sim::SimulatedPerson, replaying its discrete decisions.
+/// whose target was clamped. Uses SimulatedPerson, replaying its discrete decisions.
 std::vector<double> SimulatePersonForce(const InteractionLog& log,
-                                        const sim::OperatorProfile& profile,
-                                        const sim::Scenario& scenario, double initial_force,
+                                        const OperatorProfile& profile,
+                                        const Scenario& scenario, double initial_force,
                                         int substeps = 4, int* push_clamped = nullptr,
                                         int* pull_clamped = nullptr);
 

@@ -20,8 +20,8 @@ Dataset LoadDataset(const std::string& path, const DatasetLoadOptions& options) 
     throw std::invalid_argument("loading " + path + ": " + error);
   }
   std::unique_ptr<LogReader> reader;
-  if (bag::LooksLikeBag(path)) {
-    reader = bag::OpenBagLog(path, options);
+  if (LooksLikeBag(path)) {
+    reader = OpenBagLog(path, options);
   } else if (IsMatFile(path, io_detail::ReadPrefix(path, 512))) {
     reader = OpenMatLog(path, options);
   } else {

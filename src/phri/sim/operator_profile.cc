@@ -10,7 +10,7 @@
 #include "phri/sim/yaml_reader.h"
 #include "phri/util/number_format.h"
 
-namespace phri::sim {
+namespace phri {
 
 namespace {
 
@@ -31,7 +31,7 @@ OperatorProfile FromYaml(const YamlField& root) {
     if (auto v = root.Optional(key)) field = v->NumberIn(lo, hi, lo_open) * scale;
   });
   std::string error;
-  if (!p.IsValid(&error)) throw LoadError(p.source + ": " + error);
+  if (!p.IsValid(&error)) throw ScenarioLoadError(p.source + ": " + error);
   return p;
 }
 
@@ -155,4 +155,4 @@ OperatorProfile LoadOperatorProfile(const std::string& path) {
   return FromYaml(YamlField::Load(path));
 }
 
-}  // namespace phri::sim
+}  // namespace phri

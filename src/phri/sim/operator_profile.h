@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-namespace phri::sim {
+namespace phri {
 
 struct OperatorProfile {
   std::string name;
@@ -87,7 +87,7 @@ std::string OperatorProfileDocsMarkdown(const std::vector<OperatorProfile>& ship
 /// The built-in `healthy` profile (same numbers as share/operators/healthy.yaml).
 OperatorProfile HealthyOperator();
 
-/// Reads a profile; throws LoadError ("<file>:<line>: key '<key>': expected …"). Every key is
+/// Reads a profile; throws ScenarioLoadError ("<file>:<line>: key '<key>': expected …"). Every key is
 /// optional except `name`; missing keys keep the defaults above.
 OperatorProfile LoadOperatorProfile(const std::string& path);
 OperatorProfile ParseOperatorProfileYaml(const std::string& text, const std::string& source);
@@ -96,4 +96,4 @@ OperatorProfile ParseOperatorProfileYaml(const std::string& text, const std::str
 /// then name, description and every declared field with its unit.
 std::string OperatorProfileToYaml(const OperatorProfile& profile, const std::string& header = "");
 
-}  // namespace phri::sim
+}  // namespace phri

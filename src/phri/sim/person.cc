@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace phri::sim {
+namespace phri {
 
 namespace {
 
@@ -11,7 +11,7 @@ namespace {
 double MinJerkPosition(double s) { return s * s * s * (10.0 + s * (-15.0 + 6.0 * s)); }
 double MinJerkSpeed(double s) { return 30.0 * s * s * (1.0 - s) * (1.0 - s); }
 
-world::Point ToPoint(const Pose2& pose) { return {pose.x, pose.y}; }
+Point ToPoint(const Pose2& pose) { return {pose.x, pose.y}; }
 
 }  // namespace
 
@@ -46,24 +46,24 @@ SimulatedPerson::SimulatedPerson(const OperatorProfile& profile, const Scenario&
   const int n = static_cast<int>(route_.size());
   leg_direction_.resize(n);
   rest_after_.assign(n, 0.0);
-  world::Point previous{scenario.start.x, scenario.start.y};
+  Point previous{scenario.start.x, scenario.start.y};
   for (int k = 0; k < n; ++k) {
-    const world::Point leg = route_[k].point - previous;
-    const double length = world::Norm(leg);
+    const Point leg = route_[k].point - previous;
+    const double length = Norm(leg);
     leg_direction_[k] =
         length > 0.0 ? (1.0 / length) * leg
-                     : world::Point{std::cos(scenario.start.psi), std::sin(scenario.start.psi)};
+                     : Point{std::cos(scenario.start.psi), std::sin(scenario.start.psi)};
     previous = route_[k].point;
   }
   for (int k = n - 2; k >= 0; --k) {
-    rest_after_[k] = rest_after_[k + 1] + world::Norm(route_[k + 1].point - route_[k].point);
+    rest_after_[k] = rest_after_[k + 1] + Norm(route_[k + 1].point - route_[k].point);
   }
   Reset();
 }
 
 void SimulatedPerson::Reset() {
   target_ = 0;
-  leg_ = leg_direction_.empty() ? world::Point{1.0, 0.0} : leg_direction_[0];
+  leg_ = leg_direction_.empty() ? Point{1.0, 0.0} : leg_direction_[0];
   blocked_time_ = 0.0;
   give_ups_ = 0;
   held_time_ = 0.0;
@@ -74,12 +74,12 @@ void SimulatedPerson::Reset() {
 
 double SimulatedPerson::RemainingDistance(const Pose2& pose) const {
   const int last = static_cast<int>(route_.size()) - 1;
-  const world::Point to_target = route_[target_].point - ToPoint(pose);
+  const Point to_target = route_[target_].point - ToPoint(pose);
   if (target_ == last) {
     // Along the last leg, so that passing beside the end point does not read as "still to go".
-    return std::max(0.0, world::Dot(to_target, leg_));
+    return std::max(0.0, Dot(to_target, leg_));
   }
-  return world::Norm(to_target) + rest_after_[target_];
+  return Norm(to_target) + rest_after_[target_];
 }
 
 double SimulatedPerson::WantedSpeed(double t, const Pose2& pose) const {
@@ -99,10 +99,10 @@ void SimulatedPerson::Targets(double t, const Pose2& pose, double u, double* for
     *bar_target = 0.0;  // hands on the bar, not yet guiding
     return;
   }
-  const world::Point to_target = route_[target_].point - ToPoint(pose);
+  const Point to_target = route_[target_].point - ToPoint(pose);
   double bearing_error = WrapAngle(std::atan2(to_target.y, to_target.x) - pose.psi);
   if (target_ == static_cast<int>(route_.size()) - 1) {
-    bearing_error *= std::min(1.0, world::Norm(to_target) / profile_.waypoint_radius);
+    bearing_error *= std::min(1.0, Norm(to_target) / profile_.waypoint_radius);
   }
   *bar_target = std::clamp(profile_.heading_gain * bearing_error, -profile_.max_bar_angle,
                            profile_.max_bar_angle);
@@ -119,13 +119,13 @@ void SimulatedPerson::Rates(double t, const Pose2& pose, double u, double f_h, d
 bool SimulatedPerson::Sample(double t, double dt, const Pose2& pose, double u) {
   const int last = static_cast<int>(route_.size()) - 1;
   const int before = target_;
-  const world::Point p = ToPoint(pose);
+  const Point p = ToPoint(pose);
   while (target_ < last) {
-    const world::Point from_target = p - route_[target_].point;
+    const Point from_target = p - route_[target_].point;
     const double radius =
         route_[target_].radius > 0.0 ? route_[target_].radius : profile_.waypoint_radius;
-    const bool reached = world::Norm(from_target) < radius;
-    const bool passed = world::Dot(from_target, leg_) > 0.0;
+    const bool reached = Norm(from_target) < radius;
+    const bool passed = Dot(from_target, leg_) > 0.0;
     if (!reached && !passed) break;
     ++target_;
     leg_ = leg_direction_[target_];
@@ -143,8 +143,8 @@ bool SimulatedPerson::Sample(double t, double dt, const Pose2& pose, double u) {
       ++target_;  // give up: walk on to the detour, starting from here
       ++give_ups_;
       blocked_time_ = 0.0;
-      const world::Point leg = route_[target_].point - p;
-      const double length = world::Norm(leg);
+      const Point leg = route_[target_].point - p;
+      const double length = Norm(leg);
       if (length > 0.0) leg_ = (1.0 / length) * leg;
     }
   } else {
@@ -160,13 +160,13 @@ bool SimulatedPerson::Sample(double t, double dt, const Pose2& pose, double u) {
 
 void SimulatedPerson::SampleStepBack(double t, double dt, const Pose2& pose, double u) {
   if (!(profile_.step_back_after > 0.0)) return;
-  const world::Point p = ToPoint(pose);
+  const Point p = ToPoint(pose);
   if (stepping_back_) {
     step_back_time_ += dt;
     const double limit = profile_.step_back_speed > 0.0
                              ? 2.0 * profile_.step_back_distance / profile_.step_back_speed
                              : 0.0;
-    if (world::Norm(p - held_at_) >= profile_.step_back_distance || step_back_time_ >= limit) {
+    if (Norm(p - held_at_) >= profile_.step_back_distance || step_back_time_ >= limit) {
       stepping_back_ = false;
       held_time_ = 0.0;
     }
@@ -188,4 +188,4 @@ void SimulatedPerson::SampleStepBack(double t, double dt, const Pose2& pose, dou
   }
 }
 
-}  // namespace phri::sim
+}  // namespace phri

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <cstdint>
 
-namespace phri::sim {
+namespace phri {
 
 class Random {
  public:
@@ -69,4 +69,4 @@ class Random {
   bool has_spare_ = false;
 };
 
-}  // namespace phri::sim
+}  // namespace phri

@@ -12,7 +12,7 @@
 #include "phri/sim/yaml_reader.h"
 #include "phri/util/number_format.h"
 
-namespace phri::sim {
+namespace phri {
 
 namespace {
 
@@ -27,7 +27,7 @@ std::string OptionalName(const YamlField& item) {
   return name ? name->String() : std::string();
 }
 
-// Adds one primitive, turning WorldMap's std::invalid_argument into a LoadError at the item.
+// Adds one primitive, turning WorldMap's std::invalid_argument into a ScenarioLoadError at the item.
 template <class Add>
 void AddPrimitive(const YamlField& item, Add&& add) {
   try {
@@ -37,7 +37,7 @@ void AddPrimitive(const YamlField& item, Add&& add) {
   }
 }
 
-void ReadMap(const YamlField& map, world::WorldMap* out) {
+void ReadMap(const YamlField& map, WorldMap* out) {
   map.CheckKeys({"walls", "segments", "boxes", "polygons", "circles"});
   if (auto walls = map.Optional("walls")) {
     // Each wall is a polyline [[x, y], [x, y], ...]: consecutive points joined by segments.
@@ -45,7 +45,7 @@ void ReadMap(const YamlField& map, world::WorldMap* out) {
       const std::vector<YamlField> points = wall.Sequence();
       if (points.size() < 2) wall.Fail("a polyline of at least 2 points");
       for (std::size_t i = 0; i + 1 < points.size(); ++i) {
-        const world::Point a = points[i].Point(), b = points[i + 1].Point();
+        const Point a = points[i].Point(), b = points[i + 1].Point();
         AddPrimitive(points[i + 1], [&] { out->AddSegment(a, b); });
       }
     }
@@ -53,14 +53,14 @@ void ReadMap(const YamlField& map, world::WorldMap* out) {
   if (auto segments = map.Optional("segments")) {
     for (const YamlField& item : segments->Sequence()) {
       item.CheckKeys({"name", "from", "to"});
-      const world::Point a = item.Child("from").Point(), b = item.Child("to").Point();
+      const Point a = item.Child("from").Point(), b = item.Child("to").Point();
       AddPrimitive(item, [&] { out->AddSegment(a, b, OptionalName(item)); });
     }
   }
   if (auto boxes = map.Optional("boxes")) {
     for (const YamlField& item : boxes->Sequence()) {
       item.CheckKeys({"name", "center", "size", "angle_deg"});
-      const world::Point c = item.Child("center").Point();
+      const Point c = item.Child("center").Point();
       const std::vector<double> size = item.Child("size").Numbers(2);
       const auto angle = item.Optional("angle_deg");
       const double a = angle ? angle->Number() * kDegToRad : 0.0;
@@ -71,7 +71,7 @@ void ReadMap(const YamlField& map, world::WorldMap* out) {
   if (auto polygons = map.Optional("polygons")) {
     for (const YamlField& item : polygons->Sequence()) {
       item.CheckKeys({"name", "points"});
-      std::vector<world::Point> points;
+      std::vector<Point> points;
       for (const YamlField& p : item.Child("points").Sequence()) points.push_back(p.Point());
       if (points.size() < 3) item.Child("points").Fail("at least 3 points");
       AddPrimitive(item, [&] { out->AddPolygon(points, OptionalName(item)); });
@@ -80,7 +80,7 @@ void ReadMap(const YamlField& map, world::WorldMap* out) {
   if (auto circles = map.Optional("circles")) {
     for (const YamlField& item : circles->Sequence()) {
       item.CheckKeys({"name", "center", "radius"});
-      const world::Point c = item.Child("center").Point();
+      const Point c = item.Child("center").Point();
       const double r = item.Child("radius").NumberIn(0.0, 1e3, true);
       AddPrimitive(item, [&] { out->AddCircle(c, r, OptionalName(item)); });
     }
@@ -217,7 +217,7 @@ static Scenario FromYaml(const YamlField& root) {
   }
 
   std::string error;
-  if (!s.IsValid(&error)) throw LoadError(source + ": " + error);
+  if (!s.IsValid(&error)) throw ScenarioLoadError(source + ": " + error);
   return s;
 }
 
@@ -227,4 +227,4 @@ Scenario ParseScenarioYaml(const std::string& text, const std::string& source) {
 
 Scenario LoadScenario(const std::string& path) { return FromYaml(YamlField::Load(path)); }
 
-}  // namespace phri::sim
+}  // namespace phri

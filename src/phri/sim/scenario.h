@@ -11,10 +11,10 @@
 #include "phri/model/robot_dynamics.h"
 #include "phri/world/world_map.h"
 
-namespace phri::sim {
+namespace phri {
 
 struct Waypoint {
-  world::Point point;
+  Point point;
   /// The person deliberately steers the robot into this point (it lies in or behind an
   /// obstacle): while the robot is blocked the person keeps pushing, and after `patience`
   /// seconds (operator profile) gives up this waypoint and walks on to the next one (the detour).
@@ -25,7 +25,7 @@ struct Waypoint {
 };
 
 struct GoalRegion {
-  world::Point centre;
+  Point centre;
   double radius = 0.5;  // [m] the run ends when the robot's reference point is inside
   /// Also require the robot to have come to rest there (|u_R| < stop_speed): the run then
   /// includes the person's stop.
@@ -38,7 +38,7 @@ struct Scenario {
   std::string description;
   std::string source;  // file it came from (or the name given to ParseScenarioYaml)
 
-  world::WorldMap map;
+  WorldMap map;
   Pose2 start;                  // robot pose at t = 0 (at rest)
   std::vector<Waypoint> route;  // at least one; the last is where the person stops
   GoalRegion goal;
@@ -46,7 +46,7 @@ struct Scenario {
   double person_start_time = 1.0;  // [s] the person starts pushing at this time
   /// φ of the simulated robot, when it differs from the controller's model (e.g. a heavy load).
   std::optional<RobotParams> plant_params;
-  world::Footprint footprint;    // Pioneer 3AT: 0.5 m × 0.5 m
+  Footprint footprint;    // Pioneer 3AT: 0.5 m × 0.5 m
   double laser_noise_std = 0.0;  // [m] Gaussian noise on every range reading
 
   /// The route has a waypoint, every declared number (VisitScenarioFields) is finite and within
@@ -95,9 +95,9 @@ void VisitWaypointFields(W& w, Visitor&& visit) {
 }
 // clang-format on
 
-/// Reads a scenario file; throws LoadError ("<file>:<line>: key '<key>': expected …").
+/// Reads a scenario file; throws ScenarioLoadError ("<file>:<line>: key '<key>': expected …").
 Scenario LoadScenario(const std::string& path);
 /// Parses scenario text; `source` names it in messages.
 Scenario ParseScenarioYaml(const std::string& text, const std::string& source);
 
-}  // namespace phri::sim
+}  // namespace phri

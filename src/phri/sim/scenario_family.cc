@@ -14,9 +14,7 @@
 #include "phri/sim/random.h"
 #include "phri/util/number_format.h"
 
-namespace phri::sim {
-
-using world::Point;
+namespace phri {
 
 namespace {
 
@@ -201,7 +199,7 @@ void DrawCorridor(Drawer& d, Draft* s) {
   s->goal = {Mm(length - 1.0), 0.0};
 }
 
-void DrawDoor(Drawer& d, Draft* s, const world::Footprint& footprint) {
+void DrawDoor(Drawer& d, Draft* s, const Footprint& footprint) {
   struct Section {
     double x0, x1, width;
   };
@@ -362,8 +360,8 @@ void DrawClutterRamp(Drawer& d, Draft* s) {
   }
 }
 
-world::WorldMap BuildMap(const Draft& s) {
-  world::WorldMap map;
+WorldMap BuildMap(const Draft& s) {
+  WorldMap map;
   for (const auto& wall : s.walls) {
     for (std::size_t i = 0; i + 1 < wall.size(); ++i) map.AddSegment(wall[i], wall[i + 1]);
   }
@@ -444,7 +442,7 @@ std::string Render(const ScenarioFamily& family, const std::string& name, std::u
           << "}\n";
     }
   }
-  const world::Footprint standard;
+  const Footprint standard;
   if (o.footprint.length != standard.length || o.footprint.width != standard.width ||
       o.footprint.offset != standard.offset) {
     out << "\nrobot:\n  footprint: {length: " << F(o.footprint.length)
@@ -479,9 +477,9 @@ const ScenarioFamily* FindScenarioFamily(const std::string& name) {
   return nullptr;
 }
 
-world::Footprint FamilyOptions::DefaultFamilyFootprint() {
+Footprint FamilyOptions::DefaultFamilyFootprint() {
   const ControllerConfig config = PaperPreset();
-  world::Footprint fp;
+  Footprint fp;
   fp.length = config.monitor.footprint_length;
   fp.width = config.monitor.footprint_width;
   fp.offset = config.monitor.footprint_offset;
@@ -502,9 +500,9 @@ bool FamilyOptions::IsValid(std::string* error) const {
   return true;
 }
 
-std::vector<Point> PlanGridPath(const world::WorldMap& map, Point start, Point goal,
+std::vector<Point> PlanGridPath(const WorldMap& map, Point start, Point goal,
                                 double inflation, double cell, double prefer) {
-  const world::Box& b = map.bounds();
+  const Box& b = map.bounds();
   if (!(b.lo.x <= b.hi.x)) return {};
   const int nx = static_cast<int>(std::floor((b.hi.x - b.lo.x) / cell)) + 1;
   const int ny = static_cast<int>(std::floor((b.hi.y - b.lo.y) / cell)) + 1;
@@ -514,7 +512,7 @@ std::vector<Point> PlanGridPath(const world::WorldMap& map, Point start, Point g
   std::vector<double> weight(passable.size(), 1.0);
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
-      world::OrientedRect point;
+      OrientedRect point;
       point.centre = centre(i, j);
       point.half_length = point.half_width = 0.0;
       const double clearance = map.Distance(point);
@@ -581,12 +579,12 @@ std::vector<Point> PlanGridPath(const world::WorldMap& map, Point start, Point g
   return path;
 }
 
-double SweptFootprintClearance(const world::WorldMap& map, const world::Footprint& footprint,
+double SweptFootprintClearance(const WorldMap& map, const Footprint& footprint,
                                Point a, Point b) {
   const Point d = b - a;
   const double len = Norm(d);
   const Point dir = len > 0.0 ? (1.0 / len) * d : Point{1.0, 0.0};
-  world::OrientedRect swept;
+  OrientedRect swept;
   swept.centre = 0.5 * (a + b) + footprint.offset * dir;
   swept.heading = std::atan2(dir.y, dir.x);
   swept.half_length = 0.5 * len + 0.5 * footprint.length;
@@ -594,7 +592,7 @@ double SweptFootprintClearance(const world::WorldMap& map, const world::Footprin
   return map.Distance(swept);
 }
 
-std::vector<Point> ShortcutPath(const world::WorldMap& map, const world::Footprint& footprint,
+std::vector<Point> ShortcutPath(const WorldMap& map, const Footprint& footprint,
                                 double margin, const std::vector<Point>& path, double comfort) {
   // The farthest point after i that the footprint reaches straight with `clearance` to spare.
   auto farthest = [&](std::size_t i, std::size_t n, double clearance) {
@@ -617,7 +615,7 @@ std::vector<Point> ShortcutPath(const world::WorldMap& map, const world::Footpri
   return route;
 }
 
-std::vector<double> WaypointRadii(const world::WorldMap& map, const world::Footprint& footprint,
+std::vector<double> WaypointRadii(const WorldMap& map, const Footprint& footprint,
                                   double margin, Point start, const std::vector<Point>& route,
                                   double person_radius) {
   std::vector<double> radii(route.size(), 0.0);
@@ -675,7 +673,7 @@ GeneratedScenario GenerateFamilyScenario(const std::string& family_name, std::ui
     if (f == "open_floor") DrawOpenFloor(draw, &draft);
     if (f == "clutter_ramp") DrawClutterRamp(draw, &draft);
 
-    const world::WorldMap map = BuildMap(draft);
+    const WorldMap map = BuildMap(draft);
     // Leg by leg through the via points, each leg planned and shortened on its own.
     std::vector<Point> stops = draft.via;
     stops.push_back(draft.goal);
@@ -737,4 +735,4 @@ std::string ScenarioFamiliesMarkdown() {
   return out.str();
 }
 
-}  // namespace phri::sim
+}  // namespace phri

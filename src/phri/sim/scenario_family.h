@@ -3,7 +3,7 @@
 // passable for the robot's footprint, with the route a person would walk through it.
 //
 // Every family's parameter ranges are declared once (ScenarioFamilies()); the generator draws from
-// that table and docs/scenarios.md is printed from it. Draws use phri::sim::Random and only
+// that table and docs/scenarios.md is printed from it. Draws use phri::Random and only
 // correctly rounded arithmetic, and every number is written with FormatDoubleWithPoint, so the
 // same seed gives byte-identical files on every platform.
 #pragma once
@@ -16,7 +16,7 @@
 #include "phri/sim/scenario.h"
 #include "phri/world/world_map.h"
 
-namespace phri::sim {
+namespace phri {
 
 /// One parameter of a family: drawn uniformly in [lo, hi] (integers: lo, lo + 1, …, hi).
 struct FamilyParam {
@@ -46,7 +46,7 @@ const ScenarioFamily* FindScenarioFamily(const std::string& name);
 struct FamilyOptions {
   /// The robot whose passage is guaranteed; by default the footprint of the paper preset's
   /// collision monitor, the same one the controller protects.
-  world::Footprint footprint = DefaultFamilyFootprint();
+  Footprint footprint = DefaultFamilyFootprint();
   /// [m] clearance kept between the footprint and every obstacle along the route; unset: the
   /// family's (ScenarioFamily::margin).
   std::optional<double> margin;
@@ -57,7 +57,7 @@ struct FamilyOptions {
   /// Draws tried per scene before giving up.
   int max_attempts = 100;
 
-  static world::Footprint DefaultFamilyFootprint();
+  static Footprint DefaultFamilyFootprint();
   bool IsValid(std::string* error = nullptr) const;
 };
 
@@ -90,22 +90,22 @@ std::string ScenarioFamiliesMarkdown();
 /// empty when there is none (or an end is not free). With `prefer` > 0, a step costs up to twice
 /// its length where the clearance is below inflation + prefer, so the path keeps off obstacles
 /// (the middle of a corridor) where that costs little.
-std::vector<world::Point> PlanGridPath(const world::WorldMap& map, world::Point start,
-                                       world::Point goal, double inflation, double cell,
+std::vector<Point> PlanGridPath(const WorldMap& map, Point start,
+                                       Point goal, double inflation, double cell,
                                        double prefer = 0.0);
 
 /// Clearance of the area the footprint sweeps moving straight from `a` to `b` heading along the
 /// segment (the footprint at a, at b, and everything between).
-double SweptFootprintClearance(const world::WorldMap& map, const world::Footprint& footprint,
-                               world::Point a, world::Point b);
+double SweptFootprintClearance(const WorldMap& map, const Footprint& footprint,
+                               Point a, Point b);
 
 /// The route a person walks along `path`: from its first point, the farthest later point the
 /// footprint reaches straight with `margin` + `comfort` to spare (people cut corners, but not
 /// to a hair's breadth when there is room), else with `margin` (a tight spot), and on from there.
 /// Returns the points after the first; empty when some stretch cannot be walked.
-std::vector<world::Point> ShortcutPath(const world::WorldMap& map,
-                                       const world::Footprint& footprint, double margin,
-                                       const std::vector<world::Point>& path, double comfort = 0.0);
+std::vector<Point> ShortcutPath(const WorldMap& map,
+                                       const Footprint& footprint, double margin,
+                                       const std::vector<Point>& path, double comfort = 0.0);
 
 /// The radius at which each waypoint of `route` (walked from `start`) may count as reached: the
 /// simulated person turns towards the next waypoint once this close, cutting the corner further.
@@ -113,9 +113,9 @@ std::vector<world::Point> ShortcutPath(const world::WorldMap& map,
 /// that turning point to the next waypoint, keeps `margin`; else the largest of 0.45, 0.3 and
 /// 0.2 m that does. Empty when some waypoint has none (the corner is too tight to walk). The
 /// last waypoint gets 0.
-std::vector<double> WaypointRadii(const world::WorldMap& map, const world::Footprint& footprint,
-                                  double margin, world::Point start,
-                                  const std::vector<world::Point>& route,
+std::vector<double> WaypointRadii(const WorldMap& map, const Footprint& footprint,
+                                  double margin, Point start,
+                                  const std::vector<Point>& route,
                                   double person_radius = 0.6);
 
-}  // namespace phri::sim
+}  // namespace phri

@@ -9,7 +9,7 @@
 #include "phri/util/atomic_file.h"
 #include "phri/util/number_format.h"
 
-namespace phri::sim {
+namespace phri {
 
 const std::array<SimulationLog::ColumnInfo, 29>& SimulationLog::Columns() {
   using L = SimulationLog;
@@ -165,4 +165,4 @@ SimulationLog ReadLogCsv(const std::string& path) {
   return ParseLogCsv(text.str(), path);
 }
 
-}  // namespace phri::sim
+}  // namespace phri

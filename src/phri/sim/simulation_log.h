@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace phri::sim {
+namespace phri {
 
 struct SimulationLog {
   // Plant state at the sample.
@@ -60,4 +60,4 @@ void WriteLogCsv(const std::string& path, const SimulationLog& log);
 SimulationLog ParseLogCsv(const std::string& text, const std::string& source);
 SimulationLog ReadLogCsv(const std::string& path);
 
-}  // namespace phri::sim
+}  // namespace phri

@@ -19,7 +19,7 @@
 #include "phri/util/number_format.h"
 #include "phri/world/laser_scanner.h"
 
-namespace phri::sim {
+namespace phri {
 
 namespace {
 
@@ -167,7 +167,7 @@ struct Simulator::Impl {
   Vector2 command = Vector2::Zero();
   SimulatedPerson person;
   // Reused buffers.
-  world::LaserScanner scanner;
+  LaserScanner scanner;
   std::vector<double> ranges;
 };
 
@@ -199,7 +199,7 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
     alternative_field.emplace(other, config.laser, config.sample_time);
   }
 
-  const world::LaserGeometry geometry{config.laser.num_beams, config.laser.max_range,
+  const LaserGeometry geometry{config.laser.num_beams, config.laser.max_range,
                                       config.laser.mount_offset, LaserBeamAngle(config.laser, 0),
                                       LaserBeamAngle(config.laser, config.laser.num_beams - 1)};
   if (scanner.geometry().num_beams != geometry.num_beams ||
@@ -207,7 +207,7 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
       scanner.geometry().mount_offset != geometry.mount_offset ||
       scanner.geometry().angle_min != geometry.angle_min ||
       scanner.geometry().angle_max != geometry.angle_max) {
-    scanner = world::LaserScanner(geometry);
+    scanner = LaserScanner(geometry);
   }
   ranges.resize(geometry.num_beams);
 
@@ -260,7 +260,7 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
   }
 
   const auto& sensors = config.sensors;
-  const world::Point goal = scenario.goal.centre;
+  const Point goal = scenario.goal.centre;
   double min_clearance = kInf;
   bool in_contact = false;
   double u_prev1 = 0.0, u_prev2 = 0.0;
@@ -459,4 +459,4 @@ SimulationSummary Simulate(const ControllerConfig& config, const Scenario& scena
   }
 }
 
-}  // namespace phri::sim
+}  // namespace phri

@@ -28,7 +28,7 @@
 #include "phri/sim/simulation_log.h"
 #include "phri/util/cvodes_session.h"
 
-namespace phri::sim {
+namespace phri {
 
 struct SimulationOptions {
   /// CVODES tolerances for the plant (robot, person, metric integrals). At the defaults the
@@ -134,4 +134,4 @@ SimulationSummary Simulate(const ControllerConfig& config, const Scenario& scena
                            const OperatorProfile& person, const SimulationOptions& options = {},
                            SimulationLog* log = nullptr);
 
-}  // namespace phri::sim
+}  // namespace phri

@@ -12,7 +12,7 @@
 #include "phri/util/number_format.h"
 #include "phri/util/yaml_scan.h"
 
-namespace phri::sim {
+namespace phri {
 
 namespace {
 
@@ -56,25 +56,25 @@ YamlField YamlField::Parse(const std::string& text, const std::string& source) {
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw LoadError(source + ":" + std::to_string(e.mark.line + 1) +
+    throw ScenarioLoadError(source + ":" + std::to_string(e.mark.line + 1) +
                     ": YAML syntax error: " + e.msg);
   }
   if (const int line = ScanYaml(text, /*all_documents=*/false).first_alias_line; line > 0) {
-    throw LoadError(source + ":" + std::to_string(line) +
+    throw ScenarioLoadError(source + ":" + std::to_string(line) +
                     ": YAML aliases (*name) are not accepted (each one repeats its anchor)");
   }
   if (!root.IsDefined() || root.IsNull()) {
-    throw LoadError(source + ": empty file, expected a YAML map");
+    throw ScenarioLoadError(source + ": empty file, expected a YAML map");
   }
   return YamlField(std::make_unique<YAML::Node>(root), "", shared);
 }
 
 YamlField YamlField::Load(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw LoadError(path + ": cannot open file");
+  if (!in) throw ScenarioLoadError(path + ": cannot open file");
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw LoadError(path + ": read error");
+  if (in.bad()) throw ScenarioLoadError(path + ": read error");
   return Parse(text.str(), path);
 }
 
@@ -95,7 +95,7 @@ void YamlField::Fail(const std::string& expected) const {
   const int l = line();
   const std::string where = *source_ + (l > 0 ? ":" + std::to_string(l) : std::string());
   const std::string key = path_.empty() ? "top level" : "key '" + path_ + "'";
-  throw LoadError(where + ": " + key + ": expected " + expected + ", got " + Describe());
+  throw ScenarioLoadError(where + ": " + key + ": expected " + expected + ", got " + Describe());
 }
 
 bool YamlField::IsMap() const { return node_->IsMap(); }
@@ -110,7 +110,7 @@ YamlField YamlField::Child(const std::string& key) const {
   const std::string child_path = path_.empty() ? key : path_ + "." + key;
   if (!child.IsDefined()) {
     const int l = line();
-    throw LoadError(*source_ + (l > 0 ? ":" + std::to_string(l) : std::string()) +
+    throw ScenarioLoadError(*source_ + (l > 0 ? ":" + std::to_string(l) : std::string()) +
                     ": missing key '" + child_path + "'");
   }
   return YamlField(std::make_unique<YAML::Node>(child), child_path, source_);
@@ -135,7 +135,7 @@ void YamlField::CheckKeys(const std::vector<std::string>& allowed) const {
       std::string list;
       for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
       const int l = entry.first.Mark().line;
-      throw LoadError(*source_ + (l >= 0 ? ":" + std::to_string(l + 1) : std::string()) +
+      throw ScenarioLoadError(*source_ + (l >= 0 ? ":" + std::to_string(l + 1) : std::string()) +
                       ": unknown key '" + (path_.empty() ? key : path_ + "." + key) + "'" +
                       config_internal::DidYouMean(key, allowed) + ", expected one of: " + list);
     }
@@ -173,7 +173,7 @@ std::string YamlField::String() const {
   return node_->Scalar();
 }
 
-world::Point YamlField::Point() const {
+Point YamlField::Point() const {
   if (!node_->IsSequence() || node_->size() != 2) Fail("a point [x, y]");
   const std::vector<YamlField> items = Sequence();
   return {items[0].Number(), items[1].Number()};
@@ -199,4 +199,4 @@ std::vector<double> YamlField::Numbers(int n) const {
   return values;
 }
 
-}  // namespace phri::sim
+}  // namespace phri

@@ -18,10 +18,10 @@ namespace YAML {
 class Node;
 }
 
-namespace phri::sim {
+namespace phri {
 
 /// A scenario or operator file that cannot be used; what() names file, line, key and expectation.
-class LoadError : public std::runtime_error {
+class ScenarioLoadError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
@@ -29,10 +29,10 @@ class LoadError : public std::runtime_error {
 /// One node of a parsed file, with the dotted key path that led to it ("map.circles[1].radius").
 class YamlField {
  public:
-  /// Parses `text`; `source` names it in messages. Throws LoadError on a syntax error or an empty
+  /// Parses `text`; `source` names it in messages. Throws ScenarioLoadError on a syntax error or an empty
   /// document.
   static YamlField Parse(const std::string& text, const std::string& source);
-  /// Reads and parses a file; throws LoadError naming the path when it cannot be read.
+  /// Reads and parses a file; throws ScenarioLoadError naming the path when it cannot be read.
   static YamlField Load(const std::string& path);
 
   YamlField(const YamlField&);
@@ -41,10 +41,10 @@ class YamlField {
 
   bool IsMap() const;
   bool Has(const std::string& key) const;
-  /// A required key of this map (LoadError "missing key" otherwise).
+  /// A required key of this map (ScenarioLoadError "missing key" otherwise).
   YamlField Child(const std::string& key) const;
   std::optional<YamlField> Optional(const std::string& key) const;
-  /// Throws LoadError if this is not a map or holds a key outside `allowed`.
+  /// Throws ScenarioLoadError if this is not a map or holds a key outside `allowed`.
   void CheckKeys(std::initializer_list<const char*> allowed) const;
   void CheckKeys(const std::vector<std::string>& allowed) const;
 
@@ -54,7 +54,7 @@ class YamlField {
   bool Bool() const;
   std::string String() const;
   /// [x, y]
-  world::Point Point() const;
+  phri::Point Point() const;
   std::vector<YamlField> Sequence() const;
   /// A sequence of exactly n numbers.
   std::vector<double> Numbers(int n) const;
@@ -62,7 +62,7 @@ class YamlField {
   const std::string& path() const { return path_; }
   const std::string& source() const { return *source_; }
   int line() const;  // 1-based, 0 when unknown
-  /// Throws LoadError "<file>:<line>: <path>: expected <expected>, got <description>".
+  /// Throws ScenarioLoadError "<file>:<line>: <path>: expected <expected>, got <description>".
   [[noreturn]] void Fail(const std::string& expected) const;
 
  private:
@@ -75,4 +75,4 @@ class YamlField {
   std::shared_ptr<const std::string> source_;
 };
 
-}  // namespace phri::sim
+}  // namespace phri

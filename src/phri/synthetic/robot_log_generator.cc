@@ -89,14 +89,14 @@ Dataset GenerateRobotLog(const RobotLogOptions& options) {
                std::to_string(options.seed) + ")";
   std::vector<double>& t = log.t;
   t.resize(n);
-  sim::Random jitter(options.seed, kJitter);
+  Random jitter(options.seed, kJitter);
   for (int k = 0; k < n; ++k) {
     t[k] = k * dt;
     if (k > 0 && x.time_jitter > 0.0) t[k] += (jitter.Uniform() - 0.5) * x.time_jitter * dt;
   }
 
   std::vector<double> u_ref(n), omega_ref(n);
-  sim::Random rng(options.seed, kCommands);
+  Random rng(options.seed, kCommands);
   switch (x.type) {
     case ExcitationType::kSteps: {
       double next_u = 0.0, next_w = 0.0, level_u = 0.0, level_w = 0.0;
@@ -174,7 +174,7 @@ Dataset GenerateRobotLog(const RobotLogOptions& options) {
   if (!r.ok()) throw std::runtime_error("phri generate: simulation failed: " + r.message);
 
   std::vector<double> u(n), omega(n), px(n), py(n), psi(n);
-  sim::Random noise_u(options.seed, kNoiseU), noise_w(options.seed, kNoiseOmega);
+  Random noise_u(options.seed, kNoiseU), noise_w(options.seed, kNoiseOmega);
   for (int k = 0; k < n; ++k) {
     u[k] = r.velocity(k, 0) + options.noise_u * noise_u.Gaussian();
     omega[k] = r.velocity(k, 1) + options.noise_omega * noise_w.Gaussian();

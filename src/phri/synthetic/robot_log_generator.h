@@ -1,7 +1,7 @@
 // Synthetic robot logs with known answers (`phri generate`, tests, datasets/): an excitation
 // command sequence, the model's free-run response through RobotSimulator (with an optional
 // command delay), and Gaussian measurement noise on u and ω. The pose x, y, ψ is the noise-free
-// unicycle integral. Deterministic for a given seed on every platform (phri::sim::Random).
+// unicycle integral. Deterministic for a given seed on every platform (phri::Random).
 #pragma once
 
 #include <cstdint>

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-namespace phri::world {
+namespace phri {
 
 namespace {
 
@@ -162,4 +162,4 @@ bool PointInPolygon(Point p, const Point* v, int n) {
   return inside;
 }
 
-}  // namespace phri::world
+}  // namespace phri

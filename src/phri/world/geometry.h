@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-namespace phri::world {
+namespace phri {
 
 struct Point {
   double x = 0.0;
@@ -100,4 +100,4 @@ double RectSegmentDistance(const OrientedRect& rect, Point a, Point b);
 /// either way (callers also test the edges).
 bool PointInPolygon(Point p, const Point* vertices, int count);
 
-}  // namespace phri::world
+}  // namespace phri

@@ -5,7 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
-namespace phri::world {
+namespace phri {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -155,4 +155,4 @@ void LaserScanner::ScanBruteForce(const WorldMap& map, const Pose2& pose,
   }
 }
 
-}  // namespace phri::world
+}  // namespace phri

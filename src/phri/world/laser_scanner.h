@@ -22,7 +22,7 @@
 #include "phri/model/robot_dynamics.h"
 #include "phri/world/world_map.h"
 
-namespace phri::world {
+namespace phri {
 
 struct LaserGeometry {
   int num_beams = 181;
@@ -61,4 +61,4 @@ class LaserScanner {
   std::vector<Point> directions_;  // world directions for the current scan (scratch)
 };
 
-}  // namespace phri::world
+}  // namespace phri

@@ -5,7 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
-namespace phri::world {
+namespace phri {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -196,4 +196,4 @@ double WorldMap::DistanceTo(int id, const OrientedRect& rect) const {
   return PrimitiveDistance(id, rect, rect.Bounds(), kInf);
 }
 
-}  // namespace phri::world
+}  // namespace phri

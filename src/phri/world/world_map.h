@@ -14,7 +14,7 @@
 #include "phri/model/robot_dynamics.h"
 #include "phri/world/geometry.h"
 
-namespace phri::world {
+namespace phri {
 
 enum class PrimitiveKind { kSegment, kPolygon, kCircle };
 
@@ -97,4 +97,4 @@ class WorldMap {
   Box bounds_;
 };
 
-}  // namespace phri::world
+}  // namespace phri

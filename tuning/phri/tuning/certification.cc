@@ -43,7 +43,7 @@ ordered_json Finite(double v) { return std::isfinite(v) ? ordered_json(v) : orde
 
 // An index uniform in [0, n) from 64 random bits (the modulo bias, < n / 2^64, is far below
 // anything a bootstrap of a few thousand resamples can show).
-std::size_t UniformIndex(sim::Random& rng, std::size_t n) {
+std::size_t UniformIndex(Random& rng, std::size_t n) {
   return static_cast<std::size_t>(rng.NextU64() % static_cast<std::uint64_t>(n));
 }
 
@@ -150,16 +150,16 @@ void Summarise(CertifiedController* c) {
 
 // Scene `index` of `family` for each task, on `threads` threads (≤ 0: one per core). Each scene
 // draws from its own stream, so the result does not depend on the thread count.
-std::vector<sim::GeneratedScenario> GenerateScenes(
+std::vector<GeneratedScenario> GenerateScenes(
     const std::vector<std::pair<std::string, int>>& tasks, std::uint64_t seed,
-    const sim::FamilyOptions& options, int threads) {
-  std::vector<sim::GeneratedScenario> out(tasks.size());
+    const FamilyOptions& options, int threads) {
+  std::vector<GeneratedScenario> out(tasks.size());
   std::vector<std::exception_ptr> errors(tasks.size());
   std::atomic<std::size_t> next{0};
   auto work = [&] {
     for (std::size_t t = next++; t < tasks.size(); t = next++) {
       try {
-        out[t] = sim::GenerateFamilyScenario(tasks[t].first, seed, tasks[t].second, options);
+        out[t] = GenerateFamilyScenario(tasks[t].first, seed, tasks[t].second, options);
       } catch (...) {
         errors[t] = std::current_exception();
       }
@@ -221,7 +221,7 @@ std::vector<std::string> BankScenarioTexts(const TuningSpec& spec) {
 
 CertificationBank MakeCertificationBank(const TuningSpec& spec, const RobotParams& nominal,
                                         const std::optional<Matrix6>& covariance,
-                                        const world::Footprint& footprint,
+                                        const Footprint& footprint,
                                         const CertificationOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("certification: " + error);
@@ -244,7 +244,7 @@ CertificationBank MakeCertificationBank(const TuningSpec& spec, const RobotParam
   auto bank = std::make_shared<SimulationBank>();
   for (const std::string& name : spec.bank.operators) {
     bank->operators.push_back(
-        sim::LoadOperatorProfile(ResolveShareFile(name, "operators", ".yaml", exe)));
+        LoadOperatorProfile(ResolveShareFile(name, "operators", ".yaml", exe)));
   }
   bank->plants = {{"nominal", nominal}};
 
@@ -273,9 +273,9 @@ CertificationBank MakeCertificationBank(const TuningSpec& spec, const RobotParam
   }
 
   const std::vector<std::string> tuning_texts = BankScenarioTexts(spec);
-  const std::vector<std::string> families = sim::ScenarioFamilyNames();
+  const std::vector<std::string> families = ScenarioFamilyNames();
   std::vector<int> next_scene(families.size(), 0);
-  sim::FamilyOptions family_options;
+  FamilyOptions family_options;
   family_options.footprint = footprint;
   // The scenes the runs take unless some are skipped, drawn in parallel (the slow part of the
   // bank); a skipped scene's replacement is drawn below, in order.
@@ -284,7 +284,7 @@ CertificationBank MakeCertificationBank(const TuningSpec& spec, const RobotParam
     const std::size_t f = static_cast<std::size_t>(i) % families.size();
     tasks.emplace_back(families[f], i / static_cast<int>(families.size()));
   }
-  std::vector<sim::GeneratedScenario> drawn =
+  std::vector<GeneratedScenario> drawn =
       GenerateScenes(tasks, out.scene_seed, family_options, options.threads);
   const std::size_t num_payloads = out.payload_factors.size();
 
@@ -293,13 +293,13 @@ CertificationBank MakeCertificationBank(const TuningSpec& spec, const RobotParam
     const std::size_t j = static_cast<std::size_t>(i) / families.size();  // the family's j-th run
     CertificationRun run;
     run.family = families[f];
-    sim::GeneratedScenario scene;
+    GeneratedScenario scene;
     for (;;) {
       const int index = next_scene[f]++;
       const std::size_t task = static_cast<std::size_t>(index) * families.size() + f;
       scene = task < drawn.size()
                   ? std::move(drawn[task])
-                  : sim::GenerateFamilyScenario(run.family, out.scene_seed, index, family_options);
+                  : GenerateFamilyScenario(run.family, out.scene_seed, index, family_options);
       if (std::find(tuning_texts.begin(), tuning_texts.end(), scene.yaml) == tuning_texts.end()) {
         break;
       }
@@ -315,9 +315,9 @@ CertificationBank MakeCertificationBank(const TuningSpec& spec, const RobotParam
 
     const RobotParams phi =
         run.phi_draw > 0 ? draws[static_cast<std::size_t>(run.phi_draw)].phi : nominal;
-    sim::Scenario scenario = std::move(scene.scenario);
+    Scenario scenario = std::move(scene.scenario);
     scenario.plant_params = WithPayload(phi, run.payload_factor);
-    const sim::OperatorProfile person =
+    const OperatorProfile person =
         SampleOperator(bank->operators[static_cast<std::size_t>(run.operator_index)],
                        out.operator_spread, out.person_seed, run.operator_index, run.person_sample);
 
@@ -360,7 +360,7 @@ PairedRatios PairedBootstrap(std::span<const TermArray> paper, std::span<const T
   const std::size_t n = paper.size();
   const auto b = static_cast<std::size_t>(options.resamples);
   std::vector<std::vector<double>> values(kNumTerms + 3, std::vector<double>(b));
-  sim::Random rng(options.seed, /*stream=*/31);
+  Random rng(options.seed, /*stream=*/31);
   std::vector<std::size_t> index(n);
   for (std::size_t s = 0; s < b; ++s) {
     for (std::size_t& at : index) at = UniformIndex(rng, n);
@@ -525,7 +525,7 @@ std::string ReportJson(const CertificationReportInput& in, bool with_runs) {
                         {"controller", outcome(result.candidate.runs[r])}});
   }
   ordered_json operators = ordered_json::array();
-  for (const sim::OperatorProfile& o : simulation.operators) operators.push_back(o.name);
+  for (const OperatorProfile& o : simulation.operators) operators.push_back(o.name);
   j["bank"] = {{"runs", bank.runs.size()},
                {"seed", bank.seed},
                {"scene_seed", bank.scene_seed},

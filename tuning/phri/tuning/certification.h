@@ -12,7 +12,7 @@
 //  - a plant: the controller file's φ̂, or a draw φ̂ + L z from the identification covariance
 //    when the file has one (robustness.h, draw i + 1 of the bank's plant seed), carrying a
 //    payload factor (1 or one of the profile's robustness.payload_factors) by rotation;
-//  - a controller latency of 0 or 1 sample (sim::SimulationOptions::command_delay_samples),
+//  - a controller latency of 0 or 1 sample (SimulationOptions::command_delay_samples),
 //    alternating scene by scene within each family;
 //  - the family scene's laser noise and the person's force and bar-angle noise, with the bank's
 //    noise seed and i.
@@ -102,7 +102,7 @@ std::vector<std::string> BankScenarioTexts(const TuningSpec& spec);
 /// family that cannot make a passable scene for the footprint).
 CertificationBank MakeCertificationBank(const TuningSpec& spec, const RobotParams& nominal,
                                         const std::optional<Matrix6>& covariance,
-                                        const world::Footprint& footprint,
+                                        const Footprint& footprint,
                                         const CertificationOptions& options);
 
 /// A ratio with its bootstrap interval; NaN when undefined (the paper's value is 0).

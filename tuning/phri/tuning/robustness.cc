@@ -71,7 +71,7 @@ std::vector<PlantVariant> MakePlantVariants(const RobotParams& nominal,
         "identification report with phi_std and correlation, or covariance)");
   }
   const Matrix6 l = CovarianceSquareRoot(*covariance * options.covariance_scale);
-  sim::Random rng(options.seed, /*stream=*/11);
+  Random rng(options.seed, /*stream=*/11);
   const Eigen::Matrix<double, 6, 1> mean = nominal.ToVector();
   for (int k = 1; k <= options.phi_samples; ++k) {
     bool drawn = false;

@@ -51,7 +51,7 @@ struct TuningSessionOptions {
 class TuningSession {
  public:
   /// Loads and checks everything and evaluates the baseline. Throws with a precise message
-  /// (SpecError, ConfigError, sim::LoadError, std::invalid_argument, std::runtime_error).
+  /// (SpecError, ConfigError, ScenarioLoadError, std::invalid_argument, std::runtime_error).
   explicit TuningSession(const TuningSessionOptions& options);
 
   const TuningSpec& spec() const { return spec_; }

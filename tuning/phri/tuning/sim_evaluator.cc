@@ -28,26 +28,26 @@ class SimulationRunEvaluator : public RunEvaluator {
   RunMetrics Evaluate(const ControllerConfig& config, const RunSpec& run) override {
     const std::size_t s = static_cast<std::size_t>(run.scenario);
     const std::size_t p = static_cast<std::size_t>(run.plant_variant);
-    std::unique_ptr<sim::Simulator>& simulator = simulators_[s * bank_->plants.size() + p];
+    std::unique_ptr<Simulator>& simulator = simulators_[s * bank_->plants.size() + p];
     if (!simulator) {
-      sim::Scenario scenario = bank_->scenarios[s];
+      Scenario scenario = bank_->scenarios[s];
       if (p > 0) scenario.plant_params = bank_->plants[p].phi;
-      simulator = std::make_unique<sim::Simulator>(std::move(scenario));
+      simulator = std::make_unique<Simulator>(std::move(scenario));
     }
-    sim::SimulationOptions options = bank_->options;
+    SimulationOptions options = bank_->options;
     options.seed = run.seed;
     options.command_delay_samples = run.command_delay_samples;
-    const sim::SimulationSummary summary = simulator->Run(
+    const SimulationSummary summary = simulator->Run(
         config, bank_->run_operators[static_cast<std::size_t>(run.index)], options, &log_);
-    const sim::Scenario& scenario = simulator->scenario();
+    const Scenario& scenario = simulator->scenario();
     const double limit = options.duration > 0.0 ? options.duration : scenario.duration;
     return MetricsFromSimulation(summary, &log_, limit, scenario.person_start_time);
   }
 
  private:
   std::shared_ptr<const SimulationBank> bank_;
-  std::vector<std::unique_ptr<sim::Simulator>> simulators_;  // per (scenario, plant), lazily
-  sim::SimulationLog log_;                                   // reused across runs
+  std::vector<std::unique_ptr<Simulator>> simulators_;  // per (scenario, plant), lazily
+  SimulationLog log_;                                   // reused across runs
 };
 
 }  // namespace
@@ -103,10 +103,10 @@ const PersonCorrelation& CorrelationFactor() {
 
 }  // namespace
 
-sim::OperatorProfile SampleOperator(const sim::OperatorProfile& profile, double spread,
+OperatorProfile SampleOperator(const OperatorProfile& profile, double spread,
                                     std::uint64_t seed, int operator_index, int sample) {
   if (sample == 0 || spread == 0.0) return profile;
-  sim::Random rng(CombineSeed(seed, {0x6f70ull, static_cast<std::uint64_t>(operator_index),
+  Random rng(CombineSeed(seed, {0x6f70ull, static_cast<std::uint64_t>(operator_index),
                                      static_cast<std::uint64_t>(sample)}),
                   /*stream=*/21);
   std::array<double, kSampledPersonParameters> g{};
@@ -119,7 +119,7 @@ sim::OperatorProfile SampleOperator(const sim::OperatorProfile& profile, double 
     for (std::size_t k = 0; k <= i; ++k) z += l[i][k] * g[k];
     factor[i] = std::exp(spread * std::clamp(z, -2.5, 2.5));
   }
-  sim::OperatorProfile p = profile;
+  OperatorProfile p = profile;
   p.preferred_speed *= factor[0];
   p.speed_gain *= factor[1];
   p.feedforward *= factor[2];
@@ -131,14 +131,14 @@ sim::OperatorProfile SampleOperator(const sim::OperatorProfile& profile, double 
   return p;
 }
 
-RunMetrics MetricsFromSimulation(const sim::SimulationSummary& summary,
-                                 const sim::SimulationLog* log, double time_limit,
+RunMetrics MetricsFromSimulation(const SimulationSummary& summary,
+                                 const SimulationLog* log, double time_limit,
                                  double person_start_time) {
   RunMetrics m;
-  if (summary.termination == sim::Termination::kIntegratorFailure ||
-      summary.termination == sim::Termination::kInvalidInput) {
+  if (summary.termination == Termination::kIntegratorFailure ||
+      summary.termination == Termination::kInvalidInput) {
     m.ok = false;
-    m.failure = std::string(sim::ToString(summary.termination)) + ": " + summary.message;
+    m.failure = std::string(ToString(summary.termination)) + ": " + summary.message;
     return m;
   }
   m.terms[static_cast<std::size_t>(Term::kRmsForce)] = summary.rms_force_n;
@@ -190,11 +190,11 @@ SimulationBank MakeSimulationBank(const BankSpec& spec, const std::vector<PlantV
   SimulationBank bank;
   const std::string exe = CurrentExecutablePath();
   for (const std::string& name : spec.scenarios) {
-    bank.scenarios.push_back(sim::LoadScenario(ResolveShareFile(name, "scenarios", ".yaml", exe)));
+    bank.scenarios.push_back(LoadScenario(ResolveShareFile(name, "scenarios", ".yaml", exe)));
   }
   for (const std::string& name : spec.operators) {
     bank.operators.push_back(
-        sim::LoadOperatorProfile(ResolveShareFile(name, "operators", ".yaml", exe)));
+        LoadOperatorProfile(ResolveShareFile(name, "operators", ".yaml", exe)));
   }
   bank.plants = plants;
   bank.options.duration = spec.duration_s;
@@ -203,7 +203,7 @@ SimulationBank MakeSimulationBank(const BankSpec& spec, const std::vector<PlantV
     for (std::size_t o = 0; o < bank.operators.size(); ++o) {
       const int first = spec.include_nominal ? 0 : 1;
       for (int k = first; k < first + spec.operator_samples; ++k) {
-        const sim::OperatorProfile person = SampleOperator(bank.operators[o], spec.operator_spread,
+        const OperatorProfile person = SampleOperator(bank.operators[o], spec.operator_spread,
                                                            spec.seed, static_cast<int>(o), k);
         const std::uint64_t seed = CombineSeed(spec.seed, {s, o, static_cast<std::uint64_t>(k)});
         for (std::size_t p = 0; p < (own_plant ? 1 : plants.size()); ++p) {
@@ -229,7 +229,7 @@ double HeaviestPlantLagFactor(const RobotParams& controller_phi, const Simulatio
   const double lag = controller_phi.phi[0] / controller_phi.phi[3];
   double factor = 1.0;
   for (const RunSpec& run : bank.runs) {
-    const sim::Scenario& scenario = bank.scenarios[static_cast<std::size_t>(run.scenario)];
+    const Scenario& scenario = bank.scenarios[static_cast<std::size_t>(run.scenario)];
     const RobotParams& plant = run.plant_variant > 0
                                    ? bank.plants[static_cast<std::size_t>(run.plant_variant)].phi
                                    : scenario.plant_params.value_or(controller_phi);

@@ -46,17 +46,17 @@
 namespace phri::tuning {
 
 struct SimulationBank {
-  std::vector<sim::Scenario> scenarios;
-  std::vector<sim::OperatorProfile> operators;  // as loaded
+  std::vector<Scenario> scenarios;
+  std::vector<OperatorProfile> operators;  // as loaded
   std::vector<PlantVariant> plants;
   std::vector<RunSpec> runs;
-  std::vector<sim::OperatorProfile> run_operators;  // the (sampled) person of each run
-  sim::SimulationOptions options;                   // base options; seed set per run
+  std::vector<OperatorProfile> run_operators;  // the (sampled) person of each run
+  SimulationOptions options;                   // base options; seed set per run
 };
 
 /// Loads the scenarios and operators of `bank` (names resolved in share/scenarios and
 /// share/operators, or file paths) and lists the runs. Throws std::runtime_error /
-/// sim::LoadError naming the file, or std::invalid_argument for an invalid bank.
+/// ScenarioLoadError naming the file, or std::invalid_argument for an invalid bank.
 SimulationBank MakeSimulationBank(const BankSpec& bank, const std::vector<PlantVariant>& plants);
 
 /// The factor by which the slowest plant of `bank`'s runs (a payload or φ variant, or a scenario's
@@ -79,12 +79,12 @@ const PersonCorrelation& SampledPersonCorrelation();
 /// The sampled person (sample 0 = `profile`): each parameter of kSampledPersonParameters times
 /// exp(spread · z_i), z = L g with g ~ N(0, I), L the Cholesky factor of
 /// SampledPersonCorrelation(), each z_i clipped to ±2.5.
-sim::OperatorProfile SampleOperator(const sim::OperatorProfile& profile, double spread,
+OperatorProfile SampleOperator(const OperatorProfile& profile, double spread,
                                     std::uint64_t seed, int operator_index, int sample);
 
 /// RunMetrics of one simulation; `log` gives the tracking error (may be null: NaN then).
-RunMetrics MetricsFromSimulation(const sim::SimulationSummary& summary,
-                                 const sim::SimulationLog* log, double time_limit,
+RunMetrics MetricsFromSimulation(const SimulationSummary& summary,
+                                 const SimulationLog* log, double time_limit,
                                  double person_start_time);
 
 /// A factory of per-thread simulator evaluators over `bank` (shared, read-only).

@@ -456,7 +456,7 @@ class Driver {
     const std::size_t n = first.size();
     const std::vector<double>& lo = space.lower();
     const std::vector<double>& hi = space.upper();
-    sim::Random rng(options_.seed, kPopulationStream + static_cast<std::uint64_t>(stage_));
+    Random rng(options_.seed, kPopulationStream + static_cast<std::uint64_t>(stage_));
     auto index = [&rng](std::size_t k) {  // uniform on [0, k)
       return std::min(k - 1, static_cast<std::size_t>(rng.Uniform() * static_cast<double>(k)));
     };

@@ -34,7 +34,7 @@
 // A population stage (algorithm "DE": differential evolution, our own, not NLopt's) is global
 // and batched by construction: NLopt's CRS2 and ISRES ask for one point at a time through a
 // callback, so their points cannot be evaluated together without changing what they do. DE
-// draws a whole generation from a seeded sim::Random (the optimiser seed and the stage's
+// draws a whole generation from a seeded Random (the optimiser seed and the stage's
 // index), evaluates it as one batch (EvaluateMany) and then selects, so its points — and its
 // log, resume included — are a function of the options and the costs alone.
 #pragma once

@@ -63,14 +63,14 @@ CertificationOptions ValidationBankOptions(const TuningSpec& spec, int threads) 
 
 CertificationBank MakeValidationBank(const TuningSpec& spec, const RobotParams& nominal,
                                      const std::optional<Matrix6>& covariance,
-                                     const world::Footprint& footprint, int threads) {
+                                     const Footprint& footprint, int threads) {
   if (spec.validation.runs <= 0) throw std::invalid_argument("validation: the bank is off");
   return MakeCertificationBank(spec, nominal, covariance, footprint,
                                ValidationBankOptions(spec, threads));
 }
 
-world::Footprint MonitorFootprint(const ControllerConfig& config) {
-  world::Footprint footprint;
+Footprint MonitorFootprint(const ControllerConfig& config) {
+  Footprint footprint;
   footprint.length = config.monitor.footprint_length;
   footprint.width = config.monitor.footprint_width;
   footprint.offset = config.monitor.footprint_offset;

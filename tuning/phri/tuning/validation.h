@@ -46,7 +46,7 @@ CertificationOptions ValidationBankOptions(const TuningSpec& spec, int threads);
 /// MakeCertificationBank, and std::invalid_argument when spec.validation.runs is 0.
 CertificationBank MakeValidationBank(const TuningSpec& spec, const RobotParams& nominal,
                                      const std::optional<Matrix6>& covariance,
-                                     const world::Footprint& footprint, int threads);
+                                     const Footprint& footprint, int threads);
 
 /// Ids of the candidates (see the header comment), in order of increasing tuning J (ties: id).
 std::vector<int> ValidationCandidates(const std::vector<EvaluationRecord>& history,
@@ -102,6 +102,6 @@ std::string ValidationText(const ValidationResult& result, int best_id);
 std::string SensitivityText(const std::vector<SensitivityRow>& rows);
 
 /// The collision-monitor footprint of `config`, which generated scenes must be passable for.
-world::Footprint MonitorFootprint(const ControllerConfig& config);
+Footprint MonitorFootprint(const ControllerConfig& config);
 
 }  // namespace phri::tuning

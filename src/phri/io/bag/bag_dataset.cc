@@ -12,7 +12,7 @@
 #include "phri/io/load_util.h"
 #include "phri/util/number_format.h"
 
-namespace phri::bag {
+namespace phri {
 namespace {
 
 std::string TopicList(const Bag& bag) {
@@ -435,4 +435,4 @@ std::unique_ptr<LogReader> OpenBagLog(const std::string& path, const DatasetLoad
   return std::make_unique<BagLogReader>(path, options);
 }
 
-}  // namespace phri::bag
+}  // namespace phri

@@ -14,7 +14,7 @@
 #include "phri/io/dataset_loader.h"
 #include "phri/io/log_reader.h"
 
-namespace phri::bag {
+namespace phri {
 
 struct BagSignalSource {
   std::string name;   // our signal, "u"
@@ -46,4 +46,4 @@ BagTable ReadBagSignals(Bag& bag, const std::vector<BagSignalSource>& plan,
 /// and resamples them (ReadBagSignals). Errors name the bag and the topic.
 std::unique_ptr<LogReader> OpenBagLog(const std::string& path, const DatasetLoadOptions& options);
 
-}  // namespace phri::bag
+}  // namespace phri

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-namespace phri::bag {
+namespace phri {
 namespace {
 
 class FileSource : public ByteSource {
@@ -133,4 +133,4 @@ std::string_view Cursor::Bytes64(const char* field) {
   return Take(n, field);
 }
 
-}  // namespace phri::bag
+}  // namespace phri

@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-namespace phri::bag {
+namespace phri {
 
 /// Limits on what a bag may claim, one place (docs/datasets.md, "Bags: limits").
 struct BagLimits {
@@ -71,4 +71,4 @@ class Cursor {
   uint64_t pos_ = 0;
 };
 
-}  // namespace phri::bag
+}  // namespace phri

@@ -7,7 +7,7 @@
 #include <memory>
 #include <stdexcept>
 
-namespace phri::bag {
+namespace phri {
 
 bool LooksLikeZstd(std::string_view data) {
   return data.size() >= 4 && static_cast<unsigned char>(data[0]) == 0x28 &&
@@ -114,4 +114,4 @@ std::string Lz4FrameDecompress(std::string_view data, uint64_t exact_size,
   return out;
 }
 
-}  // namespace phri::bag
+}  // namespace phri

@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-namespace phri::bag {
+namespace phri {
 
 /// True when `data` starts with a zstd frame's magic number.
 bool LooksLikeZstd(std::string_view data);
@@ -24,4 +24,4 @@ std::string ZstdDecompress(std::string_view data, std::optional<uint64_t> exact_
 std::string Lz4FrameDecompress(std::string_view data, uint64_t exact_size,
                                const std::string& where);
 
-}  // namespace phri::bag
+}  // namespace phri

@@ -8,7 +8,7 @@
 
 #include "phri/io/bag/decompress.h"
 
-namespace phri::bag {
+namespace phri {
 namespace {
 
 constexpr char kMagic[] = "\x89MCAP0\r\n";
@@ -535,4 +535,4 @@ void McapReader::ReadMessages(const std::function<bool(const McapChannel&)>& wan
   }
 }
 
-}  // namespace phri::bag
+}  // namespace phri

@@ -19,7 +19,7 @@
 
 #include "phri/io/bag/byte_source.h"
 
-namespace phri::bag {
+namespace phri {
 
 struct McapSchema {
   uint16_t id = 0;
@@ -110,4 +110,4 @@ class McapReader {
   std::vector<ChunkIndex> chunk_indexes_;
 };
 
-}  // namespace phri::bag
+}  // namespace phri

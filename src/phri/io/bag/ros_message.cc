@@ -9,7 +9,7 @@
 #include <memory>
 #include <stdexcept>
 
-namespace phri::bag {
+namespace phri {
 namespace {
 
 using Kind = RosMessageType::Wire;
@@ -321,4 +321,4 @@ void RosMessageType::Decode(std::string_view cdr, RosMessage* out) const {
   }
 }
 
-}  // namespace phri::bag
+}  // namespace phri

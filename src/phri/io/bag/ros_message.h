@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-namespace phri::bag {
+namespace phri {
 
 struct RosMessage {
   /// header.stamp in ns since the epoch, for types with a std_msgs/Header.
@@ -88,4 +88,4 @@ const RosMessageType* FindRosMessageType(std::string_view name);
 /// The names of every type FindRosMessageType knows, for messages.
 std::vector<std::string> KnownRosMessageTypes();
 
-}  // namespace phri::bag
+}  // namespace phri

@@ -18,7 +18,7 @@
 #include "phri/util/number_format.h"
 #include "phri/util/yaml_scan.h"
 
-namespace phri::bag {
+namespace phri {
 
 namespace fs = std::filesystem;
 
@@ -523,4 +523,4 @@ std::string DescribeBag(Bag& bag) {
   return out.str();
 }
 
-}  // namespace phri::bag
+}  // namespace phri

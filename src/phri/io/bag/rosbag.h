@@ -15,7 +15,7 @@
 #include <string_view>
 #include <vector>
 
-namespace phri::bag {
+namespace phri {
 
 struct TopicInfo {
   std::string name;                  // "/cmd_vel"
@@ -90,4 +90,4 @@ bool LooksLikeBag(const std::string& path);
 /// `phri bag info`: storage, files, and per topic its type, count, rate and time span.
 std::string DescribeBag(Bag& bag);
 
-}  // namespace phri::bag
+}  // namespace phri
