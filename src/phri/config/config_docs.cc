@@ -10,10 +10,10 @@
 namespace phri {
 namespace {
 
-using config_internal::DoublePair;
-using config_internal::FieldTypeOf;
-using config_internal::TypeName;
-using config_internal::YamlValue;
+using internal::DoublePair;
+using internal::FieldTypeOf;
+using internal::TypeName;
+using internal::YamlValue;
 
 std::string EscapeMarkdown(const std::string& text) {
   std::string out;

@@ -15,7 +15,7 @@
 #include "phri/config/controller_config.h"
 #include "phri/util/number_format.h"
 
-namespace phri::config_internal {
+namespace phri::internal {
 
 using DoublePair = std::array<double, 2>;
 
@@ -115,4 +115,4 @@ std::string YamlValue(const T& value) {
   }
 }
 
-}  // namespace phri::config_internal
+}  // namespace phri::internal

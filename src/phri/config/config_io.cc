@@ -25,22 +25,22 @@
 namespace phri {
 namespace {
 
-using config_internal::Caveat;
-using config_internal::CheckNodeName;
-using config_internal::Describe;
-using config_internal::DoublePair;
-using config_internal::FieldInfo;
-using config_internal::Fields;
-using config_internal::FieldType;
-using config_internal::FieldTypeOf;
-using config_internal::Format;
-using config_internal::FormatOf;
-using config_internal::ParseJsonTree;
-using config_internal::ParseYamlTree;
-using config_internal::Problems;
-using config_internal::Quote;
-using config_internal::RawNode;
-using config_internal::TypeName;
+using internal::Caveat;
+using internal::CheckNodeName;
+using internal::Describe;
+using internal::DoublePair;
+using internal::FieldInfo;
+using internal::Fields;
+using internal::FieldType;
+using internal::FieldTypeOf;
+using internal::Format;
+using internal::FormatOf;
+using internal::ParseJsonTree;
+using internal::ParseYamlTree;
+using internal::Problems;
+using internal::Quote;
+using internal::RawNode;
+using internal::TypeName;
 
 // ---------------------------------------------------------------------------------------------
 // Node names and the keys ROS 2 applies to a node.
@@ -275,7 +275,7 @@ class TreeReader {
   std::string Suggestion(const std::string& key) const {
     std::vector<std::string> keys;
     for (const FieldInfo& f : fields_) keys.push_back(f.key);
-    return config_internal::DidYouMean(key, keys);
+    return internal::DidYouMean(key, keys);
   }
 
   bool TypeError(const std::string& key, const RawNode& node, const std::string& expected) {

@@ -20,13 +20,13 @@ namespace phri {
 namespace {
 
 using Json = nlohmann::ordered_json;
-using config_internal::CheckNodeName;
-using config_internal::DecodeUtf8;
-using config_internal::DoublePair;
-using config_internal::Format;
-using config_internal::FormatOf;
-using config_internal::SplitKey;
-using config_internal::YamlValue;
+using internal::CheckNodeName;
+using internal::DecodeUtf8;
+using internal::DoublePair;
+using internal::Format;
+using internal::FormatOf;
+using internal::SplitKey;
+using internal::YamlValue;
 
 template <class T>
 Json JsonValue(const T& value) {

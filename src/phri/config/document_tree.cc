@@ -13,7 +13,7 @@
 
 #include "phri/util/yaml_scan.h"
 
-namespace phri::config_internal {
+namespace phri::internal {
 namespace {
 
 using Json = nlohmann::ordered_json;
@@ -421,4 +421,4 @@ std::string DidYouMean(const std::string& key, const std::vector<std::string>& k
   return best.empty() ? std::string() : " (did you mean " + best + "?)";
 }
 
-}  // namespace phri::config_internal
+}  // namespace phri::internal

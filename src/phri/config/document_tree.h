@@ -14,7 +14,7 @@
 #include "phri/config/config_io.h"
 #include "phri/config/number_grammar.h"
 
-namespace phri::config_internal {
+namespace phri::internal {
 
 using Caveat = ScalarCaveat;
 
@@ -74,4 +74,4 @@ std::size_t EditDistance(const std::string& a, const std::string& b);
 /// else "": the suggestion every reader makes for an unknown key.
 std::string DidYouMean(const std::string& key, const std::vector<std::string>& known);
 
-}  // namespace phri::config_internal
+}  // namespace phri::internal

@@ -17,8 +17,8 @@
 
 namespace phri {
 
-using io_detail::Join;
-using io_detail::Num;
+using internal::Join;
+using internal::Num;
 
 std::string LogReader::BadCommandCount(size_t num_commands, size_t rows) const {
   return "num_commands is " + std::to_string(num_commands) + " for " + std::to_string(rows) +

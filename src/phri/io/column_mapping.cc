@@ -12,7 +12,7 @@
 #include "phri/io/load_util.h"
 
 namespace phri {
-namespace io_detail {
+namespace internal {
 
 std::string SplitSource(const std::string& source, SourceSpec* spec) {
   if (IsTopicSource(source)) {
@@ -59,15 +59,15 @@ std::string MapFlag(const std::string& name, const std::string& source) {
   return "--map " + name + "=" + source;
 }
 
-}  // namespace io_detail
+}  // namespace internal
 
-using io_detail::CellStatus;
-using io_detail::IsIdentifier;
-using io_detail::Num;
-using io_detail::ParseNumber;
-using io_detail::SourceSpec;
-using io_detail::SplitSource;
-using io_detail::Trim;
+using internal::CellStatus;
+using internal::IsIdentifier;
+using internal::Num;
+using internal::ParseNumber;
+using internal::SourceSpec;
+using internal::SplitSource;
+using internal::Trim;
 
 // -----------------------------------------------------------------------------------------------
 // DatasetLoadOptions

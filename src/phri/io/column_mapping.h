@@ -8,7 +8,7 @@
 
 #include "phri/io/dataset_loader.h"
 
-namespace phri::io_detail {
+namespace phri::internal {
 
 /// "VAR" or "VAR:COL" (COL 1-based); column 0 means the whole variable. A bag topic source
 /// ("/topic:field") is kept whole in `variable`.
@@ -26,4 +26,4 @@ const std::string* Mapped(const DatasetLoadOptions& options, const std::string& 
 /// "--map NAME=SOURCE", as messages quote it.
 std::string MapFlag(const std::string& name, const std::string& source);
 
-}  // namespace phri::io_detail
+}  // namespace phri::internal

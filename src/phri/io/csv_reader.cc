@@ -18,18 +18,18 @@
 namespace phri {
 namespace {
 
-using io_detail::CellStatus;
-using io_detail::FirstBinaryByte;
-using io_detail::IsCanonical;
-using io_detail::Join;
-using io_detail::MapFlag;
-using io_detail::Mapped;
-using io_detail::Num;
-using io_detail::ParseNumber;
-using io_detail::ReadPrefix;
-using io_detail::SourceSpec;
-using io_detail::SplitSource;
-using io_detail::Trim;
+using internal::CellStatus;
+using internal::FirstBinaryByte;
+using internal::IsCanonical;
+using internal::Join;
+using internal::MapFlag;
+using internal::Mapped;
+using internal::Num;
+using internal::ParseNumber;
+using internal::ReadPrefix;
+using internal::SourceSpec;
+using internal::SplitSource;
+using internal::Trim;
 
 struct CsvColumn {
   std::string header;  // as in the file

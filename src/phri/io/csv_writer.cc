@@ -11,8 +11,8 @@
 
 namespace phri {
 
-using io_detail::IsCanonical;
-using io_detail::Trim;
+using internal::IsCanonical;
+using internal::Trim;
 
 void WriteDatasetCsv(const std::string& path, const Dataset& dataset) {
   WriteFileAtomically(path, DatasetToCsv(path, dataset));

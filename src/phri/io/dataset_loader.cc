@@ -22,7 +22,7 @@ Dataset LoadDataset(const std::string& path, const DatasetLoadOptions& options) 
   std::unique_ptr<LogReader> reader;
   if (LooksLikeBag(path)) {
     reader = OpenBagLog(path, options);
-  } else if (IsMatFile(path, io_detail::ReadPrefix(path, 512))) {
+  } else if (IsMatFile(path, internal::ReadPrefix(path, 512))) {
     reader = OpenMatLog(path, options);
   } else {
     reader = OpenCsvLog(path, options);

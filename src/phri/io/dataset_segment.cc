@@ -9,7 +9,7 @@
 
 namespace phri {
 
-using io_detail::Num;
+using internal::Num;
 
 void CutSegment(std::optional<double> begin, std::optional<double> end, Dataset* dataset) {
   if (!begin && !end) return;

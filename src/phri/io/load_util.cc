@@ -15,7 +15,7 @@
 
 #include "phri/io/dataset_loader.h"
 
-namespace phri::io_detail {
+namespace phri::internal {
 
 std::string_view Trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t\r\f\v");
@@ -93,4 +93,4 @@ std::optional<size_t> FirstBinaryByte(std::string_view content) {
   return std::nullopt;
 }
 
-}  // namespace phri::io_detail
+}  // namespace phri::internal

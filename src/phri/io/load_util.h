@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-namespace phri::io_detail {
+namespace phri::internal {
 
 /// `s` without leading and trailing spaces, tabs and CR/FF/VT.
 std::string_view Trim(std::string_view s);
@@ -35,4 +35,4 @@ std::string ReadPrefix(const std::string& path, size_t max_bytes);
 /// Offset of the first byte that cannot be in a text file (NUL or a control character).
 std::optional<size_t> FirstBinaryByte(std::string_view content);
 
-}  // namespace phri::io_detail
+}  // namespace phri::internal

@@ -25,14 +25,14 @@
 namespace phri {
 namespace {
 
-using io_detail::FirstBinaryByte;
-using io_detail::Join;
-using io_detail::MapFlag;
-using io_detail::Mapped;
-using io_detail::Num;
-using io_detail::ReadPrefix;
-using io_detail::SourceSpec;
-using io_detail::SplitSource;
+using internal::FirstBinaryByte;
+using internal::Join;
+using internal::MapFlag;
+using internal::Mapped;
+using internal::Num;
+using internal::ReadPrefix;
+using internal::SourceSpec;
+using internal::SplitSource;
 
 // ---------------------------------------------------------------------------------------------
 // Format detection

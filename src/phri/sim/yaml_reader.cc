@@ -137,7 +137,7 @@ void YamlField::CheckKeys(const std::vector<std::string>& allowed) const {
       const int l = entry.first.Mark().line;
       throw ScenarioLoadError(*source_ + (l >= 0 ? ":" + std::to_string(l + 1) : std::string()) +
                       ": unknown key '" + (path_.empty() ? key : path_ + "." + key) + "'" +
-                      config_internal::DidYouMean(key, allowed) + ", expected one of: " + list);
+                      internal::DidYouMean(key, allowed) + ", expected one of: " + list);
     }
   }
 }

@@ -57,7 +57,7 @@ class Reader {
         std::string list;
         for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
         Fail(item.first, Join(key, k),
-             "one of the keys " + list + config_internal::DidYouMean(k, allowed));
+             "one of the keys " + list + internal::DidYouMean(k, allowed));
       }
     }
   }

@@ -394,7 +394,7 @@ class BagLogReader final : public LogReader {
                 (FindRosMessageType(topic.type) == nullptr ? ", which phri cannot decode" : "") +
                 ")";
     }
-    return path_ + ": no topic for " + io_detail::Join(missing) + " (the bag has " +
+    return path_ + ": no topic for " + internal::Join(missing) + " (the bag has " +
            (topics.empty() ? std::string("no topics") : topics) +
            "); map them with --map NAME=/topic:field, e.g. "
            "--map u=/odom:twist.twist.linear.x";
@@ -416,7 +416,7 @@ class BagLogReader final : public LogReader {
   std::string Element(const RawColumn& column, size_t k,
                       const std::vector<double>& t) const override {
     return path_ + ": " + column.source + " (for '" + column.name +
-           "') at t = " + io_detail::Num(t[k]) + " s";
+           "') at t = " + internal::Num(t[k]) + " s";
   }
   std::string TimeNotIncreasing(const RawColumn& /*time*/, size_t k) const override {
     return path_ + ": the message times are not strictly increasing at row " + std::to_string(k);
