@@ -20,6 +20,13 @@
 #include "phri/synthetic/robot_log_generator.h"
 
 namespace phri {
+
+using identification::ExperimentFromLog;
+using identification::IdentifyRobot;
+using identification::RobotExperiment;
+using identification::RobotIdentificationOptions;
+using identification::RobotIdentificationSummary;
+
 namespace {
 
 void ReportIdentification(benchmark::State& state, const RobotIdentificationSummary& summary,

@@ -20,6 +20,15 @@
 #include "phri/version.h"
 
 namespace phri::cli {
+
+using identification::ExperimentFit;
+using identification::ExperimentFromLog;
+using identification::IdentifyRobot;
+using identification::InitialStateMode;
+using identification::RobotExperiment;
+using identification::RobotIdentificationOptions;
+using identification::RobotIdentificationSummary;
+
 namespace {
 
 // --method: the integrator and, for CVODES, its method.

@@ -22,6 +22,11 @@
 #include "phri/version.h"
 
 namespace phri::cli {
+
+using identification::IdentifyPerson;
+using identification::PersonIdentificationOptions;
+using identification::PersonIdentificationSummary;
+
 namespace {
 
 struct IdentifyPersonOptions {

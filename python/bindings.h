@@ -58,7 +58,7 @@ auto InputBoundary(F&& f) -> decltype(f()) {
 /// KeyboardInterrupt (or any exception they raise) stops the fit, is kept, and is raised here
 /// once the C++ call has unwound.
 template <class F>
-auto RunInterruptible(FitInterruption* interruption, F&& call) -> decltype(call()) {
+auto RunInterruptible(identification::FitInterruption* interruption, F&& call) -> decltype(call()) {
   std::atomic<bool> stop{false};
   std::optional<py::error_already_set> raised;
   interruption->stop_requested = &stop;
@@ -71,7 +71,7 @@ auto RunInterruptible(FitInterruption* interruption, F&& call) -> decltype(call(
   try {
     py::gil_scoped_release release;
     return call();
-  } catch (const FitInterrupted&) {
+  } catch (const identification::FitInterrupted&) {
     if (!raised) throw;
     raised->restore();
     throw py::error_already_set();

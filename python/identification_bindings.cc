@@ -22,6 +22,24 @@
 #include "phri/synthetic/robot_log_generator.h"
 
 namespace phri::python {
+
+using identification::ApparentAdmittance;
+using identification::ApparentAdmittanceOptions;
+using identification::ExperimentFit;
+using identification::ExperimentFromLog;
+using identification::FitStatistics;
+using identification::IdentifyPerson;
+using identification::IdentifyRobot;
+using identification::InitialStateMode;
+using identification::OutputPair;
+using identification::PersonIdentificationOptions;
+using identification::PersonIdentificationSummary;
+using identification::PersonParameterName;
+using identification::RobotExperiment;
+using identification::RobotIdentificationOptions;
+using identification::RobotIdentificationSummary;
+using identification::kNumPersonParameters;
+
 namespace {
 
 using DatasetPtr = std::shared_ptr<Dataset>;

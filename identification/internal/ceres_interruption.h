@@ -7,7 +7,7 @@
 
 #include "phri/identification/interruption.h"
 
-namespace phri {
+namespace phri::identification::internal {
 
 /// Add to Solver::Options::callbacks: the solver aborts at the next iteration once a stop is
 /// requested (the caller then calls ThrowIfInterrupted).
@@ -23,4 +23,4 @@ class FitInterruptionCallback : public ceres::IterationCallback {
   const FitInterruption& interruption_;
 };
 
-}  // namespace phri
+}  // namespace phri::identification::internal

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace phri::internal {
+namespace phri::identification::internal {
 
 ResidualSummary SummariseResiduals(std::span<const double> y, std::span<const double> residual) {
   ResidualSummary s;
@@ -29,4 +29,4 @@ std::vector<double> Residuals(std::span<const double> y, std::span<const double>
   return e;
 }
 
-}  // namespace phri::internal
+}  // namespace phri::identification::internal

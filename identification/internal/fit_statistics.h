@@ -6,7 +6,7 @@
 #include <span>
 #include <vector>
 
-namespace phri::internal {
+namespace phri::identification::internal {
 
 struct ResidualSummary {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -24,4 +24,4 @@ ResidualSummary SummariseResiduals(std::span<const double> y, std::span<const do
 std::vector<double> Residuals(std::span<const double> y, std::span<const double> y_hat,
                               size_t first = 0);
 
-}  // namespace phri::internal
+}  // namespace phri::identification::internal

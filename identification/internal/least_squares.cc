@@ -4,7 +4,7 @@
 
 #include "internal/ceres_interruption.h"
 
-namespace phri::internal {
+namespace phri::identification::internal {
 
 LeastSquaresResult SolveLeastSquares(ceres::Problem* problem, const LeastSquaresOptions& options) {
   ceres::Solver::Options solver;
@@ -49,4 +49,4 @@ void SetFiniteBounds(ceres::Problem* problem, double* block, std::span<const dou
   }
 }
 
-}  // namespace phri::internal
+}  // namespace phri::identification::internal

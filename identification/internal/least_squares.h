@@ -13,7 +13,7 @@
 
 #include "phri/identification/interruption.h"
 
-namespace phri::internal {
+namespace phri::identification::internal {
 
 /// The callers set the iterations and tolerances from their own options (the robot's public
 /// RobotIdentificationOptions, the person's PersonSolverOptions); unset, they are Ceres' defaults.
@@ -53,4 +53,4 @@ LeastSquaresResult SolveLeastSquares(ceres::Problem* problem, const LeastSquares
 void SetFiniteBounds(ceres::Problem* problem, double* block, std::span<const double> lower,
                      std::span<const double> upper, std::span<const bool> skip = {});
 
-}  // namespace phri::internal
+}  // namespace phri::identification::internal

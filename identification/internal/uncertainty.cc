@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace phri::internal {
+namespace phri::identification::internal {
 namespace {
 
 constexpr double kNaN = Uncertainty::kNaN;
@@ -136,4 +136,4 @@ Uncertainty EstimateUncertainty(const Eigen::MatrixXd& J, const std::vector<int>
   return u;
 }
 
-}  // namespace phri::internal
+}  // namespace phri::identification::internal

@@ -7,7 +7,7 @@
 #include <limits>
 #include <vector>
 
-namespace phri::internal {
+namespace phri::identification::internal {
 
 /// How (JᵀJ)⁻¹ is formed over the identifiable columns.
 enum class CovarianceForm {
@@ -74,4 +74,4 @@ inline Interval SymmetricInterval(double value, double stddev, double quantile) 
   return {value - quantile * stddev, value + quantile * stddev};
 }
 
-}  // namespace phri::internal
+}  // namespace phri::identification::internal

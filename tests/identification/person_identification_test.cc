@@ -17,12 +17,12 @@
 #include "phri/config/presets.h"
 #include "phri/sim/simulator.h"
 
-namespace phri {
+namespace phri::identification {
 namespace {
 
 const std::string kShare = std::string(PHRI_SOURCE_DIR) + "/share";
 
-Scenario Scenario(const std::string& name) {
+phri::Scenario Scenario(const std::string& name) {
   return LoadScenario(kShare + "/scenarios/" + name + ".yaml");
 }
 OperatorProfile Operator(const std::string& name) {
@@ -47,7 +47,7 @@ InteractionLog ToInteractionLog(const SimulationLog& log) {
 }
 
 struct SimRun {
-  Scenario scenario;
+  phri::Scenario scenario;
   OperatorProfile person;
   SimulationLog log;
 };
@@ -58,7 +58,7 @@ SimRun Simulate(const std::string& scenario, const std::string& person, bool noi
   SimulationOptions options;
   options.sensor_noise = noise;
   const SimulationSummary summary =
-      Simulate(config, run.scenario, run.person, options, &run.log);
+      phri::Simulate(config, run.scenario, run.person, options, &run.log);
   EXPECT_TRUE(summary.termination == Termination::kGoalReached) << summary.BriefReport();
   return run;
 }
@@ -335,4 +335,4 @@ TEST(PersonIdentificationTest, BadFixedNamesAreReported) {
 }
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::identification

@@ -19,7 +19,7 @@
 #include "phri/io/typed_logs.h"
 #include "phri/synthetic/robot_log_generator.h"
 
-namespace phri {
+namespace phri::identification {
 namespace {
 
 RobotExperiment Synthetic(ExcitationType type, std::uint64_t seed, double noise_u,
@@ -329,9 +329,9 @@ TEST(RobotIdentificationTest, BadInputIsRefusedWithAMessage) {
 }
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::identification
 
-namespace phri {
+namespace phri::identification {
 namespace {
 
 // The robot bags (../shared/datasets/rosbag2/robot): the same recording as the CSV beside
@@ -359,4 +359,4 @@ TEST(RobotIdentificationTest, BagsGiveTheCsvPhi) {
 }
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::identification

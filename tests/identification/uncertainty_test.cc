@@ -8,7 +8,7 @@
 #include <cmath>
 #include <vector>
 
-namespace phri::internal {
+namespace phri::identification::internal {
 namespace {
 
 // Columns 1, t, t² on t = 0..1 (N rows), badly scaled: column 2 multiplied by 1e4.
@@ -94,4 +94,4 @@ TEST(UncertaintyCore, StudentQuantileApproachesTheNormalOne) {
 }
 
 }  // namespace
-}  // namespace phri::internal
+}  // namespace phri::identification::internal

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-namespace phri {
+namespace phri::identification {
 namespace {
 
 constexpr int kP = RobotParams::kSize;
@@ -155,4 +155,4 @@ EquationErrorResult FitEquationError(std::span<const RobotExperiment> experiment
   return result;
 }
 
-}  // namespace phri
+}  // namespace phri::identification

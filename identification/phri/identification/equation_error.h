@@ -18,7 +18,7 @@
 #include "phri/identification/robot_experiment.h"
 #include "phri/model/robot_dynamics.h"
 
-namespace phri {
+namespace phri::identification {
 
 struct EquationErrorOptions {
   double delay = 0.0;  // [s] command delay (see robot_simulation.h)
@@ -49,4 +49,4 @@ struct EquationErrorResult {
 EquationErrorResult FitEquationError(std::span<const RobotExperiment> experiments,
                                      const EquationErrorOptions& options = {});
 
-}  // namespace phri
+}  // namespace phri::identification

@@ -6,7 +6,7 @@
 
 #include "phri/identification/robot_identification.h"
 
-namespace phri {
+namespace phri::identification {
 namespace {
 
 using nlohmann::json;
@@ -150,4 +150,4 @@ std::string RobotIdentificationSummary::ToJson(int indent) const {
   return j.dump(indent);
 }
 
-}  // namespace phri
+}  // namespace phri::identification

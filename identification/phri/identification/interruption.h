@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace phri {
+namespace phri::identification {
 
 struct FitInterruption {
   /// When set (it may be set from another thread), the running fit stops.
@@ -40,4 +40,4 @@ inline void ThrowIfInterrupted(const FitInterruption& interruption, const std::s
   if (interruption.Requested()) throw FitInterrupted(what);
 }
 
-}  // namespace phri
+}  // namespace phri::identification

@@ -22,7 +22,7 @@
 #include "phri/util/number_format.h"
 #include "phri/util/text.h"
 
-namespace phri {
+namespace phri::identification {
 
 namespace {
 
@@ -1046,4 +1046,4 @@ std::string PersonIdentificationSummary::ToJson() const {
   return j.dump(2);
 }
 
-}  // namespace phri
+}  // namespace phri::identification

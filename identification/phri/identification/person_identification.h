@@ -33,7 +33,7 @@
 #include "phri/sim/operator_profile.h"
 #include "phri/sim/scenario.h"
 
-namespace phri {
+namespace phri::identification {
 
 // ---------------------------------------------------------------------------------------------
 // Apparent admittance
@@ -179,4 +179,4 @@ std::vector<double> SimulatePersonForce(const InteractionLog& log,
 PersonIdentificationSummary IdentifyPerson(const InteractionLog& log,
                                            const PersonIdentificationOptions& options = {});
 
-}  // namespace phri
+}  // namespace phri::identification

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <utility>
 
-namespace phri {
+namespace phri::identification {
 
 bool RobotExperiment::IsValid(std::string* error) const {
   auto fail = [&](const std::string& message) {
@@ -58,4 +58,4 @@ RobotExperiment ExperimentFromLog(RobotLog log) {
   return e;
 }
 
-}  // namespace phri
+}  // namespace phri::identification

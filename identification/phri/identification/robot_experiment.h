@@ -8,7 +8,7 @@
 #include "phri/io/typed_logs.h"
 #include "phri/model/robot_simulation.h"
 
-namespace phri {
+namespace phri::identification {
 
 struct RobotExperiment {
   std::string name;       // for messages and reports (usually the file path)
@@ -31,4 +31,4 @@ struct RobotExperiment {
 /// dropped). Throws std::invalid_argument naming the source if the result is invalid.
 RobotExperiment ExperimentFromLog(RobotLog log);
 
-}  // namespace phri
+}  // namespace phri::identification

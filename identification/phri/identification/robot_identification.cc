@@ -18,7 +18,7 @@
 #include "phri/util/number_format.h"
 #include "phri/util/text.h"
 
-namespace phri {
+namespace phri::identification {
 namespace {
 
 // The free-run simulation every fit, statistic and baseline of one identification uses.
@@ -968,4 +968,4 @@ std::string RobotIdentificationSummary::FullReport() const {
   return out.str();
 }
 
-}  // namespace phri
+}  // namespace phri::identification

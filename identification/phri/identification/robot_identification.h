@@ -31,7 +31,7 @@
 #include "phri/model/robot_dynamics.h"
 #include "phri/model/robot_simulation.h"
 
-namespace phri {
+namespace phri::identification {
 
 /// How each experiment's initial velocity v(t_0) is obtained.
 enum class InitialStateMode {
@@ -242,4 +242,4 @@ FitStatistics EvaluateRobotModel(const RobotParams& phi, std::span<const RobotEx
 
 const char* ToString(InitialStateMode mode);
 
-}  // namespace phri
+}  // namespace phri::identification
