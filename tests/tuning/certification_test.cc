@@ -219,7 +219,7 @@ TEST(Certification, BootstrapIntervalOfAMeanMatchesTheNormalApproximation) {
 }
 
 // A synthetic bank (tests/tuning/synthetic_evaluator.h) for the verdict logic.
-std::unique_ptr<BankEvaluator> SyntheticBank(int runs, testing::SyntheticOptions options = {}) {
+std::unique_ptr<BankEvaluator> SyntheticBank(int runs, test::SyntheticOptions options = {}) {
   std::vector<RunSpec> specs(static_cast<std::size_t>(runs));
   for (int i = 0; i < runs; ++i) {
     specs[static_cast<std::size_t>(i)].index = i;
@@ -227,7 +227,7 @@ std::unique_ptr<BankEvaluator> SyntheticBank(int runs, testing::SyntheticOptions
     specs[static_cast<std::size_t>(i)].label = "run" + std::to_string(i);
   }
   return std::make_unique<BankEvaluator>(
-      specs, [options] { return std::make_unique<testing::SyntheticEvaluator>(options); }, 1);
+      specs, [options] { return std::make_unique<test::SyntheticEvaluator>(options); }, 1);
 }
 
 TEST(Certification, AFailingConstraintIsNamedAndTheOthersHold) {

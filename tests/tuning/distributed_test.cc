@@ -24,8 +24,8 @@
 namespace phri::tuning {
 namespace {
 
-using testing::SyntheticFactory;
-using testing::SyntheticRuns;
+using test::SyntheticFactory;
+using test::SyntheticRuns;
 
 using test::SameBits;
 
@@ -160,7 +160,7 @@ TEST(RunExecutor, ARunThatThrowsIsAFaultNamingTheRun) {
 }
 
 TEST(BankEvaluator, OutOfMemoryIsAFaultNotAFailedRun) {
-  testing::SyntheticOptions s;
+  test::SyntheticOptions s;
   s.bad_alloc_above_damping = 2.0;
   BankEvaluator bank(SyntheticRuns(3), SyntheticFactory(s), 2);
   ControllerConfig c = PaperPreset();

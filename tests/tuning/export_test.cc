@@ -188,12 +188,12 @@ TEST(Export, RoundTripIntoTheRuntimeControllerWithAValidManifest) {
   EXPECT_EQ(id.robot_sha256, Sha256Hex(test::ReadFileBytes(robot_file)));
 
   TuningSpec spec = DefaultTuningSpec();
-  spec.variables = testing::SyntheticVariables();
+  spec.variables = test::SyntheticVariables();
   spec.stages[0].max_evaluations = 20;
   spec.stages[1].max_evaluations = 10;
   ControllerConfig baseline = robot;  // the robot with the paper's gains
   auto bank =
-      std::make_shared<BankEvaluator>(testing::SyntheticRuns(3), testing::SyntheticFactory(), 2);
+      std::make_shared<BankEvaluator>(test::SyntheticRuns(3), test::SyntheticFactory(), 2);
   const TuningProblem problem(DecisionSpace(spec.variables, baseline), robot, baseline, bank,
                               spec.cost);
   TunerOptions options;
@@ -216,7 +216,7 @@ TEST(Export, RoundTripIntoTheRuntimeControllerWithAValidManifest) {
 
   // The runtime loads the exported file, and it holds the tuned values.
   const ControllerConfig loaded = LoadConfigFile(out);
-  EXPECT_TRUE(testing::SameConfig(loaded, summary.best_config));
+  EXPECT_TRUE(test::SameConfig(loaded, summary.best_config));
   EXPECT_NO_THROW(Controller controller(loaded));
   EXPECT_EQ(loaded.robot.phi, robot.robot.phi);
   const std::string text = test::ReadFileBytes(out);

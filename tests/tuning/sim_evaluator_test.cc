@@ -160,7 +160,7 @@ TuningProblem DoorProblem(int threads) {
   CostOptions cost;
   cost.weights.comfort_share = 0.8;
   cost.constraints.max_speed = 0.7;
-  return TuningProblem(DecisionSpace(testing::SyntheticVariables(), paper), paper, paper, evaluator,
+  return TuningProblem(DecisionSpace(test::SyntheticVariables(), paper), paper, paper, evaluator,
                        cost);
 }
 
@@ -197,7 +197,7 @@ TEST(SimEvaluator, SmallTuningRunImprovesAndResumesExactly) {
     EXPECT_TRUE(SameBits(second.history[i].objective, full.history[i].objective)) << i;
   }
   EXPECT_EQ(second.best_id, full.best_id);
-  EXPECT_TRUE(testing::SameConfig(second.best_config, full.best_config));
+  EXPECT_TRUE(test::SameConfig(second.best_config, full.best_config));
 }
 
 TEST(SimEvaluator, ShippedProfilesBuildTheirBanks) {

@@ -23,7 +23,7 @@
 #include "phri/tuning/decision_space.h"
 #include "phri/tuning/tuning_problem.h"
 
-namespace phri::tuning::testing {
+namespace phri::test {
 
 struct SyntheticOptions {
   /// Optimum (linear values) of each key; terms are 1 + Σ_k (ln v_k − ln v*_k)².
@@ -38,25 +38,25 @@ struct SyntheticOptions {
   double collide_above_k_rho = std::numeric_limits<double>::infinity();
 };
 
-class SyntheticEvaluator : public RunEvaluator {
+class SyntheticEvaluator : public tuning::RunEvaluator {
  public:
   explicit SyntheticEvaluator(SyntheticOptions options) : options_(std::move(options)) {}
 
-  RunMetrics Evaluate(const ControllerConfig& config, const RunSpec& run) override {
+  tuning::RunMetrics Evaluate(const ControllerConfig& config, const tuning::RunSpec& run) override {
     ++calls_;  // per-thread state that must not leak into the result
     const double d = config.human.damping;
     if (d > options_.throw_above_damping) throw std::runtime_error("synthetic divergence");
     if (d > options_.bad_alloc_above_damping) throw std::bad_alloc();
-    RunMetrics m;
+    tuning::RunMetrics m;
     double bowl = 0.0;
     for (const auto& [key, best] : options_.optimum) {
-      const double e = std::log(GetField(config, key)) - std::log(best);
+      const double e = std::log(tuning::GetField(config, key)) - std::log(best);
       bowl += e * e;
     }
     // A per-run factor and a seeded "noise" that is fixed per run (common random numbers).
     Random rng(run.seed, 3);
     const double scale = 1.0 + 0.1 * run.index + 0.01 * rng.Uniform();
-    for (int i = 0; i < kNumTerms; ++i) {
+    for (int i = 0; i < tuning::kNumTerms; ++i) {
       m.terms[static_cast<std::size_t>(i)] = scale * (1.0 + (i + 1) * 0.1 * bowl) + 0.001 * i;
     }
     if (config.human.mass < options_.nan_below_mass) {
@@ -99,14 +99,14 @@ inline bool SameConfig(const ControllerConfig& a, const ControllerConfig& b) {
   return true;
 }
 
-inline RunEvaluatorFactory SyntheticFactory(SyntheticOptions options = {}) {
+inline tuning::RunEvaluatorFactory SyntheticFactory(SyntheticOptions options = {}) {
   return [options] { return std::make_unique<SyntheticEvaluator>(options); };
 }
 
-inline std::vector<RunSpec> SyntheticRuns(int n) {
-  std::vector<RunSpec> runs;
+inline std::vector<tuning::RunSpec> SyntheticRuns(int n) {
+  std::vector<tuning::RunSpec> runs;
   for (int i = 0; i < n; ++i) {
-    RunSpec r;
+    tuning::RunSpec r;
     r.label = "synthetic#" + std::to_string(i);
     r.seed = 1000 + static_cast<std::uint64_t>(i);
     runs.push_back(r);
@@ -115,7 +115,7 @@ inline std::vector<RunSpec> SyntheticRuns(int n) {
 }
 
 /// Three free variables around the synthetic optimum.
-inline std::vector<DecisionVariable> SyntheticVariables() {
+inline std::vector<tuning::DecisionVariable> SyntheticVariables() {
   return {{"human.damping", 0.2, 5.0, false, std::nullopt},
           {"human.mass", 0.02, 0.5, false, std::nullopt},
           {"kinematic.k_rho", 0.1, 2.5, false, std::nullopt}};
@@ -123,14 +123,14 @@ inline std::vector<DecisionVariable> SyntheticVariables() {
 
 /// A tuning problem on `runs` synthetic runs at `threads` threads: the paper's gains as the
 /// baseline and the start, `variables` free, the default cost.
-inline TuningProblem SyntheticProblem(
+inline tuning::TuningProblem SyntheticProblem(
     int threads, SyntheticOptions synthetic = {}, int runs = 5,
-    std::vector<DecisionVariable> variables = SyntheticVariables()) {
+    std::vector<tuning::DecisionVariable> variables = SyntheticVariables()) {
   const ControllerConfig paper = PaperPreset();
   auto bank =
-      std::make_shared<BankEvaluator>(SyntheticRuns(runs), SyntheticFactory(synthetic), threads);
-  return TuningProblem(DecisionSpace(std::move(variables), paper), paper, paper, bank,
-                       CostOptions{});
+      std::make_shared<tuning::BankEvaluator>(SyntheticRuns(runs), SyntheticFactory(synthetic), threads);
+  return tuning::TuningProblem(tuning::DecisionSpace(std::move(variables), paper), paper, paper, bank,
+                       tuning::CostOptions{});
 }
 
-}  // namespace phri::tuning::testing
+}  // namespace phri::test

@@ -31,11 +31,11 @@
 namespace phri::tuning {
 namespace {
 
-using testing::SyntheticFactory;
-using testing::SyntheticOptions;
-using testing::SyntheticProblem;
-using testing::SyntheticRuns;
-using testing::SyntheticVariables;
+using test::SyntheticFactory;
+using test::SyntheticOptions;
+using test::SyntheticProblem;
+using test::SyntheticRuns;
+using test::SyntheticVariables;
 
 std::string TempPath(const std::string& name) {
   const auto dir =
@@ -72,7 +72,7 @@ void ExpectSameHistory(const TuningSummary& a, const TuningSummary& b) {
   }
   EXPECT_EQ(a.best_id, b.best_id);
   EXPECT_TRUE(SameBits(a.best.total, b.best.total));
-  EXPECT_TRUE(testing::SameConfig(a.best_config, b.best_config));
+  EXPECT_TRUE(test::SameConfig(a.best_config, b.best_config));
 }
 
 // --- decision space -----------------------------------------------------------------------------

@@ -26,9 +26,9 @@
 namespace phri::tuning {
 namespace {
 
-using testing::SyntheticOptions;
-using testing::SyntheticProblem;
-using testing::SyntheticVariables;
+using test::SyntheticOptions;
+using test::SyntheticProblem;
+using test::SyntheticVariables;
 
 using test::SameBits;
 
