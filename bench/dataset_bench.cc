@@ -13,7 +13,7 @@
 #include "phri/io/dataset_loader.h"
 #include "phri/synthetic/robot_log_generator.h"
 
-namespace phri {
+namespace phri::bench {
 namespace {
 
 void LoadFile(benchmark::State& state, const std::string& path, const DatasetLoadOptions& load) {
@@ -62,4 +62,4 @@ void BM_LoadCsv100Hz(benchmark::State& state) {
 BENCHMARK(BM_LoadCsv100Hz)->ArgName("seconds")->Arg(600)->Arg(3600)->Unit(benchmark::kMillisecond);
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::bench

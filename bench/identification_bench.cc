@@ -19,7 +19,7 @@
 #include "phri/io/typed_logs.h"
 #include "phri/synthetic/robot_log_generator.h"
 
-namespace phri {
+namespace phri::bench {
 
 using identification::ExperimentFromLog;
 using identification::IdentifyRobot;
@@ -104,4 +104,4 @@ BENCHMARK(BM_IdentifySynthetic100Hz)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::bench

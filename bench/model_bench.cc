@@ -12,7 +12,7 @@
 #include "phri/model/robot_dynamics.h"
 #include "phri/model/robot_simulation.h"
 
-namespace phri {
+namespace phri::bench {
 namespace {
 
 struct CommandLog {
@@ -172,4 +172,4 @@ void BM_ControllerUpdate(benchmark::State& state) {
 BENCHMARK(BM_ControllerUpdate);
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::bench

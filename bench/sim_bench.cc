@@ -13,7 +13,7 @@
 #include "phri/sim/simulator.h"
 #include "phri/world/laser_scanner.h"
 
-namespace phri {
+namespace phri::bench {
 namespace {
 
 const std::string kShare = PHRI_SOURCE_DIR "/share";
@@ -90,4 +90,4 @@ void BM_LaserScanCluttered(benchmark::State& state) {
 BENCHMARK(BM_LaserScanCluttered)->ArgName("brute_force")->Arg(0)->Arg(1);
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::bench

@@ -15,7 +15,7 @@
 #include "phri/tuning/sim_evaluator.h"
 #include "phri/tuning/tuner.h"
 
-namespace phri {
+namespace phri::bench {
 namespace {
 
 std::shared_ptr<const tuning::SimulationBank> BenchBank() {
@@ -89,4 +89,4 @@ BENCHMARK(BM_TuningShortRun)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::bench

@@ -32,7 +32,7 @@
 
 extern char** environ;
 
-namespace phri {
+namespace phri::cli {
 namespace {
 
 namespace fs = std::filesystem;
@@ -622,4 +622,4 @@ TEST(BadInputCorpus, EveryFileIsListed) {
 }
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::cli

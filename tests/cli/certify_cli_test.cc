@@ -9,7 +9,7 @@
 
 #include "cli/phri_runner.h"
 
-namespace phri {
+namespace phri::cli {
 namespace {
 
 namespace fs = std::filesystem;
@@ -141,4 +141,4 @@ TEST_F(CertifyCli, BadInputExitsTwoNamesTheProblemAndWritesNothing) {
 }
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::cli

@@ -21,6 +21,9 @@ void PrintTo(const ControllerConfig& config, std::ostream* os) {
   *os << "\n" << ConfigToYaml(config);
 }
 
+}  // namespace phri
+
+namespace phri::cli {
 namespace {
 
 namespace fs = std::filesystem;
@@ -227,4 +230,4 @@ TEST_F(ConfigCli, DocsOfTheOperatorProfiles) {
 }
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::cli

@@ -18,7 +18,7 @@
 #include "phri/config/presets.h"
 #include "phri/io/dataset_loader.h"
 
-namespace phri {
+namespace phri::cli {
 namespace {
 
 namespace fs = std::filesystem;
@@ -162,4 +162,4 @@ TEST_F(IdentifyCli, BadArgumentsAreRefusedWithTheReason) {
 }
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::cli

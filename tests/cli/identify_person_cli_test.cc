@@ -10,7 +10,7 @@
 
 #include "phri_runner.h"
 
-namespace phri {
+namespace phri::cli {
 namespace {
 
 namespace fs = std::filesystem;
@@ -117,4 +117,4 @@ TEST_F(IdentifyPersonCli, BadInputFailsWithOneLineAndWritesNothing) {
 }
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::cli

@@ -5,7 +5,7 @@
 
 #include "cli/phri_runner.h"
 
-namespace phri {
+namespace phri::cli {
 namespace {
 
 namespace fs = std::filesystem;
@@ -60,4 +60,4 @@ TEST_F(PlotCli, ALogWithoutTheColumnsIsRefusedNamingFileAndColumn) {
 }
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::cli

@@ -9,7 +9,7 @@
 #include "cli/phri_runner.h"
 #include "phri/sim/scenario.h"
 
-namespace phri {
+namespace phri::cli {
 namespace {
 
 namespace fs = std::filesystem;
@@ -111,4 +111,4 @@ TEST_F(ScenariosCli, DocsPrintEveryFamily) {
 }
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::cli

@@ -21,7 +21,7 @@
 #include "phri/config/config_io.h"
 #include "phri/control/controller.h"
 
-namespace phri {
+namespace phri::cli {
 namespace {
 
 namespace fs = std::filesystem;
@@ -384,4 +384,4 @@ TEST_F(TuneCli, ReportsBadInputs) {
 }
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::cli
