@@ -1,8 +1,8 @@
 // libFuzzer target: the simulator's YAML readers. The same text goes to the scenario loader
 // (ParseScenarioYaml) and to the operator-profile loader (ParseOperatorProfileYaml). Contract
-// (scenario.h, operator_profile.h): a parse throws ScenarioLoadError or returns an object that passes
-// its IsValid; a laser scan of an accepted map from the scenario's start pose gives, for every
-// beam, a range in [0, max_range] or +inf (no return).
+// (scenario.h, operator_profile.h): a parse throws ScenarioLoadError or returns an object that
+// passes its IsValid; a laser scan of an accepted map from the scenario's start pose gives, for
+// every beam, a range in [0, max_range] or +inf (no return).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -45,13 +45,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     phri::fuzz::Fail("ParseScenarioYaml threw something other than ScenarioLoadError:", e.what());
   }
   try {
-    const phri::OperatorProfile profile =
-        phri::ParseOperatorProfileYaml(text, "fuzz.yaml");
+    const phri::OperatorProfile profile = phri::ParseOperatorProfileYaml(text, "fuzz.yaml");
     std::string error;
     if (!profile.IsValid(&error)) phri::fuzz::Fail("accepted operator profile is invalid:", error);
   } catch (const phri::ScenarioLoadError&) {
   } catch (const std::exception& e) {
-    phri::fuzz::Fail("ParseOperatorProfileYaml threw something other than ScenarioLoadError:", e.what());
+    phri::fuzz::Fail("ParseOperatorProfileYaml threw something other than ScenarioLoadError:",
+                     e.what());
   }
   return 0;
 }

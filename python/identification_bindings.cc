@@ -31,6 +31,7 @@ using identification::FitStatistics;
 using identification::IdentifyPerson;
 using identification::IdentifyRobot;
 using identification::InitialStateMode;
+using identification::kNumPersonParameters;
 using identification::OutputPair;
 using identification::PersonIdentificationOptions;
 using identification::PersonIdentificationSummary;
@@ -38,7 +39,6 @@ using identification::PersonParameterName;
 using identification::RobotExperiment;
 using identification::RobotIdentificationOptions;
 using identification::RobotIdentificationSummary;
-using identification::kNumPersonParameters;
 
 namespace {
 

@@ -53,8 +53,7 @@ OperatorProfile ToOperator(const py::handle& value) {
     throw py::type_error("operator: expected a name, a path, a dict or an Operator");
   }
   const std::string name = PathText(value);
-  return InputBoundary(
-      [&] { return LoadOperatorProfile(ResolveShareFile(name, "operators")); });
+  return InputBoundary([&] { return LoadOperatorProfile(ResolveShareFile(name, "operators")); });
 }
 
 py::dict SummaryDict(const SimulationSummary& summary) {
@@ -77,8 +76,8 @@ OperatorProfile OperatorFromPython(const py::handle& value) { return ToOperator(
 
 void RegisterSimulation(py::module_& m) {
   py::class_<Scenario>(m, "Scenario",
-                            "A simulation scenario (docs/simulation.md): map, start, route, goal, "
-                            "time limit. From phri.load_scenario().")
+                       "A simulation scenario (docs/simulation.md): map, start, route, goal, "
+                       "time limit. From phri.load_scenario().")
       .def_readonly("name", &Scenario::name)
       .def_readonly("description", &Scenario::description)
       .def_readonly("source", &Scenario::source)
@@ -163,8 +162,7 @@ void RegisterSimulation(py::module_& m) {
           },
           "The profile as a dict with the keys of share/operators/*.yaml (load_operator "
           "reads it back).")
-      .def("__repr__",
-           [](const OperatorProfile& p) { return "<phri.Operator " + p.name + ">"; });
+      .def("__repr__", [](const OperatorProfile& p) { return "<phri.Operator " + p.name + ">"; });
 
   m.def(
       "scenario_names", [] { return ListShareNames("scenarios"); },
@@ -217,8 +215,7 @@ void RegisterSimulation(py::module_& m) {
       py::arg("sensor_noise") = true, py::arg("gaussian_zone") = py::none(),
       py::arg("compare_gaussian_zone") = true, py::arg("duration") = 0.0,
       py::arg("rtol") = SimulationOptions{}.relative_tolerance,
-      py::arg("atol") = SimulationOptions{}.absolute_tolerance,
-      py::arg("stop_on_collision") = true,
+      py::arg("atol") = SimulationOptions{}.absolute_tolerance, py::arg("stop_on_collision") = true,
       R"doc(One closed-loop run (phri simulate): returns (log, summary).
 
 log: {column: numpy array}, one row per controller sample, the columns of docs/simulation.md

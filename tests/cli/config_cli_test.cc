@@ -224,9 +224,8 @@ TEST_F(ConfigCli, DocsOfTheOperatorProfiles) {
   const RunResult run = Phri("config docs --operators");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const std::string share = std::string(PHRI_SOURCE_DIR) + "/share/operators/";
-  EXPECT_EQ(run.out,
-            OperatorProfileDocsMarkdown({LoadOperatorProfile(share + "healthy.yaml"),
-                                              LoadOperatorProfile(share + "elderly.yaml")}));
+  EXPECT_EQ(run.out, OperatorProfileDocsMarkdown({LoadOperatorProfile(share + "healthy.yaml"),
+                                                  LoadOperatorProfile(share + "elderly.yaml")}));
 }
 
 }  // namespace

@@ -139,8 +139,7 @@ TEST(RosMessage, RefusesBadCdrSayingWhat) {
   // A string that claims 4 GB: refused before anything is allocated.
   std::string huge = test::CdrString("x");
   huge[4] = huge[5] = huge[6] = huge[7] = '\xff';
-  EXPECT_NE(error(FindRosMessageType("std_msgs/msg/String"), huge).find("only"),
-            std::string::npos);
+  EXPECT_NE(error(FindRosMessageType("std_msgs/msg/String"), huge).find("only"), std::string::npos);
   EXPECT_EQ(FindRosMessageType("rcl_interfaces/msg/Log"), nullptr);
 }
 

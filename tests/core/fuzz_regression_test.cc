@@ -76,7 +76,7 @@ TEST_P(FuzzRegression, RefusedCleanly) {
   } else if (StartsWith(name, "scenario_")) {
     ExpectCleanRefusal<ScenarioLoadError>(path, "LoadScenario", [&] { LoadScenario(path); });
     ExpectCleanRefusal<ScenarioLoadError>(path, "LoadOperatorProfile",
-                                       [&] { LoadOperatorProfile(path); });
+                                          [&] { LoadOperatorProfile(path); });
   } else {
     FAIL() << name << ": unknown reader prefix (see the comment at the top of this file)";
   }

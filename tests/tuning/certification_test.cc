@@ -119,8 +119,7 @@ TEST(Certification, BankSharesNoSceneNoPersonAndNoSeedWithTheTuningBanks) {
   // A tuning bank that holds the certification bank's first scene (the file `phri scenarios
   // generate` writes for that seed): the certification bank skips it.
   const test::ScopedTempDir dir("phri_certification_disjoint");
-  const GeneratedScenario first =
-      GenerateFamilyScenario(bank.runs[0].family, bank.scene_seed, 0);
+  const GeneratedScenario first = GenerateFamilyScenario(bank.runs[0].family, bank.scene_seed, 0);
   const auto file = dir.path() / first.file_name;
   test::WriteFileBytes(file, first.yaml);
   spec.bank.scenarios.push_back(file.string());

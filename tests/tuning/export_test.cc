@@ -192,8 +192,7 @@ TEST(Export, RoundTripIntoTheRuntimeControllerWithAValidManifest) {
   spec.stages[0].max_evaluations = 20;
   spec.stages[1].max_evaluations = 10;
   ControllerConfig baseline = robot;  // the robot with the paper's gains
-  auto bank =
-      std::make_shared<BankEvaluator>(test::SyntheticRuns(3), test::SyntheticFactory(), 2);
+  auto bank = std::make_shared<BankEvaluator>(test::SyntheticRuns(3), test::SyntheticFactory(), 2);
   const TuningProblem problem(DecisionSpace(spec.variables, baseline), robot, baseline, bank,
                               spec.cost);
   TunerOptions options;

@@ -127,10 +127,10 @@ inline tuning::TuningProblem SyntheticProblem(
     int threads, SyntheticOptions synthetic = {}, int runs = 5,
     std::vector<tuning::DecisionVariable> variables = SyntheticVariables()) {
   const ControllerConfig paper = PaperPreset();
-  auto bank =
-      std::make_shared<tuning::BankEvaluator>(SyntheticRuns(runs), SyntheticFactory(synthetic), threads);
-  return tuning::TuningProblem(tuning::DecisionSpace(std::move(variables), paper), paper, paper, bank,
-                       tuning::CostOptions{});
+  auto bank = std::make_shared<tuning::BankEvaluator>(SyntheticRuns(runs),
+                                                      SyntheticFactory(synthetic), threads);
+  return tuning::TuningProblem(tuning::DecisionSpace(std::move(variables), paper), paper, paper,
+                               bank, tuning::CostOptions{});
 }
 
 }  // namespace phri::test

@@ -277,8 +277,7 @@ Scenario RouteFromLog(const InteractionLog& log, double spacing) {
   return scenario;
 }
 
-std::vector<double> SimulatePersonForce(const InteractionLog& log,
-                                        const OperatorProfile& profile,
+std::vector<double> SimulatePersonForce(const InteractionLog& log, const OperatorProfile& profile,
                                         const Scenario& scenario, double initial_force,
                                         int substeps, int* push_clamped, int* pull_clamped) {
   const size_t n = log.size();
@@ -454,7 +453,7 @@ double RecordObservedForces(const InteractionLog& log, PersonIdentificationSumma
 // The route and person_start_time: the scenario given, or the logged path with the start time
 // from the first clear force, less the slow beginning of the minimum-jerk ramp.
 Scenario PersonScenario(const InteractionLog& log, const PersonIdentificationOptions& options,
-                             double max_abs_force) {
+                        double max_abs_force) {
   if (options.scenario) return *options.scenario;
   Scenario scenario = RouteFromLog(log);
   const double threshold = std::max(0.05 * max_abs_force, 1.0);
@@ -471,8 +470,8 @@ Scenario PersonScenario(const InteractionLog& log, const PersonIdentificationOpt
 }
 
 // The start point: the operator profile given, the strengths at the observed extremes.
-ParameterArray PersonStart(const PersonIdentificationOptions& options,
-                           const Scenario& scenario, const PersonIdentificationSummary& s) {
+ParameterArray PersonStart(const PersonIdentificationOptions& options, const Scenario& scenario,
+                           const PersonIdentificationSummary& s) {
   OperatorProfile start = options.initial;
   start.push_strength = std::max(s.max_push_observed, 1.0);
   start.pull_strength = std::max(s.max_pull_observed, 1.0);
@@ -704,8 +703,7 @@ void RecordFit(const PersonForceFit& fit, PersonIdentificationSummary* s) {
 
 // The reported values `x` into the summary and its profile (force_noise_std: the fit's rms
 // residual) and into the scenario's person_start_time.
-void RecordValues(const ParameterArray& x, Scenario* scenario,
-                  PersonIdentificationSummary* s) {
+void RecordValues(const ParameterArray& x, Scenario* scenario, PersonIdentificationSummary* s) {
   s->value = x;
   FromArray(x, &s->profile, scenario);
   s->person_start_time = x[kStartTime];

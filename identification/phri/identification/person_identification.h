@@ -170,8 +170,7 @@ struct PersonIdentificationSummary {
 /// The person's force along the log for `profile` and `scenario` (route, person_start_time),
 /// starting from `initial_force`; `push_clamped`/`pull_clamped` (optional) count the samples
 /// whose target was clamped. Uses SimulatedPerson, replaying its discrete decisions.
-std::vector<double> SimulatePersonForce(const InteractionLog& log,
-                                        const OperatorProfile& profile,
+std::vector<double> SimulatePersonForce(const InteractionLog& log, const OperatorProfile& profile,
                                         const Scenario& scenario, double initial_force,
                                         int substeps = 4, int* push_clamped = nullptr,
                                         int* pull_clamped = nullptr);

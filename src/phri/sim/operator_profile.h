@@ -87,8 +87,8 @@ std::string OperatorProfileDocsMarkdown(const std::vector<OperatorProfile>& ship
 /// The built-in `healthy` profile (same numbers as share/operators/healthy.yaml).
 OperatorProfile HealthyOperator();
 
-/// Reads a profile; throws ScenarioLoadError ("<file>:<line>: key '<key>': expected …"). Every key is
-/// optional except `name`; missing keys keep the defaults above.
+/// Reads a profile; throws ScenarioLoadError ("<file>:<line>: key '<key>': expected …"). Every key
+/// is optional except `name`; missing keys keep the defaults above.
 OperatorProfile LoadOperatorProfile(const std::string& path);
 OperatorProfile ParseOperatorProfileYaml(const std::string& text, const std::string& source);
 

@@ -50,9 +50,9 @@ SimulatedPerson::SimulatedPerson(const OperatorProfile& profile, const Scenario&
   for (int k = 0; k < n; ++k) {
     const Point leg = route_[k].point - previous;
     const double length = Norm(leg);
-    leg_direction_[k] =
-        length > 0.0 ? (1.0 / length) * leg
-                     : Point{std::cos(scenario.start.psi), std::sin(scenario.start.psi)};
+    leg_direction_[k] = length > 0.0
+                            ? (1.0 / length) * leg
+                            : Point{std::cos(scenario.start.psi), std::sin(scenario.start.psi)};
     previous = route_[k].point;
   }
   for (int k = n - 2; k >= 0; --k) {

@@ -81,16 +81,16 @@ class SimulatedPerson {
   double start_time_ = 0.0;
   double stop_distance_ = 0.0;  // D_stop [m]
   std::vector<Waypoint> route_;
-  std::vector<Point> leg_direction_;  // unit direction of the route leg into waypoint k
+  std::vector<Point> leg_direction_;         // unit direction of the route leg into waypoint k
   std::vector<double> rest_after_;           // route length from waypoint k to the end
   int target_ = 0;
   Point leg_;  // direction the person is walking the current leg in (after a give-up:
-                      // from where they gave up to the next waypoint)
+               // from where they gave up to the next waypoint)
   double blocked_time_ = 0.0;
   int give_ups_ = 0;
   double held_time_ = 0.0;       // [s] held still at a normal waypoint
   bool stepping_back_ = false;   // pulling the robot back to try again
-  Point held_at_;         // where the robot was held
+  Point held_at_;                // where the robot was held
   double step_back_time_ = 0.0;  // [s] since the step back began
   int step_backs_ = 0;
   // Advances the step-back state by one sample (normal waypoints only).

@@ -27,7 +27,8 @@ std::string OptionalName(const YamlField& item) {
   return name ? name->String() : std::string();
 }
 
-// Adds one primitive, turning WorldMap's std::invalid_argument into a ScenarioLoadError at the item.
+// Adds one primitive, turning WorldMap's std::invalid_argument into a ScenarioLoadError at the
+// item.
 template <class Add>
 void AddPrimitive(const YamlField& item, Add&& add) {
   try {

@@ -46,7 +46,7 @@ struct Scenario {
   double person_start_time = 1.0;  // [s] the person starts pushing at this time
   /// φ of the simulated robot, when it differs from the controller's model (e.g. a heavy load).
   std::optional<RobotParams> plant_params;
-  Footprint footprint;    // Pioneer 3AT: 0.5 m × 0.5 m
+  Footprint footprint;           // Pioneer 3AT: 0.5 m × 0.5 m
   double laser_noise_std = 0.0;  // [m] Gaussian noise on every range reading
 
   /// The route has a waypoint, every declared number (VisitScenarioFields) is finite and within

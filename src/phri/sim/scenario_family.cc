@@ -500,8 +500,8 @@ bool FamilyOptions::IsValid(std::string* error) const {
   return true;
 }
 
-std::vector<Point> PlanGridPath(const WorldMap& map, Point start, Point goal,
-                                double inflation, double cell, double prefer) {
+std::vector<Point> PlanGridPath(const WorldMap& map, Point start, Point goal, double inflation,
+                                double cell, double prefer) {
   const Box& b = map.bounds();
   if (!(b.lo.x <= b.hi.x)) return {};
   const int nx = static_cast<int>(std::floor((b.hi.x - b.lo.x) / cell)) + 1;
@@ -579,8 +579,7 @@ std::vector<Point> PlanGridPath(const WorldMap& map, Point start, Point goal,
   return path;
 }
 
-double SweptFootprintClearance(const WorldMap& map, const Footprint& footprint,
-                               Point a, Point b) {
+double SweptFootprintClearance(const WorldMap& map, const Footprint& footprint, Point a, Point b) {
   const Point d = b - a;
   const double len = Norm(d);
   const Point dir = len > 0.0 ? (1.0 / len) * d : Point{1.0, 0.0};
@@ -592,8 +591,8 @@ double SweptFootprintClearance(const WorldMap& map, const Footprint& footprint,
   return map.Distance(swept);
 }
 
-std::vector<Point> ShortcutPath(const WorldMap& map, const Footprint& footprint,
-                                double margin, const std::vector<Point>& path, double comfort) {
+std::vector<Point> ShortcutPath(const WorldMap& map, const Footprint& footprint, double margin,
+                                const std::vector<Point>& path, double comfort) {
   // The farthest point after i that the footprint reaches straight with `clearance` to spare.
   auto farthest = [&](std::size_t i, std::size_t n, double clearance) {
     std::size_t j = n;
@@ -615,8 +614,8 @@ std::vector<Point> ShortcutPath(const WorldMap& map, const Footprint& footprint,
   return route;
 }
 
-std::vector<double> WaypointRadii(const WorldMap& map, const Footprint& footprint,
-                                  double margin, Point start, const std::vector<Point>& route,
+std::vector<double> WaypointRadii(const WorldMap& map, const Footprint& footprint, double margin,
+                                  Point start, const std::vector<Point>& route,
                                   double person_radius) {
   std::vector<double> radii(route.size(), 0.0);
   for (std::size_t k = 0; k + 1 < route.size(); ++k) {

@@ -90,22 +90,19 @@ std::string ScenarioFamiliesMarkdown();
 /// empty when there is none (or an end is not free). With `prefer` > 0, a step costs up to twice
 /// its length where the clearance is below inflation + prefer, so the path keeps off obstacles
 /// (the middle of a corridor) where that costs little.
-std::vector<Point> PlanGridPath(const WorldMap& map, Point start,
-                                       Point goal, double inflation, double cell,
-                                       double prefer = 0.0);
+std::vector<Point> PlanGridPath(const WorldMap& map, Point start, Point goal, double inflation,
+                                double cell, double prefer = 0.0);
 
 /// Clearance of the area the footprint sweeps moving straight from `a` to `b` heading along the
 /// segment (the footprint at a, at b, and everything between).
-double SweptFootprintClearance(const WorldMap& map, const Footprint& footprint,
-                               Point a, Point b);
+double SweptFootprintClearance(const WorldMap& map, const Footprint& footprint, Point a, Point b);
 
 /// The route a person walks along `path`: from its first point, the farthest later point the
 /// footprint reaches straight with `margin` + `comfort` to spare (people cut corners, but not
 /// to a hair's breadth when there is room), else with `margin` (a tight spot), and on from there.
 /// Returns the points after the first; empty when some stretch cannot be walked.
-std::vector<Point> ShortcutPath(const WorldMap& map,
-                                       const Footprint& footprint, double margin,
-                                       const std::vector<Point>& path, double comfort = 0.0);
+std::vector<Point> ShortcutPath(const WorldMap& map, const Footprint& footprint, double margin,
+                                const std::vector<Point>& path, double comfort = 0.0);
 
 /// The radius at which each waypoint of `route` (walked from `start`) may count as reached: the
 /// simulated person turns towards the next waypoint once this close, cutting the corner further.
@@ -113,9 +110,8 @@ std::vector<Point> ShortcutPath(const WorldMap& map,
 /// that turning point to the next waypoint, keeps `margin`; else the largest of 0.45, 0.3 and
 /// 0.2 m that does. Empty when some waypoint has none (the corner is too tight to walk). The
 /// last waypoint gets 0.
-std::vector<double> WaypointRadii(const WorldMap& map, const Footprint& footprint,
-                                  double margin, Point start,
-                                  const std::vector<Point>& route,
+std::vector<double> WaypointRadii(const WorldMap& map, const Footprint& footprint, double margin,
+                                  Point start, const std::vector<Point>& route,
                                   double person_radius = 0.6);
 
 }  // namespace phri

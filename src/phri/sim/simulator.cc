@@ -200,8 +200,8 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
   }
 
   const LaserGeometry geometry{config.laser.num_beams, config.laser.max_range,
-                                      config.laser.mount_offset, LaserBeamAngle(config.laser, 0),
-                                      LaserBeamAngle(config.laser, config.laser.num_beams - 1)};
+                               config.laser.mount_offset, LaserBeamAngle(config.laser, 0),
+                               LaserBeamAngle(config.laser, config.laser.num_beams - 1)};
   if (scanner.geometry().num_beams != geometry.num_beams ||
       scanner.geometry().max_range != geometry.max_range ||
       scanner.geometry().mount_offset != geometry.mount_offset ||

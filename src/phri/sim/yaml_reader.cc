@@ -57,11 +57,12 @@ YamlField YamlField::Parse(const std::string& text, const std::string& source) {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ScenarioLoadError(source + ":" + std::to_string(e.mark.line + 1) +
-                    ": YAML syntax error: " + e.msg);
+                            ": YAML syntax error: " + e.msg);
   }
   if (const int line = ScanYaml(text, /*all_documents=*/false).first_alias_line; line > 0) {
-    throw ScenarioLoadError(source + ":" + std::to_string(line) +
-                    ": YAML aliases (*name) are not accepted (each one repeats its anchor)");
+    throw ScenarioLoadError(
+        source + ":" + std::to_string(line) +
+        ": YAML aliases (*name) are not accepted (each one repeats its anchor)");
   }
   if (!root.IsDefined() || root.IsNull()) {
     throw ScenarioLoadError(source + ": empty file, expected a YAML map");
@@ -111,7 +112,7 @@ YamlField YamlField::Child(const std::string& key) const {
   if (!child.IsDefined()) {
     const int l = line();
     throw ScenarioLoadError(*source_ + (l > 0 ? ":" + std::to_string(l) : std::string()) +
-                    ": missing key '" + child_path + "'");
+                            ": missing key '" + child_path + "'");
   }
   return YamlField(std::make_unique<YAML::Node>(child), child_path, source_);
 }
@@ -136,8 +137,8 @@ void YamlField::CheckKeys(const std::vector<std::string>& allowed) const {
       for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
       const int l = entry.first.Mark().line;
       throw ScenarioLoadError(*source_ + (l >= 0 ? ":" + std::to_string(l + 1) : std::string()) +
-                      ": unknown key '" + (path_.empty() ? key : path_ + "." + key) + "'" +
-                      internal::DidYouMean(key, allowed) + ", expected one of: " + list);
+                              ": unknown key '" + (path_.empty() ? key : path_ + "." + key) + "'" +
+                              internal::DidYouMean(key, allowed) + ", expected one of: " + list);
     }
   }
 }

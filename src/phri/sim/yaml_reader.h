@@ -29,8 +29,8 @@ class ScenarioLoadError : public std::runtime_error {
 /// One node of a parsed file, with the dotted key path that led to it ("map.circles[1].radius").
 class YamlField {
  public:
-  /// Parses `text`; `source` names it in messages. Throws ScenarioLoadError on a syntax error or an empty
-  /// document.
+  /// Parses `text`; `source` names it in messages. Throws ScenarioLoadError on a syntax error or an
+  /// empty document.
   static YamlField Parse(const std::string& text, const std::string& source);
   /// Reads and parses a file; throws ScenarioLoadError naming the path when it cannot be read.
   static YamlField Load(const std::string& path);

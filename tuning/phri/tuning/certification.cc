@@ -150,9 +150,9 @@ void Summarise(CertifiedController* c) {
 
 // Scene `index` of `family` for each task, on `threads` threads (≤ 0: one per core). Each scene
 // draws from its own stream, so the result does not depend on the thread count.
-std::vector<GeneratedScenario> GenerateScenes(
-    const std::vector<std::pair<std::string, int>>& tasks, std::uint64_t seed,
-    const FamilyOptions& options, int threads) {
+std::vector<GeneratedScenario> GenerateScenes(const std::vector<std::pair<std::string, int>>& tasks,
+                                              std::uint64_t seed, const FamilyOptions& options,
+                                              int threads) {
   std::vector<GeneratedScenario> out(tasks.size());
   std::vector<std::exception_ptr> errors(tasks.size());
   std::atomic<std::size_t> next{0};

@@ -103,12 +103,12 @@ const PersonCorrelation& CorrelationFactor() {
 
 }  // namespace
 
-OperatorProfile SampleOperator(const OperatorProfile& profile, double spread,
-                                    std::uint64_t seed, int operator_index, int sample) {
+OperatorProfile SampleOperator(const OperatorProfile& profile, double spread, std::uint64_t seed,
+                               int operator_index, int sample) {
   if (sample == 0 || spread == 0.0) return profile;
   Random rng(CombineSeed(seed, {0x6f70ull, static_cast<std::uint64_t>(operator_index),
-                                     static_cast<std::uint64_t>(sample)}),
-                  /*stream=*/21);
+                                static_cast<std::uint64_t>(sample)}),
+             /*stream=*/21);
   std::array<double, kSampledPersonParameters> g{};
   for (double& v : g) v = rng.Gaussian();
   // z = L g: correlated standard normals, each clipped to ±2.5 (no implausible person).
@@ -131,9 +131,8 @@ OperatorProfile SampleOperator(const OperatorProfile& profile, double spread,
   return p;
 }
 
-RunMetrics MetricsFromSimulation(const SimulationSummary& summary,
-                                 const SimulationLog* log, double time_limit,
-                                 double person_start_time) {
+RunMetrics MetricsFromSimulation(const SimulationSummary& summary, const SimulationLog* log,
+                                 double time_limit, double person_start_time) {
   RunMetrics m;
   if (summary.termination == Termination::kIntegratorFailure ||
       summary.termination == Termination::kInvalidInput) {
@@ -204,7 +203,7 @@ SimulationBank MakeSimulationBank(const BankSpec& spec, const std::vector<PlantV
       const int first = spec.include_nominal ? 0 : 1;
       for (int k = first; k < first + spec.operator_samples; ++k) {
         const OperatorProfile person = SampleOperator(bank.operators[o], spec.operator_spread,
-                                                           spec.seed, static_cast<int>(o), k);
+                                                      spec.seed, static_cast<int>(o), k);
         const std::uint64_t seed = CombineSeed(spec.seed, {s, o, static_cast<std::uint64_t>(k)});
         for (std::size_t p = 0; p < (own_plant ? 1 : plants.size()); ++p) {
           RunSpec run;

@@ -79,13 +79,12 @@ const PersonCorrelation& SampledPersonCorrelation();
 /// The sampled person (sample 0 = `profile`): each parameter of kSampledPersonParameters times
 /// exp(spread · z_i), z = L g with g ~ N(0, I), L the Cholesky factor of
 /// SampledPersonCorrelation(), each z_i clipped to ±2.5.
-OperatorProfile SampleOperator(const OperatorProfile& profile, double spread,
-                                    std::uint64_t seed, int operator_index, int sample);
+OperatorProfile SampleOperator(const OperatorProfile& profile, double spread, std::uint64_t seed,
+                               int operator_index, int sample);
 
 /// RunMetrics of one simulation; `log` gives the tracking error (may be null: NaN then).
-RunMetrics MetricsFromSimulation(const SimulationSummary& summary,
-                                 const SimulationLog* log, double time_limit,
-                                 double person_start_time);
+RunMetrics MetricsFromSimulation(const SimulationSummary& summary, const SimulationLog* log,
+                                 double time_limit, double person_start_time);
 
 /// A factory of per-thread simulator evaluators over `bank` (shared, read-only).
 RunEvaluatorFactory SimulationEvaluatorFactory(std::shared_ptr<const SimulationBank> bank);
