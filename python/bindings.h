@@ -29,8 +29,8 @@ void RegisterController(py::module_& m);
 
 /// A scenario / operator profile from a shipped name, a file (str or os.PathLike), a dict with
 /// the file's keys, or the bound object itself (sim_bindings.cc).
-sim::Scenario ScenarioFromPython(const py::handle& value);
-sim::OperatorProfile OperatorFromPython(const py::handle& value);
+Scenario ScenarioFromPython(const py::handle& value);
+OperatorProfile OperatorFromPython(const py::handle& value);
 
 /// A JSON text (a report, a manifest's part) as Python objects (json.loads).
 inline py::object Json(const std::string& text) {
@@ -58,7 +58,7 @@ auto InputBoundary(F&& f) -> decltype(f()) {
 /// KeyboardInterrupt (or any exception they raise) stops the fit, is kept, and is raised here
 /// once the C++ call has unwound.
 template <class F>
-auto RunInterruptible(FitInterruption* interruption, F&& call) -> decltype(call()) {
+auto RunInterruptible(identification::FitInterruption* interruption, F&& call) -> decltype(call()) {
   std::atomic<bool> stop{false};
   std::optional<py::error_already_set> raised;
   interruption->stop_requested = &stop;
@@ -71,7 +71,7 @@ auto RunInterruptible(FitInterruption* interruption, F&& call) -> decltype(call(
   try {
     py::gil_scoped_release release;
     return call();
-  } catch (const FitInterrupted&) {
+  } catch (const identification::FitInterrupted&) {
     if (!raised) throw;
     raised->restore();
     throw py::error_already_set();

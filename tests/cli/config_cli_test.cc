@@ -22,6 +22,9 @@ void PrintTo(const ControllerConfig& config, std::ostream* os) {
   *os << "\n" << ConfigToYaml(config);
 }
 
+}  // namespace phri
+
+namespace phri::cli {
 namespace {
 
 namespace fs = std::filesystem;
@@ -222,9 +225,8 @@ TEST_F(ConfigCli, DocsOfTheOperatorProfiles) {
   const RunResult run = Phri("config docs --operators");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const std::string share = std::string(PHRI_SOURCE_DIR) + "/share/operators/";
-  EXPECT_EQ(run.out,
-            sim::OperatorProfileDocsMarkdown({sim::LoadOperatorProfile(share + "healthy.yaml"),
-                                              sim::LoadOperatorProfile(share + "elderly.yaml")}));
+  EXPECT_EQ(run.out, OperatorProfileDocsMarkdown({LoadOperatorProfile(share + "healthy.yaml"),
+                                                  LoadOperatorProfile(share + "elderly.yaml")}));
 }
 
 TEST_F(ConfigCli, DocsOfTheTuningSpec) {
@@ -235,4 +237,4 @@ TEST_F(ConfigCli, DocsOfTheTuningSpec) {
 }
 
 }  // namespace
-}  // namespace phri
+}  // namespace phri::cli

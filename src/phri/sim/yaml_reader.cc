@@ -8,11 +8,11 @@
 #include "phri/config/document_tree.h"
 #include "phri/util/number_format.h"
 
-namespace phri::sim {
+namespace phri {
 
 namespace {
 
-using config_internal::RawNode;
+using internal::RawNode;
 
 std::string Shorten(const std::string& s) { return s.size() > 40 ? s.substr(0, 40) + "..." : s; }
 
@@ -51,28 +51,28 @@ YamlField& YamlField::operator=(const YamlField&) = default;
 YamlField::~YamlField() = default;
 
 YamlField YamlField::Parse(const std::string& text, const std::string& source) {
-  config_internal::Problems problems(source);
-  config_internal::TreeOptions options;
+  internal::Problems problems(source);
+  internal::TreeOptions options;
   options.allow_empty = true;  // refused below with this reader's own message
-  auto root = std::make_shared<RawNode>(config_internal::ParseYamlTree(text, options, &problems));
+  auto root = std::make_shared<RawNode>(internal::ParseYamlTree(text, options, &problems));
   if (!problems.empty()) {
     std::string message;
     for (const std::string& line : problems.lines())
       message += (message.empty() ? "" : "\n") + line;
-    throw LoadError(message);
+    throw ScenarioLoadError(message);
   }
   if (root->kind == RawNode::Kind::kNull || root->null_word) {
-    throw LoadError(source + ": empty file, expected a YAML map");
+    throw ScenarioLoadError(source + ": empty file, expected a YAML map");
   }
   return YamlField(std::move(root), "", std::make_shared<const std::string>(source));
 }
 
 YamlField YamlField::Load(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw LoadError(path + ": cannot open file");
+  if (!in) throw ScenarioLoadError(path + ": cannot open file");
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw LoadError(path + ": read error");
+  if (in.bad()) throw ScenarioLoadError(path + ": read error");
   return Parse(text.str(), path);
 }
 
@@ -91,7 +91,7 @@ std::string YamlField::Describe() const {
 
 void YamlField::Fail(const std::string& expected) const {
   const std::string key = path_.empty() ? "top level" : "key '" + path_ + "'";
-  throw LoadError(AtLine(*source_, line()) + ": " + key + ": expected " + expected + ", got " +
+  throw ScenarioLoadError(AtLine(*source_, line()) + ": " + key + ": expected " + expected + ", got " +
                   Describe());
 }
 
@@ -103,7 +103,7 @@ YamlField YamlField::Child(const std::string& key) const {
   if (!IsMap()) Fail("a map");
   const RawNode* child = Find(*node_, key);
   const std::string child_path = path_.empty() ? key : path_ + "." + key;
-  if (!child) throw LoadError(AtLine(*source_, line()) + ": missing key '" + child_path + "'");
+  if (!child) throw ScenarioLoadError(AtLine(*source_, line()) + ": missing key '" + child_path + "'");
   return YamlField(std::shared_ptr<const RawNode>(node_, child), child_path, source_);
 }
 
@@ -124,9 +124,9 @@ void YamlField::CheckKeys(const std::vector<std::string>& allowed) const {
     if (!ok) {
       std::string list;
       for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      throw LoadError(AtLine(*source_, value.line) + ": unknown key '" +
+      throw ScenarioLoadError(AtLine(*source_, value.line) + ": unknown key '" +
                       (path_.empty() ? key : path_ + "." + key) + "'" +
-                      config_internal::DidYouMean(key, allowed) + ", expected one of: " + list);
+                      internal::DidYouMean(key, allowed) + ", expected one of: " + list);
     }
   }
 }
@@ -159,7 +159,7 @@ std::string YamlField::String() const {
   return node_->text;
 }
 
-world::Point YamlField::Point() const {
+Point YamlField::Point() const {
   if (node_->kind != RawNode::Kind::kSeq || node_->seq.size() != 2) Fail("a point [x, y]");
   const std::vector<YamlField> items = Sequence();
   return {items[0].Number(), items[1].Number()};
@@ -185,4 +185,4 @@ std::vector<double> YamlField::Numbers(int n) const {
   return values;
 }
 
-}  // namespace phri::sim
+}  // namespace phri

@@ -16,7 +16,7 @@
 namespace phri::tuning {
 namespace {
 
-using config_internal::RawNode;
+using internal::RawNode;
 
 // The value of `key` in a map, or nullptr when the map has none (the first of duplicate keys).
 const RawNode* Get(const RawNode& map, const char* key) {
@@ -77,7 +77,7 @@ class Reader {
         std::string list;
         for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
         FailKey(value, k, Join(key, k),
-                "one of the keys " + list + config_internal::DidYouMean(k, allowed));
+                "one of the keys " + list + internal::DidYouMean(k, allowed));
       }
     }
   }
@@ -518,10 +518,10 @@ TuningSpec DefaultTuningSpec() {
 
 void ApplyTuningSpecYaml(TuningSpec* spec, const std::string& text, const std::string& source) {
   const Reader r(source);
-  config_internal::Problems problems(source);
-  config_internal::TreeOptions options;
+  internal::Problems problems(source);
+  internal::TreeOptions options;
   options.allow_empty = true;
-  const RawNode root = config_internal::ParseYamlTree(text, options, &problems);
+  const RawNode root = internal::ParseYamlTree(text, options, &problems);
   if (!problems.empty()) {
     std::string message;
     for (const std::string& line : problems.lines())
