@@ -6,12 +6,30 @@
 #include <string>
 
 #include "commands.h"
+#include "phri/tuning/bank_evaluator.h"
 #include "phri/tuning/distributed.h"
+#include "phri/util/share_path.h"
 #include "phri/version.h"
 
 bool phri::cli::CeresProgressRequested() { return std::getenv("PHRI_CERES_PROGRESS") != nullptr; }
 
 namespace {
+
+// The variable's value, "" when it is not set.
+std::string Environment(const char* name) {
+  const char* value = std::getenv(name);
+  return value == nullptr ? std::string() : std::string(value);
+}
+
+// The libraries read no environment (README.md, "Environment variables"): the program
+// passes each on. PHRI_CERES_PROGRESS is read by the commands that run a fit
+// (CeresProgressRequested).
+void PassEnvironmentToLibraries() {
+  phri::SetRelocatedShareDir(Environment("PHRI_SHARE_DIR"));
+  phri::tuning::EnableTimingTrace(Environment("PHRI_TIMING_TRACE"));
+  phri::tuning::SetInjectedFault(
+      phri::tuning::ParseInjectedFault(Environment("PHRI_INJECT_FAULT")));
+}
 
 int RunCommand(int argc, char** argv) {
   CLI::App app{
@@ -70,6 +88,7 @@ int RunCommand(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  PassEnvironmentToLibraries();
   // Under mpirun every rank runs the same command; the ranks share the runs of each bank
   // evaluation (phri/tuning/distributed.h) and all return the same status.
   std::unique_ptr<phri::tuning::ProcessGroup> group = phri::tuning::StartProcessGroup(&argc, &argv);

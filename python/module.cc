@@ -7,7 +7,9 @@
 #include "bindings.h"
 #include "phri/config/config_io.h"
 #include "phri/sim/yaml_reader.h"
+#include "phri/tuning/distributed.h"
 #include "phri/tuning/tuning_spec.h"
+#include "phri/util/share_path.h"
 #include "phri/version.h"
 
 namespace phri::python {
@@ -44,6 +46,13 @@ PYBIND11_MODULE(_phri, m) {
       PyErr_SetString(PyExc_ValueError, e.what());
     }
   });
+
+  // The package's __init__ passes $PHRI_SHARE_DIR and $PHRI_TIMING_TRACE here (the libraries
+  // read no environment).
+  m.def("_set_share_dir", &phri::SetRelocatedShareDir, py::arg("dir"),
+        "The share folder searched first (\"\": none).");
+  m.def("_enable_timing_trace", &phri::tuning::EnableTimingTrace, py::arg("path"),
+        "Writes the bank evaluations' timing trace to `path` at exit (\"\": none).");
 
   RegisterConfig(m);
   RegisterSimulation(m);

@@ -64,8 +64,14 @@ if _PREFIX_FROM_PACKAGE is not None:
     _PREFIX = os.path.normpath(
         os.path.join(os.path.dirname(os.path.abspath(__file__)), _PREFIX_FROM_PACKAGE))
     # The C++ libraries (tuning's profile and bank lookup among them) search $PHRI_SHARE_DIR
-    # first: point it at this installation's data unless the user has chosen a folder.
+    # first: point it at this installation's data unless the user has chosen a folder (also for
+    # the programs this process starts).
     os.environ.setdefault("PHRI_SHARE_DIR", os.path.join(_PREFIX, "share", "phri"))
+
+# The C++ libraries read no environment: the module passes the variables on, once, at import
+# (README.md, "Environment variables").
+_phri._set_share_dir(os.environ.get("PHRI_SHARE_DIR", ""))
+_phri._enable_timing_trace(os.environ.get("PHRI_TIMING_TRACE", ""))
 
 
 def tune(profile="", *, spec=None, robot=None, report=None, seed=None,

@@ -179,26 +179,41 @@ TEST(SharePathTest, NamesResolveAndUnknownNamesListTheAvailableOnes) {
   }
 }
 
-// A relocated share folder named by $PHRI_SHARE_DIR is searched first (before the executable's
-// and the source tree's), so that a host program that knows its prefix finds its own data.
-TEST(SharePathTest, TheEnvironmentsShareFolderComesFirst) {
+// A relocated share folder (the program's $PHRI_SHARE_DIR) is searched first (before the
+// executable's and the source tree's), so that a host program that knows its prefix finds its
+// own data.
+TEST(SharePathTest, TheRelocatedShareFolderComesFirst) {
   namespace fs = std::filesystem;
   const fs::path folder = fs::path(testing::TempDir()) / "phri_share_env_test";
   fs::remove_all(folder);
   fs::create_directories(folder / "scenarios");
   fs::copy_file(kShare + "/scenarios/door.yaml", folder / "scenarios/door.yaml");
   fs::copy_file(kShare + "/scenarios/door.yaml", folder / "scenarios/only_relocated.yaml");
-  ASSERT_EQ(setenv("PHRI_SHARE_DIR", folder.c_str(), 1), 0);
+  SetRelocatedShareDir(folder.string());
   const std::string relocated_door = ResolveShareFile("door", "scenarios");
   const std::string relocated_only = ResolveShareFile("only_relocated", "scenarios");
   const std::vector<std::string> names = ListShareNames("scenarios");
-  ASSERT_EQ(unsetenv("PHRI_SHARE_DIR"), 0);
+  SetRelocatedShareDir("");
   EXPECT_EQ(fs::path(relocated_door), fs::weakly_canonical(folder) / "scenarios/door.yaml");
   EXPECT_EQ(fs::path(relocated_only).filename(), "only_relocated.yaml");
   EXPECT_NE(std::find(names.begin(), names.end(), "paper_corridor"), names.end());
   EXPECT_NE(std::find(names.begin(), names.end(), "only_relocated"), names.end());
   EXPECT_EQ(ResolveShareFile("door", "scenarios"), kShare + "/scenarios/door.yaml");
   EXPECT_THROW(ResolveShareFile("only_relocated", "scenarios"), std::runtime_error);
+  fs::remove_all(folder);
+}
+
+// The library reads no environment: only the program passes $PHRI_SHARE_DIR on.
+TEST(SharePathTest, TheLibraryIgnoresTheEnvironment) {
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::path(testing::TempDir()) / "phri_share_env_ignored_test";
+  fs::remove_all(folder);
+  fs::create_directories(folder / "scenarios");
+  fs::copy_file(kShare + "/scenarios/door.yaml", folder / "scenarios/door.yaml");
+  ASSERT_EQ(setenv("PHRI_SHARE_DIR", folder.c_str(), 1), 0);
+  const std::string door = ResolveShareFile("door", "scenarios");
+  ASSERT_EQ(unsetenv("PHRI_SHARE_DIR"), 0);
+  EXPECT_EQ(door, kShare + "/scenarios/door.yaml");
   fs::remove_all(folder);
 }
 

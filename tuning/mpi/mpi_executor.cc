@@ -50,6 +50,9 @@ double Now() {
 }
 
 // mpirun (Open MPI), srun (PMIx or PMI-2) and MPICH's hydra set one of these in every rank.
+// Detecting the launcher is part of starting MPI, so it stays here, next to MPI_Init, rather
+// than in the program: only this file knows MPI, and these are the launcher's variables, not
+// options of phri.
 bool LaunchedByMpi() {
   for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"}) {
     if (std::getenv(name) != nullptr) return true;

@@ -1,14 +1,38 @@
 #include "phri/util/share_path.h"
 
 #include <algorithm>
-#include <cstdlib>
 #include <filesystem>
+#include <mutex>
 #include <stdexcept>
 #include <system_error>
 
 namespace phri {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// Guarded: the Python module may set it while tuning threads of an earlier call look files up.
+std::mutex& RelocatedMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+std::string& Relocated() {
+  static std::string dir;
+  return dir;
+}
+
+}  // namespace
+
+void SetRelocatedShareDir(const std::string& dir) {
+  const std::lock_guard<std::mutex> lock(RelocatedMutex());
+  Relocated() = dir;
+}
+
+std::string RelocatedShareDir() {
+  const std::lock_guard<std::mutex> lock(RelocatedMutex());
+  return Relocated();
+}
 
 std::vector<std::string> ShareSearchPath(const std::string& executable_path) {
   std::vector<std::string> dirs;
@@ -19,8 +43,7 @@ std::vector<std::string> ShareSearchPath(const std::string& executable_path) {
     const std::string shown = normal.empty() ? dir.string() : normal;
     if (std::find(dirs.begin(), dirs.end(), shown) == dirs.end()) dirs.push_back(shown);
   };
-  const char* from_environment = std::getenv("PHRI_SHARE_DIR");
-  if (from_environment != nullptr && *from_environment != '\0') add(fs::path(from_environment));
+  if (const std::string relocated = RelocatedShareDir(); !relocated.empty()) add(relocated);
   if (!executable_path.empty()) {
     add(fs::path(executable_path).parent_path() / ".." / "share" / "phri");
   }

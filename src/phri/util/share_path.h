@@ -1,16 +1,25 @@
 // Where the shipped data (share/: scenarios, operator profiles, presets) is found.
 //
-// Search order: $PHRI_SHARE_DIR when set (a relocated installation, or a host program such as
-// the Python module that knows where its prefix is), then the installed tree next to the
-// executable (<exe dir>/../share/phri, as laid out by `cmake --install`), then the source tree
-// the library was built from (the PHRI_SHARE_DIR compile definition of phri_core). An installed
-// binary thus prefers its own data.
+// Search order: the relocated share directory when one is set (SetRelocatedShareDir: a relocated
+// installation, or a host program such as the Python module that knows where its prefix is),
+// then the installed tree next to the executable (<exe dir>/../share/phri, as laid out by
+// `cmake --install`), then the source tree the library was built from (the PHRI_SHARE_DIR compile
+// definition of phri_core). An installed binary thus prefers its own data.
+//
+// The library reads no environment: the `phri` program and the Python module pass
+// $PHRI_SHARE_DIR to SetRelocatedShareDir.
 #pragma once
 
 #include <string>
 #include <vector>
 
 namespace phri {
+
+/// Sets the relocated share directory searched first ("" for none, the default). Process-wide,
+/// as every lookup in the libraries (tuning's banks and profiles among them) must see it; set it
+/// at start-up, before the first lookup.
+void SetRelocatedShareDir(const std::string& dir);
+std::string RelocatedShareDir();
 
 /// The share directories to search, in order (only those that exist). `executable_path` is the
 /// running program's path (e.g. from /proc/self/exe); empty skips the installed-tree entry.

@@ -36,28 +36,8 @@ std::string DescribeRun(const RunSpec& run) {
          std::to_string(run.seed) + ")";
 }
 
-// The fault PHRI_INJECT_FAULT=RANK:EVALUATION asks for (tests): the first run this process
-// executes on rank RANK in its EVALUATION-th bank evaluation or later (counted from 1 over all
-// banks) throws RunFault, once per process.
-struct InjectedFault {
-  int rank = -1;
-  long evaluation = 0;
-};
-
-const InjectedFault& FaultToInject() {
-  static const InjectedFault fault = [] {
-    InjectedFault f;
-    const char* text = std::getenv("PHRI_INJECT_FAULT");
-    if (text == nullptr) return f;
-    char* end = nullptr;
-    const long rank = std::strtol(text, &end, 10);
-    if (end == text || *end != ':') return f;
-    const char* second = end + 1;
-    f.evaluation = std::strtol(second, &end, 10);
-    if (end == second || *end != '\0' || f.evaluation < 1) return f;
-    f.rank = static_cast<int>(rank);
-    return f;
-  }();
+InjectedFault& FaultToInject() {
+  static InjectedFault fault;
   return fault;
 }
 
@@ -65,6 +45,21 @@ std::atomic<long> g_evaluations{0};
 std::atomic<bool> g_fault_injected{false};
 
 }  // namespace
+
+void SetInjectedFault(const InjectedFault& fault) { FaultToInject() = fault; }
+
+InjectedFault ParseInjectedFault(const std::string& text) {
+  InjectedFault f;
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  const long rank = std::strtol(begin, &end, 10);
+  if (end == begin || *end != ':') return f;
+  const char* second = end + 1;
+  f.evaluation = std::strtol(second, &end, 10);
+  if (end == second || *end != '\0' || f.evaluation < 1) return InjectedFault{};
+  f.rank = static_cast<int>(rank);
+  return f;
+}
 
 RunMetrics EvaluateRunSafely(RunEvaluator& evaluator, const ControllerConfig& config,
                              const RunSpec& run) {

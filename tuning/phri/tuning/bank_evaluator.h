@@ -78,6 +78,21 @@ class BankEvaluator {
   std::vector<std::unique_ptr<RunEvaluator>> workers_;
 };
 
+/// A fault to inject, for the tests of the fault handling (tests/mpi): the first run this
+/// process executes on rank `rank` in its `evaluation`-th bank evaluation or later (counted from
+/// 1 over all banks) throws RunFault, once per process. rank < 0: none.
+struct InjectedFault {
+  int rank = -1;
+  long evaluation = 0;
+};
+
+/// Process-wide, as the evaluations are counted over all banks; set it before the first bank
+/// evaluation. The `phri` program sets it from PHRI_INJECT_FAULT=RANK:EVALUATION.
+void SetInjectedFault(const InjectedFault& fault);
+
+/// "RANK:EVALUATION" (EVALUATION ≥ 1) as an InjectedFault; any other text gives none.
+InjectedFault ParseInjectedFault(const std::string& text);
+
 /// Evaluates one run (what BankEvaluator does for each run): whatever the run throws becomes a
 /// failed run, except RunFault and std::bad_alloc, thrown again as RunFault with the run's
 /// index, label and seed ("run 3 (door/healthy#1, seed 42): …").

@@ -12,8 +12,10 @@
 #include <exception>
 #include <mutex>
 #include <stdexcept>
+#include <string>
 #include <system_error>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace phri::tuning {
@@ -54,7 +56,7 @@ T ReadPod(const std::string& in, std::size_t* offset) {
   return v;
 }
 
-// The timing trace (PHRI_TIMING_TRACE): kept in memory, written once at exit.
+// The timing trace (EnableTimingTrace): kept in memory, written once at exit.
 struct TraceRun {
   long evaluation;
   std::size_t index;
@@ -71,9 +73,7 @@ struct TraceEvaluationRow {
 
 class TimingTrace {
  public:
-  TimingTrace() {
-    const char* path = std::getenv("PHRI_TIMING_TRACE");
-    if (path != nullptr && path[0] != '\0') path_ = path;
+  explicit TimingTrace(std::string path) : path_(std::move(path)) {
     origin_ = Now();
     cpu_origin_ = ProcessCpuNow();
   }
@@ -133,12 +133,20 @@ class TimingTrace {
   std::vector<TraceEvaluationRow> evaluations_;
 };
 
+std::string& TracePath() {
+  static std::string path;
+  return path;
+}
+
+// Made at the first bank evaluation, as the trace's times count from there.
 TimingTrace& Trace() {
-  static TimingTrace trace;
+  static TimingTrace trace(TracePath());
   return trace;
 }
 
 }  // namespace
+
+void EnableTimingTrace(const std::string& path) { TracePath() = path; }
 
 bool TimingTraceEnabled() { return Trace().enabled(); }
 

@@ -88,11 +88,14 @@ std::string RunShare(std::size_t n, int num_workers, const std::function<std::ui
                      std::vector<RunMetrics>* results, std::vector<char>* done,
                      ExecutorStats* stats);
 
-/// Timing trace of the bank evaluations for the scaling model (bench/scaling_model.py), on when
-/// PHRI_TIMING_TRACE=FILE is set: every run (its evaluation, index, worker, start and wall time,
-/// simulated time) and every evaluation (its runs, start, end, the bytes gathered) of this
-/// process, written as JSON at exit to FILE (one process) or FILE.R (rank R of an MPI job).
-/// Clock readings only: the trace never changes a result.
+/// Timing trace of the bank evaluations for the scaling model (bench/scaling_model.py), on after
+/// EnableTimingTrace(FILE) ("" leaves it off): every run (its evaluation, index, worker, start
+/// and wall time, simulated time) and every evaluation (its runs, start, end, the bytes
+/// gathered) of this process, written as JSON at exit to FILE (one process) or FILE.R (rank R of
+/// an MPI job). Clock readings only: the trace never changes a result. Process-wide; call it
+/// before the first bank evaluation (the `phri` program does when PHRI_TIMING_TRACE=FILE is
+/// set).
+void EnableTimingTrace(const std::string& path);
 bool TimingTraceEnabled();
 /// Called by the executors: one evaluation of `n` runs from `start` to `end` (steady clock, s)
 /// that gathered `bytes` (0 in one process).
