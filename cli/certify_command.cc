@@ -36,8 +36,6 @@ struct CertifyOptions {
   std::string markdown;
 };
 
-std::string Shown(double v) { return FormatSignificant(v, 4); }
-
 // Everything up to the written files; returns whether the controller is certified. Throws on bad
 // input.
 bool Run(const CertifyOptions& o) {
@@ -121,7 +119,7 @@ bool Run(const CertifyOptions& o) {
   std::cout << "collisions: paper " << result.paper.collision_runs << ", controller "
             << result.candidate.collision_runs << " of " << n << "; goals reached: paper "
             << result.paper.goals_reached << ", controller " << result.candidate.goals_reached
-            << " of " << n << "; min clearance " << Shown(result.candidate.min_clearance_m)
+            << " of " << n << "; min clearance " << FormatReported(result.candidate.min_clearance_m)
             << " m\n";
   std::cout << "report: " << o.report << (o.markdown.empty() ? "" : ", " + o.markdown) << "\n";
   if (result.certified()) {

@@ -104,10 +104,10 @@ void PrintComparison(const char* title, const tuning::CostBreakdown& baseline,
                      const tuning::CostBreakdown& tuned) {
   // Four significant digits: these lines are read by people (the manifest and the report keep
   // the exact values).
-  auto shown = [](double v) { return FormatSignificant(v, 4); };
-  std::cout << title << ": comfort " << shown(baseline.comfort) << " -> " << shown(tuned.comfort)
-            << ", error " << shown(baseline.error) << " -> " << shown(tuned.error) << ", J "
-            << shown(baseline.total) << " -> " << shown(tuned.total) << " ("
+  std::cout << title << ": comfort " << FormatReported(baseline.comfort) << " -> "
+            << FormatReported(tuned.comfort) << ", error " << FormatReported(baseline.error)
+            << " -> " << FormatReported(tuned.error) << ", J " << FormatReported(baseline.total)
+            << " -> " << FormatReported(tuned.total) << " ("
             << (tuned.feasible ? "feasible" : "infeasible: " + tuned.message) << ")"
             << (baseline.feasible ? "" : "; the paper's J includes the infeasibility penalty")
             << "\n";

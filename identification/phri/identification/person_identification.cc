@@ -858,11 +858,10 @@ void NoteIdentifiability(PersonIdentificationSummary* s) {
   }
   if (s->identifiable[kFeedforward] && s->identifiable[kPreferredSpeed] &&
       std::abs(s->correlation(kFeedforward, kPreferredSpeed)) > 0.99) {
-    std::ostringstream note;
-    note << "feedforward and preferred_speed are " << std::fixed << std::setprecision(1)
-         << 100.0 * std::abs(s->correlation(kFeedforward, kPreferredSpeed))
-         << " % correlated: only a short stop in the log separates them (see their std)";
-    s->notes.push_back(note.str());
+    s->notes.push_back(
+        "feedforward and preferred_speed are " +
+        FormatFixed(100.0 * std::abs(s->correlation(kFeedforward, kPreferredSpeed)), 1) +
+        " % correlated: only a short stop in the log separates them (see their std)");
   }
   for (int i : {kSpeedGain, kFeedforward, kReactionTime, kPreferredSpeed, kAccelerationTime}) {
     if (s->estimated[i] && !s->identifiable[i]) {

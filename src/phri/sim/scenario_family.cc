@@ -104,8 +104,6 @@ const std::vector<ScenarioFamily>& Families() {
 // Millimetres, with -0 written as 0: every coordinate a file holds.
 double Mm(double v) { return std::round(v * 1000.0) / 1000.0 + 0.0; }
 
-std::string F(double v) { return FormatDoubleWithPoint(v); }
-
 // What one draw of a family builds, before it is written.
 struct Draft {
   struct BoxItem {
@@ -373,7 +371,9 @@ world::WorldMap BuildMap(const Draft& s) {
   return map;
 }
 
-std::string P(Point p) { return "[" + F(p.x) + ", " + F(p.y) + "]"; }
+std::string P(Point p) {
+  return "[" + FormatDoubleWithPoint(p.x) + ", " + FormatDoubleWithPoint(p.y) + "]";
+}
 
 // The header comment's list of drawn parameters, wrapped at 100 columns.
 void WriteNotes(std::ostringstream& out, const std::vector<std::string>& notes) {
@@ -405,16 +405,20 @@ std::string Render(const ScenarioFamily& family, const std::string& name, std::u
   out << "# " << name << ": scene " << index << " of the " << family.name << " family, seed "
       << seed << " (phri scenarios generate; draw " << attempt << ").\n#\n";
   out << "# Passable (docs/scenarios.md): the route, corners cut as a person walks it, keeps a "
-      << F(o.footprint.length) << " m x\n# " << F(o.footprint.width) << " m footprint " << F(margin)
+      << FormatDoubleWithPoint(o.footprint.length) << " m x\n# "
+      << FormatDoubleWithPoint(o.footprint.width) << " m footprint "
+      << FormatDoubleWithPoint(margin)
       << " m clear of every obstacle. Units: metres, degrees, seconds.\n";
   WriteNotes(out, s.notes);
   out << "name: " << name << "\n";
   out << "description: generated " << family.name << " scene (seed " << seed << ", scene " << index
       << ")\n";
-  out << "duration: " << F(duration) << "\n";
+  out << "duration: " << FormatDoubleWithPoint(duration) << "\n";
   out << "person_start_time: 1.0\n";
-  out << "start: {x: " << F(s.start.x) << ", y: " << F(s.start.y) << ", heading_deg: 0.0}\n";
-  out << "goal: {x: " << F(s.goal.x) << ", y: " << F(s.goal.y) << ", radius: 0.4"
+  out << "start: {x: " << FormatDoubleWithPoint(s.start.x)
+      << ", y: " << FormatDoubleWithPoint(s.start.y) << ", heading_deg: 0.0}\n";
+  out << "goal: {x: " << FormatDoubleWithPoint(s.goal.x)
+      << ", y: " << FormatDoubleWithPoint(s.goal.y) << ", radius: 0.4"
       << (s.stop ? ", stop: true" : "") << "}\n\n";
   out << "map:\n  walls:\n";
   for (const auto& wall : s.walls) {
@@ -425,8 +429,8 @@ std::string Render(const ScenarioFamily& family, const std::string& name, std::u
   if (!s.boxes.empty()) {
     out << "  boxes:\n";
     for (const auto& b : s.boxes) {
-      out << "    - {name: " << b.name << ", center: " << P(b.centre) << ", size: [" << F(b.size_x)
-          << ", " << F(b.size_y) << "]}\n";
+      out << "    - {name: " << b.name << ", center: " << P(b.centre) << ", size: ["
+          << FormatDoubleWithPoint(b.size_x) << ", " << FormatDoubleWithPoint(b.size_y) << "]}\n";
     }
   }
   if (!s.polygons.empty()) {
@@ -440,20 +444,22 @@ std::string Render(const ScenarioFamily& family, const std::string& name, std::u
   if (!s.circles.empty()) {
     out << "  circles:\n";
     for (const auto& c : s.circles) {
-      out << "    - {name: " << c.name << ", center: " << P(c.centre) << ", radius: " << F(c.radius)
-          << "}\n";
+      out << "    - {name: " << c.name << ", center: " << P(c.centre)
+          << ", radius: " << FormatDoubleWithPoint(c.radius) << "}\n";
     }
   }
   const world::Footprint standard;
   if (o.footprint.length != standard.length || o.footprint.width != standard.width ||
       o.footprint.offset != standard.offset) {
-    out << "\nrobot:\n  footprint: {length: " << F(o.footprint.length)
-        << ", width: " << F(o.footprint.width) << ", offset: " << F(o.footprint.offset) << "}\n";
+    out << "\nrobot:\n  footprint: {length: " << FormatDoubleWithPoint(o.footprint.length)
+        << ", width: " << FormatDoubleWithPoint(o.footprint.width)
+        << ", offset: " << FormatDoubleWithPoint(o.footprint.offset) << "}\n";
   }
   out << "\nroute:\n";
   for (std::size_t k = 0; k < route.size(); ++k) {
     if (radii[k] > 0.0) {
-      out << "  - {point: " << P(route[k]) << ", radius: " << F(radii[k]) << "}\n";
+      out << "  - {point: " << P(route[k]) << ", radius: " << FormatDoubleWithPoint(radii[k])
+          << "}\n";
     } else {
       out << "  - " << P(route[k]) << "\n";
     }

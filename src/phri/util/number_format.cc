@@ -51,6 +51,11 @@ std::string FormatSignificant(double value, int digits, std::string_view nan,
   return std::string(buffer, result.ptr);
 }
 
+std::string FormatReported(double value, std::string_view not_finite) {
+  // Four digits: enough to compare two figures by eye; the files keep every digit.
+  return FormatSignificant(value, 4, not_finite, not_finite);
+}
+
 std::string FormatFixed(double value, int digits, std::string_view nan, std::string_view inf) {
   if (!std::isfinite(value)) {
     if (std::string text = NotFinite(value, nan, inf); !text.empty()) return text;

@@ -26,6 +26,11 @@ std::string FormatDoubleWithPoint(double value);
 std::string FormatSignificant(double value, int digits, std::string_view nan = {},
                               std::string_view inf = {});
 
+/// The form of a figure in the summaries and tables people read (tuning, certification and
+/// validation reports, their progress and comparison lines): FormatSignificant(value, 4).
+/// `not_finite`, when given, stands for NaN and ±∞ (a table's "–"); else printf's text.
+std::string FormatReported(double value, std::string_view not_finite = {});
+
 /// For people, not files: `digits` digits after the decimal point (printf's "%.*f"):
 /// FormatFixed(2.5, 3) → "2.500", FormatFixed(0.7812, 2) → "0.78".
 std::string FormatFixed(double value, int digits, std::string_view nan = {},

@@ -177,8 +177,6 @@ std::vector<sim::GeneratedScenario> GenerateScenes(
   return out;
 }
 
-std::string Shown(double v) { return std::isfinite(v) ? FormatSignificant(v, 4) : "–"; }
-
 }  // namespace
 
 std::string FormatInterval(const RatioInterval& r, int digits) {
@@ -640,15 +638,17 @@ std::string CertificationReportMarkdown(const CertificationReportInput& in) {
     const auto k = static_cast<std::size_t>(i);
     const RatioInterval& t = r.ratios.terms[k];
     out << "| `" << TermName(i) << "` | " << (IsComfortTerm(i) ? "comfort" : "error") << " | "
-        << Shown(r.paper.cost.raw[k]) << " " << TermUnit(i) << " | "
-        << Shown(r.candidate.cost.raw[k]) << " " << TermUnit(i) << " | " << Shown(t.ratio) << " | "
-        << Shown(t.low) << " – " << Shown(t.high) << " |\n";
+        << FormatReported(r.paper.cost.raw[k], "–") << " " << TermUnit(i) << " | "
+        << FormatReported(r.candidate.cost.raw[k], "–") << " " << TermUnit(i) << " | "
+        << FormatReported(t.ratio, "–") << " | " << FormatReported(t.low, "–") << " – "
+        << FormatReported(t.high, "–") << " |\n";
   }
   for (const auto& [name, t] :
        {std::pair{"comfort C", r.ratios.comfort}, std::pair{"error E", r.ratios.error},
         std::pair{"total J", r.ratios.total}}) {
-    out << "| **" << name << "** | | 1 | " << Shown(t.ratio) << " | " << Shown(t.ratio) << " | "
-        << Shown(t.low) << " – " << Shown(t.high) << " |\n";
+    out << "| **" << name << "** | | 1 | " << FormatReported(t.ratio, "–") << " | "
+        << FormatReported(t.ratio, "–") << " | " << FormatReported(t.low, "–") << " – "
+        << FormatReported(t.high, "–") << " |\n";
   }
 
   out << "\n## Safety\n\n| | paper | controller |\n|---|---|---|\n";
@@ -661,21 +661,22 @@ std::string CertificationReportMarkdown(const CertificationReportInput& in) {
   row("goals reached", std::to_string(r.paper.goals_reached) + runs,
       std::to_string(r.candidate.goals_reached) + runs);
   row("failed runs", std::to_string(r.paper.failed_runs), std::to_string(r.candidate.failed_runs));
-  row("minimum clearance [m]", Shown(r.paper.min_clearance_m), Shown(r.candidate.min_clearance_m));
-  row("collision monitor limited [s, all runs]", Shown(r.paper.monitor_limited_s),
-      Shown(r.candidate.monitor_limited_s));
-  row("… worst run's share [%]", Shown(100.0 * r.paper.monitor_limited_fraction),
-      Shown(100.0 * r.candidate.monitor_limited_fraction));
+  row("minimum clearance [m]", FormatReported(r.paper.min_clearance_m, "–"),
+      FormatReported(r.candidate.min_clearance_m, "–"));
+  row("collision monitor limited [s, all runs]", FormatReported(r.paper.monitor_limited_s, "–"),
+      FormatReported(r.candidate.monitor_limited_s, "–"));
+  row("… worst run's share [%]", FormatReported(100.0 * r.paper.monitor_limited_fraction, "–"),
+      FormatReported(100.0 * r.candidate.monitor_limited_fraction, "–"));
 
   out << "\n## Constraints of the profile\n\n| constraint | limit | paper | controller | holds |\n"
          "|---|---|---|---|---|\n";
   for (const ConstraintCheck& c : r.candidate.constraints) {
     std::string paper = "–";
     for (const ConstraintCheck& p : r.paper.constraints) {
-      if (p.name == c.name) paper = Shown(p.value) + (p.holds() ? "" : " (fails)");
+      if (p.name == c.name) paper = FormatReported(p.value, "–") + (p.holds() ? "" : " (fails)");
     }
-    out << "| `" << c.name << "` | " << Shown(c.limit) << " | " << paper << " | " << Shown(c.value)
-        << " | " << (c.holds() ? "yes" : "**no**") << " |\n";
+    out << "| `" << c.name << "` | " << FormatReported(c.limit, "–") << " | " << paper << " | "
+        << FormatReported(c.value, "–") << " | " << (c.holds() ? "yes" : "**no**") << " |\n";
   }
 
   std::map<std::string, int> per_family;

@@ -14,7 +14,6 @@ namespace {
 
 // A value the tables show, "–" when it is not finite.
 std::string Fixed(double v, int digits = 3) { return FormatFixed(v, digits, "–", "–"); }
-std::string General(double v) { return FormatSignificant(v, 4, "–", "–"); }
 
 std::string Percent(double ratio) {
   if (!std::isfinite(ratio)) return "–";
@@ -95,8 +94,9 @@ std::string TestBankMarkdown(const CertificationOutcome& c) {
   for (int i = 0; i < kNumTerms; ++i) {
     const auto k = static_cast<std::size_t>(i);
     md << "| " << TermName(i) << (IsComfortTerm(i) ? " (C)" : " (E)") << " [" << TermUnit(i)
-       << "] | " << General(r.paper.cost.raw[k]) << " | " << General(r.candidate.cost.raw[k])
-       << " | " << Interval(r.ratios.terms[k]) << " |\n";
+       << "] | " << FormatReported(r.paper.cost.raw[k], "–") << " | "
+       << FormatReported(r.candidate.cost.raw[k], "–") << " | " << Interval(r.ratios.terms[k])
+       << " |\n";
   }
   md << "| **comfort C** | 1 | " << Fixed(r.ratios.comfort.ratio) << " | "
      << Interval(r.ratios.comfort) << " |\n";
@@ -277,11 +277,12 @@ std::string TuningReportMarkdown(const std::vector<ProfileReport>& reports,
     for (int i = 0; i < kNumTerms; ++i) {
       const auto k = static_cast<std::size_t>(i);
       md << "| " << TermName(i) << (IsComfortTerm(i) ? " (C)" : " (E)") << " | " << TermUnit(i)
-         << " | " << General(base.raw[k]) << " | " << General(best.raw[k]) << " | "
-         << Fixed(best.normalised[k]) << " | ";
+         << " | " << FormatReported(base.raw[k], "–") << " | " << FormatReported(best.raw[k], "–")
+         << " | " << Fixed(best.normalised[k]) << " | ";
       if (r.held_out) {
-        md << General(r.held_out->baseline.raw[k]) << " | " << General(r.held_out->candidate.raw[k])
-           << " | " << Fixed(r.held_out->candidate.normalised[k]) << " |\n";
+        md << FormatReported(r.held_out->baseline.raw[k], "–") << " | "
+           << FormatReported(r.held_out->candidate.raw[k], "–") << " | "
+           << Fixed(r.held_out->candidate.normalised[k]) << " |\n";
       } else {
         md << "– | – | – |\n";
       }
@@ -376,8 +377,8 @@ std::string TuningReportMarkdown(const std::vector<ProfileReport>& reports,
     md << "| variable | unit | paper | tuned |\n|---|---|---|---|\n";
     for (const ProfileReport::Variable& v : r.variables) {
       if (v.fixed) continue;
-      md << "| `" << v.key << "` | " << v.unit << " | " << General(v.paper) << " | "
-         << General(v.tuned) << " |\n";
+      md << "| `" << v.key << "` | " << v.unit << " | " << FormatReported(v.paper, "–") << " | "
+         << FormatReported(v.tuned, "–") << " |\n";
     }
     md << "\n";
 

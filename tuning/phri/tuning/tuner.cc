@@ -83,10 +83,6 @@ const char* ResultName(nlopt::result r) {
   }
 }
 
-std::string Num(double v) { return FormatShortest(v); }
-// For the summary lines people read (the checkpoint and the manifest keep every digit).
-std::string Shown(double v) { return FormatSignificant(v, 4); }
-
 bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -948,15 +944,15 @@ std::string TuningSummary::BriefReport() const {
   out << ": " << evaluations << " evaluations";
   if (replayed_evaluations > 0) out << " (" << replayed_evaluations << " replayed)";
   out << ", " << failed_evaluations << " failed, " << infeasible_evaluations << " infeasible, "
-      << Num(std::round(time_s * 10) / 10) << " s. ";
+      << FormatShortest(std::round(time_s * 10) / 10) << " s. ";
   if (best_id < 0) {
     out << "No point was evaluated.";
     return out.str();
   }
-  out << "Best #" << best_id << ": J = " << Shown(best.total) << " (baseline "
-      << Shown(baseline.total) << "), comfort " << Shown(best.comfort) << ", error "
-      << Shown(best.error) << (best.feasible ? ", feasible" : ", INFEASIBLE: " + best.message)
-      << ".";
+  out << "Best #" << best_id << ": J = " << FormatReported(best.total) << " (baseline "
+      << FormatReported(baseline.total) << "), comfort " << FormatReported(best.comfort)
+      << ", error " << FormatReported(best.error)
+      << (best.feasible ? ", feasible" : ", INFEASIBLE: " + best.message) << ".";
   if (!baseline.feasible) {
     // Otherwise a baseline J of 1520 next to a tuned J of 1.2 reads as a 1000-fold improvement.
     out << " The paper's gains are infeasible on this bank, so their J includes the infeasibility "
@@ -971,8 +967,8 @@ std::string TuningSummary::FullReport() const {
   out << BriefReport() << "\n\nStages:\n";
   for (const StageSummary& s : stages) {
     out << "  " << s.label << " (" << s.algorithm << "): " << s.result << ", " << s.evaluations
-        << " evaluations, best " << Shown(s.best_objective) << ", "
-        << Num(std::round(s.time_s * 10) / 10) << " s";
+        << " evaluations, best " << FormatReported(s.best_objective) << ", "
+        << FormatShortest(std::round(s.time_s * 10) / 10) << " s";
     if (!s.message.empty()) out << " — " << s.message;
     out << "\n";
   }

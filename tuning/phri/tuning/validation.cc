@@ -35,11 +35,9 @@ ordered_json BreakdownJson(const CostBreakdown& b) {
           {"total", Finite(b.total)}};
 }
 
-std::string Shown(double v) { return FormatSignificant(v, 4, "–", "–"); }
-
 // "0.29 s"; dimensionless values (unit "1") without a unit.
 std::string WithUnit(double v, const std::string& unit) {
-  return Shown(v) + (unit.empty() || unit == "1" ? "" : " " + unit);
+  return FormatReported(v, "–") + (unit.empty() || unit == "1" ? "" : " " + unit);
 }
 
 // d ln f / d ln x by central difference; NaN when a side failed or is not positive.
@@ -238,9 +236,11 @@ std::string SensitivityMarkdown(const std::vector<SensitivityRow>& rows) {
       << "|---|---|---|---|---|---|\n";
   for (const SensitivityRow& r : rows) {
     out << "| `" << r.key << "` | " << WithUnit(r.value, r.unit)
-        << (r.clipped ? " (at a bound)" : "") << " | " << Shown(r.comfort_minus) << " / "
-        << Shown(r.comfort_plus) << " | " << Shown(r.error_minus) << " / " << Shown(r.error_plus)
-        << " | " << Shown(r.comfort_slope) << " | " << Shown(r.error_slope) << " |\n";
+        << (r.clipped ? " (at a bound)" : "") << " | " << FormatReported(r.comfort_minus, "–")
+        << " / " << FormatReported(r.comfort_plus, "–") << " | "
+        << FormatReported(r.error_minus, "–") << " / " << FormatReported(r.error_plus, "–") << " | "
+        << FormatReported(r.comfort_slope, "–") << " | " << FormatReported(r.error_slope, "–")
+        << " |\n";
   }
   return out.str();
 }
@@ -254,9 +254,11 @@ std::string ValidationText(const ValidationResult& result, int best_id) {
       << (result.baseline.feasible ? "feasible" : "infeasible, " + result.baseline.message)
       << ")\n";
   for (const ValidatedCandidate& c : result.candidates) {
-    out << "  #" << c.id << (c.on_front ? " (front)" : "") << ": tuning J " << Shown(c.tuning.total)
-        << ", validation J " << Shown(c.validation.total) << " (C " << Shown(c.validation.comfort)
-        << ", E " << Shown(c.validation.error)
+    out << "  #" << c.id << (c.on_front ? " (front)" : "") << ": tuning J "
+        << FormatReported(c.tuning.total, "–") << ", validation J "
+        << FormatReported(c.validation.total, "–") << " (C "
+        << FormatReported(c.validation.comfort, "–") << ", E "
+        << FormatReported(c.validation.error, "–")
         << (c.validation.feasible ? "" : ", infeasible: " + c.validation.message) << ")"
         << (c.id == result.pick ? "  <- picked" : "")
         << (c.id == best_id ? "  [best on tuning]" : "") << "\n";
@@ -270,11 +272,13 @@ std::string SensitivityText(const std::vector<SensitivityRow>& rows) {
          "slope = d ln C / d ln x, d ln E / d ln x):\n";
   for (const SensitivityRow& r : rows) {
     char line[256];
-    std::snprintf(line, sizeof line, "  %-18s %-13s C %s / %s  E %s / %s  slope C %s  E %s%s\n",
-                  r.key.c_str(), WithUnit(r.value, r.unit).c_str(), Shown(r.comfort_minus).c_str(),
-                  Shown(r.comfort_plus).c_str(), Shown(r.error_minus).c_str(),
-                  Shown(r.error_plus).c_str(), Shown(r.comfort_slope).c_str(),
-                  Shown(r.error_slope).c_str(), r.clipped ? "  (at a bound)" : "");
+    std::snprintf(
+        line, sizeof line, "  %-18s %-13s C %s / %s  E %s / %s  slope C %s  E %s%s\n",
+        r.key.c_str(), WithUnit(r.value, r.unit).c_str(),
+        FormatReported(r.comfort_minus, "–").c_str(), FormatReported(r.comfort_plus, "–").c_str(),
+        FormatReported(r.error_minus, "–").c_str(), FormatReported(r.error_plus, "–").c_str(),
+        FormatReported(r.comfort_slope, "–").c_str(), FormatReported(r.error_slope, "–").c_str(),
+        r.clipped ? "  (at a bound)" : "");
     out << line;
   }
   return out.str();
