@@ -334,5 +334,24 @@ TEST(PersonIdentificationTest, BadFixedNamesAreReported) {
   EXPECT_TRUE(fixed[kFeedforward] && fixed[kStartTime] && !fixed[kSpeedGain]);
 }
 
+// The fit's box is declared once (PersonSearchRanges); each profile field's range must lie inside
+// what a profile accepts, so that every fitted person can be saved and loaded again.
+TEST(PersonIdentificationTest, SearchRangesLieInsideTheProfilesDeclaredRanges) {
+  InteractionLog log;
+  log.t = {2.0, 2.5, 3.0};
+  const std::array<PersonSearchRange, kNumPersonParameters> box = PersonSearchRanges(log);
+  for (int i = 0; i < kNumPersonParameters; ++i) {
+    SCOPED_TRACE(PersonParameterName(i));
+    EXPECT_LT(box[i].lower, box[i].upper);
+    if (i == kStartTime) continue;  // a scenario field, relative to the log (below)
+    const sim::OperatorFieldBounds declared = sim::DeclaredOperatorBounds(PersonParameterName(i));
+    EXPECT_GE(box[i].lower, declared.lower);
+    if (declared.lower_open) EXPECT_GT(box[i].lower, declared.lower);
+    EXPECT_LE(box[i].upper, declared.upper);
+  }
+  EXPECT_LT(box[kStartTime].lower, log.t.front());
+  EXPECT_EQ(box[kStartTime].upper, log.t.back());
+}
+
 }  // namespace
 }  // namespace phri

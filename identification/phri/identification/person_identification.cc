@@ -243,6 +243,32 @@ const char* PersonParameterName(int index) {
   return index >= 0 && index < kNumPersonParameters ? kNames[index] : "?";
 }
 
+std::array<PersonSearchRange, kNumPersonParameters> PersonSearchRanges(const InteractionLog& log) {
+  // A limit taken from the profile's declaration (VisitOperatorFields) is the profile's; the
+  // others are the fit's own, tighter, for the reason beside each.
+  const auto declared = [](const char* key) { return sim::DeclaredOperatorBounds(key); };
+  std::array<PersonSearchRange, kNumPersonParameters> r;
+  // The gains: a box a tenth of what a profile accepts (1e5), still far above people's (the
+  // shipped profiles' are 10² N·s/m), so that the trust region starts where a person can be.
+  r[kSpeedGain] = {declared("speed_gain").lower, 1e4};
+  r[kFeedforward] = {declared("feedforward").lower, 1e4};
+  // The lag: above the profile's open 0 by a margin, and at most 5 s (a profile accepts 10 s),
+  // beyond which the logged force no longer follows the robot's motion.
+  r[kReactionTime] = {0.02, 5.0};
+  // A margin above the profile's open 0: at 0 the person wants no motion and the gains vanish
+  // from the force.
+  r[kPreferredSpeed] = {0.02, declared("preferred_speed").upper};
+  // A margin above the profile's open 0: a ramp shorter than 0.1 s is a step.
+  r[kAccelerationTime] = {0.1, declared("acceleration_time").upper};
+  // The person may have started up to 5 s before the log (its slow first ramp unlogged), and
+  // not after it ends.
+  r[kStartTime] = {log.t.front() - 5.0, log.t.back()};
+  // A margin above the profile's open 0: the push clamp must stay a push.
+  r[kPushStrength] = {1.0, declared("push_strength").upper};
+  r[kPullStrength] = {declared("pull_strength").lower, declared("pull_strength").upper};
+  return r;
+}
+
 sim::Scenario RouteFromLog(const InteractionLog& log, double spacing) {
   sim::Scenario scenario;
   scenario.name = "route_from_log";
@@ -465,16 +491,17 @@ sim::Scenario PersonScenario(const InteractionLog& log, const PersonIdentificati
       break;
     }
   }
-  scenario.person_start_time =
-      std::max(log.t.front() - 5.0, first - 0.25 * options.initial.acceleration_time);
+  scenario.person_start_time = std::max(PersonSearchRanges(log)[kStartTime].lower,
+                                        first - 0.25 * options.initial.acceleration_time);
   return scenario;
 }
 
-// The start point: the operator profile given, the strengths at the observed extremes.
-ParameterArray PersonStart(const PersonIdentificationOptions& options,
+// The start point: the operator profile given, the strengths at the observed extremes (the
+// push inside the search box; the pull, whose box reaches 0, from 1 N all the same).
+ParameterArray PersonStart(const InteractionLog& log, const PersonIdentificationOptions& options,
                            const sim::Scenario& scenario, const PersonIdentificationSummary& s) {
   sim::OperatorProfile start = options.initial;
-  start.push_strength = std::max(s.max_push_observed, 1.0);
+  start.push_strength = std::max(s.max_push_observed, PersonSearchRanges(log)[kPushStrength].lower);
   start.pull_strength = std::max(s.max_pull_observed, 1.0);
   return ToArray(start, scenario.person_start_time);
 }
@@ -491,19 +518,11 @@ class PersonForceFit {
         x0_(x0),
         base_(x0),
         num_residuals_(static_cast<int>(log.size()) - 1) {
-    // The range a profile accepts (VisitOperatorFields), narrowed where the fit needs a margin
-    // (a speed, ramp, lag and push strictly above 0) or a smaller box (the gains, the lag).
-    const auto declared = [](const char* key) { return sim::DeclaredOperatorBounds(key); };
-    lower_[kSpeedGain] = declared("speed_gain").lower, upper_[kSpeedGain] = 1e4;
-    lower_[kFeedforward] = declared("feedforward").lower, upper_[kFeedforward] = 1e4;
-    lower_[kReactionTime] = 0.02, upper_[kReactionTime] = 5.0;
-    lower_[kPreferredSpeed] = 0.02, upper_[kPreferredSpeed] = declared("preferred_speed").upper;
-    lower_[kAccelerationTime] = 0.1;
-    upper_[kAccelerationTime] = declared("acceleration_time").upper;
-    lower_[kStartTime] = log.t.front() - 5.0, upper_[kStartTime] = log.t.back();
-    lower_[kPushStrength] = 1.0, upper_[kPushStrength] = declared("push_strength").upper;
-    lower_[kPullStrength] = declared("pull_strength").lower;
-    upper_[kPullStrength] = declared("pull_strength").upper;
+    const std::array<PersonSearchRange, kNumPersonParameters> box = PersonSearchRanges(log);
+    for (int i = 0; i < kNumPersonParameters; ++i) {
+      lower_[i] = box[i].lower;
+      upper_[i] = box[i].upper;
+    }
     const bool start_free = options.start_time_free.value_or(!options.scenario.has_value());
     fixed_ = options.fixed;
     fixed_[kStartTime] = fixed_[kStartTime] || !start_free;
@@ -760,7 +779,8 @@ StrengthsIdentified BoundUnsaturatedStrengths(const InteractionLog& log,
       s->estimated[kPullStrength] && s->pull_saturated_samples >= options.min_saturated_samples;
   const double max_push = s->max_push_observed, max_pull = s->max_pull_observed;
   if (s->estimated[kPushStrength] && !identified.push) {
-    (*x)[kPushStrength] = std::max({strength_bound(true), max_push, 1.0});
+    (*x)[kPushStrength] =
+        std::max({strength_bound(true), max_push, PersonSearchRanges(log)[kPushStrength].lower});
     std::ostringstream note;
     note << "push_strength not identifiable: the person never pushed at full strength (clamp "
             "active on "
@@ -881,7 +901,7 @@ PersonIdentificationSummary IdentifyPerson(const InteractionLog& log,
   if (!CheckPersonInputs(log, options, &s)) return s;
   FitAdmittances(log, options, &s);
   sim::Scenario scenario = PersonScenario(log, options, RecordObservedForces(log, &s));
-  s.initial_value = PersonStart(options, scenario, s);
+  s.initial_value = PersonStart(log, options, scenario, s);
 
   PersonForceFit fit(log, options, scenario, s.initial_value);
   fit.FitFromStarts();

@@ -88,6 +88,19 @@ enum PersonParameter : int {
 /// "speed_gain", …, "pull_strength".
 const char* PersonParameterName(int index);
 
+/// Where the person fit searches a parameter, [lower, upper] in SI units.
+struct PersonSearchRange {
+  double lower = 0.0;
+  double upper = 0.0;
+};
+
+/// The person fit's search box, declared once (person_identification.cc says why each limit is
+/// what it is): the box, the start values, the reported lower bounds of the strengths and the
+/// start time found in the log all keep to it. Each profile field's range lies inside the range
+/// a profile accepts (sim::DeclaredOperatorBounds; a test checks every one), narrower where the
+/// fit needs it. kStartTime's is relative to `log` (t must not be empty).
+std::array<PersonSearchRange, kNumPersonParameters> PersonSearchRanges(const InteractionLog& log);
+
 /// A scenario for the person's route when none is given: start at the first logged pose, a
 /// waypoint about every `spacing` m along the logged path, the last at the final position.
 sim::Scenario RouteFromLog(const InteractionLog& log, double spacing = 1.0);
