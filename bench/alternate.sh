@@ -2,7 +2,7 @@
 # Two phri_bench binaries on the same benchmarks, alternating in one run, so that a before/after
 # ratio does not depend on how fast this shared machine is in a given hour (the host's speed was
 # seen to vary by 1.4x between hours). Each round runs BEFORE then AFTER with
-# --benchmark_repetitions=REPEAT and prints the median CPU time of every benchmark matched by
+# --benchmark_repetitions=REPEAT (at least 2: medians need repetitions) and prints the median CPU time of every benchmark matched by
 # FILTER; the end prints the median over the rounds of each side and their ratio. The untouched
 # brute-force laser benchmark is printed first and last as the host's speed canary (11.3 us in
 # the fast hours seen, 17.2 us in the slow ones).
@@ -25,11 +25,16 @@ canary='BM_LaserScanCluttered/brute_force:1$'
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 
-# Prints "name cpu_time unit" for each median row of one run.
+# Prints "name cpu_time unit" for each median row of one run (JSON: the CSV reporter refuses
+# benchmarks whose counters differ).
 medians() {
   "$1" --benchmark_filter="$2" --benchmark_repetitions="$3" --benchmark_report_aggregates_only=true \
-    --benchmark_format=csv 2>/dev/null |
-    awk -F, '$1 ~ /_median"?$/ { gsub(/"/, "", $1); sub(/_median$/, "", $1); print $1, $4, $5 }'
+    --benchmark_format=json 2>/dev/null |
+    python3 -c '
+import json, sys
+for row in json.load(sys.stdin)["benchmarks"]:
+    if row.get("aggregate_name") == "median":
+        print(row["run_name"], "%.4g" % row["cpu_time"], row["time_unit"])'
 }
 
 echo "load: $(cut -d' ' -f1-3 /proc/loadavg)"
