@@ -101,19 +101,11 @@ endif()
 # phri::tuning. ----------------------------------------------------------------------------
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-set(PHRI_INSTALL_TARGETS phri_core phri_sundials)
-foreach(t phri_identification phri_tuning)
-  if(TARGET ${t})
-    list(APPEND PHRI_INSTALL_TARGETS ${t})
-  endif()
-endforeach()
-install(TARGETS ${PHRI_INSTALL_TARGETS} EXPORT phriTargets
+install(TARGETS phri_core phri_sundials phri_identification phri_tuning EXPORT phriTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-if(TARGET phri)
-  install(TARGETS phri RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-endif()
+install(TARGETS phri RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 foreach(dir src identification tuning)
   install(DIRECTORY ${dir}/phri DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
           FILES_MATCHING PATTERN "*.h")

@@ -1,15 +1,7 @@
 # The `phri` command-line program: one binary, one file per subcommand.
 file(GLOB PHRI_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-if(NOT PHRI_CLI_SOURCES)
-  return()
-endif()
 add_executable(phri ${PHRI_CLI_SOURCES})
-target_link_libraries(phri PRIVATE phri_core CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp)
-# The libraries may not be written yet (their CMakeLists return early without sources).
-foreach(lib phri_identification phri_tuning)
-  if(TARGET ${lib})
-    target_link_libraries(phri PRIVATE ${lib})
-  endif()
-endforeach()
+target_link_libraries(phri PRIVATE phri_core phri_identification phri_tuning CLI11::CLI11
+                      nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_options(phri PRIVATE ${PHRI_WARNINGS})
 set_target_properties(phri PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -2,9 +2,6 @@
 # core the robot and the person fits share (least squares, uncertainty, fit statistics).
 file(GLOB_RECURSE PHRI_ID_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/phri/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc)
-if(NOT PHRI_ID_SOURCES)
-  return()  # nothing written yet
-endif()
 add_library(phri_identification ${PHRI_ID_SOURCES})
 add_library(phri::identification ALIAS phri_identification)
 set_target_properties(phri_identification PROPERTIES EXPORT_NAME identification)

@@ -20,15 +20,7 @@ else()
 endif()
 
 function(phri_add_test_suite name dir)
-  foreach(lib ${ARGN})
-    if(NOT TARGET ${lib})
-      return()
-    endif()
-  endforeach()
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cc)
-  if(NOT sources)
-    return()
-  endif()
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main
                         nlohmann_json::nlohmann_json yaml-cpp)
@@ -49,36 +41,30 @@ phri_add_test_suite(phri_cli_tests cli phri_core phri_tuning)
 # The readers' memory bounds are measured by replacing malloc, which the sanitizers replace too.
 if(NOT PHRI_SANITIZE)
   phri_add_test_suite(phri_memory_tests memory phri_core phri_tuning)
-  if(TARGET phri_memory_tests)
-    target_link_libraries(phri_memory_tests PRIVATE PkgConfig::MATIO)
-  endif()
+  target_link_libraries(phri_memory_tests PRIVATE PkgConfig::MATIO)
 endif()
-if(TARGET phri_cli_tests AND TARGET phri)
-  add_dependencies(phri_cli_tests phri)
-endif()
+add_dependencies(phri_cli_tests phri)
 
 # The dataset tests write small .mat files with libmatio and zlib themselves (phri_core links
 # them privately).
 # The bag tests write MCAP (zstd, lz4) and SQLite bags with CDR payloads themselves.
-if(TARGET phri_core_tests)
-  target_link_libraries(phri_core_tests PRIVATE PkgConfig::MATIO ZLIB::ZLIB PkgConfig::SQLITE3
-                        PkgConfig::ZSTD PkgConfig::LZ4 fastcdr)
-endif()
+target_link_libraries(phri_core_tests PRIVATE PkgConfig::MATIO ZLIB::ZLIB PkgConfig::SQLITE3
+                      PkgConfig::ZSTD PkgConfig::LZ4 fastcdr)
 
 # Without the data folder, the tests that read it skip with a message (they do not fail).
 function(phri_add_data_skip_test name target filter)
-  if(TARGET ${target})
-    add_test(NAME DataTestsSkipWithoutDataFolder.${name}
-             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/data_skip_test.sh $<TARGET_FILE:${target}>
-                     "${filter}" IDENTIFICACION_DATOS.mat)
-  endif()
+  add_test(NAME DataTestsSkipWithoutDataFolder.${name}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/data_skip_test.sh $<TARGET_FILE:${target}>
+                   "${filter}" IDENTIFICACION_DATOS.mat)
 endfunction()
 phri_add_data_skip_test(Core phri_core_tests
                         "DatasetMat.*Wall3*:DatasetMatLayout.RealWall3LogPasses:RealBags.*")
 phri_add_data_skip_test(Identification phri_identification_tests
                         "RobotIdentificationTest.Wall3BeatsPublishedParameters")
-phri_add_data_skip_test(Memory phri_memory_tests
-                        "ReaderMemory.MatDatasetsOfTheDataFolderWithinBound")
+if(NOT PHRI_SANITIZE)
+  phri_add_data_skip_test(Memory phri_memory_tests
+                          "ReaderMemory.MatDatasetsOfTheDataFolderWithinBound")
+endif()
 
 # The folders of src/phri include only from the layers below them (docs/architecture.md,
 # "Layers"): model/ from nothing but util/. The second test checks that the check catches a
@@ -93,12 +79,10 @@ set_tests_properties(IncludeLayersCatchesAModelHeaderIncludingConfig PROPERTIES
   PASS_REGULAR_EXPRESSION "src/phri/model/bad\\.h: #include \"phri/config/controller_config\\.h\"")
 
 # find_package(phri) works for a downstream robot program (an installable CMake package).
-if(TARGET phri)
-  add_test(NAME InstallAndFindPackage
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR}
-                   ${PHRI_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin/phri ${PHRI_SUNDIALS_USED})
-  set_tests_properties(InstallAndFindPackage PROPERTIES TIMEOUT 300)
-endif()
+add_test(NAME InstallAndFindPackage
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR}
+                 ${PHRI_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin/phri ${PHRI_SUNDIALS_USED})
+set_tests_properties(InstallAndFindPackage PROPERTIES TIMEOUT 300)
 
 # mpirun -np 1, 2, 3 of phri certify and phri tune write the single-process files, and a bad
 # input ends every rank with status 2, Ctrl-C on one rank stops all at the same evaluation and
@@ -106,17 +90,15 @@ endif()
 # local stage with several starts and a DE stage (a generation per batch) write the same files,
 # a run that faults on one rank ends the job naming the rank and the run (tests/mpi/mpi_test.sh;
 # skipped without PHRI_WITH_MPI).
-if(TARGET phri)
-  foreach(mode certify tune tune-starts tune-population bad-input interrupt diverged fault)
-    string(REPLACE "-" "_" name ${mode})
-    add_test(NAME Mpi.${name}
-             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_test.sh ${mode}
-                     $<TARGET_FILE:phri> ${PHRI_WITH_MPI})
-    # Open MPI refuses root without the first two; the tests start more ranks than there are
-    # cores; the last one is not needed here but is in containers that forbid cross-process
-    # memory access (docs/cluster.md).
-    set_tests_properties(Mpi.${name} PROPERTIES
-      SKIP_RETURN_CODE 77 TIMEOUT 900 PROCESSORS 2
-      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_btl_vader_single_copy_mechanism=none")
-  endforeach()
-endif()
+foreach(mode certify tune tune-starts tune-population bad-input interrupt diverged fault)
+  string(REPLACE "-" "_" name ${mode})
+  add_test(NAME Mpi.${name}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_test.sh ${mode}
+                   $<TARGET_FILE:phri> ${PHRI_WITH_MPI})
+  # Open MPI refuses root without the first two; the tests start more ranks than there are
+  # cores; the last one is not needed here but is in containers that forbid cross-process
+  # memory access (docs/cluster.md).
+  set_tests_properties(Mpi.${name} PROPERTIES
+    SKIP_RETURN_CODE 77 TIMEOUT 900 PROCESSORS 2
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_btl_vader_single_copy_mechanism=none")
+endforeach()

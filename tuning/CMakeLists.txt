@@ -1,8 +1,5 @@
 # phri::tuning — NLopt search over closed-loop simulations.
 file(GLOB_RECURSE PHRI_TUNING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/phri/*.cc)
-if(NOT PHRI_TUNING_SOURCES)
-  return()  # nothing written yet
-endif()
 add_library(phri_tuning ${PHRI_TUNING_SOURCES})
 add_library(phri::tuning ALIAS phri_tuning)
 set_target_properties(phri_tuning PROPERTIES EXPORT_NAME tuning)

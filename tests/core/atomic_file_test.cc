@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -16,14 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path MakeTempDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("phri_atomic_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 int CountEntries(const fs::path& dir) {
   int n = 0;
   for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir)) ++n;
@@ -31,7 +22,8 @@ int CountEntries(const fs::path& dir) {
 }
 
 TEST(AtomicFile, WritesAndReplacesWithoutLeavingTemporaries) {
-  const fs::path dir = MakeTempDir("replace");
+  const test::ScopedTempDir temp("atomic_replace");
+  const fs::path& dir = temp.path();
   const fs::path file = dir / "out.txt";
   WriteFileAtomically(file.string(), "first");
   EXPECT_EQ(test::ReadFileBytes(file), "first");
@@ -45,7 +37,8 @@ TEST(AtomicFile, WritesAndReplacesWithoutLeavingTemporaries) {
 }
 
 TEST(AtomicFile, FailureThrowsNamingThePathAndLeavesNothing) {
-  const fs::path dir = MakeTempDir("fail");
+  const test::ScopedTempDir temp("atomic_fail");
+  const fs::path& dir = temp.path();
   const fs::path file = dir / "missing_subdir" / "out.txt";
   try {
     WriteFileAtomically(file.string(), "x");
@@ -67,7 +60,8 @@ TEST(AtomicFile, FailureThrowsNamingThePathAndLeavesNothing) {
 // The outputs of one command: when one cannot be written, none is replaced and no temporary
 // file is left (identify --report/--out/--into, simulate --out/--summary, generate).
 TEST(AtomicFile, SeveralFilesAllOrNothingWhenWritingFails) {
-  const fs::path dir = MakeTempDir("several");
+  const test::ScopedTempDir temp("atomic_several");
+  const fs::path& dir = temp.path();
   const fs::path a = dir / "a.txt", b = dir / "b.txt";
   WriteFileAtomically(a.string(), "old a");
   const fs::path unwritable = dir / "missing_subdir" / "c.txt";

@@ -3,7 +3,6 @@
 #include "phri/tuning/export.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -24,13 +23,6 @@
 
 namespace phri::tuning {
 namespace {
-
-std::string TempDir() {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("phri_tuning_export_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
 
 std::string SpecError(const std::string& yaml) {
   TuningSpec spec = DefaultTuningSpec();
@@ -163,7 +155,8 @@ TEST(Pareto, FrontHasOnlyFeasibleNonDominatedPoints) {
 }
 
 TEST(Export, RoundTripIntoTheRuntimeControllerWithAValidManifest) {
-  const std::string dir = TempDir();
+  const test::ScopedTempDir temp("tuning_export_test");
+  const std::string dir = temp.path().string();
   // A robot file (identified φ) and its sidecar report.
   ControllerConfig robot = PaperPreset();
   robot.robot.phi = {0.30, 0.25, -0.01, 0.99, 0.002, 1.05};
