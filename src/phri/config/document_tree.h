@@ -1,8 +1,9 @@
 // The format-neutral tree of a strict YAML or JSON file: the one tree every phri file is read
 // through (the configuration reader and writer, YamlField for scenarios and operator profiles,
-// the tuning spec's reader; an internal header, not installed). Parsing refuses what ROS 2's
-// parameter parser refuses as a whole (not UTF-8, control characters, aliases, several documents;
-// anchors in a ROS 2 parameter file) and types every plain scalar with the one number grammar
+// the tuning spec's reader; phri::internal: installed with the other headers, but not an API for
+// users, who read files through those readers). Parsing refuses what ROS 2's parameter parser
+// refuses as a whole (not UTF-8, control characters, aliases, several documents; anchors in a
+// ROS 2 parameter file) and types every plain scalar with the one number grammar
 // (number_grammar.h).
 #pragma once
 
