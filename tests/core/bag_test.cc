@@ -192,6 +192,39 @@ TEST(BagImport, BagDirectoryWithPerMessageZstd) {
   ExpectRobotValues(LoadDataset(dir / "bag", Plain()), 20);
 }
 
+// metadata.yaml is read through the one strict tree of every phri file: what it refuses there
+// (aliases) it refuses here, and a field of the wrong type is named with its line.
+TEST(BagImport, MetadataIsReadStrictly) {
+  TempDir dir("metadata");
+  RobotBag robot = MakeRobotBag(20);
+  fs::create_directories(dir / "bag");
+  test::WriteSqliteBag(dir / "bag/bag_0.db3", robot.types, robot.messages);
+  auto error = [&](const std::string& metadata) {
+    WriteFileBytes(dir / "bag/metadata.yaml", metadata);
+    try {
+      LoadDataset(dir / "bag", Plain());
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string files = "  relative_file_paths:\n    - bag_0.db3\n";
+  EXPECT_EQ(error("rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: sqlite3\n" +
+                  files),
+            "");
+  const std::string with_alias = error(
+      "rosbag2_bagfile_information:\n  version: &v 5\n  storage_identifier: sqlite3\n"
+      "  other: *v\n" + files);
+  EXPECT_NE(with_alias.find("metadata.yaml:4: YAML aliases (*name) are not accepted"),
+            std::string::npos)
+      << with_alias;
+  const std::string bad_version =
+      error("rosbag2_bagfile_information:\n  version: five\n  storage_identifier: sqlite3\n" +
+            files);
+  EXPECT_NE(bad_version.find("metadata.yaml:2: version: expected a count"), std::string::npos)
+      << bad_version;
+}
+
 TEST(BagImport, HeaderStampOrReceiveTime) {
   TempDir dir("time");
   const RobotBag robot = MakeRobotBag(20, 1, 50'000'000);  // odometry received 50 ms late

@@ -1,7 +1,6 @@
 #include "phri/io/bag/rosbag.h"
 
 #include <sqlite3.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,11 +11,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "phri/config/document_tree.h"
 #include "phri/io/bag/byte_source.h"
 #include "phri/io/bag/decompress.h"
 #include "phri/io/bag/mcap_reader.h"
 #include "phri/util/number_format.h"
-#include "phri/util/yaml_scan.h"
 
 namespace phri {
 
@@ -322,60 +321,90 @@ Bag Bag::Open(const std::string& path) {
       throw std::runtime_error(metadata_path.string() + ": over 16 MiB, not a bag's metadata");
     }
     const std::string where = metadata_path.string();
-    const YamlScan scan = ScanYaml(text.str(), false);
-    if (!scan.syntax_error.empty()) {
-      throw std::runtime_error(where + ":" + std::to_string(scan.error_line) +
-                               ": not valid YAML (" + scan.syntax_error + ")");
+    // Read through the one strict tree of every phri file (aliases, several documents and bytes
+    // that are not UTF-8 are refused there, with their lines).
+    using internal::RawNode;
+    internal::Problems problems(where);
+    internal::TreeOptions options;
+    options.expected = "a rosbag2 metadata map";
+    const RawNode root = internal::ParseYamlTree(text.str(), options, &problems);
+    if (!problems.empty()) {
+      std::string message;
+      for (const std::string& line : problems.lines()) message += (message.empty() ? "" : "\n") + line;
+      throw std::runtime_error(message);
     }
-    if (scan.first_alias_line > 0) {
-      throw std::runtime_error(where + ":" + std::to_string(scan.first_alias_line) +
-                               ": aliases are not accepted");
+    auto find = [](const RawNode& map, const char* key) -> const RawNode* {
+      if (map.kind != RawNode::Kind::kMap) return nullptr;
+      for (const auto& [name, value] : map.map) {
+        if (name == key) return &value;
+      }
+      return nullptr;
+    };
+    auto at = [&](const RawNode& node) {
+      return where + (node.line > 0 ? ":" + std::to_string(node.line) : std::string());
+    };
+    // A scalar's text ("" when the key is missing or empty).
+    auto text_of = [&](const RawNode* node, const char* key) -> std::string {
+      if (node == nullptr || node->kind == RawNode::Kind::kNull) return "";
+      if (node->kind == RawNode::Kind::kMap || node->kind == RawNode::Kind::kSeq) {
+        throw std::runtime_error(at(*node) + ": " + key + ": expected a scalar, got " +
+                                 internal::Describe(*node));
+      }
+      return node->text;
+    };
+    auto count_of = [&](const RawNode& node, const char* key) -> std::int64_t {
+      if (node.kind != RawNode::Kind::kInt || node.integer < 0) {
+        throw std::runtime_error(at(node) + ": " + key + ": expected a count, got " +
+                                 internal::Describe(node));
+      }
+      return node.integer;
+    };
+    const RawNode* info = find(root, "rosbag2_bagfile_information");
+    if (info == nullptr || info->kind != RawNode::Kind::kMap) {
+      throw std::runtime_error(where + ": no rosbag2_bagfile_information map");
     }
-    try {
-      const YAML::Node root = YAML::Load(text.str());
-      const YAML::Node info = root["rosbag2_bagfile_information"];
-      if (!info.IsMap()) {
-        throw std::runtime_error(where + ": no rosbag2_bagfile_information map");
-      }
-      auto field = [&](const char* key) { return info[key] ? info[key] : YAML::Node(); };
-      const int version = info["version"] ? info["version"].as<int>() : 0;
-      if (version < 4) {
-        throw std::runtime_error(where + ": metadata version " + std::to_string(version) +
-                                 ", phri reads bags of version 4 and later (ROS 2 Foxy on)");
-      }
-      bag.metadata_version_ = version;
-      const std::string storage_id =
-          info["storage_identifier"] ? info["storage_identifier"].as<std::string>() : "";
-      if (storage_id != "sqlite3" && storage_id != "mcap") {
-        throw std::runtime_error(where + ": storage_identifier '" + storage_id +
-                                 "', expected sqlite3 or mcap");
-      }
-      const std::string mode =
-          info["compression_mode"] ? Lower(info["compression_mode"].as<std::string>()) : "";
-      const std::string format =
-          info["compression_format"] ? info["compression_format"].as<std::string>() : "";
-      if (!mode.empty() && mode != "none" && format != "zstd") {
-        throw std::runtime_error(where + ": compression_format '" + format +
-                                 "', phri undoes rosbag2's zstd compression only");
-      }
-      bag.message_compression_ = mode == "message";
-      const YAML::Node files = field("relative_file_paths");
-      if (!files.IsSequence() || files.size() == 0) {
-        throw std::runtime_error(where + ": relative_file_paths lists no storage file");
-      }
-      for (const auto& file : files) bag.files_.push_back((dir / file.as<std::string>()).string());
-      // Per-topic counts, cross-checked with the storage by Summary().
-      if (const YAML::Node topics = field("topics_with_message_count"); topics.IsSequence()) {
-        for (const auto& entry : topics) {
-          if (entry["topic_metadata"] && entry["topic_metadata"]["name"] &&
-              entry["message_count"]) {
-            bag.metadata_counts_.emplace_back(entry["topic_metadata"]["name"].as<std::string>(),
-                                              entry["message_count"].as<uint64_t>());
-          }
+    const RawNode* version_node = find(*info, "version");
+    const int version =
+        version_node ? static_cast<int>(std::min<std::int64_t>(count_of(*version_node, "version"),
+                                                               1 << 20))
+                     : 0;
+    if (version < 4) {
+      throw std::runtime_error(where + ": metadata version " + std::to_string(version) +
+                               ", phri reads bags of version 4 and later (ROS 2 Foxy on)");
+    }
+    bag.metadata_version_ = version;
+    const std::string storage_id =
+        text_of(find(*info, "storage_identifier"), "storage_identifier");
+    if (storage_id != "sqlite3" && storage_id != "mcap") {
+      throw std::runtime_error(where + ": storage_identifier '" + storage_id +
+                               "', expected sqlite3 or mcap");
+    }
+    const std::string mode = Lower(text_of(find(*info, "compression_mode"), "compression_mode"));
+    const std::string format = text_of(find(*info, "compression_format"), "compression_format");
+    if (!mode.empty() && mode != "none" && format != "zstd") {
+      throw std::runtime_error(where + ": compression_format '" + format +
+                               "', phri undoes rosbag2's zstd compression only");
+    }
+    bag.message_compression_ = mode == "message";
+    const RawNode* files = find(*info, "relative_file_paths");
+    if (files == nullptr || files->kind != RawNode::Kind::kSeq || files->seq.empty()) {
+      throw std::runtime_error(where + ": relative_file_paths lists no storage file");
+    }
+    for (const RawNode& file : files->seq) {
+      bag.files_.push_back((dir / text_of(&file, "relative_file_paths")).string());
+    }
+    // Per-topic counts, cross-checked with the storage by Summary().
+    if (const RawNode* topics = find(*info, "topics_with_message_count");
+        topics != nullptr && topics->kind == RawNode::Kind::kSeq) {
+      for (const RawNode& entry : topics->seq) {
+        const RawNode* topic = find(entry, "topic_metadata");
+        const RawNode* name = topic ? find(*topic, "name") : nullptr;
+        const RawNode* count = find(entry, "message_count");
+        if (name != nullptr && count != nullptr) {
+          bag.metadata_counts_.emplace_back(
+              text_of(name, "name"), static_cast<uint64_t>(count_of(*count, "message_count")));
         }
       }
-    } catch (const YAML::Exception& e) {
-      throw std::runtime_error(where + ": " + e.what());
     }
   } else {
     bag.files_.push_back(path);
