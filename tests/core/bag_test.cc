@@ -209,18 +209,18 @@ TEST(BagImport, MetadataIsReadStrictly) {
     return std::string();
   };
   const std::string files = "  relative_file_paths:\n    - bag_0.db3\n";
-  EXPECT_EQ(error("rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: sqlite3\n" +
-                  files),
-            "");
+  EXPECT_EQ(
+      error("rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: sqlite3\n" + files),
+      "");
   const std::string with_alias = error(
       "rosbag2_bagfile_information:\n  version: &v 5\n  storage_identifier: sqlite3\n"
-      "  other: *v\n" + files);
+      "  other: *v\n" +
+      files);
   EXPECT_NE(with_alias.find("metadata.yaml:4: YAML aliases (*name) are not accepted"),
             std::string::npos)
       << with_alias;
-  const std::string bad_version =
-      error("rosbag2_bagfile_information:\n  version: five\n  storage_identifier: sqlite3\n" +
-            files);
+  const std::string bad_version = error(
+      "rosbag2_bagfile_information:\n  version: five\n  storage_identifier: sqlite3\n" + files);
   EXPECT_NE(bad_version.find("metadata.yaml:2: version: expected a count"), std::string::npos)
       << bad_version;
 }

@@ -330,7 +330,9 @@ Bag Bag::Open(const std::string& path) {
     const RawNode root = internal::ParseYamlTree(text.str(), options, &problems);
     if (!problems.empty()) {
       std::string message;
-      for (const std::string& line : problems.lines()) message += (message.empty() ? "" : "\n") + line;
+      for (const std::string& line : problems.lines()) {
+        message += (message.empty() ? "" : "\n") + line;
+      }
       throw std::runtime_error(message);
     }
     auto find = [](const RawNode& map, const char* key) -> const RawNode* {
@@ -365,16 +367,15 @@ Bag Bag::Open(const std::string& path) {
     }
     const RawNode* version_node = find(*info, "version");
     const int version =
-        version_node ? static_cast<int>(std::min<std::int64_t>(count_of(*version_node, "version"),
-                                                               1 << 20))
-                     : 0;
+        version_node
+            ? static_cast<int>(std::min<std::int64_t>(count_of(*version_node, "version"), 1 << 20))
+            : 0;
     if (version < 4) {
       throw std::runtime_error(where + ": metadata version " + std::to_string(version) +
                                ", phri reads bags of version 4 and later (ROS 2 Foxy on)");
     }
     bag.metadata_version_ = version;
-    const std::string storage_id =
-        text_of(find(*info, "storage_identifier"), "storage_identifier");
+    const std::string storage_id = text_of(find(*info, "storage_identifier"), "storage_identifier");
     if (storage_id != "sqlite3" && storage_id != "mcap") {
       throw std::runtime_error(where + ": storage_identifier '" + storage_id +
                                "', expected sqlite3 or mcap");
