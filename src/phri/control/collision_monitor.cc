@@ -35,7 +35,9 @@ void ArcPose(double unit_u, double unit_omega, double s, double* x, double* y,
 struct BoundingCircle {
   double x, y, radius;
 };
-BoundingCircle BoundingCircleOf(const double* x, const double* y, int begin, int end) noexcept {
+// Inlined, as the two loops it replaced were: it runs for every group of every scan.
+[[gnu::always_inline]] inline BoundingCircle BoundingCircleOf(const double* x, const double* y,
+                                                              int begin, int end) noexcept {
   double x_low = x[begin], x_high = x_low, y_low = y[begin], y_high = y_low;
   for (int k = begin + 1; k < end; ++k) {
     x_low = std::min(x_low, x[k]);
