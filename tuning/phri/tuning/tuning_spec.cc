@@ -72,8 +72,7 @@ class Reader {
                  const std::vector<std::string>& allowed) const {
     if (node.kind != RawNode::Kind::kMap) Fail(node, key, "a map");
     for (const auto& [k, value] : node.map) {
-      if (std::none_of(allowed.begin(), allowed.end(),
-                       [&](const std::string& a) { return k == a; })) {
+      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
         std::string list;
         for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
         FailKey(value, k, Join(key, k),
@@ -221,7 +220,7 @@ void ApplyVariables(const Reader& r, const RawNode& node, bool only_listed,
                 "docs/config.md)");
     }
     auto it = std::find_if(variables->begin(), variables->end(),
-                           [&](const DecisionVariable& v) { return v.key == key; });
+                           [&name = key](const DecisionVariable& v) { return v.key == name; });
     if (it == variables->end()) {
       variables->push_back(NewVariable(key));
       it = variables->end() - 1;
