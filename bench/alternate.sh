@@ -1,22 +1,23 @@
 #!/usr/bin/env bash
 # Two phri_bench binaries on the same benchmarks, alternating in one run, so that a before/after
 # ratio does not depend on how fast this shared machine is in a given hour (the host's speed was
-# seen to vary by 1.4x between hours). Each round runs BEFORE then AFTER with
-# --benchmark_repetitions=REPEAT (at least 2: medians need repetitions) and prints the median CPU time of every benchmark matched by
-# FILTER; the end prints the median over the rounds of each side and their ratio. The untouched
-# brute-force laser benchmark is printed first and last as the host's speed canary (11.3 us in
-# the fast hours seen, 17.2 us in the slow ones).
+# seen to vary by 1.4x between hours). Each round runs both with --benchmark_repetitions=REPEAT
+# (at least 2: medians need repetitions), BEFORE first in odd rounds and AFTER first in even ones,
+# and prints the median CPU time of every benchmark matched by FILTER; the end prints the median
+# over the rounds of each side and their ratio. The untouched brute-force laser benchmark is
+# printed first and last as the host's speed canary (11.3 us in the fast hours seen, 17.2 us in
+# the slow ones).
 # Usage: bench/alternate.sh BEFORE_BENCH AFTER_BENCH [FILTER] [ROUNDS] [REPEAT]
-#   e.g. bench/alternate.sh /tmp/phri_bench.old build/bin/phri_bench BM_ClosedLoopPaperCorridor 3 5
+#   e.g. bench/alternate.sh /tmp/phri_bench.old build/bin/phri_bench BM_ClosedLoopPaperCorridor 4 5
 set -euo pipefail
 if [[ $# -lt 2 ]]; then
-  sed -n '2,11p' "$0" >&2
+  sed -n '2,12p' "$0" >&2
   exit 2
 fi
 before="$1"
 after="$2"
 filter="${3:-BM_ClosedLoopPaperCorridor}"
-rounds="${4:-3}"
+rounds="${4:-4}"
 repeat="${5:-5}"
 for f in "$before" "$after"; do
   [[ -x "$f" ]] || { echo "alternate.sh: $f is not an executable phri_bench" >&2; exit 1; }
@@ -39,8 +40,13 @@ for row in json.load(sys.stdin)["benchmarks"]:
 
 echo "load: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "canary before: $(medians "$after" "$canary" 3)"
+# ABBA: odd rounds run BEFORE first, even rounds AFTER first. The second binary of a pair was
+# seen to read up to 7 % slower on a microsecond benchmark whichever it was, so a fixed order
+# biases the ratio; use an even number of rounds.
 for ((r = 1; r <= rounds; ++r)); do
-  for side in before after; do
+  order="before after"
+  ((r % 2 == 0)) && order="after before"
+  for side in $order; do
     bin="$before"
     [[ "$side" == after ]] && bin="$after"
     medians "$bin" "$filter" "$repeat" | tee -a "$tmp/$side" | sed "s/^/round $r $side: /"
