@@ -40,9 +40,9 @@ for row in json.load(sys.stdin)["benchmarks"]:
 
 echo "load: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "canary before: $(medians "$after" "$canary" 3)"
-# ABBA: odd rounds run BEFORE first, even rounds AFTER first. The second binary of a pair was
-# seen to read up to 7 % slower on a microsecond benchmark whichever it was, so a fixed order
-# biases the ratio; use an even number of rounds.
+# ABBA: odd rounds run BEFORE first, even rounds AFTER first. The order of a pair was seen to
+# move a microsecond benchmark's ratio by 7 % (0.93 one way, 1.00 the other), so a fixed order
+# biases it; use an even number of rounds.
 for ((r = 1; r <= rounds; ++r)); do
   order="before after"
   ((r % 2 == 0)) && order="after before"
