@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "common/temp_files.h"
 #include "phri/sim/operator_profile.h"
 #include "phri/sim/scenario.h"
 #include "phri/sim/yaml_reader.h"
@@ -184,8 +185,8 @@ TEST(SharePathTest, NamesResolveAndUnknownNamesListTheAvailableOnes) {
 // own data.
 TEST(SharePathTest, TheRelocatedShareFolderComesFirst) {
   namespace fs = std::filesystem;
-  const fs::path folder = fs::path(testing::TempDir()) / "phri_share_env_test";
-  fs::remove_all(folder);
+  const test::ScopedTempDir temp("share_env_test");
+  const fs::path& folder = temp.path();
   fs::create_directories(folder / "scenarios");
   fs::copy_file(kShare + "/scenarios/door.yaml", folder / "scenarios/door.yaml");
   fs::copy_file(kShare + "/scenarios/door.yaml", folder / "scenarios/only_relocated.yaml");
@@ -200,21 +201,19 @@ TEST(SharePathTest, TheRelocatedShareFolderComesFirst) {
   EXPECT_NE(std::find(names.begin(), names.end(), "only_relocated"), names.end());
   EXPECT_EQ(ResolveShareFile("door", "scenarios"), kShare + "/scenarios/door.yaml");
   EXPECT_THROW(ResolveShareFile("only_relocated", "scenarios"), std::runtime_error);
-  fs::remove_all(folder);
 }
 
 // The library reads no environment: only the program passes $PHRI_SHARE_DIR on.
 TEST(SharePathTest, TheLibraryIgnoresTheEnvironment) {
   namespace fs = std::filesystem;
-  const fs::path folder = fs::path(testing::TempDir()) / "phri_share_env_ignored_test";
-  fs::remove_all(folder);
+  const test::ScopedTempDir temp("share_env_ignored_test");
+  const fs::path& folder = temp.path();
   fs::create_directories(folder / "scenarios");
   fs::copy_file(kShare + "/scenarios/door.yaml", folder / "scenarios/door.yaml");
   ASSERT_EQ(setenv("PHRI_SHARE_DIR", folder.c_str(), 1), 0);
   const std::string door = ResolveShareFile("door", "scenarios");
   ASSERT_EQ(unsetenv("PHRI_SHARE_DIR"), 0);
   EXPECT_EQ(door, kShare + "/scenarios/door.yaml");
-  fs::remove_all(folder);
 }
 
 }  // namespace
