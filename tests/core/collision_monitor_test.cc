@@ -89,10 +89,12 @@ TEST(CollisionMonitor, FreeDistanceMatchesBruteForceOnRandomScenes) {
 }
 
 // The sweep tests only the scan points that the inflated footprint can reach along the arc
-// (those near the circle its centre moves on). That is a saving, never a change: the free
-// distance equals, to the last bit, the one of the exhaustive 1 cm sweep over every point,
-// here written out independently, over random scenes, footprint offsets and arcs (straight, a
-// micro-radian turn, turning in place, tight and wide arcs, both directions).
+// (those in the ring its rectangle sweeps about the turning centre, or the band it sweeps going
+// straight). That is a saving, never a change: the free distance equals, to the last bit, the
+// one of the exhaustive 1 cm sweep over every point, here written out independently, over
+// random scenes, footprints and their offsets, and arcs (straight, a micro-radian turn, turning
+// in place, tight and wide arcs, both directions); side walls reach to within a few
+// centimetres of the inflated footprint, where the ring's edges are.
 double ExhaustiveSweep(const ControllerConfig& c, const std::vector<double>& scan, double u,
                        double omega, double horizon, double corner_speed) {
   const double hl = 0.5 * c.monitor.footprint_length, hw = 0.5 * c.monitor.footprint_width;
@@ -145,9 +147,16 @@ TEST(CollisionMonitor, SweepOverNearbyPointsEqualsTheExhaustiveSweepExactly) {
   std::mt19937_64 rng(29);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   int blocked = 0, trials = 0;
-  for (double offset : {0.0, 0.12, -0.1}) {
+  struct Footprint {
+    double length, width, offset;
+  };
+  for (const Footprint& footprint : {Footprint{0.5, 0.5, 0.0}, Footprint{0.5, 0.5, 0.12},
+                                     Footprint{0.5, 0.5, -0.1}, Footprint{0.7, 0.44, 0.08}}) {
     ControllerConfig config;
-    config.monitor.footprint_offset = offset;
+    config.monitor.footprint_length = footprint.length;
+    config.monitor.footprint_width = footprint.width;
+    config.monitor.footprint_offset = footprint.offset;
+    const double offset = footprint.offset;
     CollisionMonitor monitor(config);
     for (int trial = 0; trial < 120; ++trial) {
       std::vector<double> scan = test::EmptyScan(config.laser.num_beams);
@@ -155,6 +164,10 @@ TEST(CollisionMonitor, SweepOverNearbyPointsEqualsTheExhaustiveSweepExactly) {
         test::AddDisc(scan, 0.5 + 2.0 * uni(rng), -1.5 + 3.0 * uni(rng), 0.03 + 0.3 * uni(rng));
       }
       if (trial % 4 == 0) test::AddSideWalls(scan, 0.35 + uni(rng), 0.35 + uni(rng));
+      if (trial % 4 == 1) {  // within 0–6 cm of the footprint inflated by the margin
+        const double side = 0.5 * footprint.width + config.monitor.margin;
+        test::AddSideWalls(scan, side + 0.06 * uni(rng), side + 0.06 * uni(rng));
+      }
       if (trial % 5 == 0) test::AddWallAhead(scan, 0.4 + 2.0 * uni(rng));
       double u = 1.0 * uni(rng), omega = -2.5 + 5.0 * uni(rng);
       switch (trial % 6) {
@@ -180,12 +193,13 @@ TEST(CollisionMonitor, SweepOverNearbyPointsEqualsTheExhaustiveSweepExactly) {
       ++trials;
       if (std::isfinite(exhaustive)) ++blocked;
       // Bit-identical (inf == inf included).
-      EXPECT_EQ(fast, exhaustive) << "offset " << offset << " trial " << trial << " u " << u
+      EXPECT_EQ(fast, exhaustive) << "footprint " << footprint.length << " x " << footprint.width
+                                  << " offset " << offset << " trial " << trial << " u " << u
                                   << " omega " << omega << " horizon " << horizon;
     }
   }
-  EXPECT_EQ(trials, 360);
-  EXPECT_GE(blocked, 60);  // enough arcs are blocked for the comparison to mean something
+  EXPECT_EQ(trials, 480);
+  EXPECT_GE(blocked, 80);  // enough arcs are blocked for the comparison to mean something
 }
 
 // The in-view test that spares the memory's smooth-surface points an atan2 agrees with

@@ -325,9 +325,11 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
     candidate_group_end_[candidate_groups_++] = count;
   };
   if (turn < 1e-6) {
-    // Straight (or a turn of at most a micro-radian over the path): the centre stays within
-    // path_length · turn / 2 + |offset| · turn of the line y = 0.
-    const double reach = hit_radius + kSlack + (0.5 * path_length + std::abs(offset)) * turn;
+    // Straight (or a turn of at most a micro-radian over the path): the footprint's centre stays
+    // within path_length · turn / 2 + |offset| · turn of the line y = 0, and the rectangle,
+    // turned by at most `turn`, within half_width + half_length · turn of its centre's line.
+    const double reach = half_width_ + inflation + kSlack +
+                         (0.5 * path_length + std::abs(offset) + half_length_) * turn;
     for (int g = 0; g < groups_; ++g) {
       if (std::abs(group_y_[g]) - group_radius_[g] > reach + kBoundSlack) continue;
       bool inside = false;
@@ -345,13 +347,20 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
     }
     return count;
   }
-  // Turning centre (0, R), R = u'/ω'; the footprint's centre (offset, 0) circles it at radius
-  // hypot(offset, R).
+  // Turning centre (0, R), R = u'/ω': the footprint turns about it, so each of its points keeps
+  // its distance to it, and the inflated footprint stays in the ring between the rectangle's
+  // nearest point and its farthest corner, widened by the inflation (kSlack (1 + |R|) for the
+  // rounding of the poses).
   const double radius = unit_u / unit_omega;
-  const double centre_radius = std::hypot(offset, radius);
-  const double reach = hit_radius + kSlack * (1.0 + std::abs(radius));
-  // |‖p − centre‖ − centre_radius| ≤ reach, compared in squares (no square root per point).
-  const double inner = std::max(centre_radius - reach, 0.0), outer = centre_radius + reach;
+  const double slack = kSlack * (1.0 + std::abs(radius));
+  const double nearest_x = std::clamp(0.0, offset - half_length_, offset + half_length_);
+  const double nearest_y = std::clamp(radius, -half_width_, half_width_) - radius;
+  const double farthest_x = std::abs(offset) + half_length_;
+  const double farthest_y = std::abs(radius) + half_width_;
+  // ‖p − centre‖ in [inner, outer], compared in squares (no square root per point).
+  const double inner =
+      std::max(std::hypot(nearest_x, nearest_y) - inflation - slack, 0.0);
+  const double outer = std::hypot(farthest_x, farthest_y) + inflation + slack;
   const double inner_squared = inner * inner, outer_squared = outer * outer;
   const double group_slack = kBoundSlack + kBoundRelative * (std::abs(radius) + outer);
   for (int g = 0; g < groups_; ++g) {
