@@ -86,8 +86,10 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config, Search search
   chunk_x_.resize(chunks);
   chunk_y_.resize(chunks);
   chunk_radius_.resize(chunks);
+  chunk_edge_.resize(chunks);
   slot_nearest_squared_.resize(memory_slots_);
   slot_exact_.resize(memory_slots_);
+  slot_bin_.resize(memory_slots_);
   // One group per remembered chunk, per kChunk beams of this scan, or one for everything.
   const std::size_t groups = chunks + chunks_per_slot_ + 1;
   group_x_.resize(groups);
@@ -118,6 +120,7 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config, Search search
     view_middle_sin_ = std::sin(middle);
     view_middle_cos_ = std::cos(middle);
     view_half_cos_ = std::cos(half);
+    wide_view_ = view_test_ && view_half_cos_ + 1e-9 < 0.0;
   }
   for (int i = 0; i < config.laser.num_beams; ++i) {
     const double a = LaserBeamAngle(config.laser, i);
@@ -334,7 +337,14 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
       if (std::abs(group_y_[g]) - group_radius_[g] > reach + kBoundSlack) continue;
       bool inside = false;
       if (!group_near_path(g, &inside)) continue;
-      if (group_chunk_[g] >= 0) KeepChunk(group_chunk_[g], g);
+      if (group_chunk_[g] >= 0) {
+        if (!ChunkReaches(group_chunk_[g], [&](double x, double y) {
+              return std::abs(y) <= reach && near_path(x, y);
+            })) {
+          continue;
+        }
+        KeepChunk(group_chunk_[g], g);
+      }
       const int begin = count;
       if (inside && std::abs(group_y_[g]) + group_radius_[g] <= reach) {
         take_all(g);
@@ -372,7 +382,17 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
     if (nearest > 0.0 && from_centre_squared < nearest * nearest) continue;
     bool inside = false;
     if (!group_near_path(g, &inside)) continue;
-    if (group_chunk_[g] >= 0) KeepChunk(group_chunk_[g], g);
+    if (group_chunk_[g] >= 0) {
+      if (!ChunkReaches(group_chunk_[g], [&](double x, double y) {
+            const double dy = y - radius;
+            const double point_squared = x * x + dy * dy;
+            return point_squared >= inner_squared && point_squared <= outer_squared &&
+                   near_path(x, y);
+          })) {
+        continue;
+      }
+      KeepChunk(group_chunk_[g], g);
+    }
     const int begin = count;
     const double inner_bound = inner + group_radius_[g], outer_bound = outer - group_radius_[g];
     if (inside && outer_bound > 0.0 && from_centre_squared <= outer_bound * outer_bound &&
@@ -489,6 +509,19 @@ int CollisionMonitor::DiscViewSide(double x, double y, double radius) const noex
   return 0;
 }
 
+template <typename InRegion>
+inline bool CollisionMonitor::ChunkReaches(int chunk, InRegion&& in_region) const noexcept {
+  const int m = chunk / chunks_per_slot_, c = chunk % chunks_per_slot_;
+  const int first = m * num_beams_ + c * kChunk;
+  const int last = m * num_beams_ + std::min((c + 1) * kChunk, memory_count_[m]);
+  for (int k = first; k < last; ++k) {
+    double x, y;
+    ToRobot(k, &x, &y);
+    if (in_region(x, y)) return true;
+  }
+  return false;
+}
+
 inline void CollisionMonitor::KeepChunk(int chunk, int group) noexcept {
   const int m = chunk / chunks_per_slot_, c = chunk % chunks_per_slot_;
   const int first = m * num_beams_ + c * kChunk;
@@ -512,6 +545,10 @@ void CollisionMonitor::GatherMemory(bool moved, bool nearness) noexcept {
                       std::isfinite(pose_.y) && std::isfinite(pose_cos_) &&
                       std::isfinite(pose_sin_) && std::isfinite(reach_squared_);
   const double reach = std::sqrt(reach_squared_);
+  // A chunk without an edge point that lies wholly in the half-plane ahead of the scanner is in
+  // view (wide_view_) with every point smooth: with a full scan, none of its points counts, so it
+  // is not even a group. The 1e-6 m is far above the rounding of the points' dot products.
+  const bool drop_seen = wide_view_ && static_cast<int>(ranges_.size()) == num_beams_;
   for (int m = 0; m < memory_slots_; ++m) {
     if (m == memory_last_slot_ && !moved) continue;  // this scan replaces it
     const int count = memory_count_[m];
@@ -537,6 +574,10 @@ void CollisionMonitor::GatherMemory(bool moved, bool nearness) noexcept {
       ChunkInRobotFrame(chunk, &x, &y, &radius);
       const double farthest = reach + radius;
       if (x * x + y * y > farthest * farthest) continue;
+      if (drop_seen && !chunk_edge_[chunk] &&
+          (x - mount_offset_) * view_middle_sin_ - y * view_middle_cos_ > radius + 1e-6) {
+        continue;
+      }
       const int g = groups_++;
       group_x_[g] = x;
       group_y_[g] = y;
@@ -567,18 +608,22 @@ void CollisionMonitor::GatherMemory(bool moved, bool nearness) noexcept {
     if (memory_stamp_[a] != memory_stamp_[b]) return memory_stamp_[a] < memory_stamp_[b];
     return a < b;
   };
-  auto bin = [&](int m) { return std::floor(memory_nearest_[m] / kEvictionBin); };
+  for (int m = 0; m < memory_slots_; ++m) {
+    slot_bin_[m] = std::floor(memory_nearest_[m] / kEvictionBin);
+  }
+  const double* bins = slot_bin_.data();
   for (;;) {
     int best = -1, next = -1;
     for (int m = 0; m < memory_slots_; ++m) {
       if (slot_exact_[m]) {
-        if (best < 0 || beats(bin(m), m, bin(best), best)) best = m;
-      } else if (next < 0 || beats(bin(m), m, bin(next), next)) {
+        if (best < 0 || beats(bins[m], m, bins[best], best)) best = m;
+      } else if (next < 0 || beats(bins[m], m, bins[next], next)) {
         next = m;
       }
     }
-    if (next < 0 || (best >= 0 && !beats(bin(next), next, bin(best), best))) return;
+    if (next < 0 || (best >= 0 && !beats(bins[next], next, bins[best], best))) return;
     SearchNearest(next);
+    slot_bin_[next] = std::floor(memory_nearest_[next] / kEvictionBin);
   }
 }
 
@@ -661,6 +706,8 @@ void CollisionMonitor::Remember(std::span<const double> ranges, const Pose2& odo
     chunk_radius_[chunk] =
         circle.radius + kBoundSlack +
         kBoundRelative * (std::abs(chunk_x_[chunk]) + std::abs(chunk_y_[chunk]) + circle.radius);
+    chunk_edge_[chunk] = std::any_of(memory_edge_.begin() + begin, memory_edge_.begin() + end,
+                                     [](unsigned char edge) { return edge != 0; });
   }
   if (moved) {
     memory_last_slot_ = slot;

@@ -106,7 +106,7 @@ class CollisionMonitor {
   static constexpr double kRefuteWidth = 1e-4;   // [m] a beam this close refutes a memory point
   static constexpr double kEdgeJump = 0.2;       // [m] range step to a neighbour beam: an edge
   static constexpr double kEvictionBin = 0.05;   // [m] nearness bins of the scan to replace
-  static constexpr int kChunk = 16;              // remembered points per bounding circle
+  static constexpr int kChunk = 12;              // remembered points per bounding circle
 
  private:
   ControllerConfig::Monitor params_;
@@ -118,6 +118,9 @@ class CollisionMonitor {
   bool slow_zone_ = false;       // slowdown_clearance and slowdown_distance > 0
   double slow_inflation_ = 0.0;  // [m] margin + slowdown_clearance
   bool view_test_ = false;       // ViewSide usable (a view narrower than a full turn)
+  // ViewSide usable and the view wider than a half-turn: every direction less than a quarter
+  // turn from the view's middle is in view, which a dot product's sign tells.
+  bool wide_view_ = false;
   double view_middle_sin_ = 0.0, view_middle_cos_ = 1.0, view_half_cos_ = 1.0;
   // Adds (x, y) [robot frame], at x² + y² = `distance_squared` from the robot, to the points
   // tested this cycle if it is within the reach whose square is `reach_squared`.
@@ -135,6 +138,9 @@ class CollisionMonitor {
   // Keeps the points of remembered chunk `chunk` that count this cycle; their kept range becomes
   // group `group`'s.
   void KeepChunk(int chunk, int group) noexcept;
+  // Whether a point of remembered chunk `chunk`, in the robot frame, satisfies `in_region`.
+  template <typename InRegion>
+  bool ChunkReaches(int chunk, InRegion&& in_region) const noexcept;
   // +1 (−1) if every point within `radius` of (x, y) [robot frame] is in (out of) the scanner's
   // view by ViewSide's test, 0 if that is not certain.
   int DiscViewSide(double x, double y, double radius) const noexcept;
@@ -204,10 +210,12 @@ class CollisionMonitor {
   // the slot and their bounding circle (odometry frame, widened for rounding).
   int chunks_per_slot_ = 0;
   std::vector<double> chunk_x_, chunk_y_, chunk_radius_;
+  std::vector<unsigned char> chunk_edge_;  // 1: the chunk holds an edge point
   // Scratch of the choice of the slot to replace: each slot's squared distance of the nearest
   // point found, and whether it is the nearest of all its points.
   std::vector<double> slot_nearest_squared_;
   std::vector<unsigned char> slot_exact_;
+  std::vector<double> slot_bin_;  // floor(memory_nearest_ / kEvictionBin)
   std::vector<std::uint64_t> memory_stamp_;  // when each slot was written (0: never)
   std::uint64_t memory_clock_ = 0;
 };
@@ -219,8 +227,12 @@ inline int CollisionMonitor::ViewSide(double x, double y) const noexcept {
   const double dx = x - mount_offset_, dy = y;
   const double r2 = dx * dx + dy * dy;
   if (!(r2 > 0.0)) return 0;
-  // cos of the angle between the point's direction (sin a, −cos a) and the view's middle.
-  const double cos_to_middle = (dx * view_middle_sin_ - dy * view_middle_cos_) / std::sqrt(r2);
+  // cos of the angle between the point's direction (sin a, −cos a) and the view's middle: in a
+  // view wider than a half-turn a positive one is in view (it exceeds view_half_cos_ + 1e-9 < 0),
+  // without the root and the division.
+  const double dot = dx * view_middle_sin_ - dy * view_middle_cos_;
+  if (wide_view_ && dot > 0.0) return 1;
+  const double cos_to_middle = dot / std::sqrt(r2);
   if (cos_to_middle > view_half_cos_ + 1e-9) return 1;
   if (cos_to_middle < view_half_cos_ - 1e-9) return -1;
   return 0;
