@@ -194,7 +194,9 @@ void CollisionMonitor::CloseGroup(int begin) noexcept {
   group_chunk_[g] = -1;
 }
 
-double CollisionMonitor::Sweep(double u, double omega, double horizon, bool slow_zone) noexcept {
+double CollisionMonitor::Sweep(double u, double omega, double horizon, bool slow_zone,
+                               int* candidates_tested) noexcept {
+  if (candidates_tested) *candidates_tested = 0;
   const double speed = FastestCornerSpeed(u, omega);
   if (!(speed > 0.0) || !(horizon > 0.0) || groups_ == 0) return kInf;
   // Unit corner speed: after a corner path length s the robot has turned θ = ω' s and its
@@ -211,6 +213,7 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon, bool slow
   const double inflation = slow_zone ? slow_inflation_ : params_.margin;
   const double* threshold = slow_zone ? slow_threshold_.data() : threshold_.data();
   const int candidates = SweepCandidates(unit_u, unit_omega, steps * kStep, inflation);
+  if (candidates_tested) *candidates_tested = candidates;
   if (candidates == 0) return kInf;
   const double hit_radius = std::hypot(half_length_ + inflation, half_width_ + inflation);
   auto pose_at = [&](double s, double* x, double* y, double* theta) {
@@ -816,17 +819,24 @@ void CollisionMonitor::Decide(double u_measured, double omega_measured, double s
     }
   }
   if (!(speed > 0.0)) return;
-  if (slow_zone_ && *u > params_.slowdown_speed &&
-      std::isfinite(Sweep(*u, *omega, params_.slowdown_distance, /*slow_zone=*/true))) {
-    const double slow = params_.slowdown_speed / *u;
-    *u *= slow;
-    *omega *= slow;
-    result->scale *= slow;
-    result->omega_scale *= slow;
-    result->slowed = true;
+  // Path length over which the slow zone's sweep of this (u, ω) found no point near the arc.
+  double empty_path = 0.0;
+  if (slow_zone_ && *u > params_.slowdown_speed) {
+    int candidates = 0;
+    if (std::isfinite(Sweep(*u, *omega, params_.slowdown_distance, /*slow_zone=*/true,
+                            &candidates))) {
+      const double slow = params_.slowdown_speed / *u;
+      *u *= slow;
+      *omega *= slow;
+      result->scale *= slow;
+      result->omega_scale *= slow;
+      result->slowed = true;
+    } else if (candidates == 0 && search_ == Search::kCulled) {  // kExhaustive: no shortcut
+      empty_path = std::ceil(params_.slowdown_distance / kStep) * kStep;
+    }
   }
   double free = 0.0;
-  const double scale = ArcScale(*u, *omega, measured, &free);
+  const double scale = ArcScale(*u, *omega, measured, &free, empty_path);
   result->free_distance = free;
   if (scale >= 1.0) return;
   result->limited = true;
@@ -860,13 +870,20 @@ void CollisionMonitor::Decide(double u_measured, double omega_measured, double s
 }
 
 double CollisionMonitor::ArcScale(double u, double omega, double measured_speed,
-                                  double* free_distance) noexcept {
+                                  double* free_distance, double empty_path) noexcept {
   const double speed = FastestCornerSpeed(u, omega);
   if (!(speed > 0.0)) {
     *free_distance = kInf;
     return 1.0;
   }
-  *free_distance = Sweep(u, omega, StoppingDistance(speed));
+  const double horizon = StoppingDistance(speed);
+  // The slow zone's region (the same arc, a wider inflation, a path at least as long) holds the
+  // region of this sweep: with no point in it, this sweep has none either and is free.
+  if (std::ceil(horizon / kStep) * kStep <= empty_path) {
+    *free_distance = kInf;
+    return 1.0;
+  }
+  *free_distance = Sweep(u, omega, horizon);
   if (std::isinf(*free_distance)) return 1.0;
   const double safe = MaxSafeSpeed(*free_distance);
   // Already faster than the safe speed: brake now rather than follow the lagging limit.

@@ -65,9 +65,11 @@ class CollisionMonitor {
  public:
   /// How Limit() finds the remembered points that matter. kCulled skips whole chunks of a
   /// remembered scan by their bounding circles (out of reach, off the swept arcs, in view with no
-  /// edge point) and transforms only the points of the chunks that remain; kExhaustive moves every
-  /// remembered point into the robot frame at every sample. Both give bit-identical results
-  /// (tests compare them); kExhaustive is the reference.
+  /// edge point) and transforms only the points of the chunks that remain, and skips the stop
+  /// test's sweep of the command's arc when the slow zone's wider sweep of that arc found no
+  /// point near it; kExhaustive moves every remembered point into the robot frame at every sample
+  /// and runs every sweep. Both give bit-identical results (tests compare them); kExhaustive is
+  /// the reference.
   enum class Search { kCulled, kExhaustive };
 
   CollisionMonitor() = default;
@@ -158,7 +160,10 @@ class CollisionMonitor {
                 bool moved) noexcept;
   // Path length along the arc of (u, ω) before the footprint, inflated by the margin (or, with
   // `slow_zone`, by margin + slowdown_clearance), meets a kept point, up to `horizon` (+inf).
-  double Sweep(double u, double omega, double horizon, bool slow_zone = false) noexcept;
+  // `candidates`, if given, is set to the number of kept points the sweep tested (0: none lies
+  // near the arc over its path).
+  double Sweep(double u, double omega, double horizon, bool slow_zone = false,
+               int* candidates = nullptr) noexcept;
   // [m] distance from the robot within which points can enter the slow zone's sweep.
   double SlowZoneReach() const noexcept;
   // Fills candidate_ with the kept points that the footprint inflated by `inflation` can reach
@@ -167,8 +172,10 @@ class CollisionMonitor {
   int SweepCandidates(double unit_u, double unit_omega, double path_length,
                       double inflation) noexcept;
   // Factor in [0, 1] for (u, ω) along their arc, given the measured corner speed; sets the free
-  // distance along the arc.
-  double ArcScale(double u, double omega, double measured_speed, double* free_distance) noexcept;
+  // distance along the arc. `empty_path` [m]: a path length over which the slow zone's sweep of
+  // this same (u, ω) found no point near the arc (0: none known).
+  double ArcScale(double u, double omega, double measured_speed, double* free_distance,
+                  double empty_path = 0.0) noexcept;
   // The stop test and the slow zone on the points gathered (Limit after the reverse limit).
   void Decide(double u_measured, double omega_measured, double speed, double* u, double* omega,
               MonitorResult* result) noexcept;
