@@ -15,18 +15,25 @@ constexpr double kBoundSlack = 1e-9;
 constexpr double kBoundRelative = 1e-12;
 
 // The pose after a corner path length s along the arc of unit corner speed (unit_u,
-// unit_omega): reference point (x, y), heading θ.
-void ArcPose(double unit_u, double unit_omega, double s, double* x, double* y,
-             double* theta) noexcept {
-  *theta = unit_omega * s;
-  if (std::abs(*theta) < 1e-9) {
-    *x = unit_u * s;
-    *y = 0.5 * unit_u * s * *theta;
+// unit_omega): reference point (x, y), heading θ, and cos θ, sin θ (one evaluation each, shared
+// by the pose and the caller's rotation).
+struct ArcPoint {
+  double x, y, theta, cos_theta, sin_theta;
+};
+ArcPoint ArcPose(double unit_u, double unit_omega, double s) noexcept {
+  ArcPoint p;
+  p.theta = unit_omega * s;
+  p.cos_theta = std::cos(p.theta);
+  p.sin_theta = std::sin(p.theta);
+  if (std::abs(p.theta) < 1e-9) {
+    p.x = unit_u * s;
+    p.y = 0.5 * unit_u * s * p.theta;
   } else {
     const double radius = unit_u / unit_omega;
-    *x = radius * std::sin(*theta);
-    *y = radius * (1.0 - std::cos(*theta));
+    p.x = radius * p.sin_theta;
+    p.y = radius * (1.0 - p.cos_theta);
   }
+  return p;
 }
 
 // The circle around the bounding box of points [begin, end) (begin < end), its radius widened
@@ -216,9 +223,6 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon, bool slow
   if (candidates_tested) *candidates_tested = candidates;
   if (candidates == 0) return kInf;
   const double hit_radius = std::hypot(half_length_ + inflation, half_width_ + inflation);
-  auto pose_at = [&](double s, double* x, double* y, double* theta) {
-    ArcPose(unit_u, unit_omega, s, x, y, theta);
-  };
   // Steps in blocks of kBlock: no point of the footprint moves farther than the fastest corner,
   // whose path length s counts, so within a block the footprint stays within half the block's
   // path length of where it is at the block's middle. A point can then be hit within the block
@@ -232,9 +236,8 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon, bool slow
     const int last = std::min(first + kBlock - 1, steps);
     const double s_first = std::min(first * kStep, horizon),
                  s_last = std::min(last * kStep, horizon);
-    double mx, my, mtheta;
-    pose_at(0.5 * (s_first + s_last), &mx, &my, &mtheta);
-    const double mc = std::cos(mtheta), ms = std::sin(mtheta);
+    const ArcPoint middle = ArcPose(unit_u, unit_omega, 0.5 * (s_first + s_last));
+    const double mx = middle.x, my = middle.y, mc = middle.cos_theta, ms = middle.sin_theta;
     const double cx = mx + params_.footprint_offset * mc;
     const double cy = my + params_.footprint_offset * ms;
     const double block_reach = hit_radius + 0.5 * (s_last - s_first) + 1e-6;
@@ -263,9 +266,8 @@ double CollisionMonitor::Sweep(double u, double omega, double horizon, bool slow
     for (int k = first; k <= last; ++k) {
       const double s = std::min(k * kStep, horizon);
       if (near > 0) {
-        double x, y, theta;
-        pose_at(s, &x, &y, &theta);
-        const double c = std::cos(theta), sn = std::sin(theta);
+        const ArcPoint pose = ArcPose(unit_u, unit_omega, s);
+        const double x = pose.x, y = pose.y, c = pose.cos_theta, sn = pose.sin_theta;
         for (int i = 0; i < near; ++i) {
           const int j = block_candidate_[i];
           // The point in the robot frame at the moved pose: R(−θ) (p − position).
@@ -296,9 +298,9 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
   // And only points near the part of the circle that the arc covers: the footprint's centre
   // moves no faster than the fastest corner, so over the path it stays within path_length / 2
   // of where it is halfway (1e-5 m for the rounding of the poses, as in Sweep).
-  double mx, my, mtheta;
-  ArcPose(unit_u, unit_omega, 0.5 * path_length, &mx, &my, &mtheta);
-  const double middle_x = mx + offset * std::cos(mtheta), middle_y = my + offset * std::sin(mtheta);
+  const ArcPoint middle = ArcPose(unit_u, unit_omega, 0.5 * path_length);
+  const double middle_x = middle.x + offset * middle.cos_theta;
+  const double middle_y = middle.y + offset * middle.sin_theta;
   const double path_reach = 0.5 * path_length + hit_radius + 1e-5;
   const double path_reach_squared = path_reach * path_reach;
   auto near_path = [&](double x, double y) {
