@@ -4,11 +4,18 @@
 # depend on how fast this shared machine is in a given minute (its speed was seen to switch by
 # 1.3-1.4x within seconds), for before/after comparisons of the simulator and the monitor. It is
 # a proxy for time, not time: bench/alternate.sh measures the time.
-# Usage: bench/instructions.sh PHRI_BENCH [PHRI_BENCH ...]
+# Usage: bench/instructions.sh [--dormand-prince] PHRI_BENCH [PHRI_BENCH ...]
 #   e.g. bench/instructions.sh /tmp/phri_bench.old build/bin/phri_bench
+#   --dormand-prince: the run integrated with Dormand-Prince (dormand_prince:1) instead of CVODES.
 set -euo pipefail
+# CVODES: the benchmark's default argument, or its only form in binaries that predate the argument.
+filter='BM_ClosedLoopPaperCorridor(/dormand_prince:0)?$'
+if [[ "${1:-}" == --dormand-prince ]]; then
+  filter='BM_ClosedLoopPaperCorridor/dormand_prince:1$'
+  shift
+fi
 if [[ $# -lt 1 ]]; then
-  sed -n '2,8p' "$0" >&2
+  sed -n '2,10p' "$0" >&2
   exit 2
 fi
 command -v valgrind >/dev/null || { echo "instructions.sh: needs valgrind (apt-get install valgrind)" >&2; exit 1; }
@@ -19,7 +26,7 @@ for bench in "$@"; do
   out="$tmp/callgrind.out"
   valgrind --tool=callgrind --callgrind-out-file="$out" \
     --toggle-collect='phri::Simulator::Impl::Run*' "$bench" \
-    --benchmark_filter='BM_ClosedLoopPaperCorridor$' --benchmark_min_time=0.01 >/dev/null 2>&1
+    --benchmark_filter="$filter" --benchmark_min_time=0.01 >/dev/null 2>&1
   # Runs counted: the calls of Run recorded in the profile (one per benchmark iteration).
   runs=$(awk '/^cfn=.*Simulator::Impl::Run/{getline; if ($1 ~ /^calls=/) {sub("calls=", "", $1); n += $1}} END {print n + 0}' "$out")
   total=$(callgrind_annotate "$out" 2>/dev/null | awk '/PROGRAM TOTALS/{gsub(",", "", $1); print $1}')

@@ -20,13 +20,16 @@ const std::string kShare = PHRI_SOURCE_DIR "/share";
 
 // One full closed-loop run (until the goal, a collision or the time limit) of the shipped
 // paper_corridor scenario with the healthy operator and the default (paper) configuration. The
-// Simulator is reused across iterations, as a tuning worker does.
+// Simulator is reused across iterations, as a tuning worker does. dormand_prince:0 is the
+// default integrator (CVODES, Adams), dormand_prince:1 phri's Runge–Kutta 5(4) at the same
+// tolerances.
 void BM_ClosedLoopPaperCorridor(benchmark::State& state) {
   bench::ResetPeakMemory();
   Simulator simulator(LoadScenario(kShare + "/scenarios/paper_corridor.yaml"));
   const OperatorProfile person = LoadOperatorProfile(kShare + "/operators/healthy.yaml");
   const ControllerConfig config;
-  const SimulationOptions options;
+  SimulationOptions options;
+  if (state.range(0) != 0) options.integrator = RobotSimulationOptions::Integrator::kDormandPrince;
   SimulationSummary summary;
   for (auto _ : state) {
     summary = simulator.Run(config, person, options);
@@ -45,7 +48,11 @@ void BM_ClosedLoopPaperCorridor(benchmark::State& state) {
   state.counters["reached_goal"] = summary.reached_goal ? 1 : 0;
   bench::ReportPeakMemory(state);
 }
-BENCHMARK(BM_ClosedLoopPaperCorridor)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ClosedLoopPaperCorridor)
+    ->ArgName("dormand_prince")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
 
 // One 181-beam scan of the cluttered scenario's map from poses along its route (a fixed set of
 // 64 poses between the start and the waypoints, cycled), with the default laser geometry.

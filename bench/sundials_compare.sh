@@ -68,7 +68,7 @@ for which in system bundled; do
   echo "$which: phi = $(jq -c '.phi' "$tmp/$which.json")"
 done
 
-filter='^(BM_IdentifyWall3/cvodes:1|BM_ClosedLoopPaperCorridor'
+filter='^(BM_IdentifyWall3/cvodes:1|BM_ClosedLoopPaperCorridor/dormand_prince:0'
 filter+='|BM_RobotOpenLoopSettings/sens:0/solver:2/rtol_exp:6/errcon:1/module:0'
 [[ "${PHRI_COMPARE_LONG:-1}" == 0 ]] || filter+='|BM_IdentifySynthetic100Hz/seconds:3600/multisine:1/cvodes:1'
 filter+=')$'

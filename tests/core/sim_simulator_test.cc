@@ -226,6 +226,23 @@ TEST(SimulatorTest, RunsAreBitIdenticalAndSeedsMatter) {
   const SimulationSummary sa2 = simulator.Run(PaperPreset(), person, options, &c);
   EXPECT_EQ(LogToCsv(a), LogToCsv(c));
   EXPECT_EQ(SummaryToJson(sa), SummaryToJson(sa2));
+  // Nor with Dormand–Prince: a fresh simulator, a reused one, and one that ran CVODES before.
+  {
+    SimulationOptions runge_kutta = options;
+    runge_kutta.integrator = RobotSimulationOptions::Integrator::kDormandPrince;
+    SimulationLog d1, d2, d3;
+    const SimulationSummary s1 = Simulate(PaperPreset(), scenario, person, runge_kutta, &d1);
+    const SimulationSummary s2 = simulator.Run(PaperPreset(), person, runge_kutta, &d2);
+    const SimulationSummary s3 = simulator.Run(PaperPreset(), person, runge_kutta, &d3);
+    EXPECT_EQ(LogToCsv(d1), LogToCsv(d2));
+    EXPECT_EQ(LogToCsv(d1), LogToCsv(d3));
+    EXPECT_EQ(SummaryToJson(s1), SummaryToJson(s3));
+    EXPECT_NE(LogToCsv(d1), LogToCsv(a));  // another integration
+    // And CVODES again after it.
+    const SimulationSummary sa3 = simulator.Run(PaperPreset(), person, options, &c);
+    EXPECT_EQ(LogToCsv(a), LogToCsv(c));
+    EXPECT_EQ(SummaryToJson(sa), SummaryToJson(sa3));
+  }
   // Another seed gives other noise.
   options.seed = 8;
   const SimulationSummary other = simulator.Run(PaperPreset(), person, options, &c);
@@ -272,10 +289,12 @@ void IntegrateRk4(const RobotParams& phi, const SimulationLog& log, int substeps
   }
 }
 
-void ExpectMatchesRk4(const std::string& scenario_name, const RobotParams& plant) {
+void ExpectMatchesRk4(const std::string& scenario_name, const RobotParams& plant,
+                      RobotSimulationOptions::Integrator integrator) {
   SCOPED_TRACE(scenario_name);
   const Scenario scenario = LoadShipped(scenario_name);
   SimulationOptions options;
+  options.integrator = integrator;
   options.relative_tolerance = 1e-11;
   options.absolute_tolerance = 1e-12;
   SimulationLog log;
@@ -336,11 +355,70 @@ TEST(SimulatorTest, CommandDelayAppliesEachCommandThatManySamplesLater) {
 }
 
 TEST(SimulatorTest, IntegrationMatchesIndependentRk4) {
-  ExpectMatchesRk4("paper_corridor", PaperPreset().robot);
-  // The loaded robot: the plant uses the scenario's φ, not the controller's.
-  const Scenario load = LoadShipped("open_floor_load");
-  ASSERT_TRUE(load.plant_params.has_value());
-  ExpectMatchesRk4("open_floor_load", *load.plant_params);
+  for (const auto integrator : {RobotSimulationOptions::Integrator::kCvodes,
+                                RobotSimulationOptions::Integrator::kDormandPrince}) {
+    SCOPED_TRACE(integrator == RobotSimulationOptions::Integrator::kCvodes ? "CVODES"
+                                                                           : "Dormand-Prince");
+    ExpectMatchesRk4("paper_corridor", PaperPreset().robot, integrator);
+    // The loaded robot: the plant uses the scenario's φ, not the controller's.
+    const Scenario load = LoadShipped("open_floor_load");
+    ASSERT_TRUE(load.plant_params.has_value());
+    ExpectMatchesRk4("open_floor_load", *load.plant_params, integrator);
+  }
+}
+
+// The two integrators at the default tolerances against a tight CVODES run of the same closed
+// loop (no sensor noise, so the runs differ only by the integration): each stays close to it
+// until the loop's discrete decisions (a waypoint switch, the monitor) amplify the difference,
+// and ends the run the same way.
+TEST(SimulatorTest, DormandPrinceAgreesWithCvodesAtTheDefaultTolerances) {
+  SimulationOptions reference_options;
+  reference_options.sensor_noise = false;
+  reference_options.relative_tolerance = 1e-11;
+  reference_options.absolute_tolerance = 1e-12;
+  for (const char* name : {"paper_corridor", "door", "l_turn", "open_floor_load", "cluttered"}) {
+    SCOPED_TRACE(name);
+    const Scenario scenario = LoadShipped(name);
+    const OperatorProfile person = LoadOperator("healthy");
+    SimulationLog reference;
+    const SimulationSummary r =
+        Simulate(PaperPreset(), scenario, person, reference_options, &reference);
+    ASSERT_EQ(r.termination, Termination::kGoalReached) << r.BriefReport();
+    double cvodes_error = 0.0, runge_kutta_error = 0.0;
+    long steps[2] = {0, 0};
+    for (const auto integrator : {RobotSimulationOptions::Integrator::kCvodes,
+                                  RobotSimulationOptions::Integrator::kDormandPrince}) {
+      SimulationOptions options;
+      options.sensor_noise = false;
+      options.integrator = integrator;
+      SimulationLog log;
+      const SimulationSummary s = Simulate(PaperPreset(), scenario, person, options, &log);
+      // Over the first 5 s (no decision has diverged yet): the state at the samples.
+      double worst = 0.0;
+      for (std::size_t k = 0; k < std::min(log.size(), reference.size()); ++k) {
+        if (log.t[k] > 5.0) break;
+        worst = std::max({worst, std::abs(log.x[k] - reference.x[k]),
+                          std::abs(log.y[k] - reference.y[k]),
+                          std::abs(log.u[k] - reference.u[k])});
+      }
+      EXPECT_LT(worst, 1e-4);
+      EXPECT_EQ(s.termination, r.termination) << s.BriefReport();
+      EXPECT_EQ(s.collisions, 0);
+      EXPECT_NEAR(s.samples, r.samples, 3);
+      if (std::isfinite(r.min_clearance_m)) {
+        EXPECT_NEAR(s.min_clearance_m, r.min_clearance_m, 2e-3);
+      } else {
+        EXPECT_EQ(s.min_clearance_m, r.min_clearance_m);  // nothing in the map: +inf
+      }
+      (integrator == RobotSimulationOptions::Integrator::kCvodes ? cvodes_error : runge_kutta_error) =
+          worst;
+      steps[integrator == RobotSimulationOptions::Integrator::kCvodes ? 0 : 1] =
+          s.integrator_steps;
+    }
+    // Dormand–Prince is the more accurate at the same tolerances (3.6–19× here), in fewer steps.
+    EXPECT_LT(runge_kutta_error, cvodes_error);
+    EXPECT_LT(steps[1], steps[0]);
+  }
 }
 
 // Fig. 13 on its own: a near-step push on an open floor. u_VIFH rises with the admittance's time
@@ -448,10 +526,18 @@ TEST(SimulatorTest, ShippedScenariosCompleteWithBothOperators) {
     const Scenario scenario = LoadShipped(name);
     Simulator simulator(scenario);
     for (const char* person : {"healthy", "elderly"}) {
-      SCOPED_TRACE(std::string(name) + " / " + person);
-      const SimulationSummary s = simulator.Run(PaperPreset(), LoadOperator(person), {});
-      EXPECT_EQ(s.termination, Termination::kGoalReached) << s.BriefReport();
-      EXPECT_EQ(s.collisions, 0);
+      for (const auto integrator : {RobotSimulationOptions::Integrator::kCvodes,
+                                    RobotSimulationOptions::Integrator::kDormandPrince}) {
+        SCOPED_TRACE(std::string(name) + " / " + person +
+                     (integrator == RobotSimulationOptions::Integrator::kCvodes
+                          ? " / CVODES"
+                          : " / Dormand-Prince"));
+        SimulationOptions options;
+        options.integrator = integrator;
+        const SimulationSummary s = simulator.Run(PaperPreset(), LoadOperator(person), options);
+        EXPECT_EQ(s.termination, Termination::kGoalReached) << s.BriefReport();
+        EXPECT_EQ(s.collisions, 0);
+      }
     }
   }
 }

@@ -16,6 +16,7 @@
 #include "phri/model/robot_dynamics.h"
 #include "phri/sim/person.h"
 #include "phri/sim/random.h"
+#include "phri/util/dormand_prince.h"
 #include "phri/util/number_format.h"
 #include "phri/world/laser_scanner.h"
 
@@ -136,19 +137,27 @@ struct Simulator::Impl {
 
   // CVODES right-hand side of the plant; user_data is the Impl.
   static int Rhs(sunrealtype t, N_Vector y_vector, N_Vector ydot_vector, void* user_data) {
-    const auto* self = static_cast<const Impl*>(user_data);
-    const double* y = N_VGetArrayPointer(y_vector);
-    double* dy = N_VGetArrayPointer(ydot_vector);
+    return static_cast<const Impl*>(user_data)->Evaluate(t, N_VGetArrayPointer(y_vector),
+                                                         N_VGetArrayPointer(ydot_vector));
+  }
+  // Dormand–Prince right-hand side: the state carries the time as its last component
+  // (DormandPrince's f(y) has no t; the person's rates read it).
+  static bool RungeKuttaRhs(const double* y, double* dy, void* user_data) {
+    dy[kNumStates] = 1.0;
+    return static_cast<const Impl*>(user_data)->Evaluate(y[kNumStates], y, dy) == 0;
+  }
+  // dy = f(t, y) for the held command; 0, or 1 (recoverable) when it is not finite.
+  int Evaluate(double t, const double* y, double* dy) const {
     const Pose2 pose{y[kX], y[kY], y[kPsi]};
     const Vector2 v(y[kU], y[kOmega]);
-    const Vector2 accel = RobotAcceleration(self->plant, v, self->command);  // eq. 33
+    const Vector2 accel = RobotAcceleration(plant, v, command);  // eq. 33
     const Eigen::Vector3d pose_rate = UnicycleRates(pose, v);
     dy[kX] = pose_rate[0];
     dy[kY] = pose_rate[1];
     dy[kPsi] = pose_rate[2];
     dy[kU] = accel[0];
     dy[kOmega] = accel[1];
-    self->person.Rates(t, pose, y[kU], y[kForce], y[kBar], &dy[kForce], &dy[kBar]);
+    person.Rates(t, pose, y[kU], y[kForce], y[kBar], &dy[kForce], &dy[kBar]);
     const double f = y[kForce];
     dy[kForceSq] = f * f;
     dy[kForceAbs] = std::abs(f);
@@ -162,6 +171,7 @@ struct Simulator::Impl {
 
   Scenario scenario;
   CvodesSession session;
+  DormandPrince runge_kutta;
   // Per-run state read by Rhs.
   RobotParams plant;
   Vector2 command = Vector2::Zero();
@@ -235,23 +245,46 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
   y0[kX] = scenario.start.x;
   y0[kY] = scenario.start.y;
   y0[kPsi] = scenario.start.psi;
-  CvodesProblem problem;
-  problem.num_states = kNumStates;
-  problem.rhs = &Impl::Rhs;
-  problem.user_data = this;
-  problem.method = options.method;
-  // Fixed-point (functional) iteration for Adams on this non-stiff plant: no Jacobian, no linear
-  // solve.
-  problem.iteration = options.fixed_point_iteration && options.method == CvodesMethod::kAdams
-                          ? CvodesIteration::kFixedPoint
-                          : CvodesIteration::kNewton;
-  problem.relative_tolerance = options.relative_tolerance;
-  problem.absolute_tolerance = options.absolute_tolerance;
-  problem.max_num_steps = options.max_steps_per_sample;
-  if (!session.Initialize(problem, 0.0, y0)) {
-    summary.termination = Termination::kIntegratorFailure;
-    summary.message = session.last_error();
-    return summary;
+  const bool runge_kutta_on =
+      options.integrator == RobotSimulationOptions::Integrator::kDormandPrince;
+  // Dormand–Prince: the state and the time (RungeKuttaRhs), copied out after each sample.
+  double runge_kutta_state[kNumStates + 1] = {};
+  if (runge_kutta_on) {
+    std::copy(y0, y0 + kNumStates, runge_kutta_state);
+    double absolute_tolerances[kNumStates + 1];
+    std::fill(absolute_tolerances, absolute_tolerances + kNumStates + 1,
+              options.absolute_tolerance);
+    DormandPrince::Problem problem;
+    problem.num_states = kNumStates + 1;
+    problem.rhs = &Impl::RungeKuttaRhs;
+    problem.user_data = this;
+    problem.relative_tolerance = options.relative_tolerance;
+    problem.absolute_tolerances = absolute_tolerances;
+    problem.max_num_steps = options.max_steps_per_sample;
+    if (!runge_kutta.Initialize(problem, 0.0, runge_kutta_state)) {
+      summary.termination = Termination::kIntegratorFailure;
+      summary.message = runge_kutta.last_error();
+      return summary;
+    }
+  } else {
+    CvodesProblem problem;
+    problem.num_states = kNumStates;
+    problem.rhs = &Impl::Rhs;
+    problem.user_data = this;
+    problem.method = options.method;
+    // Fixed-point (functional) iteration for Adams on this non-stiff plant: no Jacobian, no
+    // linear solve.
+    problem.iteration = options.fixed_point_iteration && options.method == CvodesMethod::kAdams
+                            ? CvodesIteration::kFixedPoint
+                            : CvodesIteration::kNewton;
+    problem.relative_tolerance = options.relative_tolerance;
+    problem.absolute_tolerance = options.absolute_tolerance;
+    problem.max_num_steps = options.max_steps_per_sample;
+    if (!session.Initialize(problem, 0.0, y0)) {
+      summary.termination = Termination::kIntegratorFailure;
+      summary.message = session.last_error();
+      return summary;
+    }
   }
 
   if (log) {
@@ -271,7 +304,7 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
   std::string message;
   long steps = 0;
   long k = 0;
-  const double* y = session.StateData();
+  const double* y = runge_kutta_on ? runge_kutta_state : session.StateData();
 
   for (;; ++k) {
     const double t = static_cast<double>(k) * dt;
@@ -394,11 +427,20 @@ SimulationSummary Simulator::Impl::Run(const ControllerConfig& base_config,
 
     // Integrate the plant over [t, t + T] with the command held.
     const double t_next = static_cast<double>(k + 1) * dt;
-    const bool ok = (k == 0 || session.Restart(t)) && session.Advance(t_next);
-    steps += session.NumSteps();
+    bool ok = false;
+    if (runge_kutta_on) {
+      if (k > 0) runge_kutta.RhsChanged();  // the command switched at t
+      ok = runge_kutta.Advance(t_next, t_next);
+      steps = runge_kutta.num_steps();
+      if (ok) std::copy(runge_kutta.Output(), runge_kutta.Output() + kNumStates + 1,
+                        runge_kutta_state);
+    } else {
+      ok = (k == 0 || session.Restart(t)) && session.Advance(t_next);
+      steps += session.NumSteps();
+    }
     if (!ok) {
       termination = Termination::kIntegratorFailure;
-      message = session.last_error();
+      message = runge_kutta_on ? runge_kutta.last_error() : session.last_error();
       ++k;
       break;
     }

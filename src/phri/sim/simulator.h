@@ -10,6 +10,9 @@
 // At each sample the controller runs, its command is held, and the integrator is re-initialised
 // (CVodeReInit) and integrated with a stop time at the next sample, so it never steps across an
 // input switch. The person's discrete decisions (waypoint switching) are taken at samples too.
+// SimulationOptions::integrator = kDormandPrince integrates the same plant with phri's explicit
+// Runge–Kutta 5(4) instead (phri/util/dormand_prince.h): at a sample it only takes a new first
+// stage and keeps its step size, where CVODES restarts at order 1 with a small step.
 //
 // Deterministic: the same scenario, operator, configuration and options (seed) give bit-identical
 // summaries and logs. Fast: the CVODES memory, the laser buffers and the log are reused across
@@ -25,13 +28,17 @@
 #include "phri/config/controller_config.h"
 #include "phri/sim/operator_profile.h"
 #include "phri/sim/scenario.h"
+#include "phri/model/robot_simulation.h"
 #include "phri/sim/simulation_log.h"
 #include "phri/util/cvodes_session.h"
 
 namespace phri {
 
 struct SimulationOptions {
-  /// CVODES tolerances for the plant (robot, person, metric integrals). At the defaults the
+  /// kCvodes (the default: `method`, `fixed_point_iteration` below) or kDormandPrince (the same
+  /// tolerances; `method` and `fixed_point_iteration` are not read).
+  RobotSimulationOptions::Integrator integrator = RobotSimulationOptions::Integrator::kCvodes;
+  /// Integrator tolerances for the plant (robot, person, metric integrals). At the defaults the
   /// trajectory of paper_corridor is within 1e-4 m and 1e-4 m/s of a 1e-11 reference and the
   /// summary metrics agree to 4-5 digits; the closed loop amplifies larger errors (1e-4 gives
   /// speed differences of 1e-2 m/s where a waypoint switch moves by one sample).
