@@ -49,6 +49,7 @@ void Run(const SimulateOptions& o) {
   if (o.method == "dormand-prince") {
     options.integrator = RobotSimulationOptions::Integrator::kDormandPrince;
   } else {
+    options.integrator = RobotSimulationOptions::Integrator::kCvodes;
     options.method = o.method == "bdf" ? CvodesMethod::kBdf : CvodesMethod::kAdams;
   }
   options.relative_tolerance = o.rtol;
