@@ -406,7 +406,7 @@ TEST(SimulatorTest, DormandPrinceAgreesWithCvodesAtTheDefaultTolerances) {
       EXPECT_EQ(s.collisions, 0);
       EXPECT_NEAR(s.samples, r.samples, 3);
       if (std::isfinite(r.min_clearance_m)) {
-        EXPECT_NEAR(s.min_clearance_m, r.min_clearance_m, 2e-3);
+        EXPECT_NEAR(s.min_clearance_m, r.min_clearance_m, 5e-4);
       } else {
         EXPECT_EQ(s.min_clearance_m, r.min_clearance_m);  // nothing in the map: +inf
       }
