@@ -179,8 +179,8 @@ void RegisterSimulation(py::module_& m) {
       "simulate",
       [](const py::object& config, const py::object& scenario, const py::object& person,
          std::uint64_t seed, bool sensor_noise, std::optional<bool> gaussian_zone,
-         bool compare_gaussian_zone, double duration, double rtol, double atol,
-         bool stop_on_collision) {
+         bool compare_gaussian_zone, double duration, const std::string& method, double rtol,
+         double atol, bool stop_on_collision) {
         const ControllerConfig c =
             config.is_none() ? PresetByName("paper") : config.cast<ControllerConfig>();
         const Scenario s = ToScenario(scenario);
@@ -191,6 +191,15 @@ void RegisterSimulation(py::module_& m) {
         options.gaussian_zone = gaussian_zone;
         options.compare_gaussian_zone = compare_gaussian_zone;
         options.duration = duration;
+        if (method == "dormand-prince") {
+          options.integrator = RobotSimulationOptions::Integrator::kDormandPrince;
+        } else if (method == "adams" || method == "bdf") {
+          options.integrator = RobotSimulationOptions::Integrator::kCvodes;
+          options.method = method == "adams" ? CvodesMethod::kAdams : CvodesMethod::kBdf;
+        } else {
+          throw py::value_error("method: expected 'adams', 'bdf' or 'dormand-prince', got '" +
+                                method + "'");
+        }
         options.relative_tolerance = rtol;
         options.absolute_tolerance = atol;
         options.stop_on_collision = stop_on_collision;
@@ -214,7 +223,7 @@ void RegisterSimulation(py::module_& m) {
       py::arg("operator") = "healthy", py::kw_only(), py::arg("seed") = 1,
       py::arg("sensor_noise") = true, py::arg("gaussian_zone") = py::none(),
       py::arg("compare_gaussian_zone") = true, py::arg("duration") = 0.0,
-      py::arg("rtol") = SimulationOptions{}.relative_tolerance,
+      py::arg("method") = "adams", py::arg("rtol") = SimulationOptions{}.relative_tolerance,
       py::arg("atol") = SimulationOptions{}.absolute_tolerance, py::arg("stop_on_collision") = true,
       R"doc(One closed-loop run (phri simulate): returns (log, summary).
 
@@ -222,7 +231,9 @@ log: {column: numpy array}, one row per controller sample, the columns of docs/s
 ("Log columns"), viewing the C++ log without a copy. summary: the fields of
 `phri simulate --summary` (termination, reached_goal, min_clearance_m, rms_force_n, ...).
 config: a Config (default: the paper preset); scenario, operator: a name, a file, a dict or
-an object. ValueError for invalid input, RuntimeError when the integrator fails.)doc");
+an object. method: the plant's integrator, as `phri simulate --method`: 'adams' (CVODES, the
+default), 'bdf' (CVODES) or 'dormand-prince'. ValueError for invalid input, RuntimeError when
+the integrator fails.)doc");
 }
 
 }  // namespace phri::python

@@ -53,6 +53,20 @@ def test_same_seed_same_run_other_seed_other_noise():
     assert not np.array_equal(a["f_h"], c["f_h"])
 
 
+def test_method_chooses_the_integrator():
+    cvodes, sc = phri.simulate(None, "door", "healthy", sensor_noise=False)
+    runge_kutta, sr = phri.simulate(None, "door", "healthy", sensor_noise=False,
+                                    method="dormand-prince")
+    assert sc["termination"] == sr["termination"] == "goal_reached"
+    assert sr["integrator_steps"] < sc["integrator_steps"]
+    # The same closed loop integrated otherwise: close, not identical.
+    n = min(len(cvodes["x"]), len(runge_kutta["x"]))
+    assert np.max(np.abs(cvodes["x"][:50] - runge_kutta["x"][:50])) < 1e-4
+    assert not np.array_equal(cvodes["x"][:n], runge_kutta["x"][:n])
+    with pytest.raises(ValueError, match="method"):
+        phri.simulate(None, "door", "healthy", method="rk4")
+
+
 def test_operator_and_scenario_from_dicts():
     profile = phri.load_operator("healthy").to_dict()
     profile["preferred_speed"] = 0.3
