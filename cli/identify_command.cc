@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <iterator>
 #include <vector>
 
 #include "commands.h"
@@ -31,13 +32,6 @@ using identification::RobotIdentificationSummary;
 
 namespace {
 
-// --method: the integrator and, for CVODES, its method.
-std::string MethodName(const RobotIdentificationOptions& options) {
-  if (options.integrator == RobotSimulationOptions::Integrator::kDormandPrince) {
-    return "dormand-prince";
-  }
-  return options.method == CvodesMethod::kAdams ? "adams" : "bdf";
-}
 
 struct IdentifyOptions {
   std::vector<std::string> data;
@@ -51,7 +45,8 @@ struct IdentifyOptions {
   double sigma_u = 0.0, sigma_omega = 0.0;
   std::vector<std::string> compare;
   // Defaults are the library's (robot_identification.h says why).
-  std::string method = MethodName(RobotIdentificationOptions{});
+  std::string method =
+      OdeMethodName(RobotIdentificationOptions{}.integrator, RobotIdentificationOptions{}.method);
   double rtol = RobotIdentificationOptions{}.relative_tolerance;
   double atol = RobotIdentificationOptions{}.absolute_tolerance;
   int max_iterations = RobotIdentificationOptions{}.max_num_iterations;
@@ -170,11 +165,13 @@ void Run(const IdentifyOptions& o) {
     }
     options.baselines.push_back({c.substr(0, eq), ParsePhi(c.substr(eq + 1), "--compare"), 0.0});
   }
-  options.integrator = o.method == "dormand-prince"
-                           ? RobotSimulationOptions::Integrator::kDormandPrince
-                           : RobotSimulationOptions::Integrator::kCvodes;
-  if (o.method != "dormand-prince") {
-    options.method = o.method == "adams" ? CvodesMethod::kAdams : CvodesMethod::kBdf;
+  OdeMethod method;
+  if (!OdeMethodByName(o.method, &method)) {
+    throw std::invalid_argument("--method: unknown method '" + o.method + "'");
+  }
+  options.integrator = method.integrator;
+  if (method.integrator == RobotSimulationOptions::Integrator::kCvodes) {
+    options.method = method.method;
   }
   options.relative_tolerance = o.rtol;
   options.absolute_tolerance = o.atol;
@@ -288,7 +285,8 @@ void RegisterIdentifyCommand(CLI::App& app) {
                   "ODE method of the simulation: dormand-prince (explicit Runge-Kutta 5(4): no "
                   "restart at the command's switches), or CVODES with adams (Adams-Moulton, "
                   "fixed-point iteration) or bdf (BDF, Newton, for stiff trial points)")
-      ->check(CLI::IsMember({"dormand-prince", "adams", "bdf"}))
+      ->check(CLI::IsMember(std::vector<std::string>(std::begin(kOdeMethodNames),
+                                                      std::end(kOdeMethodNames))))
       ->capture_default_str();
   cmd->add_option("--rtol", o->rtol, "Relative tolerance of the simulation")
       ->check(CLI::PositiveNumber)

@@ -3,6 +3,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <iterator>
 #include <vector>
 
 #include "commands.h"
@@ -46,11 +47,13 @@ void Run(const SimulateOptions& o) {
   if (o.no_gaussian) options.gaussian_zone = false;
   options.compare_gaussian_zone = !o.no_compare;
   options.duration = o.duration;
-  if (o.method == "dormand-prince") {
-    options.integrator = RobotSimulationOptions::Integrator::kDormandPrince;
-  } else {
-    options.integrator = RobotSimulationOptions::Integrator::kCvodes;
-    options.method = o.method == "bdf" ? CvodesMethod::kBdf : CvodesMethod::kAdams;
+  OdeMethod method;
+  if (!OdeMethodByName(o.method, &method)) {
+    throw std::invalid_argument("--method: unknown method '" + o.method + "'");
+  }
+  options.integrator = method.integrator;
+  if (method.integrator == RobotSimulationOptions::Integrator::kCvodes) {
+    options.method = method.method;
   }
   options.relative_tolerance = o.rtol;
   options.absolute_tolerance = o.atol;
@@ -122,7 +125,8 @@ void RegisterSimulateCommand(CLI::App& app) {
                   "iteration; restarts at each sample's command) or bdf (BDF, Newton), or "
                   "dormand-prince (explicit Runge-Kutta 5(4): keeps its step size across the "
                   "samples; about 4x fewer steps and more accurate at the same tolerances)")
-      ->check(CLI::IsMember({"adams", "bdf", "dormand-prince"}))
+      ->check(CLI::IsMember(std::vector<std::string>(std::begin(kOdeMethodNames),
+                                                      std::end(kOdeMethodNames))))
       ->capture_default_str();
   cmd->add_option("--rtol", o->rtol, "Integrator relative tolerance")->capture_default_str();
   cmd->add_option("--atol", o->atol, "Integrator absolute tolerance")->capture_default_str();

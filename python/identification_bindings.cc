@@ -504,14 +504,14 @@ The result of phri.identify(): the fields of the `phri identify --report` JSON
             options.baselines.push_back({label, ToPhi(phi, "baselines[" + label + "]"), 0.0});
           }
         }
-        if (method == "dormand-prince") {
-          options.integrator = RobotSimulationOptions::Integrator::kDormandPrince;
-        } else if (method == "adams" || method == "bdf") {
-          options.integrator = RobotSimulationOptions::Integrator::kCvodes;
-          options.method = method == "adams" ? CvodesMethod::kAdams : CvodesMethod::kBdf;
-        } else {
+        OdeMethod ode;
+        if (!OdeMethodByName(method, &ode)) {
           throw py::value_error("method: expected 'dormand-prince', 'adams' or 'bdf', got '" +
                                 method + "'");
+        }
+        options.integrator = ode.integrator;
+        if (ode.integrator == RobotSimulationOptions::Integrator::kCvodes) {
+          options.method = ode.method;
         }
         options.relative_tolerance = rtol;
         options.absolute_tolerance = atol;

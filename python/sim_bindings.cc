@@ -191,14 +191,14 @@ void RegisterSimulation(py::module_& m) {
         options.gaussian_zone = gaussian_zone;
         options.compare_gaussian_zone = compare_gaussian_zone;
         options.duration = duration;
-        if (method == "dormand-prince") {
-          options.integrator = RobotSimulationOptions::Integrator::kDormandPrince;
-        } else if (method == "adams" || method == "bdf") {
-          options.integrator = RobotSimulationOptions::Integrator::kCvodes;
-          options.method = method == "adams" ? CvodesMethod::kAdams : CvodesMethod::kBdf;
-        } else {
-          throw py::value_error("method: expected 'adams', 'bdf' or 'dormand-prince', got '" +
+        OdeMethod ode;
+        if (!OdeMethodByName(method, &ode)) {
+          throw py::value_error("method: expected 'dormand-prince', 'adams' or 'bdf', got '" +
                                 method + "'");
+        }
+        options.integrator = ode.integrator;
+        if (ode.integrator == RobotSimulationOptions::Integrator::kCvodes) {
+          options.method = ode.method;
         }
         options.relative_tolerance = rtol;
         options.absolute_tolerance = atol;

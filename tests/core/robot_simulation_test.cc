@@ -401,5 +401,19 @@ TEST(RobotSimulationTest, DormandPrinceMatchesTightCvodes) {
   }
 }
 
+// The method names of the command line and the Python module map one to one.
+TEST(OdeMethodTest, NamesRoundTripAndOthersAreRefused) {
+  for (const char* name : kOdeMethodNames) {
+    OdeMethod method;
+    ASSERT_TRUE(OdeMethodByName(name, &method)) << name;
+    EXPECT_EQ(OdeMethodName(method.integrator, method.method), name);
+  }
+  OdeMethod method{RobotSimulationOptions::Integrator::kDormandPrince, CvodesMethod::kAdams};
+  EXPECT_FALSE(OdeMethodByName("rk4", &method));
+  EXPECT_FALSE(OdeMethodByName("Adams", &method));
+  EXPECT_EQ(method.integrator, RobotSimulationOptions::Integrator::kDormandPrince);  // unchanged
+  EXPECT_EQ(method.method, CvodesMethod::kAdams);
+}
+
 }  // namespace
 }  // namespace phri

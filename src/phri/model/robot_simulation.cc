@@ -152,6 +152,23 @@ struct Breakpoint {
 
 }  // namespace
 
+bool OdeMethodByName(const std::string& name, OdeMethod* method) {
+  if (name == "dormand-prince") {
+    *method = {RobotSimulationOptions::Integrator::kDormandPrince, CvodesMethod::kBdf};
+  } else if (name == "adams" || name == "bdf") {
+    *method = {RobotSimulationOptions::Integrator::kCvodes,
+               name == "adams" ? CvodesMethod::kAdams : CvodesMethod::kBdf};
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::string OdeMethodName(RobotSimulationOptions::Integrator integrator, CvodesMethod method) {
+  if (integrator == RobotSimulationOptions::Integrator::kDormandPrince) return "dormand-prince";
+  return method == CvodesMethod::kAdams ? "adams" : "bdf";
+}
+
 bool RobotSimulationOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& message) {
     if (error) *error = "RobotSimulationOptions: " + message;

@@ -68,6 +68,19 @@ struct RobotSimulationOptions {
   bool IsValid(std::string* error = nullptr) const;
 };
 
+/// The ODE methods by the names `phri identify|simulate --method` and the Python module take:
+/// "dormand-prince", or CVODES with "adams" or "bdf".
+struct OdeMethod {
+  RobotSimulationOptions::Integrator integrator = RobotSimulationOptions::Integrator::kCvodes;
+  CvodesMethod method = CvodesMethod::kBdf;  // with kCvodes
+};
+/// The method of `name`; false (and *method unchanged) for any other name.
+bool OdeMethodByName(const std::string& name, OdeMethod* method);
+/// The name of (integrator, method): the inverse of OdeMethodByName.
+std::string OdeMethodName(RobotSimulationOptions::Integrator integrator, CvodesMethod method);
+/// The names OdeMethodByName accepts, for messages and --help: "dormand-prince, adams, bdf".
+inline constexpr const char* kOdeMethodNames[] = {"dormand-prince", "adams", "bdf"};
+
 /// One experiment's inputs. The spans must stay valid during Simulate().
 struct RobotSimulationInput {
   std::span<const double> t;      // N ≥ 1 strictly increasing sample times [s]
