@@ -165,13 +165,8 @@ void Run(const IdentifyOptions& o) {
     }
     options.baselines.push_back({c.substr(0, eq), ParsePhi(c.substr(eq + 1), "--compare"), 0.0});
   }
-  OdeMethod method;
-  if (!OdeMethodByName(o.method, &method)) {
+  if (!SetOdeMethod(o.method, &options)) {
     throw std::invalid_argument("--method: unknown method '" + o.method + "'");
-  }
-  options.integrator = method.integrator;
-  if (method.integrator == RobotSimulationOptions::Integrator::kCvodes) {
-    options.method = method.method;
   }
   options.relative_tolerance = o.rtol;
   options.absolute_tolerance = o.atol;

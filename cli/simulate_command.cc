@@ -47,13 +47,8 @@ void Run(const SimulateOptions& o) {
   if (o.no_gaussian) options.gaussian_zone = false;
   options.compare_gaussian_zone = !o.no_compare;
   options.duration = o.duration;
-  OdeMethod method;
-  if (!OdeMethodByName(o.method, &method)) {
+  if (!SetOdeMethod(o.method, &options)) {
     throw std::invalid_argument("--method: unknown method '" + o.method + "'");
-  }
-  options.integrator = method.integrator;
-  if (method.integrator == RobotSimulationOptions::Integrator::kCvodes) {
-    options.method = method.method;
   }
   options.relative_tolerance = o.rtol;
   options.absolute_tolerance = o.atol;

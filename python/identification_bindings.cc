@@ -504,14 +504,9 @@ The result of phri.identify(): the fields of the `phri identify --report` JSON
             options.baselines.push_back({label, ToPhi(phi, "baselines[" + label + "]"), 0.0});
           }
         }
-        OdeMethod ode;
-        if (!OdeMethodByName(method, &ode)) {
+        if (!SetOdeMethod(method, &options)) {
           throw py::value_error("method: expected 'dormand-prince', 'adams' or 'bdf', got '" +
                                 method + "'");
-        }
-        options.integrator = ode.integrator;
-        if (ode.integrator == RobotSimulationOptions::Integrator::kCvodes) {
-          options.method = ode.method;
         }
         options.relative_tolerance = rtol;
         options.absolute_tolerance = atol;

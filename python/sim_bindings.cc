@@ -191,14 +191,9 @@ void RegisterSimulation(py::module_& m) {
         options.gaussian_zone = gaussian_zone;
         options.compare_gaussian_zone = compare_gaussian_zone;
         options.duration = duration;
-        OdeMethod ode;
-        if (!OdeMethodByName(method, &ode)) {
+        if (!SetOdeMethod(method, &options)) {
           throw py::value_error("method: expected 'dormand-prince', 'adams' or 'bdf', got '" +
                                 method + "'");
-        }
-        options.integrator = ode.integrator;
-        if (ode.integrator == RobotSimulationOptions::Integrator::kCvodes) {
-          options.method = ode.method;
         }
         options.relative_tolerance = rtol;
         options.absolute_tolerance = atol;

@@ -413,6 +413,16 @@ TEST(OdeMethodTest, NamesRoundTripAndOthersAreRefused) {
   EXPECT_FALSE(OdeMethodByName("Adams", &method));
   EXPECT_EQ(method.integrator, RobotSimulationOptions::Integrator::kDormandPrince);  // unchanged
   EXPECT_EQ(method.method, CvodesMethod::kAdams);
+  // SetOdeMethod: CVODES's method only with CVODES.
+  RobotSimulationOptions options;
+  options.method = CvodesMethod::kAdams;
+  ASSERT_TRUE(SetOdeMethod("dormand-prince", &options));
+  EXPECT_EQ(options.integrator, RobotSimulationOptions::Integrator::kDormandPrince);
+  EXPECT_EQ(options.method, CvodesMethod::kAdams);
+  ASSERT_TRUE(SetOdeMethod("bdf", &options));
+  EXPECT_EQ(options.integrator, RobotSimulationOptions::Integrator::kCvodes);
+  EXPECT_EQ(options.method, CvodesMethod::kBdf);
+  EXPECT_FALSE(SetOdeMethod("", &options));
 }
 
 }  // namespace

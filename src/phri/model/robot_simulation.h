@@ -78,8 +78,20 @@ struct OdeMethod {
 bool OdeMethodByName(const std::string& name, OdeMethod* method);
 /// The name of (integrator, method): the inverse of OdeMethodByName.
 std::string OdeMethodName(RobotSimulationOptions::Integrator integrator, CvodesMethod method);
-/// The names OdeMethodByName accepts, for messages and --help: "dormand-prince, adams, bdf".
+/// The names OdeMethodByName accepts, for --help and messages.
 inline constexpr const char* kOdeMethodNames[] = {"dormand-prince", "adams", "bdf"};
+/// Sets `options->integrator` and, for CVODES, `options->method` (RobotSimulationOptions,
+/// RobotIdentificationOptions, SimulationOptions) from `name`; false for any other name.
+template <class Options>
+bool SetOdeMethod(const std::string& name, Options* options) {
+  OdeMethod method;
+  if (!OdeMethodByName(name, &method)) return false;
+  options->integrator = method.integrator;
+  if (method.integrator == RobotSimulationOptions::Integrator::kCvodes) {
+    options->method = method.method;
+  }
+  return true;
+}
 
 /// One experiment's inputs. The spans must stay valid during Simulate().
 struct RobotSimulationInput {
