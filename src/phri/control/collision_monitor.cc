@@ -338,16 +338,13 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
     // turned by at most `turn`, within half_width + half_length · turn of its centre's line.
     const double reach = half_width_ + inflation + kSlack +
                          (0.5 * path_length + std::abs(offset) + half_length_) * turn;
+    auto in_region = [&](double x, double y) { return std::abs(y) <= reach && near_path(x, y); };
     for (int g = 0; g < groups_; ++g) {
       if (std::abs(group_y_[g]) - group_radius_[g] > reach + kBoundSlack) continue;
       bool inside = false;
       if (!group_near_path(g, &inside)) continue;
       if (group_chunk_[g] >= 0) {
-        if (!ChunkReaches(group_chunk_[g], [&](double x, double y) {
-              return std::abs(y) <= reach && near_path(x, y);
-            })) {
-          continue;
-        }
+        if (!ChunkReaches(group_chunk_[g], in_region)) continue;
         KeepChunk(group_chunk_[g], g);
       }
       const int begin = count;
@@ -355,7 +352,7 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
         take_all(g);
       } else {
         for (int j = group_begin_[g]; j < group_end_[g]; ++j) {
-          if (std::abs(py_[j]) <= reach && near_path(px_[j], py_[j])) candidate_[count++] = j;
+          if (in_region(px_[j], py_[j])) candidate_[count++] = j;
         }
       }
       close(g, begin);
@@ -378,6 +375,11 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
   const double outer = std::hypot(farthest_x, farthest_y) + inflation + slack;
   const double inner_squared = inner * inner, outer_squared = outer * outer;
   const double group_slack = kBoundSlack + kBoundRelative * (std::abs(radius) + outer);
+  auto in_region = [&](double x, double y) {
+    const double dy = y - radius;
+    const double point_squared = x * x + dy * dy;
+    return point_squared >= inner_squared && point_squared <= outer_squared && near_path(x, y);
+  };
   for (int g = 0; g < groups_; ++g) {
     const double gx = group_x_[g], gy = group_y_[g] - radius;
     const double from_centre_squared = gx * gx + gy * gy;
@@ -388,14 +390,7 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
     bool inside = false;
     if (!group_near_path(g, &inside)) continue;
     if (group_chunk_[g] >= 0) {
-      if (!ChunkReaches(group_chunk_[g], [&](double x, double y) {
-            const double dy = y - radius;
-            const double point_squared = x * x + dy * dy;
-            return point_squared >= inner_squared && point_squared <= outer_squared &&
-                   near_path(x, y);
-          })) {
-        continue;
-      }
+      if (!ChunkReaches(group_chunk_[g], in_region)) continue;
       KeepChunk(group_chunk_[g], g);
     }
     const int begin = count;
@@ -405,12 +400,7 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
       take_all(g);
     } else {
       for (int j = group_begin_[g]; j < group_end_[g]; ++j) {
-        const double dy = py_[j] - radius;
-        const double point_squared = px_[j] * px_[j] + dy * dy;
-        if (point_squared >= inner_squared && point_squared <= outer_squared &&
-            near_path(px_[j], py_[j])) {
-          candidate_[count++] = j;
-        }
+        if (in_region(px_[j], py_[j])) candidate_[count++] = j;
       }
     }
     close(g, begin);
@@ -505,7 +495,7 @@ int CollisionMonitor::DiscViewSide(double x, double y, double radius) const noex
   // The disc's directions lie within b = asin(radius / distance) of its centre's, at angle a
   // from the view's middle, so their angle to the middle is in [a − b, a + b]; ViewSide's
   // cosine is then at least cos(a + b) (when a + b ≤ π) and at most cos(a − b) (when a ≥ b).
-  const double cos_a = (dx * view_middle_sin_ - dy * view_middle_cos_) / distance;
+  const double cos_a = ViewDot(x, y) / distance;
   const double sin_a = std::abs(dx * view_middle_cos_ + dy * view_middle_sin_) / distance;
   const double sin_b = radius / distance, cos_b = std::sqrt(1.0 - sin_b * sin_b);
   constexpr double kEdge = 1e-9 + 1e-9;  // ViewSide's undecided band, and rounding
@@ -579,10 +569,7 @@ void CollisionMonitor::GatherMemory(bool moved, bool nearness) noexcept {
       ChunkInRobotFrame(chunk, &x, &y, &radius);
       const double farthest = reach + radius;
       if (x * x + y * y > farthest * farthest) continue;
-      if (drop_seen && !chunk_edge_[chunk] &&
-          (x - mount_offset_) * view_middle_sin_ - y * view_middle_cos_ > radius + 1e-6) {
-        continue;
-      }
+      if (drop_seen && !chunk_edge_[chunk] && ViewDot(x, y) > radius + 1e-6) continue;
       const int g = groups_++;
       group_x_[g] = x;
       group_y_[g] = y;

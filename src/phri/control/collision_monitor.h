@@ -124,6 +124,10 @@ class CollisionMonitor {
   // turn from the view's middle is in view, which a dot product's sign tells.
   bool wide_view_ = false;
   double view_middle_sin_ = 0.0, view_middle_cos_ = 1.0, view_half_cos_ = 1.0;
+  // (x, y) [robot frame] from the scanner, projected on the direction of the view's middle.
+  double ViewDot(double x, double y) const noexcept {
+    return (x - mount_offset_) * view_middle_sin_ - y * view_middle_cos_;
+  }
   // Adds (x, y) [robot frame], at x² + y² = `distance_squared` from the robot, to the points
   // tested this cycle if it is within the reach whose square is `reach_squared`.
   void Keep(double x, double y, double distance_squared, double reach_squared) noexcept;
@@ -237,7 +241,7 @@ inline int CollisionMonitor::ViewSide(double x, double y) const noexcept {
   // cos of the angle between the point's direction (sin a, −cos a) and the view's middle: in a
   // view wider than a half-turn a positive one is in view (it exceeds view_half_cos_ + 1e-9 < 0),
   // without the root and the division.
-  const double dot = dx * view_middle_sin_ - dy * view_middle_cos_;
+  const double dot = ViewDot(x, y);
   if (wide_view_ && dot > 0.0) return 1;
   const double cos_to_middle = dot / std::sqrt(r2);
   if (cos_to_middle > view_half_cos_ + 1e-9) return 1;
