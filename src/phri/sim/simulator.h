@@ -49,7 +49,7 @@ struct SimulationOptions {
   /// With Adams: functional (fixed-point) iteration instead of Newton, so no Jacobian and no linear
   /// solve (the usual choice for non-stiff problems; several times faster here).
   bool fixed_point_iteration = true;
-  long max_steps_per_sample = 5000;  // CVODES internal steps allowed per sample interval
+  long max_steps_per_sample = 5000;  // integrator steps allowed per sample interval
 
   double duration = 0.0;     // [s] > 0 overrides the scenario's time limit
   std::uint64_t seed = 1;    // sensor noise; same seed → same noise
@@ -72,7 +72,7 @@ enum class Termination {
   kGoalReached,        // the robot's reference point entered the goal region
   kTimeOut,            // the time limit passed first
   kCollision,          // the footprint touched the map (stop_on_collision)
-  kIntegratorFailure,  // CVODES failed; message says why
+  kIntegratorFailure,  // the integrator failed; message says why
   kInvalidInput,       // options, configuration, scenario or operator rejected; message says why
 };
 
@@ -106,7 +106,7 @@ struct SimulationSummary {
   /// [s] time the monitor's slow zone capped the forward speed (a narrow passage or an obstacle
   /// ahead): expected near obstacles, not a sign of a bad tuning, so counted apart.
   double monitor_slowed_s = 0.0;
-  long integrator_steps = 0;  // CVODES internal steps over the run
+  long integrator_steps = 0;  // the integrator's internal steps over the run
 
   /// One line: termination, duration, goal, clearance, effort.
   std::string BriefReport() const;
