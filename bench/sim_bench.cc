@@ -44,7 +44,7 @@ void BM_ClosedLoopPaperCorridor(benchmark::State& state) {
       benchmark::Counter(summary.duration_s, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["sim_s"] = summary.duration_s;
   state.counters["samples"] = summary.samples;
-  state.counters["cvodes_steps"] = static_cast<double>(summary.integrator_steps);
+  state.counters["integrator_steps"] = static_cast<double>(summary.integrator_steps);
   state.counters["reached_goal"] = summary.reached_goal ? 1 : 0;
   bench::ReportPeakMemory(state);
 }
