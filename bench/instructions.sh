@@ -4,16 +4,16 @@
 # depend on how fast this shared machine is in a given minute (its speed was seen to switch by
 # 1.3-1.4x within seconds), for before/after comparisons of the simulator and the monitor. It is
 # a proxy for time, not time: bench/alternate.sh measures the time.
-# Usage: bench/instructions.sh [--dormand-prince] PHRI_BENCH [PHRI_BENCH ...]
+# Usage: bench/instructions.sh [--cvodes|--dormand-prince] PHRI_BENCH [PHRI_BENCH ...]
 #   e.g. bench/instructions.sh /tmp/phri_bench.old build/bin/phri_bench
-#   --dormand-prince: the run integrated with Dormand-Prince (dormand_prince:1) instead of CVODES.
+#   the run integrated with the default Dormand-Prince (dormand_prince:1), or with --cvodes with
+#   CVODES (dormand_prince:0, or the benchmark without arguments in binaries that predate it).
 set -euo pipefail
-# CVODES: the benchmark's default argument, or its only form in binaries that predate the argument.
-filter='BM_ClosedLoopPaperCorridor(/dormand_prince:0)?$'
-if [[ "${1:-}" == --dormand-prince ]]; then
-  filter='BM_ClosedLoopPaperCorridor/dormand_prince:1$'
-  shift
-fi
+filter='BM_ClosedLoopPaperCorridor/dormand_prince:1$'
+case "${1:-}" in
+  --cvodes) filter='BM_ClosedLoopPaperCorridor(/dormand_prince:0)?$'; shift ;;
+  --dormand-prince) shift ;;
+esac
 if [[ $# -lt 1 ]]; then
   sed -n '2,10p' "$0" >&2
   exit 2

@@ -20,8 +20,8 @@ const std::string kShare = PHRI_SOURCE_DIR "/share";
 
 // One full closed-loop run (until the goal, a collision or the time limit) of the shipped
 // paper_corridor scenario with the healthy operator and the default (paper) configuration. The
-// Simulator is reused across iterations, as a tuning worker does. dormand_prince:0 is the
-// default integrator (CVODES, Adams), dormand_prince:1 phri's Runge–Kutta 5(4) at the same
+// Simulator is reused across iterations, as a tuning worker does. dormand_prince:1 is the default
+// integrator (phri's Runge–Kutta 5(4)), dormand_prince:0 CVODES (Adams, fixed point) at the same
 // tolerances.
 void BM_ClosedLoopPaperCorridor(benchmark::State& state) {
   bench::ResetPeakMemory();
@@ -29,7 +29,8 @@ void BM_ClosedLoopPaperCorridor(benchmark::State& state) {
   const OperatorProfile person = LoadOperatorProfile(kShare + "/operators/healthy.yaml");
   const ControllerConfig config;
   SimulationOptions options;
-  if (state.range(0) != 0) options.integrator = RobotSimulationOptions::Integrator::kDormandPrince;
+  options.integrator = state.range(0) != 0 ? RobotSimulationOptions::Integrator::kDormandPrince
+                                            : RobotSimulationOptions::Integrator::kCvodes;
   SimulationSummary summary;
   for (auto _ : state) {
     summary = simulator.Run(config, person, options);

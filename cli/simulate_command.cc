@@ -25,7 +25,7 @@ struct SimulateOptions {
   bool no_noise = false;
   bool no_compare = false;
   double duration = 0.0;
-  std::string method = "adams";
+  std::string method = OdeMethodName(SimulationOptions{}.integrator, SimulationOptions{}.method);
   double rtol = SimulationOptions{}.relative_tolerance;
   double atol = SimulationOptions{}.absolute_tolerance;
   std::string out;
@@ -116,10 +116,11 @@ void RegisterSimulateCommand(CLI::App& app) {
   cmd->add_option("--duration", o->duration, "Time limit [s] instead of the scenario's")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--method", o->method,
-                  "ODE method of the plant: CVODES with adams (Adams-Moulton, fixed-point "
-                  "iteration; restarts at each sample's command) or bdf (BDF, Newton), or "
-                  "dormand-prince (explicit Runge-Kutta 5(4): keeps its step size across the "
-                  "samples; about 4x fewer steps and more accurate at the same tolerances)")
+                  "ODE method of the plant: dormand-prince (explicit Runge-Kutta 5(4): keeps its "
+                  "step size across the samples), or CVODES with adams (Adams-Moulton, "
+                  "fixed-point iteration; restarts at each sample's command) or bdf (BDF, "
+                  "Newton), which take about 4x more steps and are less accurate at the same "
+                  "tolerances")
       ->check(CLI::IsMember(std::vector<std::string>(std::begin(kOdeMethodNames),
                                                       std::end(kOdeMethodNames))))
       ->capture_default_str();

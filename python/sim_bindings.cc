@@ -218,7 +218,8 @@ void RegisterSimulation(py::module_& m) {
       py::arg("operator") = "healthy", py::kw_only(), py::arg("seed") = 1,
       py::arg("sensor_noise") = true, py::arg("gaussian_zone") = py::none(),
       py::arg("compare_gaussian_zone") = true, py::arg("duration") = 0.0,
-      py::arg("method") = "adams", py::arg("rtol") = SimulationOptions{}.relative_tolerance,
+      py::arg("method") = OdeMethodName(SimulationOptions{}.integrator, SimulationOptions{}.method),
+      py::arg("rtol") = SimulationOptions{}.relative_tolerance,
       py::arg("atol") = SimulationOptions{}.absolute_tolerance, py::arg("stop_on_collision") = true,
       R"doc(One closed-loop run (phri simulate): returns (log, summary).
 
@@ -226,8 +227,8 @@ log: {column: numpy array}, one row per controller sample, the columns of docs/s
 ("Log columns"), viewing the C++ log without a copy. summary: the fields of
 `phri simulate --summary` (termination, reached_goal, min_clearance_m, rms_force_n, ...).
 config: a Config (default: the paper preset); scenario, operator: a name, a file, a dict or
-an object. method: the plant's integrator, as `phri simulate --method`: 'adams' (CVODES, the
-default), 'bdf' (CVODES) or 'dormand-prince'. ValueError for invalid input, RuntimeError when
+an object. method: the plant's integrator, as `phri simulate --method`: 'dormand-prince' (the
+default), 'adams' or 'bdf' (CVODES). ValueError for invalid input, RuntimeError when
 the integrator fails.)doc");
 }
 

@@ -214,31 +214,33 @@ TEST_F(PaperCorridorTest, ControlErrorsStayBounded) {
 TEST(SimulatorTest, RunsAreBitIdenticalAndSeedsMatter) {
   const Scenario scenario = LoadShipped("paper_corridor");
   const OperatorProfile person = LoadOperator("healthy");
-  SimulationOptions options;
+  SimulationOptions options;  // the default integrator, Dormand–Prince
   options.seed = 7;
+  ASSERT_EQ(options.integrator, RobotSimulationOptions::Integrator::kDormandPrince);
   SimulationLog a, b, c;
   Simulator simulator(scenario);
   const SimulationSummary sa = simulator.Run(PaperPreset(), person, options, &a);
   const SimulationSummary sb = Simulate(PaperPreset(), scenario, person, options, &b);
   EXPECT_EQ(LogToCsv(a), LogToCsv(b));
   EXPECT_EQ(SummaryToJson(sa), SummaryToJson(sb));
-  // Reusing the simulator (its CVODES memory) changes nothing either.
+  // Reusing the simulator (its integrator's memory and step size) changes nothing either.
   const SimulationSummary sa2 = simulator.Run(PaperPreset(), person, options, &c);
   EXPECT_EQ(LogToCsv(a), LogToCsv(c));
   EXPECT_EQ(SummaryToJson(sa), SummaryToJson(sa2));
-  // Nor with Dormand–Prince: a fresh simulator, a reused one, and one that ran CVODES before.
+  // Nor with CVODES: a fresh simulator, a reused one that ran Dormand–Prince before, and again.
   {
-    SimulationOptions runge_kutta = options;
-    runge_kutta.integrator = RobotSimulationOptions::Integrator::kDormandPrince;
+    SimulationOptions cvodes = options;
+    cvodes.integrator = RobotSimulationOptions::Integrator::kCvodes;
     SimulationLog d1, d2, d3;
-    const SimulationSummary s1 = Simulate(PaperPreset(), scenario, person, runge_kutta, &d1);
-    const SimulationSummary s2 = simulator.Run(PaperPreset(), person, runge_kutta, &d2);
-    const SimulationSummary s3 = simulator.Run(PaperPreset(), person, runge_kutta, &d3);
+    const SimulationSummary s1 = Simulate(PaperPreset(), scenario, person, cvodes, &d1);
+    const SimulationSummary s2 = simulator.Run(PaperPreset(), person, cvodes, &d2);
+    const SimulationSummary s3 = simulator.Run(PaperPreset(), person, cvodes, &d3);
     EXPECT_EQ(LogToCsv(d1), LogToCsv(d2));
     EXPECT_EQ(LogToCsv(d1), LogToCsv(d3));
+    EXPECT_EQ(SummaryToJson(s1), SummaryToJson(s2));
     EXPECT_EQ(SummaryToJson(s1), SummaryToJson(s3));
     EXPECT_NE(LogToCsv(d1), LogToCsv(a));  // another integration
-    // And CVODES again after it.
+    // And Dormand–Prince again after it.
     const SimulationSummary sa3 = simulator.Run(PaperPreset(), person, options, &c);
     EXPECT_EQ(LogToCsv(a), LogToCsv(c));
     EXPECT_EQ(SummaryToJson(sa), SummaryToJson(sa3));

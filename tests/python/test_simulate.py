@@ -54,9 +54,11 @@ def test_same_seed_same_run_other_seed_other_noise():
 
 
 def test_method_chooses_the_integrator():
-    cvodes, sc = phri.simulate(None, "door", "healthy", sensor_noise=False)
-    runge_kutta, sr = phri.simulate(None, "door", "healthy", sensor_noise=False,
-                                    method="dormand-prince")
+    cvodes, sc = phri.simulate(None, "door", "healthy", sensor_noise=False, method="adams")
+    runge_kutta, sr = phri.simulate(None, "door", "healthy", sensor_noise=False)
+    default, _ = phri.simulate(None, "door", "healthy", sensor_noise=False,
+                               method="dormand-prince")
+    np.testing.assert_array_equal(default["x"], runge_kutta["x"])  # the default
     assert sc["termination"] == sr["termination"] == "goal_reached"
     assert sr["integrator_steps"] < sc["integrator_steps"]
     # The same closed loop integrated otherwise: close, not identical.

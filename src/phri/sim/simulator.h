@@ -1,21 +1,22 @@
 // Closed-loop simulation of the paper's system (docs/simulation.md):
 //
-//   continuous plant (SUNDIALS CVODES)          discrete controller (every sample_time T)
+//   continuous plant (RK 5(4) or CVODES)        discrete controller (every sample_time T)
 //   ─────────────────────────────────           ──────────────────────────────────────────
 //   robot   v̇ = RobotAcceleration(φ, v, v_D)   laser scan of the map, force and bar-angle
 //           ṗ = UnicycleRates(p, v)            sensors (+ seeded noise), odometry
 //   person  ḟ_H, β̇ (phri/sim/person.h)         → phri::Controller::Update (the runtime class,
 //   ∫f_H², ∫|f_H|, ∫max(0, f_H u) (metrics)       unchanged) → v_D, held (zero-order hold)
 //
-// At each sample the controller runs, its command is held, and the integrator is re-initialised
-// (CVodeReInit) and integrated with a stop time at the next sample, so it never steps across an
-// input switch. The person's discrete decisions (waypoint switching) are taken at samples too.
-// SimulationOptions::integrator = kDormandPrince integrates the same plant with phri's explicit
-// Runge–Kutta 5(4) instead (phri/util/dormand_prince.h): at a sample it only takes a new first
-// stage and keeps its step size, where CVODES restarts at order 1 with a small step.
+// At each sample the controller runs, its command is held, and the plant is integrated with a stop
+// time at the next sample, so the integrator never steps across an input switch. The person's
+// discrete decisions (waypoint switching) are taken at samples too. By default
+// (SimulationOptions::integrator = kDormandPrince) the plant is integrated with phri's explicit
+// Runge–Kutta 5(4) (phri/util/dormand_prince.h), which at a sample only takes a new first stage
+// and keeps its step size; with kCvodes, CVODES is re-initialised there (CVodeReInit) and
+// restarts at order 1 with a small step.
 //
 // Deterministic: the same scenario, operator, configuration and options (seed) give bit-identical
-// summaries and logs. Fast: the CVODES memory, the laser buffers and the log are reused across
+// summaries and logs. Fast: the integrators' memory, the laser buffers and the log are reused across
 // runs of one Simulator; a run allocates only when it builds the controller, and a step never
 // allocates.
 #pragma once
@@ -35,16 +36,23 @@
 namespace phri {
 
 struct SimulationOptions {
-  /// kCvodes (the default: `method`, `fixed_point_iteration` below) or kDormandPrince (the same
-  /// tolerances; `method` and `fixed_point_iteration` are not read).
-  RobotSimulationOptions::Integrator integrator = RobotSimulationOptions::Integrator::kCvodes;
-  /// Integrator tolerances for the plant (robot, person, metric integrals). At the defaults the
-  /// trajectory of paper_corridor is within 1e-4 m and 1e-4 m/s of a 1e-11 reference and the
-  /// summary metrics agree to 4-5 digits; the closed loop amplifies larger errors (1e-4 gives
-  /// speed differences of 1e-2 m/s where a waypoint switch moves by one sample).
-  double relative_tolerance = 1e-5;
-  double absolute_tolerance = 1e-7;
-  /// The plant is not stiff (time constants ≥ 0.1 s against T = 0.1 s): Adams is cheaper.
+  /// kDormandPrince (the default: phri's Runge–Kutta 5(4); `method` and `fixed_point_iteration`
+  /// are not read) or kCvodes (`method`, `fixed_point_iteration` below), with the same
+  /// tolerances. Dormand–Prince keeps its step size across the samples, where CVODES restarts at
+  /// order 1 (docs/simulation.md).
+  RobotSimulationOptions::Integrator integrator =
+      RobotSimulationOptions::Integrator::kDormandPrince;
+  /// Integrator tolerances for the plant (robot, person, metric integrals). At the defaults,
+  /// Dormand–Prince stays closer to a 1e-10 reference than CVODES at 1e-5 / 1e-7 (the defaults
+  /// before it) on 9 of the 10 shipped runs, and about as close on the tenth, in 4.4x fewer steps
+  /// (bench/closed_loop_accuracy.py). At 1e-5 it is ten times farther on 3 of them: the person
+  /// model's clamps are kinks inside a sample interval that its long steps cross. The closed loop
+  /// amplifies larger errors (1e-4 gives speed differences of 1e-2 m/s where a waypoint switch
+  /// moves by one sample).
+  double relative_tolerance = 1e-6;
+  double absolute_tolerance = 1e-8;
+  /// With kCvodes. The plant is not stiff (time constants ≥ 0.1 s against T = 0.1 s): Adams is
+  /// cheaper.
   CvodesMethod method = CvodesMethod::kAdams;
   /// With Adams: functional (fixed-point) iteration instead of Newton, so no Jacobian and no linear
   /// solve (the usual choice for non-stiff problems; several times faster here).
