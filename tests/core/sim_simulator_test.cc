@@ -375,6 +375,7 @@ TEST(SimulatorTest, IntegrationMatchesIndependentRk4) {
 // and ends the run the same way.
 TEST(SimulatorTest, DormandPrinceAgreesWithCvodesAtTheDefaultTolerances) {
   SimulationOptions reference_options;
+  reference_options.integrator = RobotSimulationOptions::Integrator::kCvodes;
   reference_options.sensor_noise = false;
   reference_options.relative_tolerance = 1e-11;
   reference_options.absolute_tolerance = 1e-12;
@@ -417,10 +418,59 @@ TEST(SimulatorTest, DormandPrinceAgreesWithCvodesAtTheDefaultTolerances) {
       steps[integrator == RobotSimulationOptions::Integrator::kCvodes ? 0 : 1] =
           s.integrator_steps;
     }
-    // Dormand–Prince is the more accurate at the same tolerances (3.6–19× here), in fewer steps.
+    // Dormand–Prince is the more accurate at the same tolerances, in fewer steps.
     EXPECT_LT(runge_kutta_error, cvodes_error);
     EXPECT_LT(steps[1], steps[0]);
   }
+}
+
+// Whole runs with sensor noise, where the closed loop has time to amplify integration error and
+// the person model's clamps put kinks inside sample intervals: the default integrator and
+// tolerances stay within 1e-4 (m, m/s) of a 1e-10 CVODES reference on every shipped run, at most
+// 1.5 times as far from it as CVODES at the defaults before (1e-5 / 1e-7; Dormand–Prince at those
+// tolerances was up to 2.3e-3 away, ten times farther than CVODES on 3 of these 10 runs), and in
+// fewer steps (docs/simulation.md, bench/closed_loop_accuracy.py).
+TEST(SimulatorTest, DefaultIntegratorIsAsAccurateAsTheFormerDefaultOnWholeNoisyRuns) {
+  SimulationOptions reference_options;
+  reference_options.integrator = RobotSimulationOptions::Integrator::kCvodes;
+  reference_options.relative_tolerance = 1e-10;
+  reference_options.absolute_tolerance = 1e-12;
+  SimulationOptions former;
+  former.integrator = RobotSimulationOptions::Integrator::kCvodes;
+  former.method = CvodesMethod::kAdams;
+  former.relative_tolerance = 1e-5;
+  former.absolute_tolerance = 1e-7;
+  const SimulationOptions defaults;
+  long steps[2] = {0, 0};
+  for (const char* name : {"paper_corridor", "door", "l_turn", "open_floor_load", "cluttered"}) {
+    const Scenario scenario = LoadShipped(name);
+    Simulator simulator(scenario);
+    for (const char* operator_name : {"healthy", "elderly"}) {
+      SCOPED_TRACE(std::string(name) + " " + operator_name);
+      const OperatorProfile person = LoadOperator(operator_name);
+      SimulationLog reference, log;
+      const SimulationSummary r = simulator.Run(PaperPreset(), person, reference_options,
+                                                &reference);
+      double worst[2] = {0.0, 0.0};
+      const SimulationOptions* const runs[2] = {&former, &defaults};
+      int i = 0;
+      for (const SimulationOptions* options : runs) {
+        const SimulationSummary s = simulator.Run(PaperPreset(), person, *options, &log);
+        EXPECT_EQ(s.termination, r.termination) << s.BriefReport();
+        ASSERT_EQ(log.size(), reference.size());
+        for (std::size_t k = 0; k < log.size(); ++k) {
+          worst[i] = std::max({worst[i], std::abs(log.x[k] - reference.x[k]),
+                               std::abs(log.y[k] - reference.y[k]),
+                               std::abs(log.u[k] - reference.u[k]),
+                               std::abs(log.omega[k] - reference.omega[k])});
+        }
+        steps[i++] += s.integrator_steps;
+      }
+      EXPECT_LT(worst[1], 1e-4);
+      EXPECT_LE(worst[1], 1.5 * worst[0]);
+    }
+  }
+  EXPECT_LT(4 * steps[1], steps[0]);
 }
 
 // Fig. 13 on its own: a near-step push on an open floor. u_VIFH rises with the admittance's time
