@@ -30,7 +30,7 @@ void BM_ClosedLoopPaperCorridor(benchmark::State& state) {
   const ControllerConfig config;
   SimulationOptions options;
   options.integrator = state.range(0) != 0 ? RobotSimulationOptions::Integrator::kDormandPrince
-                                            : RobotSimulationOptions::Integrator::kCvodes;
+                                           : RobotSimulationOptions::Integrator::kCvodes;
   SimulationSummary summary;
   for (auto _ : state) {
     summary = simulator.Run(config, person, options);

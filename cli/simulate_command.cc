@@ -118,11 +118,10 @@ void RegisterSimulateCommand(CLI::App& app) {
   cmd->add_option("--method", o->method,
                   "ODE method of the plant: dormand-prince (explicit Runge-Kutta 5(4): keeps its "
                   "step size across the samples), or CVODES with adams (Adams-Moulton, "
-                  "fixed-point iteration; restarts at each sample's command) or bdf (BDF, "
-                  "Newton), which take about 4x more steps and are less accurate at the same "
-                  "tolerances")
-      ->check(CLI::IsMember(std::vector<std::string>(std::begin(kOdeMethodNames),
-                                                      std::end(kOdeMethodNames))))
+                  "fixed-point iteration) or bdf (BDF, Newton), which restart at each sample's "
+                  "command and take 4-6x more steps (docs/simulation.md)")
+      ->check(CLI::IsMember(
+          std::vector<std::string>(std::begin(kOdeMethodNames), std::end(kOdeMethodNames))))
       ->capture_default_str();
   cmd->add_option("--rtol", o->rtol, "Integrator relative tolerance")->capture_default_str();
   cmd->add_option("--atol", o->atol, "Integrator absolute tolerance")->capture_default_str();

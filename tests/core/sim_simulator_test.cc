@@ -449,8 +449,8 @@ TEST(SimulatorTest, DefaultIntegratorIsAsAccurateAsTheFormerDefaultOnWholeNoisyR
       SCOPED_TRACE(std::string(name) + " " + operator_name);
       const OperatorProfile person = LoadOperator(operator_name);
       SimulationLog reference, log;
-      const SimulationSummary r = simulator.Run(PaperPreset(), person, reference_options,
-                                                &reference);
+      const SimulationSummary r =
+          simulator.Run(PaperPreset(), person, reference_options, &reference);
       double worst[2] = {0.0, 0.0};
       const SimulationOptions* const runs[2] = {&former, &defaults};
       int i = 0;
@@ -459,10 +459,9 @@ TEST(SimulatorTest, DefaultIntegratorIsAsAccurateAsTheFormerDefaultOnWholeNoisyR
         EXPECT_EQ(s.termination, r.termination) << s.BriefReport();
         ASSERT_EQ(log.size(), reference.size());
         for (std::size_t k = 0; k < log.size(); ++k) {
-          worst[i] = std::max({worst[i], std::abs(log.x[k] - reference.x[k]),
-                               std::abs(log.y[k] - reference.y[k]),
-                               std::abs(log.u[k] - reference.u[k]),
-                               std::abs(log.omega[k] - reference.omega[k])});
+          worst[i] = std::max(
+              {worst[i], std::abs(log.x[k] - reference.x[k]), std::abs(log.y[k] - reference.y[k]),
+               std::abs(log.u[k] - reference.u[k]), std::abs(log.omega[k] - reference.omega[k])});
         }
         steps[i++] += s.integrator_steps;
       }

@@ -16,9 +16,9 @@
 // restarts at order 1 with a small step.
 //
 // Deterministic: the same scenario, operator, configuration and options (seed) give bit-identical
-// summaries and logs. Fast: the integrators' memory, the laser buffers and the log are reused across
-// runs of one Simulator; a run allocates only when it builds the controller, and a step never
-// allocates.
+// summaries and logs. Fast: the integrators' memory, the laser buffers and the log are reused
+// across runs of one Simulator; a run allocates only when it builds the controller, and a step
+// never allocates.
 #pragma once
 
 #include <cstdint>
