@@ -106,6 +106,7 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config, Search search
   group_end_.resize(groups);
   group_chunk_.resize(groups);
   candidate_group_.resize(groups);
+  group_list_.resize(groups);
   candidate_group_end_.resize(groups);
   // Points farther than a stop from full speed can reach never matter.
   const double body = std::abs(params_.footprint_offset) +
@@ -201,10 +202,9 @@ void CollisionMonitor::CloseGroup(int begin) noexcept {
   group_chunk_[g] = -1;
 }
 
-double CollisionMonitor::Sweep(double u, double omega, double horizon, bool slow_zone,
+double CollisionMonitor::Sweep(double u, double omega, double speed, double horizon, bool slow_zone,
                                int* candidates_tested) noexcept {
   if (candidates_tested) *candidates_tested = 0;
-  const double speed = FastestCornerSpeed(u, omega);
   if (!(speed > 0.0) || !(horizon > 0.0) || groups_ == 0) return kInf;
   // Unit corner speed: after a corner path length s the robot has turned θ = ω' s and its
   // reference point moved along the arc of curvature ω'/u'.
@@ -317,8 +317,20 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
     const double distance_squared = dx * dx + dy * dy;
     const double farthest = path_reach + group_radius_[g] + kBoundSlack;
     const double within = path_reach - group_radius_[g];
-    *inside = within > 0.0 && distance_squared <= within * within;
+    *inside = (within > 0.0) & (distance_squared <= within * within);
     return distance_squared <= farthest * farthest;
+  };
+  // The groups whose circles pass `passes` are first listed without a branch: which ones do
+  // follows no pattern that a branch predictor learns (most fail), and this loop runs for every
+  // group of every sweep; only the groups listed take the branches that follow.
+  auto list_groups = [&](auto&& passes) {
+    int* listed = group_list_.data();
+    int passing = 0;
+    for (int g = 0; g < groups_; ++g) {
+      listed[passing] = g;
+      passing += static_cast<int>(passes(g));
+    }
+    return passing;
   };
   int count = 0;
   // Takes all the points of group g as candidates.
@@ -338,11 +350,20 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
     // turned by at most `turn`, within half_width + half_length · turn of its centre's line.
     const double reach = half_width_ + inflation + kSlack +
                          (0.5 * path_length + std::abs(offset) + half_length_) * turn;
-    auto in_region = [&](double x, double y) { return std::abs(y) <= reach && near_path(x, y); };
-    for (int g = 0; g < groups_; ++g) {
-      if (std::abs(group_y_[g]) - group_radius_[g] > reach + kBoundSlack) continue;
+    // Bitwise: both tests always, one branch on their result (whether a point lies in the
+    // region follows no pattern a branch predictor learns).
+    auto in_region = [&](double x, double y) {
+      return static_cast<bool>((std::abs(y) <= reach) & near_path(x, y));
+    };
+    const int passing = list_groups([&](int g) {
+      bool inside;
+      return !(std::abs(group_y_[g]) - group_radius_[g] > reach + kBoundSlack) &
+             group_near_path(g, &inside);
+    });
+    for (int l = 0; l < passing; ++l) {
+      const int g = group_list_[l];
       bool inside = false;
-      if (!group_near_path(g, &inside)) continue;
+      group_near_path(g, &inside);
       if (group_chunk_[g] >= 0) {
         if (!ChunkReaches(group_chunk_[g], in_region)) continue;
         KeepChunk(group_chunk_[g], g);
@@ -352,7 +373,8 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
         take_all(g);
       } else {
         for (int j = group_begin_[g]; j < group_end_[g]; ++j) {
-          if (in_region(px_[j], py_[j])) candidate_[count++] = j;
+          candidate_[count] = j;  // kept only if in the region, without a branch
+          count += static_cast<int>(in_region(px_[j], py_[j]));
         }
       }
       close(g, begin);
@@ -378,17 +400,25 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
   auto in_region = [&](double x, double y) {
     const double dy = y - radius;
     const double point_squared = x * x + dy * dy;
-    return point_squared >= inner_squared && point_squared <= outer_squared && near_path(x, y);
+    return static_cast<bool>((point_squared >= inner_squared) & (point_squared <= outer_squared) &
+                             near_path(x, y));  // bitwise, as in the straight case
   };
-  for (int g = 0; g < groups_; ++g) {
+  const int passing = list_groups([&](int g) {
     const double gx = group_x_[g], gy = group_y_[g] - radius;
     const double from_centre_squared = gx * gx + gy * gy;
     const double farthest = outer + group_slack + group_radius_[g];
-    if (from_centre_squared > farthest * farthest) continue;
     const double nearest = inner - group_slack - group_radius_[g];
-    if (nearest > 0.0 && from_centre_squared < nearest * nearest) continue;
+    bool inside;
+    return !(from_centre_squared > farthest * farthest) &
+           !((nearest > 0.0) & (from_centre_squared < nearest * nearest)) &
+           group_near_path(g, &inside);
+  });
+  for (int l = 0; l < passing; ++l) {
+    const int g = group_list_[l];
+    const double gx = group_x_[g], gy = group_y_[g] - radius;
+    const double from_centre_squared = gx * gx + gy * gy;
     bool inside = false;
-    if (!group_near_path(g, &inside)) continue;
+    group_near_path(g, &inside);
     if (group_chunk_[g] >= 0) {
       if (!ChunkReaches(group_chunk_[g], in_region)) continue;
       KeepChunk(group_chunk_[g], g);
@@ -400,7 +430,8 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
       take_all(g);
     } else {
       for (int j = group_begin_[g]; j < group_end_[g]; ++j) {
-        if (in_region(px_[j], py_[j])) candidate_[count++] = j;
+        candidate_[count] = j;  // kept only if in the region, without a branch
+        count += static_cast<int>(in_region(px_[j], py_[j]));
       }
     }
     close(g, begin);
@@ -425,7 +456,7 @@ double CollisionMonitor::FreeDistance(std::span<const double> ranges, double u, 
     if (search_ == Search::kCulled) CloseGroup(begin);
   }
   if (search_ == Search::kExhaustive) AllInOneGroup();
-  return Sweep(u, omega, horizon);
+  return Sweep(u, omega, FastestCornerSpeed(u, omega), horizon);
 }
 
 int CollisionMonitor::NearestBeam(double x, double y, double* along,
@@ -568,14 +599,16 @@ void CollisionMonitor::GatherMemory(bool moved, bool nearness) noexcept {
       double x, y, radius;
       ChunkInRobotFrame(chunk, &x, &y, &radius);
       const double farthest = reach + radius;
-      if (x * x + y * y > farthest * farthest) continue;
-      if (drop_seen && !chunk_edge_[chunk] && ViewDot(x, y) > radius + 1e-6) continue;
-      const int g = groups_++;
+      // Written, then counted only if kept: which chunks are culled follows no pattern that a
+      // branch predictor learns (a third of them are), and this loop runs for every chunk.
+      const int g = groups_;
       group_x_[g] = x;
       group_y_[g] = y;
       group_radius_[g] = radius;
-      group_chunk_[g] = chunk;
-      group_begin_[g] = group_end_[g] = 0;
+      group_chunk_[g] = chunk;  // its kept range is set when KeepChunk keeps it
+      const bool beyond = x * x + y * y > farthest * farthest;
+      const bool seen = drop_seen & !chunk_edge_[chunk] & (ViewDot(x, y) > radius + 1e-6);
+      groups_ += static_cast<int>(!beyond & !seen);
     }
     if (!nearness) continue;
     // The point found nearest last time bounds the slot's nearest point from above.
@@ -632,10 +665,21 @@ void CollisionMonitor::SearchNearest(int m) noexcept {
   // found so far: the points left out cannot change that bin.
   double best_squared = slot_nearest_squared_[m];
   double best_bin = std::floor(std::sqrt(best_squared) / kEvictionBin);
+  // The test below without its root, division and floor for the chunks clearly beyond the bin's
+  // lower edge: farther than 1e-9 beyond it, the rounding of those cannot bring a chunk into a
+  // lower bin (best_bin is a whole number, so floor(q) < best_bin exactly when q < best_bin).
+  auto clearly_beyond = [](double bin) {
+    const double edge = bin * kEvictionBin * (1.0 + 1e-9);
+    return std::isfinite(edge) ? edge : kInf;
+  };
+  double beyond = clearly_beyond(best_bin);
+  int nearest_point = memory_nearest_point_[m];
   const int count = memory_count_[m];
   for (int c = 0; c * kChunk < count; ++c) {
     double x, y, radius;
     ChunkInRobotFrame(m * chunks_per_slot_ + c, &x, &y, &radius);
+    const double clear = beyond + radius;
+    if (x * x + y * y > clear * clear) continue;
     const double low = std::max(std::sqrt(x * x + y * y) - radius, 0.0);
     if (!(std::floor(low / kEvictionBin) < best_bin)) continue;
     const int first = m * num_beams_ + c * kChunk;
@@ -644,13 +688,15 @@ void CollisionMonitor::SearchNearest(int m) noexcept {
       double px, py;
       ToRobot(k, &px, &py);
       const double point_squared = px * px + py * py;
-      if (point_squared < best_squared) {
-        best_squared = point_squared;
-        memory_nearest_point_[m] = k - m * num_beams_;
-      }
+      // Without a branch: which point is nearer follows no pattern.
+      const bool nearer = point_squared < best_squared;
+      best_squared = nearer ? point_squared : best_squared;
+      nearest_point = nearer ? k - m * num_beams_ : nearest_point;
     }
     best_bin = std::floor(std::sqrt(best_squared) / kEvictionBin);
+    beyond = clearly_beyond(best_bin);
   }
+  memory_nearest_point_[m] = nearest_point;
   slot_nearest_squared_[m] = best_squared;
   memory_nearest_[m] = std::sqrt(best_squared);
   slot_exact_[m] = 1;
@@ -664,43 +710,64 @@ void CollisionMonitor::Remember(std::span<const double> ranges, const Pose2& odo
   const double memory_reach_squared = memory_reach_ * memory_reach_;
   int stored = 0, nearest_point = 0;
   double nearest_squared = kInf;
+  const int base = slot * num_beams_;
+  double* memory_x = memory_x_.data() + base;
+  double* memory_y = memory_y_.data() + base;
+  unsigned char* memory_edge = memory_edge_.data() + base;
+  // The chunks' bounding circles, filled as their points are stored: about the middle of their
+  // bounding box, widened by the rounding of the points' transforms at any later pose but for
+  // that pose's own part (ChunkInRobotFrame adds it).
+  double x_low = 0.0, x_high = 0.0, y_low = 0.0, y_high = 0.0;
+  unsigned char chunk_edge = 0;
+  int in_chunk = 0;
+  auto close_chunk = [&] {
+    const int chunk = slot * chunks_per_slot_ + (stored - 1) / kChunk;
+    chunk_x_[chunk] = 0.5 * (x_low + x_high);
+    chunk_y_[chunk] = 0.5 * (y_low + y_high);
+    const double radius = 0.5 * std::hypot(x_high - x_low, y_high - y_low) * (1.0 + 1e-9);
+    chunk_radius_[chunk] =
+        radius + kBoundSlack +
+        kBoundRelative * (std::abs(chunk_x_[chunk]) + std::abs(chunk_y_[chunk]) + radius);
+    chunk_edge_[chunk] = chunk_edge;
+    in_chunk = 0;
+  };
   for (int i = 0; i < n; ++i) {
     if (!(ranges[i] <= max_range_)) continue;
     const double x = mount_offset_ + ranges[i] * sin_[i], y = -ranges[i] * cos_[i];
     const double distance_squared = x * x + y * y;
     if (!(distance_squared <= memory_reach_squared)) continue;
-    const int k = slot * num_beams_ + stored;
-    memory_x_[k] = odometry.x + c * x - sn * y;
-    memory_y_[k] = odometry.y + sn * x + c * y;
+    const double odometry_x = odometry.x + c * x - sn * y;
+    const double odometry_y = odometry.y + sn * x + c * y;
+    memory_x[stored] = odometry_x;
+    memory_y[stored] = odometry_y;
     // An edge: a neighbouring beam returns from much farther or not at all, so the surface
     // ends between the two beams (a door frame, a table's corner).
-    auto jump = [&](int j) { return j >= 0 && j < n && !(ranges[j] <= ranges[i] + kEdgeJump); };
-    memory_edge_[k] = jump(i - 1) || jump(i + 1);
+    const double jump = ranges[i] + kEdgeJump;
+    const unsigned char edge =
+        (i > 0 && !(ranges[i - 1] <= jump)) || (i + 1 < n && !(ranges[i + 1] <= jump));
+    memory_edge[stored] = edge;
     if (distance_squared < nearest_squared) {
       nearest_squared = distance_squared;
       nearest_point = stored;
     }
+    if (in_chunk == 0) {
+      x_low = x_high = odometry_x;
+      y_low = y_high = odometry_y;
+      chunk_edge = edge;
+    } else {
+      x_low = std::min(x_low, odometry_x);
+      x_high = std::max(x_high, odometry_x);
+      y_low = std::min(y_low, odometry_y);
+      y_high = std::max(y_high, odometry_y);
+      chunk_edge |= edge;
+    }
     ++stored;
+    if (++in_chunk == kChunk) close_chunk();
   }
+  if (in_chunk > 0) close_chunk();
   memory_count_[slot] = stored;
   memory_nearest_[slot] = std::sqrt(nearest_squared);
   memory_nearest_point_[slot] = nearest_point;
-  // The chunks' bounding circles: about the middle of their bounding box, widened by the
-  // rounding of the points' transforms at any later pose but for that pose's own part
-  // (ChunkInRobotFrame adds it).
-  for (int first = 0; first < stored; first += kChunk) {
-    const int begin = slot * num_beams_ + first;
-    const int end = slot * num_beams_ + std::min(first + kChunk, stored);
-    const BoundingCircle circle = BoundingCircleOf(memory_x_.data(), memory_y_.data(), begin, end);
-    const int chunk = slot * chunks_per_slot_ + first / kChunk;
-    chunk_x_[chunk] = circle.x;
-    chunk_y_[chunk] = circle.y;
-    chunk_radius_[chunk] =
-        circle.radius + kBoundSlack +
-        kBoundRelative * (std::abs(chunk_x_[chunk]) + std::abs(chunk_y_[chunk]) + circle.radius);
-    chunk_edge_[chunk] = std::any_of(memory_edge_.begin() + begin, memory_edge_.begin() + end,
-                                     [](unsigned char edge) { return edge != 0; });
-  }
   if (moved) {
     memory_last_slot_ = slot;
     memory_pose_ = odometry;
@@ -796,7 +863,7 @@ void CollisionMonitor::Decide(double u_measured, double omega_measured, double s
   // must be stoppable too, else brake now.
   const double measured = FastestCornerSpeed(u_measured, omega_measured);
   if (measured > 0.0) {
-    const double free = Sweep(u_measured, omega_measured, StoppingDistance(measured));
+    const double free = Sweep(u_measured, omega_measured, measured, StoppingDistance(measured));
     if (std::isfinite(free)) {  // blocked within the stopping distance: faster than safe
       result->free_distance = free;
       result->scale = 0.0;
@@ -812,8 +879,8 @@ void CollisionMonitor::Decide(double u_measured, double omega_measured, double s
   double empty_path = 0.0;
   if (slow_zone_ && *u > params_.slowdown_speed) {
     int candidates = 0;
-    if (std::isfinite(Sweep(*u, *omega, params_.slowdown_distance, /*slow_zone=*/true,
-                            &candidates))) {
+    if (std::isfinite(
+            Sweep(*u, *omega, speed, params_.slowdown_distance, /*slow_zone=*/true, &candidates))) {
       const double slow = params_.slowdown_speed / *u;
       *u *= slow;
       *omega *= slow;
@@ -872,7 +939,7 @@ double CollisionMonitor::ArcScale(double u, double omega, double measured_speed,
     *free_distance = kInf;
     return 1.0;
   }
-  *free_distance = Sweep(u, omega, horizon);
+  *free_distance = Sweep(u, omega, speed, horizon);
   if (std::isinf(*free_distance)) return 1.0;
   const double safe = MaxSafeSpeed(*free_distance);
   // Already faster than the safe speed: brake now rather than follow the lagging limit.

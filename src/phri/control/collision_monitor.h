@@ -163,10 +163,11 @@ class CollisionMonitor {
   void Remember(std::span<const double> ranges, const Pose2& odometry, int slot,
                 bool moved) noexcept;
   // Path length along the arc of (u, ω) before the footprint, inflated by the margin (or, with
-  // `slow_zone`, by margin + slowdown_clearance), meets a kept point, up to `horizon` (+inf).
+  // `slow_zone`, by margin + slowdown_clearance), meets a kept point, up to `horizon` (+inf);
+  // `speed` is FastestCornerSpeed(u, omega), which the callers have at hand.
   // `candidates`, if given, is set to the number of kept points the sweep tested (0: none lies
   // near the arc over its path).
-  double Sweep(double u, double omega, double horizon, bool slow_zone = false,
+  double Sweep(double u, double omega, double speed, double horizon, bool slow_zone = false,
                int* candidates = nullptr) noexcept;
   // [m] distance from the robot within which points can enter the slow zone's sweep.
   double SlowZoneReach() const noexcept;
@@ -198,6 +199,7 @@ class CollisionMonitor {
   // Sweep's candidates by group: candidate_[previous end, candidate_group_end_[i]) are points of
   // group candidate_group_[i].
   std::vector<int> candidate_group_, candidate_group_end_;
+  std::vector<int> group_list_;  // SweepCandidates' scratch: the groups whose circles pass
   int candidate_groups_ = 0;
   // This cycle's pose, reach and scan, for keeping remembered chunks on demand.
   Pose2 pose_;
