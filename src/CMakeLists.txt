@@ -21,4 +21,9 @@ target_link_libraries(phri_core
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::MATIO ZLIB::ZLIB
           PkgConfig::SQLITE3 PkgConfig::ZSTD PkgConfig::LZ4 fastcdr Threads::Threads)
 target_compile_options(phri_core PRIVATE ${PHRI_WARNINGS})
+# The collision monitor's culling loops select with floating-point comparisons that GCC
+# vectorises only when it may assume no floating-point traps; phri enables none and reads no
+# exception flags, and the values computed are the same.
+set_source_files_properties(phri/control/collision_monitor.cc PROPERTIES
+  COMPILE_OPTIONS -fno-trapping-math)
 target_compile_definitions(phri_core PRIVATE PHRI_SHARE_DIR="${PHRI_SOURCE_DIR}/share")

@@ -107,6 +107,7 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config, Search search
   group_chunk_.resize(groups);
   candidate_group_.resize(groups);
   group_list_.resize(groups);
+  group_pass_.resize(groups);
   candidate_group_end_.resize(groups);
   // Points farther than a stop from full speed can reach never matter.
   const double body = std::abs(params_.footprint_offset) +
@@ -323,14 +324,27 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
   // The groups whose circles pass `passes` are first listed without a branch: which ones do
   // follows no pattern that a branch predictor learns (most fail), and this loop runs for every
   // group of every sweep; only the groups listed take the branches that follow.
+  // `passes(x, y, radius)` is 1.0 or 0.0, from selects that the compiler vectorises (this file
+  // is compiled with -fno-trapping-math for it: phri reads no floating-point exception flags).
   auto list_groups = [&](auto&& passes) {
+    const double* x = group_x_.data();
+    const double* y = group_y_.data();
+    const double* radius = group_radius_.data();
+    double* pass = group_pass_.data();
+    for (int g = 0; g < groups_; ++g) pass[g] = passes(x[g], y[g], radius[g]);
     int* listed = group_list_.data();
     int passing = 0;
     for (int g = 0; g < groups_; ++g) {
       listed[passing] = g;
-      passing += static_cast<int>(passes(g));
+      passing += static_cast<int>(pass[g] != 0.0);
     }
     return passing;
+  };
+  // group_near_path's test as 1.0 or 0.0, the same comparison.
+  auto circle_near_path = [&](double x, double y, double radius) {
+    const double dx = x - middle_x, dy = y - middle_y;
+    const double farthest = path_reach + radius + kBoundSlack;
+    return dx * dx + dy * dy <= farthest * farthest ? 1.0 : 0.0;
   };
   int count = 0;
   // Takes all the points of group g as candidates.
@@ -355,10 +369,9 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
     auto in_region = [&](double x, double y) {
       return static_cast<bool>((std::abs(y) <= reach) & near_path(x, y));
     };
-    const int passing = list_groups([&](int g) {
-      bool inside;
-      return !(std::abs(group_y_[g]) - group_radius_[g] > reach + kBoundSlack) &
-             group_near_path(g, &inside);
+    const int passing = list_groups([&](double x, double y, double radius) {
+      return (std::abs(y) - radius > reach + kBoundSlack ? 0.0 : 1.0) *
+             circle_near_path(x, y, radius);
     });
     for (int l = 0; l < passing; ++l) {
       const int g = group_list_[l];
@@ -403,15 +416,16 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
     return static_cast<bool>((point_squared >= inner_squared) & (point_squared <= outer_squared) &
                              near_path(x, y));  // bitwise, as in the straight case
   };
-  const int passing = list_groups([&](int g) {
-    const double gx = group_x_[g], gy = group_y_[g] - radius;
-    const double from_centre_squared = gx * gx + gy * gy;
-    const double farthest = outer + group_slack + group_radius_[g];
-    const double nearest = inner - group_slack - group_radius_[g];
-    bool inside;
-    return !(from_centre_squared > farthest * farthest) &
-           !((nearest > 0.0) & (from_centre_squared < nearest * nearest)) &
-           group_near_path(g, &inside);
+  const int passing = list_groups([&](double x, double y, double group_radius) {
+    const double gy = y - radius;
+    const double from_centre_squared = x * x + gy * gy;
+    const double farthest = outer + group_slack + group_radius;
+    const double nearest = inner - group_slack - group_radius;
+    // Culled inside the ring's inner edge only when that is positive (0: never).
+    const double inside_edge = nearest > 0.0 ? nearest : 0.0;
+    return (from_centre_squared > farthest * farthest ? 0.0 : 1.0) *
+           (from_centre_squared < inside_edge * inside_edge ? 0.0 : 1.0) *
+           circle_near_path(x, y, group_radius);
   });
   for (int l = 0; l < passing; ++l) {
     const int g = group_list_[l];

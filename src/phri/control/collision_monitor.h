@@ -199,6 +199,7 @@ class CollisionMonitor {
   // Sweep's candidates by group: candidate_[previous end, candidate_group_end_[i]) are points of
   // group candidate_group_[i].
   std::vector<int> candidate_group_, candidate_group_end_;
+  std::vector<double> group_pass_;  // and whether each group's circle passes (1.0 or 0.0)
   std::vector<int> group_list_;  // SweepCandidates' scratch: the groups whose circles pass
   int candidate_groups_ = 0;
   // This cycle's pose, reach and scan, for keeping remembered chunks on demand.
