@@ -55,6 +55,38 @@ struct BoundingCircle {
   return {0.5 * (x_low + x_high), 0.5 * (y_low + y_high),
           0.5 * std::hypot(x_high - x_low, y_high - y_low) * (1.0 + 1e-9)};
 }
+
+// GatherMemory's first loop, apart so that its arrays can be declared not to overlap (with six
+// arrays the compiler does not test their overlap at run time and would not vectorise it): the
+// circles of `chunks` remembered chunks in the robot frame (ChunkInRobotFrame's arithmetic), and
+// keep[c] = 1.0 if chunk c is within the reach and not a smooth chunk wholly ahead of the
+// scanner (with drop_seen = 1.0), else 0.0.
+struct ChunkFrame {
+  double pose_x, pose_y, pose_cos, pose_sin, pose_slack, mount_offset, view_sin, view_cos, reach,
+      drop_seen;
+};
+void ChunksInRobotFrame(const ChunkFrame& f, int chunks, const double* __restrict chunk_x,
+                        const double* __restrict chunk_y, const double* __restrict chunk_radius,
+                        const double* __restrict chunk_smooth, double* __restrict x,
+                        double* __restrict y, double* __restrict radius,
+                        double* __restrict keep) noexcept {
+  const ChunkFrame frame = f;
+  for (int c = 0; c < chunks; ++c) {
+    const double wx = chunk_x[c] - frame.pose_x, wy = chunk_y[c] - frame.pose_y;
+    const double robot_x = frame.pose_cos * wx + frame.pose_sin * wy;
+    const double robot_y = -frame.pose_sin * wx + frame.pose_cos * wy;
+    const double robot_radius = chunk_radius[c] + frame.pose_slack;
+    x[c] = robot_x;
+    y[c] = robot_y;
+    radius[c] = robot_radius;
+    const double farthest = frame.reach + robot_radius;
+    const double within = robot_x * robot_x + robot_y * robot_y > farthest * farthest ? 0.0 : 1.0;
+    const double view_dot =  // CollisionMonitor::ViewDot
+        (robot_x - frame.mount_offset) * frame.view_sin - robot_y * frame.view_cos;
+    const double ahead = view_dot > robot_radius + 1e-6 ? 1.0 : 0.0;
+    keep[c] = within * (1.0 - ahead * frame.drop_seen * chunk_smooth[c]);
+  }
+}
 }  // namespace
 
 CollisionMonitor::CollisionMonitor(const ControllerConfig& config, Search search)
@@ -94,6 +126,7 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config, Search search
   chunk_y_.resize(chunks);
   chunk_radius_.resize(chunks);
   chunk_edge_.resize(chunks);
+  chunk_smooth_.resize(chunks);
   slot_nearest_squared_.resize(memory_slots_);
   slot_exact_.resize(memory_slots_);
   slot_bin_.resize(memory_slots_);
@@ -588,7 +621,7 @@ void CollisionMonitor::GatherMemory(bool moved, bool nearness) noexcept {
   // A chunk without an edge point that lies wholly in the half-plane ahead of the scanner is in
   // view (wide_view_) with every point smooth: with a full scan, none of its points counts, so it
   // is not even a group. The 1e-6 m is far above the rounding of the points' dot products.
-  const bool drop_seen = wide_view_ && static_cast<int>(ranges_.size()) == num_beams_;
+  const double drop_seen = wide_view_ && static_cast<int>(ranges_.size()) == num_beams_ ? 1.0 : 0.0;
   for (int m = 0; m < memory_slots_; ++m) {
     if (m == memory_last_slot_ && !moved) continue;  // this scan replaces it
     const int count = memory_count_[m];
@@ -607,22 +640,28 @@ void CollisionMonitor::GatherMemory(bool moved, bool nearness) noexcept {
     }
     // Culled: a chunk whose circle lies beyond the reach holds no point to keep; the others
     // become groups that Sweep keeps on demand.
+    // First every chunk's circle in the robot frame (ChunkInRobotFrame's arithmetic) and whether
+    // it is kept, as 1.0 or 0.0, in a loop that the compiler vectorises; then the kept ones are
+    // moved down into place (which chunks are culled follows no pattern that a branch predictor
+    // learns: a third of them are).
     const int chunks = (count + kChunk - 1) / kChunk;
+    const int first_chunk = m * chunks_per_slot_;
+    double* circle_x = group_x_.data() + groups_;
+    double* circle_y = group_y_.data() + groups_;
+    double* circle_radius = group_radius_.data() + groups_;
+    ChunksInRobotFrame({pose_.x, pose_.y, pose_cos_, pose_sin_, pose_slack_, mount_offset_,
+                        view_middle_sin_, view_middle_cos_, reach, drop_seen},
+                       chunks, chunk_x_.data() + first_chunk, chunk_y_.data() + first_chunk,
+                       chunk_radius_.data() + first_chunk, chunk_smooth_.data() + first_chunk,
+                       circle_x, circle_y, circle_radius, group_pass_.data());
+    const double* keep = group_pass_.data();
     for (int c = 0; c < chunks; ++c) {
-      const int chunk = m * chunks_per_slot_ + c;
-      double x, y, radius;
-      ChunkInRobotFrame(chunk, &x, &y, &radius);
-      const double farthest = reach + radius;
-      // Written, then counted only if kept: which chunks are culled follows no pattern that a
-      // branch predictor learns (a third of them are), and this loop runs for every chunk.
       const int g = groups_;
-      group_x_[g] = x;
-      group_y_[g] = y;
-      group_radius_[g] = radius;
-      group_chunk_[g] = chunk;  // its kept range is set when KeepChunk keeps it
-      const bool beyond = x * x + y * y > farthest * farthest;
-      const bool seen = drop_seen & !chunk_edge_[chunk] & (ViewDot(x, y) > radius + 1e-6);
-      groups_ += static_cast<int>(!beyond & !seen);
+      group_x_[g] = circle_x[c];
+      group_y_[g] = circle_y[c];
+      group_radius_[g] = circle_radius[c];
+      group_chunk_[g] = first_chunk + c;  // its kept range is set when KeepChunk keeps it
+      groups_ += static_cast<int>(keep[c] != 0.0);
     }
     if (!nearness) continue;
     // The point found nearest last time bounds the slot's nearest point from above.
@@ -743,6 +782,7 @@ void CollisionMonitor::Remember(std::span<const double> ranges, const Pose2& odo
         radius + kBoundSlack +
         kBoundRelative * (std::abs(chunk_x_[chunk]) + std::abs(chunk_y_[chunk]) + radius);
     chunk_edge_[chunk] = chunk_edge;
+    chunk_smooth_[chunk] = chunk_edge ? 0.0 : 1.0;
     in_chunk = 0;
   };
   for (int i = 0; i < n; ++i) {

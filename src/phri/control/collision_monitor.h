@@ -225,6 +225,7 @@ class CollisionMonitor {
   int chunks_per_slot_ = 0;
   std::vector<double> chunk_x_, chunk_y_, chunk_radius_;
   std::vector<unsigned char> chunk_edge_;  // 1: the chunk holds an edge point
+  std::vector<double> chunk_smooth_;       // 1.0: it holds none (0.0: it does)
   // Scratch of the choice of the slot to replace: each slot's squared distance of the nearest
   // point found, and whether it is the nearest of all its points.
   std::vector<double> slot_nearest_squared_;
