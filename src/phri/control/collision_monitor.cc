@@ -87,6 +87,19 @@ void ChunksInRobotFrame(const ChunkFrame& f, int chunks, const double* __restric
     keep[c] = within * (1.0 - ahead * frame.drop_seen * chunk_smooth[c]);
   }
 }
+// The scan's points in the robot frame, x_i = mount + r_i sin a_i, y_i = −r_i cos a_i, and
+// x² + y², for every beam (+inf or NaN where there is no return), in a loop that the compiler
+// vectorises; Limit and Remember read them.
+void ScanPoints(int beams, double mount_offset, const double* __restrict ranges,
+                const double* __restrict sin_a, const double* __restrict cos_a,
+                double* __restrict x, double* __restrict y,
+                double* __restrict distance_squared) noexcept {
+  for (int i = 0; i < beams; ++i) {
+    x[i] = mount_offset + ranges[i] * sin_a[i];
+    y[i] = -ranges[i] * cos_a[i];
+    distance_squared[i] = x[i] * x[i] + y[i] * y[i];
+  }
+}
 }  // namespace
 
 CollisionMonitor::CollisionMonitor(const ControllerConfig& config, Search search)
@@ -101,6 +114,9 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config, Search search
       slow_inflation_(config.monitor.margin + config.monitor.slowdown_clearance),
       sin_(config.laser.num_beams),
       cos_(config.laser.num_beams),
+      scan_x_(config.laser.num_beams),
+      scan_y_(config.laser.num_beams),
+      scan_distance_squared_(config.laser.num_beams),
       search_(search),
       num_beams_(config.laser.num_beams) {
   memory_slots_ = config.monitor.memory_scans;
@@ -142,13 +158,16 @@ CollisionMonitor::CollisionMonitor(const ControllerConfig& config, Search search
   group_list_.resize(groups);
   group_pass_.resize(groups);
   candidate_group_end_.resize(groups);
+  // The footprint's reach from its centre, inflated by either inflation (every sweep needs one).
+  hit_radius_ = std::hypot(half_length_ + params_.margin, half_width_ + params_.margin);
+  slow_hit_radius_ = std::hypot(half_length_ + slow_inflation_, half_width_ + slow_inflation_);
+  slow_zone_reach_ = SlowZoneReach();
   // Points farther than a stop from full speed can reach never matter.
-  const double body = std::abs(params_.footprint_offset) +
-                      std::hypot(half_length_ + params_.margin, half_width_ + params_.margin);
-  memory_reach_ = body + kStep +
+  body_ = std::abs(params_.footprint_offset) + hit_radius_;
+  memory_reach_ = body_ + kStep +
                   StoppingDistance(FastestCornerSpeed(config.limits.max_linear_speed,
                                                       config.limits.max_angular_speed));
-  if (slow_zone_) memory_reach_ = std::max(memory_reach_, SlowZoneReach());
+  if (slow_zone_) memory_reach_ = std::max(memory_reach_, slow_zone_reach_);
   first_angle_ = LaserBeamAngle(config.laser, 0);
   if (num_beams_ > 1) angle_increment_ = LaserBeamAngle(config.laser, 1) - first_angle_;
   // The directions NearestBeam maps to a beam: atan2's (−π, π] within half an increment of the
@@ -253,10 +272,10 @@ double CollisionMonitor::Sweep(double u, double omega, double speed, double hori
   // and so the result, exactly as without the test; it saves most of the work in open space.
   const double inflation = slow_zone ? slow_inflation_ : params_.margin;
   const double* threshold = slow_zone ? slow_threshold_.data() : threshold_.data();
-  const int candidates = SweepCandidates(unit_u, unit_omega, steps * kStep, inflation);
+  const double hit_radius = slow_zone ? slow_hit_radius_ : hit_radius_;
+  const int candidates = SweepCandidates(unit_u, unit_omega, steps * kStep, inflation, hit_radius);
   if (candidates_tested) *candidates_tested = candidates;
   if (candidates == 0) return kInf;
-  const double hit_radius = std::hypot(half_length_ + inflation, half_width_ + inflation);
   // Steps in blocks of kBlock: no point of the footprint moves farther than the fastest corner,
   // whose path length s counts, so within a block the footprint stays within half the block's
   // path length of where it is at the block's middle. A point can then be hit within the block
@@ -322,8 +341,7 @@ double CollisionMonitor::Sweep(double u, double omega, double speed, double hori
 }
 
 int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double path_length,
-                                      double inflation) noexcept {
-  const double hit_radius = std::hypot(half_length_ + inflation, half_width_ + inflation);
+                                      double inflation, double hit_radius) noexcept {
   // Slack for rounding in the distances below, and for the small-angle form of the pose that
   // Sweep uses while the turn is below 1e-9 rad.
   constexpr double kSlack = 1e-6;
@@ -787,8 +805,8 @@ void CollisionMonitor::Remember(std::span<const double> ranges, const Pose2& odo
   };
   for (int i = 0; i < n; ++i) {
     if (!(ranges[i] <= max_range_)) continue;
-    const double x = mount_offset_ + ranges[i] * sin_[i], y = -ranges[i] * cos_[i];
-    const double distance_squared = x * x + y * y;
+    const double x = scan_x_[i], y = scan_y_[i];  // ScanPoints, in Limit
+    const double distance_squared = scan_distance_squared_[i];
     if (!(distance_squared <= memory_reach_squared)) continue;
     const double odometry_x = odometry.x + c * x - sn * y;
     const double odometry_y = odometry.y + sn * x + c * y;
@@ -844,14 +862,13 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
     result.reverse_limited = true;
   }
   const double c = std::cos(odometry.psi), sn = std::sin(odometry.psi);
-  const double hl = half_length_ + params_.margin, hw = half_width_ + params_.margin;
-  const double body = std::abs(params_.footprint_offset) + std::hypot(hl, hw);
+  const double body = body_;
   const double speed = FastestCornerSpeed(*u, *omega);
   const double horizon = StoppingDistance(speed);
   double reach =
       std::max(horizon, StoppingDistance(FastestCornerSpeed(u_measured, omega_measured))) + kStep +
       body;
-  if (slow_zone_ && *u > params_.slowdown_speed) reach = std::max(reach, SlowZoneReach());
+  if (slow_zone_ && *u > params_.slowdown_speed) reach = std::max(reach, slow_zone_reach_);
   const double reach_squared = reach * reach;
 
   // This scan: tested, and remembered (odometry frame) within the reach of a full-speed stop.
@@ -895,12 +912,13 @@ MonitorResult CollisionMonitor::Limit(std::span<const double> ranges, const Pose
     }
     memory_stamp_[slot] = ++memory_clock_;
   }
+  ScanPoints(n, mount_offset_, ranges.data(), sin_.data(), cos_.data(), scan_x_.data(),
+             scan_y_.data(), scan_distance_squared_.data());
   for (int first = 0; first < n; first += kChunk) {
     const int begin = kept_;
     for (int i = first; i < std::min(first + kChunk, n); ++i) {
       if (!(ranges[i] <= max_range_)) continue;
-      const double x = mount_offset_ + ranges[i] * sin_[i], y = -ranges[i] * cos_[i];
-      Keep(x, y, x * x + y * y, reach_squared);
+      Keep(scan_x_[i], scan_y_[i], scan_distance_squared_[i], reach_squared);
     }
     if (search_ == Search::kCulled) CloseGroup(begin);
   }

@@ -119,6 +119,9 @@ class CollisionMonitor {
   double half_length_ = 0.25, half_width_ = 0.25;     // raw footprint
   bool slow_zone_ = false;       // slowdown_clearance and slowdown_distance > 0
   double slow_inflation_ = 0.0;  // [m] margin + slowdown_clearance
+  // [m] the footprint's reach from its centre inflated by the margin and by slow_inflation_,
+  // |footprint_offset| + the first (the reference point's), and SlowZoneReach().
+  double hit_radius_ = 0.0, slow_hit_radius_ = 0.0, body_ = 0.0, slow_zone_reach_ = 0.0;
   bool view_test_ = false;       // ViewSide usable (a view narrower than a full turn)
   // ViewSide usable and the view wider than a half-turn: every direction less than a quarter
   // turn from the view's middle is in view, which a dot product's sign tells.
@@ -173,9 +176,9 @@ class CollisionMonitor {
   double SlowZoneReach() const noexcept;
   // Fills candidate_ with the kept points that the footprint inflated by `inflation` can reach
   // anywhere along the arc of unit corner speed (unit_u, unit_omega) over `path_length`; returns
-  // their count.
-  int SweepCandidates(double unit_u, double unit_omega, double path_length,
-                      double inflation) noexcept;
+  // their count. `hit_radius`: that inflated footprint's reach from its centre.
+  int SweepCandidates(double unit_u, double unit_omega, double path_length, double inflation,
+                      double hit_radius) noexcept;
   // Factor in [0, 1] for (u, ω) along their arc, given the measured corner speed; sets the free
   // distance along the arc. `empty_path` [m]: a path length over which the slow zone's sweep of
   // this same (u, ω) found no point near the arc (0: none known).
@@ -186,6 +189,8 @@ class CollisionMonitor {
               MonitorResult* result) noexcept;
 
   std::vector<double> sin_, cos_;            // beam directions, robot frame
+  // This scan's points in the robot frame and their squared distances (ScanPoints).
+  std::vector<double> scan_x_, scan_y_, scan_distance_squared_;
   std::vector<double> px_, py_, threshold_;  // points tested this cycle
   std::vector<double> slow_threshold_;       // their thresholds for the slow zone
   int kept_ = 0;
