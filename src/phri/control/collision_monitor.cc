@@ -418,7 +418,7 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
     // Bitwise: both tests always, one branch on their result (whether a point lies in the
     // region follows no pattern a branch predictor learns).
     auto in_region = [&](double x, double y) {
-      return static_cast<bool>((std::abs(y) <= reach) & near_path(x, y));
+      return (static_cast<int>(std::abs(y) <= reach) & static_cast<int>(near_path(x, y))) != 0;
     };
     const int passing = list_groups([&](double x, double y, double radius) {
       return (std::abs(y) - radius > reach + kBoundSlack ? 0.0 : 1.0) *
@@ -464,8 +464,9 @@ int CollisionMonitor::SweepCandidates(double unit_u, double unit_omega, double p
   auto in_region = [&](double x, double y) {
     const double dy = y - radius;
     const double point_squared = x * x + dy * dy;
-    return static_cast<bool>((point_squared >= inner_squared) & (point_squared <= outer_squared) &
-                             near_path(x, y));  // bitwise, as in the straight case
+    return (static_cast<int>(point_squared >= inner_squared) &  // bitwise, as in the straight case
+            static_cast<int>(point_squared <= outer_squared) & static_cast<int>(near_path(x, y))) !=
+           0;
   };
   const int passing = list_groups([&](double x, double y, double group_radius) {
     const double gy = y - radius;
