@@ -42,6 +42,12 @@ ArcPoint ArcPose(double unit_u, double unit_omega, double s) noexcept {
 struct BoundingCircle {
   double x, y, radius;
 };
+// The circle about the box [x_low, x_high] × [y_low, y_high].
+inline BoundingCircle CircleAboutBox(double x_low, double x_high, double y_low,
+                                     double y_high) noexcept {
+  return {0.5 * (x_low + x_high), 0.5 * (y_low + y_high),
+          0.5 * std::hypot(x_high - x_low, y_high - y_low) * (1.0 + 1e-9)};
+}
 // Inlined, as the two loops it replaced were: it runs for every group of every scan.
 [[gnu::always_inline]] inline BoundingCircle BoundingCircleOf(const double* x, const double* y,
                                                               int begin, int end) noexcept {
@@ -52,8 +58,7 @@ struct BoundingCircle {
     y_low = std::min(y_low, y[k]);
     y_high = std::max(y_high, y[k]);
   }
-  return {0.5 * (x_low + x_high), 0.5 * (y_low + y_high),
-          0.5 * std::hypot(x_high - x_low, y_high - y_low) * (1.0 + 1e-9)};
+  return CircleAboutBox(x_low, x_high, y_low, y_high);
 }
 
 // GatherMemory's first loop, apart so that its arrays can be declared not to overlap (with six
@@ -794,12 +799,12 @@ void CollisionMonitor::Remember(std::span<const double> ranges, const Pose2& odo
   int in_chunk = 0;
   auto close_chunk = [&] {
     const int chunk = slot * chunks_per_slot_ + (stored - 1) / kChunk;
-    chunk_x_[chunk] = 0.5 * (x_low + x_high);
-    chunk_y_[chunk] = 0.5 * (y_low + y_high);
-    const double radius = 0.5 * std::hypot(x_high - x_low, y_high - y_low) * (1.0 + 1e-9);
+    const BoundingCircle circle = CircleAboutBox(x_low, x_high, y_low, y_high);
+    chunk_x_[chunk] = circle.x;
+    chunk_y_[chunk] = circle.y;
     chunk_radius_[chunk] =
-        radius + kBoundSlack +
-        kBoundRelative * (std::abs(chunk_x_[chunk]) + std::abs(chunk_y_[chunk]) + radius);
+        circle.radius + kBoundSlack +
+        kBoundRelative * (std::abs(chunk_x_[chunk]) + std::abs(chunk_y_[chunk]) + circle.radius);
     chunk_edge_[chunk] = chunk_edge;
     chunk_smooth_[chunk] = chunk_edge ? 0.0 : 1.0;
     in_chunk = 0;
